@@ -83,9 +83,11 @@ from typing import Any
 
 import numpy as np
 
+from . import _laws
 from ._gainbase import GainsBase, gain
+from ._kernel_state import FOSMC_KIND, PISMC_KIND, LawState, empty_observer, empty_soe, uniform
 from .fractional import FractionalOperator
-from .observer import FASMO, ObserverGains, _exponent
+from .observer import FASMO, ObserverGains
 from .params import ElevatorParams
 
 __all__ = ["FOSMCGains", "PISMCGains", "SpeedController", "FOSMC", "PISMC", "controller",
@@ -220,11 +222,6 @@ class SpeedController:
                              "nominal model); build both with the same ElevatorParams")
         self.design = design
         self.observer = observer
-        p = self.design
-        self._a = p.viscous_friction / p.sheave_inertia
-        self._inv_b = 1.0 / p.control_gain
-        self._tmax = p.torque_limit
-        self._neg_tmax = -p.torque_limit
         self.batch_size = 0
         self.h = float("nan")
         self.last: dict[str, np.ndarray] = {}
@@ -238,26 +235,60 @@ class SpeedController:
             raise ValueError(f"h must be in (0, inf) s, got {h!r}")
         self.gains.check_batch(B)
         self.batch_size, self.h = B, float(h)
-        self._u = np.zeros(B)            # torque held since the last sample [N·m]
-        self._active = np.ones(B, dtype=bool)   # True: integrate, False: frozen (anti-windup)
-        self._zeros = np.zeros(B)
         if self.observer is not None:
             self.observer.reset(B, h, v0=None)
         self.last = {"s": np.zeros(B), "d_hat": np.zeros(B), "torque_unsat": np.zeros(B)}
-        self._reset_law(B, float(h))
+        p = self.design
+        fields = self._law_fields(B, float(h))
+        self._k = LawState(
+            lo=0, hi=B, a=p.viscous_friction / p.sheave_inertia, inv_b=1.0 / p.control_gain,
+            tmax=float(p.torque_limit), inv_h=1.0 / h, h=float(h),
+            has_observer=self.observer is not None,
+            u=np.zeros(B),                       # torque held since the last sample [N·m]
+            active=np.ones(B),                   # 1: integrate, 0: frozen (anti-windup)
+            memory=np.zeros(B), s=np.zeros(B), d_hat=np.zeros(B), u_unsat=np.zeros(B),
+            observer=(self.observer.kernel if self.observer is not None
+                      else empty_observer(B)),
+            **fields)
 
-    def _reset_law(self, B: int, h: float) -> None:  # pragma: no cover - abstract
+    def _law_fields(self, B: int, h: float) -> dict:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def _finish(self, u_unsat: np.ndarray, e: np.ndarray, s: np.ndarray, d_hat) -> np.ndarray:
-        u = np.maximum(np.minimum(u_unsat, self._tmax), self._neg_tmax)
-        # conditional integration: freeze next sample's integrand if the error pushes
-        # further into saturation
-        self._active = (u_unsat - u) * e <= 0.0
-        if self.observer is not None:
-            self._u = u.copy()       # u_{k-1} for the observer, safe from the caller
-        self.last = {"s": s, "d_hat": d_hat, "torque_unsat": u_unsat}
-        return u
+    @property
+    def kernel(self) -> LawState:
+        """The gains and state arrays that :func:`._laws.law_step` updates (after reset)."""
+        return self._k
+
+    def kernel_parts(self, offset: int = 0) -> tuple[LawState, ...]:
+        """This law as the part of a batch starting at run ``offset`` (for the simulator)."""
+        return (self._k._replace(lo=int(offset), hi=int(offset) + self.batch_size),)
+
+    def step(self, t: float, v_ref, a_ref, v_meas) -> np.ndarray:
+        """One sample of the law.
+
+        Parameters
+        ----------
+        t : float
+            Sample time [s] (unused by the laws; the fractional operators count samples).
+        v_ref, a_ref : ndarray (B,) or float
+            Reference rim speed [m/s] and acceleration [m/s²] at ``t``.
+        v_meas : ndarray (B,)
+            Measured rim speed [m/s].
+
+        Returns
+        -------
+        ndarray (B,)
+            Saturated torque ``u_k`` [N·m] to hold over ``[t_k, t_{k+1}]`` (a new array).
+        """
+        B = self.batch_size
+
+        def batch(x):
+            return np.broadcast_to(np.asarray(x, dtype=float), (B,))
+
+        u, s, d_hat = _laws.law_step(self._k, t, batch(v_ref), batch(a_ref), batch(v_meas))
+        self.last = {"s": s.copy(), "d_hat": d_hat.copy(),
+                     "torque_unsat": self._k.u_unsat.copy()}
+        return u.copy()
 
     def to_dict(self) -> dict[str, Any]:
         """``{"name", "gains", "observer"}`` (observer gains or ``None``).
@@ -308,66 +339,21 @@ class FOSMC(SpeedController):
         self.derivative = derivative
         self.name = "fosmc" if observer is None else "fosmc-obs"
 
-    def _reset_law(self, B: int, h: float) -> None:
+    def _law_fields(self, B: int, h: float) -> dict:
         g = self.gains
         a0 = g.surface_order
-        self._integral = FractionalOperator(-a0, h, "soe", check_finite=False)
-        self._deriv = (FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
-                       if self.derivative == "operator" else None)
-        self._i_prev = np.zeros(B)
-        self._inv_h = 1.0 / h
-        self._k1 = _as_batch(g.surface_weight * g.low_power_gain, B)     # ρ folded in
-        self._k2 = _as_batch(g.surface_weight * g.high_power_gain, B)
-        self._p1 = _exponent(g.low_power_exponent, B)
-        self._p2 = _exponent(g.high_power_exponent, B)
-        self._k3 = _as_batch(g.reaching_gain, B)
-        self._k4 = _as_batch(g.switching_gain, B)
-        self._phi = _as_batch(np.maximum(g.boundary_layer, _TINY), B)
-
-    def step(self, t: float, v_ref, a_ref, v_meas) -> np.ndarray:
-        """One sample of the law.
-
-        Parameters
-        ----------
-        t : float
-            Sample time [s] (unused by the law; the fractional operators count samples).
-        v_ref, a_ref : ndarray (B,) or float
-            Reference rim speed [m/s] and acceleration [m/s²] at ``t``.
-        v_meas : ndarray (B,)
-            Measured rim speed [m/s].
-
-        Returns
-        -------
-        ndarray (B,)
-            Saturated torque ``u_k`` [N·m] to hold over ``[t_k, t_{k+1}]`` (a new array).
-        """
-        obs = self.observer
-        d_hat = self._zeros if obs is None else obs.step(v_meas, self._u)
-        e = v_ref - v_meas
-        ae = np.abs(e)
-        g = self._k2 * ae ** self._p2
-        g += self._k1 * ae ** self._p1
-        g = np.copysign(g, e)
-        g *= self._active
-        i_now = self._integral.step(g)              # ρ I^{α0} g(e)
-        if self._deriv is None:
-            dg = (i_now - self._i_prev) * self._inv_h   # ρ D^{1−α0} g(e), GL-exact
-            self._i_prev = i_now
-        else:
-            dg = self._deriv.step(g)
-        s = e + i_now
-        r = np.abs(s)
-        sw = self._k4 / np.maximum(r, self._phi)
-        sw += self._k3 * np.sqrt(r)
-        sw *= s                                      # k3|s|^{1/2}s + k4 sgn(s)
-        acc = self._a * v_meas
-        acc += a_ref
-        acc += dg
-        acc += sw
-        if obs is not None:
-            acc -= d_hat
-        acc *= self._inv_b
-        return self._finish(acc, e, s, d_hat)
+        integral = FractionalOperator(-a0, h, "soe", check_finite=False).kernel_state(B)
+        derivative = (FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
+                      .kernel_state(B) if self.derivative == "operator" else empty_soe(B))
+        p1, p2 = _as_batch(g.low_power_exponent, B), _as_batch(g.high_power_exponent, B)
+        return dict(
+            kind=FOSMC_KIND, operator_derivative=self.derivative == "operator",
+            k1=_as_batch(g.surface_weight * g.low_power_gain, B),     # ρ folded in
+            k2=_as_batch(g.surface_weight * g.high_power_gain, B),
+            p1=p1, p2=p2, p1u=uniform(p1), p2u=uniform(p2),
+            k3=_as_batch(g.reaching_gain, B), k4=_as_batch(g.switching_gain, B),
+            phi=_as_batch(np.maximum(g.boundary_layer, _TINY), B),
+            integral=integral, derivative=derivative)
 
 
 class PISMC(SpeedController):
@@ -397,30 +383,17 @@ class PISMC(SpeedController):
             raise ValueError(f"gains must be PISMCGains, got {type(gains).__name__}")
         super().__init__(gains, design, None)
 
-    def _reset_law(self, B: int, h: float) -> None:
+    def _law_fields(self, B: int, h: float) -> dict:
         g = self.gains
-        self._z = np.zeros(B)                                   # ∫e dt [m]
-        self._hkp = _as_batch(g.proportional_gain, B)
-        self._ki = _as_batch(g.integral_gain, B)
-        self._ratio = _as_batch(g.integral_gain / g.proportional_gain, B)
-        self._K = _as_batch(g.switching_gain, B)
-        self._phi = _as_batch(np.maximum(g.boundary_layer, _TINY), B)
-        self._hh = h
-
-    def step(self, t: float, v_ref, a_ref, v_meas) -> np.ndarray:
-        """One sample of the law (same arguments and return as :meth:`FOSMC.step`)."""
-        e = v_ref - v_meas
-        self._z += (self._hh * e) * self._active
-        s = self._hkp * e
-        s += self._ki * self._z
-        sw = self._K / np.maximum(np.abs(s), self._phi)
-        sw *= s
-        acc = self._a * v_meas
-        acc += a_ref
-        acc += self._ratio * e
-        acc += sw
-        acc *= self._inv_b
-        return self._finish(acc, e, s, self._zeros)
+        empty = np.zeros(0)
+        return dict(
+            kind=PISMC_KIND, operator_derivative=False,
+            k1=_as_batch(g.proportional_gain, B), k2=_as_batch(g.integral_gain, B),
+            p1=empty, p2=empty, p1u=float("nan"), p2u=float("nan"),
+            k3=_as_batch(g.integral_gain / g.proportional_gain, B),
+            k4=_as_batch(g.switching_gain, B),
+            phi=_as_batch(np.maximum(g.boundary_layer, _TINY), B),
+            integral=empty_soe(B), derivative=empty_soe(B))
 
 
 # ---------------------------------------------------------------------- factory

@@ -131,12 +131,14 @@ import numpy as np
 from scipy.signal import fftconvolve
 from scipy.special import gammaln, rgamma
 
+from elevator_analysis import _laws
 from elevator_analysis._fractional_kernels import (
     cq_starting_weights,
     cq_weights,
     gl_weights,
     soe_kernel,
 )
+from elevator_analysis._kernel_state import SoeState
 from elevator_analysis._oustaloup import (
     oustaloup,
     oustaloup_accuracy,
@@ -297,14 +299,15 @@ def derivative(values, h: float, order: float, method: str = "cq3") -> np.ndarra
 
 
 def _zeros(rows: int, shape: tuple) -> np.ndarray:
-    """Zero state ``(rows, B)``; for B = 1 a strided view of a (rows, 2) array.
+    """Zero state ``(rows, B)``: always a strided view of a ``(rows, B + 1)`` array.
 
     numpy's einsum takes a different (pairwise) summation path for a contiguous single
     column; the strided view keeps the per-column arithmetic of a batch, so a batch of one
-    gives bit-identical results to any column of a larger batch.
+    gives bit-identical results to any column of a larger batch. Every batch size gets the
+    same (non-contiguous) layout, so numba compiles the laws once for all of them.
     """
     b = shape[0]
-    return np.zeros((rows, max(b, 2)))[:, :b]
+    return np.zeros((rows, b + 1))[:, :b]
 
 
 class FractionalOperator:
@@ -410,11 +413,13 @@ class FractionalOperator:
         shape = shape or (1,)
         if self.method == "soe":
             m, k0 = self.n_exp, self._kern.k0
-            self._r_col = self._kern.decay[:, None]
             self._state = _zeros(m + k0, shape)
-            self._tail = self._state[:m]  # exponentials
+            # writable copies: the kernels' cached arrays are read-only, and numba types a
+            # read-only array differently
+            self._soe = SoeState(self._state, np.array(self._kern.decay, dtype=float),
+                                 np.array(self._coef, dtype=float), int(m))
             self._sums = [np.zeros(shape) for _ in range(self._n_sums)]
-            self._push = self._push_soe_integral if k0 == 0 else self._push_soe_deriv
+            self._push = self._push_soe
         elif self.method == "full":
             self._cap = 1024
             self._hist = _zeros(self._cap, shape)
@@ -427,31 +432,26 @@ class FractionalOperator:
             self._push = self._push_short
 
     # ------------------------------------------------------------------ kernels
-    def _push_soe_integral(self, x):
-        state = self._state
-        state *= self._r_col
-        state += x
-        y = np.einsum("m,mb->b", self._coef, state)
+    def _push_soe(self, x):
+        y = _laws.soe_step(self._soe, x)        # the one law of the operator
         for acc in self._sums:
             acc += y
             y = acc.copy()
         return y
 
-    def _push_soe_deriv(self, x):
-        # rows: [exponentials (m) | x_{n-k0+1} .. x_n]; the tail takes x_{n-k0} = row m
-        state, m = self._state, self.n_exp
-        if m:
-            tail = self._tail
-            tail *= self._r_col
-            tail += state[m]
-        if state.shape[0] - m > 1:  # integer order 1: shift the two-sample head
-            state[m:-1] = state[m + 1 :]
-        state[-1] = x
-        y = np.einsum("m,mb->b", self._coef, state)
-        for acc in self._sums:
-            acc += y
-            y = acc.copy()
-        return y
+    def kernel_state(self, batch_size: int) -> SoeState:
+        """Reset, fix the batch to ``(batch_size,)`` and return the state the laws step.
+
+        For the controllers, which step the operator inside :mod:`._laws` (one call per
+        sample, for either backend). Only ``"soe"`` operators of order in (-1, 1] have one;
+        :attr:`steps` does not count the samples stepped this way.
+        """
+        if self.method != "soe" or self._n_sums:
+            raise ValueError("kernel_state needs method 'soe' and an order in (-1, 1], got "
+                             f"method {self.method!r}, order {self.order:g}")
+        self.reset()
+        self._start((int(batch_size),))
+        return self._soe
 
     def _push_full(self, x):
         n = self.steps

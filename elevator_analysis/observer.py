@@ -71,7 +71,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import _laws
 from ._gainbase import GainsBase, gain
+from ._kernel_state import ObserverState, uniform
 from .params import ElevatorParams
 
 __all__ = ["ObserverGains", "FASMO"]
@@ -237,39 +239,62 @@ class FASMO:
         b = p.control_gain
         decay = math.exp(-a * h)
         hold = -math.expm1(-a * h) / a if a > 0 else h       # ∫_0^h e^{-aτ} dτ
-        # s = D̂ − D^m = D̂ − v/hold + (decay/hold) v_prev + b u_prev
-        self._c_v, self._c_vp, self._b = 1.0 / hold, decay / hold, b
 
         def arr(x):
             return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
 
-        self._lin = arr(1.0 + h * g.estimate_linear_gain)
-        self._ha = arr(h * g.estimate_linear_gain)
-        self._hb = arr(h * g.estimate_high_gain)
-        self._hg = arr(h * g.estimate_low_gain)
-        self._ph = _exponent(g.estimate_high_exponent, B)
-        self._pl = _exponent(g.estimate_low_exponent, B)
-        self._h2rate = arr(h * h * g.adaptation_rate)
-        # state: h·Θ̂ (+ tiny so that the denominator stays positive)
-        self._theta_h = arr(h * g.adaptive_gain_initial + _TINY)
-        self.d_hat = np.zeros(B)
-        self.s = np.zeros(B)
-        self._corr = np.zeros(B)
-        self._first = v0 is None
+        empty = np.zeros(0)
+        aux = self.auxiliary
+        a_ph = arr(g.error_high_exponent - 1.0) if aux else empty
+        a_pl = arr(g.error_low_exponent - 1.0) if aux else empty
+        ph, pl = arr(g.estimate_high_exponent), arr(g.estimate_low_exponent)
+        d_hat = np.zeros(B)
         v_prev = np.zeros(B) if v0 is None else arr(v0)
-        self._known = self.d_hat + v_prev * self._c_vp
-        self.error = np.zeros(B) if self.auxiliary else None
-        if self.auxiliary:
-            self._a_lin = arr(g.error_linear_gain)
-            self._a_hb = arr(g.error_high_gain)
-            self._a_hg = arr(g.error_low_gain)
-            self._a_ph = _exponent(g.error_high_exponent - 1.0, B)
-            self._a_pl = _exponent(g.error_low_exponent - 1.0, B)
+        # s = D̂ − D^m = D̂ − v/hold + (decay/hold) v_prev + b u_prev
+        self._k = ObserverState(
+            c_v=1.0 / hold, c_vp=decay / hold, b=float(b), h=float(h),
+            explicit=self.scheme == "explicit", auxiliary=aux,
+            lin=arr(1.0 + h * g.estimate_linear_gain), ha=arr(h * g.estimate_linear_gain),
+            hb=arr(h * g.estimate_high_gain), hg=arr(h * g.estimate_low_gain),
+            ph=ph, pl=pl, phu=uniform(ph), plu=uniform(pl),
+            h2rate=arr(h * h * g.adaptation_rate),
+            a_lin=arr(g.error_linear_gain) if aux else empty,
+            a_hb=arr(g.error_high_gain) if aux else empty,
+            a_hg=arr(g.error_low_gain) if aux else empty,
+            a_ph=a_ph, a_pl=a_pl,
+            a_phu=uniform(a_ph) if aux else float("nan"),
+            a_plu=uniform(a_pl) if aux else float("nan"),
+            d_hat=d_hat, s=np.zeros(B), corr=np.zeros(B),
+            known=d_hat + v_prev * (decay / hold),
+            # h·Θ̂ (+ tiny so that the denominator stays positive)
+            theta_h=arr(h * g.adaptive_gain_initial + _TINY),
+            error=np.zeros(B) if aux else empty,
+            first=np.array([v0 is None]))
+
+    @property
+    def kernel(self) -> ObserverState:
+        """The gains and state arrays that :func:`._laws.observer_step` updates (after reset)."""
+        return self._k
+
+    @property
+    def d_hat(self) -> np.ndarray:
+        """Current estimate ``D̂`` [m/s²], shape (B,) (a view of the state)."""
+        return self._k.d_hat
+
+    @property
+    def s(self) -> np.ndarray:
+        """``s_o = D̂_{k-1} − D^m_k`` of the last step [m/s²] (a view of the state)."""
+        return self._k.s
+
+    @property
+    def error(self) -> np.ndarray | None:
+        """Auxiliary error ``e_o`` [m/s] when ``auxiliary``, else None."""
+        return self._k.error if self.auxiliary else None
 
     @property
     def adaptive_gain(self) -> np.ndarray:
         """Adaptive switching gain ``Θ̂`` [m/s³], shape (B,)."""
-        return (self._theta_h - _TINY) / self.h
+        return (self._k.theta_h - _TINY) / self.h
 
     # ------------------------------------------------------------------ one sample
     def step(self, v_meas, u_prev) -> np.ndarray:
@@ -287,50 +312,16 @@ class FASMO:
         ndarray (B,)
             The estimate ``D̂_k`` [m/s²] (a new array at every step).
         """
-        if self._first:
-            self._first = False
-            self._known = self.d_hat + v_meas * self._c_vp
-            return self.d_hat
-        # s = D̂_{k-1} − D^m_k = [D̂_{k-1} + (decay/hold) v_{k-1}] − v_k/hold + b u_{k-1}
-        s = self._known - v_meas * self._c_v
-        s += u_prev * self._b
-        if self.auxiliary:
-            self._step_error(s)
-        r = np.abs(s)
-        # the magnitude of the right-hand side, times h: h(β2|s|^ϕ2 + γ2|s|^φ2 + Θ̂) + hα2|s|
-        f = r**self._ph * self._hb
-        f += r**self._pl * self._hg
-        f += self._theta_h
-        if self.scheme == "semi-implicit":
-            # s⁺ = s |s| / (|s| + hF):  D̂ += s(|s|/(|s| + hF) − 1)
-            f += r * self._lin
-            corr = r / f
-            corr -= 1.0
-            corr *= s
-        else:
-            # explicit Euler: D̂ −= h sgn(s)(β2|s|^ϕ2 + γ2|s|^φ2 + α2|s| + Θ̂)
-            f += r * self._ha
-            corr = -np.sign(s) * f                     # sgn(0) = 0, as in the law
-        self.s = s
-        self._corr = corr
-        self.d_hat = d_hat = self.d_hat + corr        # a fresh array each step
-        self._known = d_hat + v_meas * self._c_vp      # the next step's known part
-        r *= self._h2rate
-        self._theta_h += r
-        return d_hat
+        B = self.batch_size
+        v = np.broadcast_to(np.asarray(v_meas, dtype=float), (B,))
+        u = np.broadcast_to(np.asarray(u_prev, dtype=float), (B,))
+        return _laws.observer_step(self._k, v, u).copy()
 
     @property
     def d_meas(self) -> np.ndarray:
         """Measured disturbance ``D^m_k = D̂_{k-1} − s_k`` over the last interval [m/s²]."""
-        return self.d_hat - self._corr - self.s
-
-    def _step_error(self, s: np.ndarray) -> None:
-        """Semi-implicit step of the auxiliary error ``e_o`` (Eq. 32), gain frozen."""
-        e = self.error
-        ae = np.abs(e) + _TINY
-        gain_ = (self._a_lin + self._a_hb * ae ** self._a_ph + self._a_hg * ae ** self._a_pl)
-        e += self.h * s
-        e /= 1.0 + self.h * gain_
+        k = self._k
+        return k.d_hat - k.corr - k.s
 
     def __repr__(self) -> str:
         return f"FASMO(scheme={self.scheme!r}, batch_size={self.batch_size}, h={self.h:g})"

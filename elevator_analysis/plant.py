@@ -33,6 +33,8 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from . import _laws
+from ._kernel_state import PlantState
 from .params import ElevatorParams
 
 __all__ = [
@@ -439,19 +441,14 @@ class SampledPlant:
         self._last = counts - 2
         self._offset = -self.u0 * self.inv_du
         self.n_tables = n_uniq
-        # work buffers (allocated once; the step does no allocation of its own)
-        self._za = np.zeros((B, 8))
-        self._zb = np.zeros((B, 8))
-        self.z = self._za
-        self._w1 = np.empty(B)
-        self._w2 = np.empty(B)
-        self._w3 = np.empty(B)
-        self._idx = np.empty(B, dtype=np.intp)
-        self._Ma = np.empty((B, 64))
-        self._Md = np.empty((B, 64))
-        self._Md3 = self._Md.reshape(B, 8, 8)
-        self._views = tuple((zz[:, :, None], zz[:, 5], zz[:, 6], zz[:, 2])
-                            for zz in (self._za, self._zb))
+        self._k = PlantState(
+            z=np.zeros((B, 8)), z_next=np.zeros((B, 8)), radius=self.radius,
+            inv_smoothing=self.inv_smoothing, coulomb=self.coulomb,
+            gravity_torque=self.gravity_torque, L1s=self.L1s, L2s=self.L2s,
+            inv_du=np.ascontiguousarray(self.inv_du, dtype=float),
+            offset=np.ascontiguousarray(self._offset, dtype=float),
+            last=self._last.astype(float), base=self._base.astype(np.int64),
+            table=self._table, dtable=self._dtable)
 
     def _node_matrices(self, q: ElevatorParams, pos: np.ndarray) -> np.ndarray:
         """Table rows ``[[Φ, Γ, 0], [A_car, 0, 0], [R A_sheave, R/J, 0]]`` at positions."""
@@ -468,9 +465,19 @@ class SampledPlant:
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
         """Rest at brake release: ropes at their static stretch (δ = 0), all speeds zero."""
-        self._za[:] = 0.0
-        self._zb[:] = 0.0
-        self.z = self._za
+        self._k.z[:] = 0.0
+        self._k.z_next[:] = 0.0
+
+    @property
+    def z(self) -> np.ndarray:
+        """``(B, 8)``: state ``[x1, ẋ1, x2, ẋ2, θ, θ̇]`` in columns 0–5, then the net torque
+        of the last step / the outputs (car and rim acceleration) in columns 6–7."""
+        return self._k.z
+
+    @property
+    def kernel(self) -> PlantState:
+        """The tables and state arrays that :func:`._laws.plant_step` updates."""
+        return self._k
 
     @property
     def state(self) -> np.ndarray:
@@ -499,35 +506,12 @@ class SampledPlant:
             Car acceleration ``ẍ2`` and rim acceleration ``Rθ̈`` [m/s²] at ``t_k``
             (valid until the next call).
         """
-        w1, w2, w3, idx = self._w1, self._w2, self._w3, self._idx
-        cur, nxt = self._views if self.z is self._za else self._views[::-1]
-        z3, omega, net, pos = cur
-        # load torque held at its sample value; the net torque goes into column 6
-        np.multiply(omega, self.inv_smoothing, out=w1)
-        np.tanh(w1, out=w1)
-        w1 *= self.coulomb
-        w1 += self.gravity_torque
-        if external is not None:
-            w1 += external
-        np.subtract(torque, w1, out=net)
-        # grid coordinate c = (ln(L1/L2) - u0)/du from the car position, then the table row
-        np.add(self.L1s, pos, out=w2)
-        np.subtract(self.L2s, pos, out=w3)
-        np.divide(w2, w3, out=w2)
-        np.log(w2, out=w2)
-        w2 *= self.inv_du
-        w2 += self._offset
-        np.copyto(idx, w2, casting="unsafe")
-        np.maximum(idx, 0, out=idx)
-        np.minimum(idx, self._last, out=idx)
-        w2 -= idx                                  # fraction (extrapolates outside the grid)
-        idx += self._base
-        self._table.take(idx, 0, self._Ma, "clip")
-        self._dtable.take(idx, 0, self._Md, "clip")
-        Md = self._Md
-        Md *= w2[:, None]
-        Md += self._Ma
-        np.matmul(self._Md3, z3, out=nxt[0])
-        self.z = self._zb if self.z is self._za else self._za
-        nz = self.z
-        return nz[:, 6], nz[:, 7]
+        B = self.batch_size
+        torque = np.broadcast_to(np.asarray(torque, dtype=float), (B,))
+        if external is None:
+            _laws.plant_step(self._k, torque, torque, False)
+        else:
+            ext = np.broadcast_to(np.asarray(external, dtype=float), (B,))
+            _laws.plant_step(self._k, torque, ext, True)
+        z = self._k.z
+        return z[:, 6], z[:, 7]

@@ -32,7 +32,11 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
+from . import _laws
+from ._kernel_state import ExternalPart, Logs
 from ._sim_metrics import OnlineMetrics, ride_metrics
+from .backend import laws as backend_laws
+from .backend import resolve_backend
 from .cases import Case, Disturbance, Noise, load_cases, paper_cases
 from .errors import SimulationDivergedError
 from .plant import DEFAULT_GRID_STEP, SampledPlant
@@ -100,19 +104,30 @@ class ControllerGroup:
                              f"of {batch_size}")
         for c, n in self.parts:
             c.reset(n, h)
-        self._u = np.zeros(self.size)
         self.last = {"s": np.zeros(self.size), "d_hat": np.zeros(self.size),
                      "torque_unsat": np.zeros(self.size)}
 
+    def kernel_parts(self, offset: int = 0) -> tuple:
+        """Every member as the parts of a batch from run ``offset`` on (after :meth:`reset`)."""
+        return tuple(part for (c, _), sl in zip(self.parts, self.slices, strict=True)
+                     for part in _parts(c, sl.stop - sl.start, offset + sl.start))
+
     def step(self, t, v_ref, a_ref, v_meas):
         """Step every member on its slice and gather torques and ``last`` signals."""
-        u, last = self._u, self.last
-        for (c, _), sl in zip(self.parts, self.slices, strict=True):
-            u[sl] = c.step(t, v_ref[sl], a_ref[sl], v_meas[sl])
-            cl = c.last
-            last["s"][sl] = cl["s"]
-            last["d_hat"][sl] = cl["d_hat"]
-            last["torque_unsat"][sl] = cl["torque_unsat"]
+        B = self.size
+
+        def batch(x):
+            return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
+
+        u, last, parts = np.empty(B), self.last, self.kernel_parts()
+        _laws.control_step(parts, t, batch(v_ref), batch(a_ref), batch(v_meas),
+                           u, last["s"], last["d_hat"])
+        for part in parts:
+            sl = slice(part.lo, part.hi)
+            if isinstance(part, ExternalPart):
+                last["torque_unsat"][sl] = part.controller.last.get("torque_unsat", u[sl])
+            else:
+                last["torque_unsat"][sl] = part.u_unsat
         return u
 
     def per_run(self) -> list[tuple[str, dict, object]]:
@@ -121,6 +136,13 @@ class ControllerGroup:
         for c, n in self.parts:
             out.extend(_describe(c, n))
         return out
+
+
+def _parts(c, n: int, offset: int = 0) -> tuple:
+    """The law parts of controller ``c`` driving runs ``[offset, offset + n)``."""
+    if hasattr(c, "kernel_parts"):
+        return tuple(c.kernel_parts(offset))
+    return (ExternalPart(c, int(offset), int(offset) + int(n)),)
 
 
 def _describe(c, n: int) -> list[tuple[str, dict, object]]:
@@ -244,7 +266,8 @@ class _Divergence:
 def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "raise",
                    grid_step: float = DEFAULT_GRID_STEP, ride: bool = True,
                    store_signals: bool = True,
-                   progress: Callable[[str], None] | None = None) -> BatchResult:
+                   progress: Callable[[str], None] | None = None,
+                   backend: str | None = None) -> BatchResult:
     """Simulate ``B = len(cases)`` closed loops in one time loop.
 
     Parameters
@@ -270,6 +293,10 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
         the loop. The metrics are the same bit for bit either way.
     progress : callable, optional
         Called with a message every second of simulated time.
+    backend : {"auto", "numpy", "numba"}, optional
+        Where the laws run (:mod:`elevator_analysis.backend`); default ``"auto"`` (numba
+        when installed), or the ``ELEVATOR_ANALYSIS_BACKEND`` environment variable. A
+        controller that is not one of the toolkit's laws runs on numpy.
 
     Returns
     -------
@@ -279,7 +306,8 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
     Raises
     ------
     ValueError
-        For no cases, cases of different ``h`` or ``duration``, or a bad ``on_divergence``.
+        For no cases, cases of different ``h`` or ``duration``, a bad ``on_divergence``, an
+        unknown backend, or ``backend="numba"`` without numba or with a foreign controller.
     SimulationDivergedError
         When a run diverges and ``on_divergence="raise"``.
     """
@@ -314,6 +342,7 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
         for r, c in enumerate(cases):
             if c.noise is not None:
                 noise[:, r] = c.noise.sample(N)
+    resolve_backend(backend)        # a bad name fails before any work
     per_run = _describe(controller, B)
     names = [p[0] for p in per_run]
     div = _Divergence(cases, v_ref, plant, names, h, on_divergence)
@@ -322,7 +351,6 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
     a_nom = np.array([d.viscous_friction / d.sheave_inertia for d in designs])
     b_nom = np.array([d.control_gain for d in designs])
     limit = np.array([c.params.torque_limit for c in cases])
-    neg_limit = -limit
     # time at the limit counts against whichever clips first: the drive or the controller
     acc = OnlineMetrics(B, np.minimum(limit, [d.torque_limit for d in designs]))
 
@@ -346,40 +374,39 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
             return out
         return {k: v[:k1 - k0] for k, v in chunk.items()}
 
-    radius = plant.radius
-    times = t.tolist()
     controller.reset(B, h)
     plant.reset()
-    step = plant.step
-    ctrl_step = controller.step
+    parts = _parts(controller, B)
+    foreign = next((type(p.controller).__name__ for p in parts if isinstance(p, ExternalPart)),
+                   None)
+    name = resolve_backend(backend, foreign=foreign)
+    laws = backend_laws(name)
+    if name == "numba":
+        from numba.typed import List
+
+        typed = List()
+        for part in parts:
+            typed.append(part)
+        parts = typed
+    no_rows = np.zeros((0, B))
     report_every = max(1, int(round(1.0 / h)))
     t_start = _time.perf_counter()
     with np.errstate(all="ignore"):
         for k0 in range(0, N, K):
             k1 = min(N, k0 + K)
             buf = buffers(k0, k1)
-            v_s, v_m, v_car, x_car = (buf[k] for k in ("v_sheave", "v_meas", "v_car", "x_car"))
-            a_car, a_sh, tq, dh, sl = (buf[k] for k in ("a_car", "a_sheave", "torque", "d_hat",
-                                                        "s"))
-            for j, k in enumerate(range(k0, k1)):
-                z = plant.z
-                np.multiply(z[:, 5], radius, out=v_s[j])
-                if noise is not None:
-                    np.add(v_s[j], noise[k], out=v_m[j])
-                u = ctrl_step(times[k], v_ref[k], a_ref[k], v_m[j])
-                uk = tq[j]
-                np.minimum(u, limit, out=uk)
-                np.maximum(uk, neg_limit, out=uk)
-                last = controller.last
-                sl[j] = last["s"]
-                dh[j] = last["d_hat"]
-                v_car[j] = z[:, 3]
-                x_car[j] = z[:, 2]
-                ac, ar = step(uk, None if ext is None else ext[k])
-                a_car[j] = ac
-                a_sh[j] = ar
-                if progress is not None and (k + 1) % report_every == 0:
-                    progress(f"simulated {times[k]:.1f} s of {duration:g} s ({B} runs)")
+            logs = Logs(**{f: buf[f] for f in Logs._fields})
+            laws.run_chunk(plant.kernel, parts, limit, t[k0:k1],
+                           np.array(v_ref[k0:k1], dtype=float),   # writable, C order
+                           np.array(a_ref[k0:k1], dtype=float),
+                           no_rows if noise is None else noise[k0:k1],
+                           no_rows if ext is None else ext[k0:k1], logs)
+            if progress is not None:
+                for k in range(k0, k1):
+                    if (k + 1) % report_every == 0:
+                        progress(f"simulated {t[k]:.1f} s of {duration:g} s ({B} runs)")
+            v_s, v_car, a_car, a_sh, tq, dh = (buf[k] for k in ("v_sheave", "v_car", "a_car",
+                                                               "a_sheave", "torque", "d_hat"))
             # true lumped disturbance on each run's nominal model (spec §4):
             # D = a_sheave − (−(H/J) v + (R/J) u)
             d_true = buf["d_true"]

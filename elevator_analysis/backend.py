@@ -1,0 +1,123 @@
+"""Where the closed-loop laws run: as numpy, or compiled by numba.
+
+The laws of every block (operator, observer, controllers, plant) and the simulator's time
+loop are written once, in :mod:`elevator_analysis._laws`. This module hands out that code
+in one of two forms:
+
+``"numpy"``
+    The functions run as written, on ``(B,)`` arrays. Always available. Batches of many
+    runs are fast; a single run pays numpy's call overhead (tens of µs per sample).
+``"numba"``
+    The same source compiled by `numba <https://numba.pydata.org>`_ (``pip install
+    "elevator-analysis[fast]"``). About 20× faster for a single run. The first use on a
+    machine compiles the loop (tens of seconds) and caches it next to the package (or in
+    ``NUMBA_CACHE_DIR``); later processes load it in about a second.
+``"auto"`` (default)
+    ``"numba"`` when numba is installed, else ``"numpy"``. The environment variable
+    ``ELEVATOR_ANALYSIS_BACKEND`` (``numpy``, ``numba`` or ``auto``) sets the default.
+
+Both forms agree to round-off, not bit for bit (numba's ``tanh``, ``log`` and ``pow`` are
+not numpy's); within one backend a batch gives the same numbers as its runs one by one.
+A controller that is not one of the toolkit's laws runs on the numpy backend only.
+
+Examples
+--------
+>>> resolve_backend("numpy")
+'numpy'
+>>> laws("numpy").__name__
+'elevator_analysis._laws'
+>>> resolve_backend("cuda")
+Traceback (most recent call last):
+...
+ValueError: backend must be one of ['auto', 'numpy', 'numba'], got 'cuda'
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import sys
+import threading
+from types import ModuleType
+
+from . import _laws
+
+__all__ = ["BACKENDS", "numba_available", "resolve_backend", "laws", "ENV_VAR"]
+
+BACKENDS = ("auto", "numpy", "numba")
+"""Accepted backend names."""
+
+ENV_VAR = "ELEVATOR_ANALYSIS_BACKEND"
+"""Environment variable giving the default backend (one of :data:`BACKENDS`)."""
+
+_JIT_NAME = "elevator_analysis._laws_numba"
+_lock = threading.Lock()
+_jit_module: ModuleType | None = None
+
+
+def numba_available() -> bool:
+    """Whether numba can be imported (the ``fast`` extra is installed)."""
+    return importlib.util.find_spec("numba") is not None
+
+
+def resolve_backend(backend: str | None = None, *, foreign: str | None = None) -> str:
+    """The concrete backend (``"numpy"`` or ``"numba"``) that ``backend`` names.
+
+    Parameters
+    ----------
+    backend : {"auto", "numpy", "numba"} or None
+        ``None`` takes :data:`ENV_VAR`, else ``"auto"``.
+    foreign : str, optional
+        The name of a controller that is not one of the toolkit's laws, if the loop has one:
+        ``"auto"`` then gives ``"numpy"`` and ``"numba"`` is refused.
+
+    Raises
+    ------
+    ValueError
+        An unknown name, or ``"numba"`` when numba is not installed or for a foreign
+        controller.
+    """
+    source = "backend"
+    if backend is None:
+        backend = os.environ.get(ENV_VAR, "").strip().lower() or "auto"
+        source = ENV_VAR
+    if backend not in BACKENDS:
+        raise ValueError(f"{source} must be one of {list(BACKENDS)}, got {backend!r}")
+    if backend == "numba" and foreign is not None:
+        raise ValueError(f"{source} 'numba' runs the toolkit's controllers only; {foreign} is "
+                         "not one of them: use backend 'numpy'")
+    if backend == "auto":
+        return "numba" if foreign is None and numba_available() else "numpy"
+    if backend == "numba" and not numba_available():
+        raise ValueError(f"{source} 'numba' needs numba: pip install \"elevator-analysis[fast]\"")
+    return backend
+
+
+def _load_jit() -> ModuleType:
+    global _jit_module
+    with _lock:
+        if _jit_module is None:
+            spec = importlib.util.spec_from_file_location(_JIT_NAME, _laws.__file__)
+            module = importlib.util.module_from_spec(spec)
+            module._JIT = True            # read by the source before anything is defined
+            sys.modules[_JIT_NAME] = module
+            try:
+                spec.loader.exec_module(module)
+            except BaseException:
+                del sys.modules[_JIT_NAME]
+                raise
+            _jit_module = module
+    return _jit_module
+
+
+def laws(backend: str | None = None) -> ModuleType:
+    """The module of laws for ``backend`` (:func:`resolve_backend`).
+
+    Returns
+    -------
+    module
+        ``elevator_analysis._laws`` (numpy) or its numba-compiled copy.
+    """
+    if resolve_backend(backend) == "numba":
+        return _load_jit()
+    return _laws
