@@ -9,6 +9,11 @@ whether the laws run as numpy or compiled by numba, so the fields have fixed typ
 per-run quantity is a C-contiguous float64 array of shape ``(n,)`` (a gain or exponent that
 is the same for every run is broadcast), flags are ``bool``, counts ``int``. A block that
 has no use for a field holds an empty array there (numba needs one type for all blocks).
+
+The per-run gains and states are packed as the rows of a few 2-D arrays, named by the
+row constants below, because every array in a tuple costs a reference count each time a
+compiled law passes the tuple on: measured 0.6 µs per call for sixty arrays against
+0.17 µs for ten, at one run.
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ import numpy as np
 
 __all__ = ["SoeState", "ObserverState", "LawState", "PlantState", "Logs", "ExternalPart",
            "FOSMC_KIND", "PISMC_KIND", "empty_soe", "empty_observer", "uniform"]
+# and the row names OBS_*, LAW_*, PL_* of the packed arrays
 
 FOSMC_KIND = 0
 """``LawState.kind`` of FOSMC (with or without observer)."""
@@ -39,8 +45,26 @@ class SoeState(NamedTuple):
     n_exp: int              # number of exponentials
 
 
+# Rows of ObserverState.gains
+OBS_LIN, OBS_HA, OBS_HB, OBS_HG, OBS_PH, OBS_PL, OBS_H2RATE = range(7)
+"""``1 + hα2``, ``hα2``, ``hβ2``, ``hγ2``, ``ϕ2``, ``φ2``, ``h²ϑ`` [s]."""
+OBS_A_LIN, OBS_A_HB, OBS_A_HG, OBS_A_PH, OBS_A_PL = range(7, 12)
+"""Auxiliary loop: ``α1``, ``β1``, ``γ1``, ``ϕ1 − 1``, ``φ1 − 1``."""
+OBS_GAIN_ROWS = 12
+# Rows of ObserverState.state
+OBS_D_HAT, OBS_S, OBS_CORR, OBS_KNOWN, OBS_THETA_H, OBS_ERROR = range(6)
+"""``D̂`` [m/s²]; ``s_o`` of the last step [m/s²]; ``D̂_k − D̂_{k−1}`` [m/s²];
+``D̂_{k−1} + (decay/hold) v_{k−1}`` [m/s²]; ``h Θ̂`` (+ 1e-300) [m/s²]; ``e_o`` [m/s]."""
+OBS_STATE_ROWS = 6
+
+
 class ObserverState(NamedTuple):
-    """FASMO (spec §5): gains of the sampled update and its state, shape (n,) each."""
+    """FASMO (spec §5): gains of the sampled update and its state.
+
+    The per-run gains and state are rows of two 2-D arrays (``OBS_*`` row names): a
+    compiled law that receives this tuple then touches three arrays, not twenty (numba
+    counts a reference on every array of a tuple it passes on).
+    """
 
     c_v: float              # 1/hold [1/s]: weight of v_k in the measured disturbance
     c_vp: float             # decay/hold [1/s]: weight of v_{k-1}
@@ -48,29 +72,26 @@ class ObserverState(NamedTuple):
     h: float                # sample period [s]
     explicit: bool          # explicit Euler instead of the semi-implicit update
     auxiliary: bool         # propagate the auxiliary error e_o (diagnostics)
-    lin: np.ndarray         # 1 + h α2 [-]
-    ha: np.ndarray          # h α2 [-]
-    hb: np.ndarray          # h β2
-    hg: np.ndarray          # h γ2
-    ph: np.ndarray          # ϕ2 [-]
-    pl: np.ndarray          # φ2 [-]
     phu: float              # ϕ2 when it is the same for every run, else NaN
     plu: float              # φ2 likewise
-    h2rate: np.ndarray      # h² ϑ [s]
-    a_lin: np.ndarray       # α1 (auxiliary only, else empty)
-    a_hb: np.ndarray        # β1
-    a_hg: np.ndarray        # γ1
-    a_ph: np.ndarray        # ϕ1 − 1
-    a_pl: np.ndarray        # φ1 − 1
-    a_phu: float            # ϕ1 − 1 when it is the same for every run, else NaN
+    a_phu: float            # ϕ1 − 1 likewise
     a_plu: float            # φ1 − 1 likewise
-    d_hat: np.ndarray       # state: D̂ [m/s²]
-    s: np.ndarray           # state: s_o of the last step [m/s²]
-    corr: np.ndarray        # state: D̂_k − D̂_{k−1} of the last step [m/s²]
-    known: np.ndarray       # state: D̂_{k−1} + (decay/hold) v_{k−1} [m/s²]
-    theta_h: np.ndarray     # state: h Θ̂ (+ 1e-300) [m/s²]
-    error: np.ndarray       # state: e_o [m/s] (auxiliary only, else empty)
-    first: np.ndarray       # state: (1,) bool, True until the first measurement is seen
+    gains: np.ndarray       # (OBS_GAIN_ROWS, n)
+    state: np.ndarray       # (OBS_STATE_ROWS, n)
+    first: np.ndarray       # (1,) bool, True until the first measurement is seen
+
+
+# Rows of LawState.gains
+LAW_K1, LAW_K2, LAW_P1, LAW_P2, LAW_K3, LAW_K4, LAW_PHI = range(7)
+"""FOSMC: ``ρk1``, ``ρk2``, ``α1``, ``α2``, ``k3``, ``k4``, ``φ``; PISMC: ``k_p``, ``k_i``,
+unused, unused, ``k_i/k_p``, ``K``, ``φ`` (``φ`` floored at 1e-200) [m/s]."""
+LAW_GAIN_ROWS = 7
+# Rows of LawState.state
+LAW_U, LAW_ACTIVE, LAW_MEMORY, LAW_S, LAW_D_HAT, LAW_U_UNSAT = range(6)
+"""Torque held since the last sample [N·m]; 1 integrate / 0 frozen (anti-windup); FOSMC
+``I_{k−1}`` [m/s] or PISMC ``∫e dt`` [m]; last ``s`` [m/s]; last ``D̂`` [m/s²]; last torque
+before saturation [N·m]."""
+LAW_STATE_ROWS = 6
 
 
 class LawState(NamedTuple):
@@ -86,24 +107,21 @@ class LawState(NamedTuple):
     h: float                # h [s]
     has_observer: bool      # FOSMC + FASMO
     operator_derivative: bool  # FOSMC: D^{1−α0} from its own operator
-    k1: np.ndarray          # FOSMC ρ k1; PISMC k_p
-    k2: np.ndarray          # FOSMC ρ k2; PISMC k_i
-    p1: np.ndarray          # FOSMC α1 (PISMC: unused)
-    p2: np.ndarray          # FOSMC α2 (PISMC: unused)
     p1u: float              # α1 when it is the same for every run, else NaN
     p2u: float              # α2 likewise
-    k3: np.ndarray          # FOSMC k3; PISMC k_i/k_p
-    k4: np.ndarray          # switching gain k4 or K [m/s²]
-    phi: np.ndarray         # boundary layer max(φ, 1e-200) [m/s]
-    u: np.ndarray           # state: saturated torque held since the last sample [N·m]
-    active: np.ndarray      # state: 1.0 integrate, 0.0 frozen (anti-windup)
-    memory: np.ndarray      # state: FOSMC I_{k−1} [m/s]; PISMC ∫e dt [m]
-    s: np.ndarray           # last: sliding variable [m/s]
-    d_hat: np.ndarray       # last: observer estimate [m/s²] (zeros without observer)
-    u_unsat: np.ndarray     # last: torque before saturation [N·m]
-    integral: SoeState      # FOSMC: ρ-free I^{α0}; PISMC: empty
+    gains: np.ndarray       # (LAW_GAIN_ROWS, n)
+    state: np.ndarray       # (LAW_STATE_ROWS, n)
+    integral: SoeState      # FOSMC: I^{α0}; PISMC: empty
     derivative: SoeState    # FOSMC "operator": D^{1−α0}; else empty
     observer: ObserverState  # FOSMC + FASMO; else empty
+
+
+# Rows of PlantState.params
+(PL_RADIUS, PL_INV_SMOOTHING, PL_COULOMB, PL_GRAVITY, PL_L1S, PL_L2S, PL_INV_DU, PL_OFFSET,
+ PL_LAST) = range(9)
+"""``R`` [m]; ``1/ω_s`` [s/rad]; ``T_c`` [N·m]; ``T_g`` [N·m]; rope lengths at the bottom
+landing [m]; ``1/Δu`` and ``−u0/Δu`` of each run's grid; index of its last interval."""
+PL_ROWS = 9
 
 
 class PlantState(NamedTuple):
@@ -111,15 +129,7 @@ class PlantState(NamedTuple):
 
     z: np.ndarray           # (B, 8): state x (0–5), then net torque / car and rim accel.
     z_next: np.ndarray      # (B, 8) work array
-    radius: np.ndarray      # R [m]
-    inv_smoothing: np.ndarray  # 1/ω_s [s/rad]
-    coulomb: np.ndarray     # T_c [N·m]
-    gravity_torque: np.ndarray  # T_g [N·m]
-    L1s: np.ndarray         # counterweight rope length at the bottom landing [m]
-    L2s: np.ndarray         # car rope length at the bottom landing [m]
-    inv_du: np.ndarray      # 1/Δu of each run's grid [-]
-    offset: np.ndarray      # −u0/Δu [-]
-    last: np.ndarray        # (B,) float: index of each run's last grid interval
+    params: np.ndarray      # (PL_ROWS, B)
     base: np.ndarray        # (B,) int64: first table row of each run
     table: np.ndarray       # (rows, 64) node matrices
     dtable: np.ndarray      # (rows, 64) differences to the next node
@@ -166,11 +176,10 @@ def empty_soe(n: int) -> SoeState:
 
 
 def empty_observer(n: int) -> ObserverState:
-    """The observer slot of a law without observer (its ``d_hat`` is zeros (n,))."""
-    e = _f(0)
+    """The observer slot of a law without observer (its ``D̂`` row is zeros (n,))."""
     nan = float("nan")
-    return ObserverState(0.0, 0.0, 0.0, 0.0, False, False, e, e, e, e, e, e, nan, nan, e,
-                         e, e, e, e, e, nan, nan, _f(n), e, e, e, e, e,
+    return ObserverState(0.0, 0.0, 0.0, 0.0, False, False, nan, nan, nan, nan,
+                         np.zeros((OBS_GAIN_ROWS, 0)), np.zeros((OBS_STATE_ROWS, n)),
                          np.zeros(1, dtype=bool))
 
 

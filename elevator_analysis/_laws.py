@@ -15,9 +15,10 @@ The module is loaded twice (:mod:`elevator_analysis.backend`):
   runs the source.
 
 The laws are written in the subset of numpy both understand: whole-array arithmetic and
-ufuncs. Two primitives numba lacks (``einsum`` and the stacked ``matmul``) have a loop
-twin below; both sum in the order the numpy one does per run, so a run's numbers do not
-depend on the other runs of its batch with either backend. The backends agree to round-off
+ufuncs. Three array primitives (``einsum``, the stacked ``matmul`` and a row-scaled update,
+which numba lacks or runs slowly on strided arrays) have a loop twin below; both compute
+each run's numbers in the same order whatever the batch, so a run's numbers do not depend
+on the other runs of its batch with either backend. The backends agree to round-off
 (numba's ``tanh``, ``log`` and ``pow`` are not numpy's), not bit for bit.
 
 Every law updates its state arrays **in place** and returns arrays that are views of that
@@ -28,14 +29,58 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._kernel_state import FOSMC_KIND, ExternalPart
+from ._kernel_state import (
+    FOSMC_KIND,
+    LAW_ACTIVE,
+    LAW_D_HAT,
+    LAW_K1,
+    LAW_K2,
+    LAW_K3,
+    LAW_K4,
+    LAW_MEMORY,
+    LAW_P1,
+    LAW_P2,
+    LAW_PHI,
+    LAW_S,
+    LAW_U,
+    LAW_U_UNSAT,
+    OBS_A_HB,
+    OBS_A_HG,
+    OBS_A_LIN,
+    OBS_A_PH,
+    OBS_A_PL,
+    OBS_CORR,
+    OBS_D_HAT,
+    OBS_ERROR,
+    OBS_H2RATE,
+    OBS_HA,
+    OBS_HB,
+    OBS_HG,
+    OBS_KNOWN,
+    OBS_LIN,
+    OBS_PH,
+    OBS_PL,
+    OBS_S,
+    OBS_THETA_H,
+    PL_COULOMB,
+    PL_GRAVITY,
+    PL_INV_DU,
+    PL_INV_SMOOTHING,
+    PL_L1S,
+    PL_L2S,
+    PL_LAST,
+    PL_OFFSET,
+    PL_RADIUS,
+    ExternalPart,
+)
 
 _JIT = globals().get("_JIT", False)
 
 if _JIT:  # pragma: no cover - exercised in the numba copy of this module
     import numba
 
-    kernel = numba.njit(cache=True, nogil=True, error_model="numpy")
+    kernel = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+    loop_kernel = numba.njit(cache=True, nogil=True, error_model="numpy")
 
     @kernel
     def weighted_rows(w, rows):
@@ -47,6 +92,15 @@ if _JIT:  # pragma: no cover - exercised in the numba copy of this module
             for b in range(n):
                 out[b] += wm * rows[m, b]
         return out
+
+    @kernel
+    def decay_rows(rows, decay, x):
+        """``rows[m, :] = rows[m, :] · decay[m] + x`` in place, for the first len(decay) rows."""
+        n = rows.shape[1]
+        for m in range(decay.shape[0]):
+            dm = decay[m]
+            for b in range(n):
+                rows[m, b] = rows[m, b] * dm + x[b]
 
     @kernel
     def stacked_matvec(M, x, out):
@@ -65,9 +119,17 @@ else:
         """Identity: the numpy backend runs the functions as written."""
         return fn
 
+    loop_kernel = kernel
+
     def weighted_rows(w, rows):
         """``Σ_m w[m] rows[m, :]``; ``einsum`` (not BLAS), so columns are independent."""
         return np.einsum("m,mb->b", w, rows)
+
+    def decay_rows(rows, decay, x):
+        """``rows[m, :] = rows[m, :] · decay[m] + x`` in place, for the first len(decay) rows."""
+        head = rows[:decay.shape[0]]
+        head *= decay[:, None]
+        head += x
 
     def stacked_matvec(M, x, out):
         """``out[b] = M[b] @ x[b]`` for ``M`` (B, n, n), ``x`` (B, n)."""
@@ -76,10 +138,20 @@ else:
 
 @kernel
 def power(x, p, p_uniform):
-    """``x ** p``; with a uniform exponent (not NaN) as a scalar (numpy's fast paths)."""
+    """``x ** p`` [-], computed the same way for a run whatever the rest of its batch.
+
+    ``p_uniform`` is the exponent when every run has the same one (else NaN). The exponents
+    0.5 and 2 are taken as ``sqrt(x)`` and ``x·x`` (numpy's own fast paths for a scalar
+    exponent) per run in either case, and every other one by ``pow``; so a run in a batch of
+    mixed exponents gets the same bits as alone, on both backends.
+    """
     if p_uniform == p_uniform:
+        if p_uniform == 0.5:
+            return np.sqrt(x)
+        if p_uniform == 2.0:
+            return x * x
         return x ** p_uniform
-    return x ** p
+    return np.where(p == 0.5, np.sqrt(x), np.where(p == 2.0, x * x, x ** p))
 
 
 # ------------------------------------------------------------------ fractional operator
@@ -95,13 +167,10 @@ def soe_step(op, x):
     state, m = op.state, op.n_exp
     rows = state.shape[0]
     if rows == m:
-        state *= op.decay.reshape((m, 1))
-        state += x
+        decay_rows(state, op.decay, x)
     else:
         if m:
-            tail = state[:m]
-            tail *= op.decay.reshape((m, 1))
-            tail += state[m]
+            decay_rows(state, op.decay, state[m])
         for r in range(m, rows - 1):      # integer order 1: shift the two-sample head
             state[r] = state[r + 1]
         state[rows - 1] = x
@@ -113,99 +182,85 @@ def soe_step(op, x):
 def observer_step(o, v_meas, u_prev):
     """One sample of FASMO (spec §5; the discretisation is documented in ``observer``).
 
-    Returns ``D̂_k`` (the state array itself).
+    Returns ``D̂_k`` (the state row itself).
     """
+    g, st = o.gains, o.state
+    d_hat = st[OBS_D_HAT]
     if o.first[0]:
         o.first[0] = False
-        o.known[:] = o.d_hat + v_meas * o.c_vp
-        return o.d_hat
+        st[OBS_KNOWN] = d_hat + v_meas * o.c_vp
+        return d_hat
     # s = D̂_{k-1} − D^m_k = [D̂_{k-1} + (decay/hold) v_{k-1}] − v_k/hold + b u_{k-1}
-    s = o.known - v_meas * o.c_v
-    s += u_prev * o.b
+    s = st[OBS_KNOWN] - v_meas * o.c_v + u_prev * o.b
     if o.auxiliary:
-        e = o.error
+        e = st[OBS_ERROR]
         ae = np.abs(e) + 1e-300
-        gain = o.a_lin + o.a_hb * power(ae, o.a_ph, o.a_phu) + o.a_hg * power(ae, o.a_pl,
-                                                                              o.a_plu)
-        e += o.h * s
-        e /= 1.0 + o.h * gain
+        pa = power(ae, g[OBS_A_PH], o.a_phu)
+        pb = power(ae, g[OBS_A_PL], o.a_plu)
+        st[OBS_ERROR] = (e + o.h * s) / (1.0 + o.h * (g[OBS_A_LIN] + g[OBS_A_HB] * pa
+                                                       + g[OBS_A_HG] * pb))
     r = np.abs(s)
     # h(β2|s|^ϕ2 + γ2|s|^φ2 + Θ̂), then + hα2|s|
-    f = power(r, o.ph, o.phu) * o.hb
-    f += power(r, o.pl, o.plu) * o.hg
-    f += o.theta_h
+    fh = power(r, g[OBS_PH], o.phu)
+    fl = power(r, g[OBS_PL], o.plu)
+    theta_h = st[OBS_THETA_H]
     if o.explicit:
-        f += r * o.ha
-        corr = -np.sign(s) * f                   # sgn(0) = 0, as in the law
+        corr = -np.sign(s) * (fh * g[OBS_HB] + fl * g[OBS_HG] + theta_h + r * g[OBS_HA])
     else:
         # s⁺ = s |s| / (|s| + hF):  D̂ += s(|s|/(|s| + hF) − 1)
-        f += r * o.lin
-        corr = r / f
-        corr -= 1.0
-        corr *= s
-    o.s[:] = s
-    o.corr[:] = corr
-    o.d_hat[:] = o.d_hat + corr
-    o.known[:] = o.d_hat + v_meas * o.c_vp
-    r *= o.h2rate
-    o.theta_h[:] = o.theta_h + r
-    return o.d_hat
+        corr = (r / (fh * g[OBS_HB] + fl * g[OBS_HG] + theta_h + r * g[OBS_LIN]) - 1.0) * s
+    st[OBS_S] = s
+    st[OBS_CORR] = corr
+    d_hat += corr
+    st[OBS_KNOWN] = d_hat + v_meas * o.c_vp
+    theta_h += r * g[OBS_H2RATE]
+    return d_hat
 
 
 # ---------------------------------------------------------------------- controllers
 @kernel
 def _fosmc(c, v_ref, a_ref, v_meas):
     """FOSMC (spec §6): ``u`` before saturation, ``e``, ``s`` and ``D̂``."""
+    g, st = c.gains, c.state
     if c.has_observer:
-        d_hat = observer_step(c.observer, v_meas, c.u)
+        d_hat = observer_step(c.observer, v_meas, st[LAW_U])
     else:
-        d_hat = c.observer.d_hat                 # zeros
+        d_hat = c.observer.state[OBS_D_HAT]          # zeros
     e = v_ref - v_meas
     ae = np.abs(e)
-    g = c.k2 * power(ae, c.p2, c.p2u)
-    g += c.k1 * power(ae, c.p1, c.p1u)
-    g = np.copysign(g, e)
-    g *= c.active
-    i_now = soe_step(c.integral, g)              # ρ I^{α0} g(e)
+    g2 = power(ae, g[LAW_P2], c.p2u)
+    g1 = power(ae, g[LAW_P1], c.p1u)
+    ge = np.copysign(g[LAW_K2] * g2 + g[LAW_K1] * g1, e) * st[LAW_ACTIVE]
+    i_now = soe_step(c.integral, ge)                 # ρ I^{α0} g(e)
     if c.operator_derivative:
-        dg = soe_step(c.derivative, g)
+        dg = soe_step(c.derivative, ge)
     else:
-        dg = (i_now - c.memory) * c.inv_h        # ρ D^{1−α0} g(e), GL-exact
-        c.memory[:] = i_now
+        dg = (i_now - st[LAW_MEMORY]) * c.inv_h      # ρ D^{1−α0} g(e), GL-exact
+        st[LAW_MEMORY] = i_now
     s = e + i_now
     r = np.abs(s)
-    sw = c.k4 / np.maximum(r, c.phi)
-    sw += c.k3 * np.sqrt(r)
-    sw *= s                                      # k3|s|^{1/2}s + k4 sgn(s)
-    acc = c.a * v_meas
-    acc += a_ref
-    acc += dg
-    acc += sw
-    acc -= d_hat
-    acc *= c.inv_b
+    # k4 sgn(s) + k3|s|^{1/2}s
+    sw = (g[LAW_K4] / np.maximum(r, g[LAW_PHI]) + g[LAW_K3] * np.sqrt(r)) * s
+    acc = (c.a * v_meas + a_ref + dg + sw - d_hat) * c.inv_b
     return acc, e, s, d_hat
 
 
 @kernel
 def _pismc(c, v_ref, a_ref, v_meas):
-    """PISMC (spec §6): ``k1 = k_p``, ``k2 = k_i``, ``k3 = k_i/k_p``, ``k4 = K``."""
+    """PISMC (spec §6), with ``k1 = k_p``, ``k2 = k_i``, ``k3 = k_i/k_p``, ``k4 = K``."""
+    g, st = c.gains, c.state
     e = v_ref - v_meas
-    c.memory[:] = c.memory + (c.h * e) * c.active          # ∫e dt
-    s = c.k1 * e
-    s += c.k2 * c.memory
-    sw = c.k4 / np.maximum(np.abs(s), c.phi)
-    sw *= s
-    acc = c.a * v_meas
-    acc += a_ref
-    acc += c.k3 * e
-    acc += sw
-    acc *= c.inv_b
-    return acc, e, s, c.observer.d_hat
+    memory = st[LAW_MEMORY]
+    memory += (c.h * e) * st[LAW_ACTIVE]                 # ∫e dt
+    s = g[LAW_K1] * e + g[LAW_K2] * memory
+    acc = (c.a * v_meas + a_ref + g[LAW_K3] * e
+           + g[LAW_K4] / np.maximum(np.abs(s), g[LAW_PHI]) * s) * c.inv_b
+    return acc, e, s, c.observer.state[OBS_D_HAT]
 
 
 @kernel
 def law_step(c, t, v_ref, a_ref, v_meas):
-    """One sample of a speed controller: saturated torque, ``s`` and ``D̂`` (state views).
+    """One sample of a speed controller: saturated torque, ``s`` and ``D̂`` (state rows).
 
     Saturation at ``±tmax`` with conditional integration: the next sample's integrand is
     frozen when the error pushes further into saturation (``(u_unsat − u)·e > 0``).
@@ -214,13 +269,14 @@ def law_step(c, t, v_ref, a_ref, v_meas):
         u_unsat, e, s, d_hat = _fosmc(c, v_ref, a_ref, v_meas)
     else:
         u_unsat, e, s, d_hat = _pismc(c, v_ref, a_ref, v_meas)
+    st = c.state
     u = np.maximum(np.minimum(u_unsat, c.tmax), -c.tmax)
-    c.active[:] = np.where((u_unsat - u) * e <= 0.0, 1.0, 0.0)
-    c.u[:] = u
-    c.s[:] = s
-    c.d_hat[:] = d_hat
-    c.u_unsat[:] = u_unsat
-    return c.u, c.s, c.d_hat
+    st[LAW_ACTIVE] = ((u_unsat - u) * e <= 0.0) * 1.0
+    st[LAW_U] = u
+    st[LAW_S] = s
+    st[LAW_D_HAT] = d_hat
+    st[LAW_U_UNSAT] = u_unsat
+    return st[LAW_U], st[LAW_S], st[LAW_D_HAT]
 
 
 if not _JIT:
@@ -257,31 +313,26 @@ def plant_step(p, torque, external, has_external):
     position (``SampledPlant``). Afterwards ``z[:, 6]`` and ``z[:, 7]`` hold the car and rim
     accelerations at the sample instant.
     """
-    z = p.z
-    load = np.tanh(z[:, 5] * p.inv_smoothing)
-    load *= p.coulomb
-    load += p.gravity_torque
+    z, q = p.z, p.params
+    load = np.tanh(z[:, 5] * q[PL_INV_SMOOTHING]) * q[PL_COULOMB] + q[PL_GRAVITY]
     if has_external:
         load += external
     z[:, 6] = torque - load
     pos = z[:, 2]
-    c = np.log((p.L1s + pos) / (p.L2s - pos))
-    c *= p.inv_du
-    c += p.offset
-    # the node index, clipped in floating point first (NaN → 0), so it is always in range
-    node = np.where(c >= 0.0, np.minimum(c, p.last), 0.0).astype(np.int64)
+    c = np.log((q[PL_L1S] + pos) / (q[PL_L2S] - pos)) * q[PL_INV_DU] + q[PL_OFFSET]
+    # the node index, clipped in floating point first (fmax/fmin map NaN to 0), so that it
+    # is always in range (numba does not check bounds)
+    node = np.fmin(np.fmax(c, 0.0), q[PL_LAST]).astype(np.int64)
     frac = c - node                      # extrapolates linearly outside the grid
     rows = node + p.base
     B = z.shape[0]
-    M = p.dtable[rows]
-    M *= frac.reshape((B, 1))
-    M += p.table[rows]
+    M = p.dtable[rows] * frac.reshape((B, 1)) + p.table[rows]
     stacked_matvec(M.reshape((B, 8, 8)), z, p.z_next)
     z[:] = p.z_next
 
 
 # ----------------------------------------------------------------------- time loop
-@kernel
+@loop_kernel
 def run_chunk(plant, parts, limit, times, v_ref, a_ref, noise, external, logs):
     """Run the closed loops over the samples of ``times`` (simulator step 1–4 per sample).
 
@@ -296,7 +347,7 @@ def run_chunk(plant, parts, limit, times, v_ref, a_ref, noise, external, logs):
     u = np.empty(B)
     for j in range(n):
         z = plant.z
-        v = z[:, 5] * plant.radius
+        v = z[:, 5] * plant.params[PL_RADIUS]
         logs.v_sheave[j] = v
         if has_noise:
             v = v + noise[j]

@@ -85,7 +85,25 @@ import numpy as np
 
 from . import _laws
 from ._gainbase import GainsBase, gain
-from ._kernel_state import FOSMC_KIND, PISMC_KIND, LawState, empty_observer, empty_soe, uniform
+from ._kernel_state import (
+    FOSMC_KIND,
+    LAW_ACTIVE,
+    LAW_GAIN_ROWS,
+    LAW_K1,
+    LAW_K2,
+    LAW_K3,
+    LAW_K4,
+    LAW_P1,
+    LAW_P2,
+    LAW_PHI,
+    LAW_STATE_ROWS,
+    LAW_U_UNSAT,
+    PISMC_KIND,
+    LawState,
+    empty_observer,
+    empty_soe,
+    uniform,
+)
 from .fractional import FractionalOperator
 from .observer import FASMO, ObserverGains
 from .params import ElevatorParams
@@ -239,19 +257,19 @@ class SpeedController:
             self.observer.reset(B, h, v0=None)
         self.last = {"s": np.zeros(B), "d_hat": np.zeros(B), "torque_unsat": np.zeros(B)}
         p = self.design
-        fields = self._law_fields(B, float(h))
+        gains = np.zeros((LAW_GAIN_ROWS, B))
+        fields = self._law_fields(B, float(h), gains)
+        state = np.zeros((LAW_STATE_ROWS, B))
+        state[LAW_ACTIVE] = 1.0                  # 1: integrate, 0: frozen (anti-windup)
         self._k = LawState(
             lo=0, hi=B, a=p.viscous_friction / p.sheave_inertia, inv_b=1.0 / p.control_gain,
             tmax=float(p.torque_limit), inv_h=1.0 / h, h=float(h),
-            has_observer=self.observer is not None,
-            u=np.zeros(B),                       # torque held since the last sample [N·m]
-            active=np.ones(B),                   # 1: integrate, 0: frozen (anti-windup)
-            memory=np.zeros(B), s=np.zeros(B), d_hat=np.zeros(B), u_unsat=np.zeros(B),
+            has_observer=self.observer is not None, gains=gains, state=state,
             observer=(self.observer.kernel if self.observer is not None
                       else empty_observer(B)),
             **fields)
 
-    def _law_fields(self, B: int, h: float) -> dict:  # pragma: no cover - abstract
+    def _law_fields(self, B: int, h: float, gains: np.ndarray) -> dict:  # pragma: no cover
         raise NotImplementedError
 
     @property
@@ -287,7 +305,7 @@ class SpeedController:
 
         u, s, d_hat = _laws.law_step(self._k, t, batch(v_ref), batch(a_ref), batch(v_meas))
         self.last = {"s": s.copy(), "d_hat": d_hat.copy(),
-                     "torque_unsat": self._k.u_unsat.copy()}
+                     "torque_unsat": self._k.state[LAW_U_UNSAT].copy()}
         return u.copy()
 
     def to_dict(self) -> dict[str, Any]:
@@ -339,21 +357,22 @@ class FOSMC(SpeedController):
         self.derivative = derivative
         self.name = "fosmc" if observer is None else "fosmc-obs"
 
-    def _law_fields(self, B: int, h: float) -> dict:
+    def _law_fields(self, B: int, h: float, gains: np.ndarray) -> dict:
         g = self.gains
         a0 = g.surface_order
         integral = FractionalOperator(-a0, h, "soe", check_finite=False).kernel_state(B)
         derivative = (FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
                       .kernel_state(B) if self.derivative == "operator" else empty_soe(B))
-        p1, p2 = _as_batch(g.low_power_exponent, B), _as_batch(g.high_power_exponent, B)
-        return dict(
-            kind=FOSMC_KIND, operator_derivative=self.derivative == "operator",
-            k1=_as_batch(g.surface_weight * g.low_power_gain, B),     # ρ folded in
-            k2=_as_batch(g.surface_weight * g.high_power_gain, B),
-            p1=p1, p2=p2, p1u=uniform(p1), p2u=uniform(p2),
-            k3=_as_batch(g.reaching_gain, B), k4=_as_batch(g.switching_gain, B),
-            phi=_as_batch(np.maximum(g.boundary_layer, _TINY), B),
-            integral=integral, derivative=derivative)
+        gains[LAW_K1] = g.surface_weight * g.low_power_gain        # ρ folded in
+        gains[LAW_K2] = g.surface_weight * g.high_power_gain
+        gains[LAW_P1] = g.low_power_exponent
+        gains[LAW_P2] = g.high_power_exponent
+        gains[LAW_K3] = g.reaching_gain
+        gains[LAW_K4] = g.switching_gain
+        gains[LAW_PHI] = np.maximum(g.boundary_layer, _TINY)
+        return dict(kind=FOSMC_KIND, operator_derivative=self.derivative == "operator",
+                    p1u=uniform(gains[LAW_P1]), p2u=uniform(gains[LAW_P2]),
+                    integral=integral, derivative=derivative)
 
 
 class PISMC(SpeedController):
@@ -383,17 +402,16 @@ class PISMC(SpeedController):
             raise ValueError(f"gains must be PISMCGains, got {type(gains).__name__}")
         super().__init__(gains, design, None)
 
-    def _law_fields(self, B: int, h: float) -> dict:
+    def _law_fields(self, B: int, h: float, gains: np.ndarray) -> dict:
         g = self.gains
-        empty = np.zeros(0)
-        return dict(
-            kind=PISMC_KIND, operator_derivative=False,
-            k1=_as_batch(g.proportional_gain, B), k2=_as_batch(g.integral_gain, B),
-            p1=empty, p2=empty, p1u=float("nan"), p2u=float("nan"),
-            k3=_as_batch(g.integral_gain / g.proportional_gain, B),
-            k4=_as_batch(g.switching_gain, B),
-            phi=_as_batch(np.maximum(g.boundary_layer, _TINY), B),
-            integral=empty_soe(B), derivative=empty_soe(B))
+        gains[LAW_K1] = g.proportional_gain
+        gains[LAW_K2] = g.integral_gain
+        gains[LAW_K3] = g.integral_gain / g.proportional_gain
+        gains[LAW_K4] = g.switching_gain
+        gains[LAW_PHI] = np.maximum(g.boundary_layer, _TINY)
+        nan = float("nan")
+        return dict(kind=PISMC_KIND, operator_derivative=False, p1u=nan, p2u=nan,
+                    integral=empty_soe(B), derivative=empty_soe(B))
 
 
 # ---------------------------------------------------------------------- factory

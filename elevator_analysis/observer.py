@@ -73,7 +73,30 @@ import numpy as np
 
 from . import _laws
 from ._gainbase import GainsBase, gain
-from ._kernel_state import ObserverState, uniform
+from ._kernel_state import (
+    OBS_A_HB,
+    OBS_A_HG,
+    OBS_A_LIN,
+    OBS_A_PH,
+    OBS_A_PL,
+    OBS_CORR,
+    OBS_D_HAT,
+    OBS_ERROR,
+    OBS_GAIN_ROWS,
+    OBS_H2RATE,
+    OBS_HA,
+    OBS_HB,
+    OBS_HG,
+    OBS_KNOWN,
+    OBS_LIN,
+    OBS_PH,
+    OBS_PL,
+    OBS_S,
+    OBS_STATE_ROWS,
+    OBS_THETA_H,
+    ObserverState,
+    uniform,
+)
 from .params import ElevatorParams
 
 __all__ = ["ObserverGains", "FASMO"]
@@ -243,33 +266,32 @@ class FASMO:
         def arr(x):
             return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
 
-        empty = np.zeros(0)
         aux = self.auxiliary
-        a_ph = arr(g.error_high_exponent - 1.0) if aux else empty
-        a_pl = arr(g.error_low_exponent - 1.0) if aux else empty
-        ph, pl = arr(g.estimate_high_exponent), arr(g.estimate_low_exponent)
-        d_hat = np.zeros(B)
+        gains = np.zeros((OBS_GAIN_ROWS, B))
+        gains[OBS_LIN] = 1.0 + h * g.estimate_linear_gain
+        gains[OBS_HA] = h * g.estimate_linear_gain
+        gains[OBS_HB] = h * g.estimate_high_gain
+        gains[OBS_HG] = h * g.estimate_low_gain
+        gains[OBS_PH] = g.estimate_high_exponent
+        gains[OBS_PL] = g.estimate_low_exponent
+        gains[OBS_H2RATE] = h * h * g.adaptation_rate
+        gains[OBS_A_LIN] = g.error_linear_gain
+        gains[OBS_A_HB] = g.error_high_gain
+        gains[OBS_A_HG] = g.error_low_gain
+        gains[OBS_A_PH] = g.error_high_exponent - 1.0
+        gains[OBS_A_PL] = g.error_low_exponent - 1.0
+        state = np.zeros((OBS_STATE_ROWS, B))
         v_prev = np.zeros(B) if v0 is None else arr(v0)
         # s = D̂ − D^m = D̂ − v/hold + (decay/hold) v_prev + b u_prev
+        state[OBS_KNOWN] = state[OBS_D_HAT] + v_prev * (decay / hold)
+        # h·Θ̂ (+ tiny so that the denominator stays positive)
+        state[OBS_THETA_H] = h * g.adaptive_gain_initial + _TINY
         self._k = ObserverState(
             c_v=1.0 / hold, c_vp=decay / hold, b=float(b), h=float(h),
             explicit=self.scheme == "explicit", auxiliary=aux,
-            lin=arr(1.0 + h * g.estimate_linear_gain), ha=arr(h * g.estimate_linear_gain),
-            hb=arr(h * g.estimate_high_gain), hg=arr(h * g.estimate_low_gain),
-            ph=ph, pl=pl, phu=uniform(ph), plu=uniform(pl),
-            h2rate=arr(h * h * g.adaptation_rate),
-            a_lin=arr(g.error_linear_gain) if aux else empty,
-            a_hb=arr(g.error_high_gain) if aux else empty,
-            a_hg=arr(g.error_low_gain) if aux else empty,
-            a_ph=a_ph, a_pl=a_pl,
-            a_phu=uniform(a_ph) if aux else float("nan"),
-            a_plu=uniform(a_pl) if aux else float("nan"),
-            d_hat=d_hat, s=np.zeros(B), corr=np.zeros(B),
-            known=d_hat + v_prev * (decay / hold),
-            # h·Θ̂ (+ tiny so that the denominator stays positive)
-            theta_h=arr(h * g.adaptive_gain_initial + _TINY),
-            error=np.zeros(B) if aux else empty,
-            first=np.array([v0 is None]))
+            phu=uniform(gains[OBS_PH]), plu=uniform(gains[OBS_PL]),
+            a_phu=uniform(gains[OBS_A_PH]), a_plu=uniform(gains[OBS_A_PL]),
+            gains=gains, state=state, first=np.array([v0 is None]))
 
     @property
     def kernel(self) -> ObserverState:
@@ -279,22 +301,22 @@ class FASMO:
     @property
     def d_hat(self) -> np.ndarray:
         """Current estimate ``D̂`` [m/s²], shape (B,) (a view of the state)."""
-        return self._k.d_hat
+        return self._k.state[OBS_D_HAT]
 
     @property
     def s(self) -> np.ndarray:
         """``s_o = D̂_{k-1} − D^m_k`` of the last step [m/s²] (a view of the state)."""
-        return self._k.s
+        return self._k.state[OBS_S]
 
     @property
     def error(self) -> np.ndarray | None:
         """Auxiliary error ``e_o`` [m/s] when ``auxiliary``, else None."""
-        return self._k.error if self.auxiliary else None
+        return self._k.state[OBS_ERROR] if self.auxiliary else None
 
     @property
     def adaptive_gain(self) -> np.ndarray:
         """Adaptive switching gain ``Θ̂`` [m/s³], shape (B,)."""
-        return (self._k.theta_h - _TINY) / self.h
+        return (self._k.state[OBS_THETA_H] - _TINY) / self.h
 
     # ------------------------------------------------------------------ one sample
     def step(self, v_meas, u_prev) -> np.ndarray:
@@ -320,8 +342,8 @@ class FASMO:
     @property
     def d_meas(self) -> np.ndarray:
         """Measured disturbance ``D^m_k = D̂_{k-1} − s_k`` over the last interval [m/s²]."""
-        k = self._k
-        return k.d_hat - k.corr - k.s
+        st = self._k.state
+        return st[OBS_D_HAT] - st[OBS_CORR] - st[OBS_S]
 
     def __repr__(self) -> str:
         return f"FASMO(scheme={self.scheme!r}, batch_size={self.batch_size}, h={self.h:g})"

@@ -34,7 +34,19 @@ import control
 import numpy as np
 
 from . import _laws
-from ._kernel_state import PlantState
+from ._kernel_state import (
+    PL_COULOMB,
+    PL_GRAVITY,
+    PL_INV_DU,
+    PL_INV_SMOOTHING,
+    PL_L1S,
+    PL_L2S,
+    PL_LAST,
+    PL_OFFSET,
+    PL_RADIUS,
+    PL_ROWS,
+    PlantState,
+)
 from .params import ElevatorParams
 
 __all__ = [
@@ -441,14 +453,19 @@ class SampledPlant:
         self._last = counts - 2
         self._offset = -self.u0 * self.inv_du
         self.n_tables = n_uniq
-        self._k = PlantState(
-            z=np.zeros((B, 8)), z_next=np.zeros((B, 8)), radius=self.radius,
-            inv_smoothing=self.inv_smoothing, coulomb=self.coulomb,
-            gravity_torque=self.gravity_torque, L1s=self.L1s, L2s=self.L2s,
-            inv_du=np.ascontiguousarray(self.inv_du, dtype=float),
-            offset=np.ascontiguousarray(self._offset, dtype=float),
-            last=self._last.astype(float), base=self._base.astype(np.int64),
-            table=self._table, dtable=self._dtable)
+        q = np.zeros((PL_ROWS, B))
+        q[PL_RADIUS] = self.radius
+        q[PL_INV_SMOOTHING] = self.inv_smoothing
+        q[PL_COULOMB] = self.coulomb
+        q[PL_GRAVITY] = self.gravity_torque
+        q[PL_L1S] = self.L1s
+        q[PL_L2S] = self.L2s
+        q[PL_INV_DU] = self.inv_du
+        q[PL_OFFSET] = self._offset
+        q[PL_LAST] = self._last
+        self._k = PlantState(z=np.zeros((B, 8)), z_next=np.zeros((B, 8)), params=q,
+                             base=self._base.astype(np.int64), table=self._table,
+                             dtable=self._dtable)
 
     def _node_matrices(self, q: ElevatorParams, pos: np.ndarray) -> np.ndarray:
         """Table rows ``[[Φ, Γ, 0], [A_car, 0, 0], [R A_sheave, R/J, 0]]`` at positions."""

@@ -33,7 +33,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from . import _laws
-from ._kernel_state import ExternalPart, Logs
+from ._kernel_state import LAW_U_UNSAT, ExternalPart, Logs
 from ._sim_metrics import OnlineMetrics, ride_metrics
 from .backend import laws as backend_laws
 from .backend import resolve_backend
@@ -127,7 +127,7 @@ class ControllerGroup:
             if isinstance(part, ExternalPart):
                 last["torque_unsat"][sl] = part.controller.last.get("torque_unsat", u[sl])
             else:
-                last["torque_unsat"][sl] = part.u_unsat
+                last["torque_unsat"][sl] = part.state[LAW_U_UNSAT]
         return u
 
     def per_run(self) -> list[tuple[str, dict, object]]:

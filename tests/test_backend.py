@@ -16,6 +16,7 @@ import pytest
 from test_simulate import StandInPI, unstable_observer_controller  # tests/ is on sys.path
 
 from elevator_analysis import backend as backend_mod
+from elevator_analysis._kernel_state import LAW_S, LAW_U
 from elevator_analysis.cases import Case, Disturbance, Noise, paper_cases
 from elevator_analysis.controllers import FOSMC, controller
 from elevator_analysis.errors import SimulationDivergedError
@@ -173,22 +174,13 @@ def test_batch_with_per_run_exponents_equals_single_runs(backend):
     _per_run_exponent_batch(backend, [0.55, 0.6, 0.7], [1.9, 2.1, 2.2])
 
 
-FAST_PATH_BUG = (
-    "numpy backend: _laws.power applies a uniform exponent as a Python float, and numpy "
-    "turns x ** 0.5 into sqrt(x), while in a batch whose exponents differ per run the same "
-    "run gets pow(x, 0.5), which rounds differently (2.0 -> square is exact either way). "
-    "The designed low_power_exponent is 0.5, so a sweep over it gives that run a torque "
-    "~7.6e-10 N·m off its single run: the batch is not its runs one by one bit for bit")
-
-
-@pytest.mark.parametrize("be", [
-    pytest.param("numpy", marks=pytest.mark.xfail(strict=True, reason=FAST_PATH_BUG)),
-    "numba"])
+@pytest.mark.parametrize("be", ["numpy", "numba"])
 def test_batch_with_per_run_default_exponents_equals_single_runs(be):
     if be == "numba":
         pytest.importorskip("numba")
-    # the designed exponents (0.5, 2.0) of run 0 next to swept ones: numba's pow is
-    # the same function for a scalar and an array exponent
+    # the designed exponents (0.5, 2.0) of run 0 next to swept ones: ``power`` takes 0.5 as
+    # sqrt and 2 as x·x per run whether the batch's exponents are uniform or not (numpy
+    # turns a scalar ** 0.5 into sqrt, which rounds differently from pow)
     _per_run_exponent_batch(be, [0.5, 0.6, 0.7], [2.0, 2.1, 2.2])
 
 
@@ -362,13 +354,13 @@ def test_compiled_loop_updates_the_controllers_own_arrays(backend):
     r = simulate(c, ctrl, backend=backend, ride=False)
     assert ctrl.observer.d_hat.shape == (1,)
     assert ctrl.observer.d_hat[0] == r.d_hat[-1]
-    assert ctrl.kernel.s[0] == r.s[-1]
-    assert ctrl.kernel.u[0] == r.torque[-1]         # the drive limit is not reached
+    assert ctrl.kernel.state[LAW_S][0] == r.s[-1]
+    assert ctrl.kernel.state[LAW_U][0] == r.torque[-1]         # the drive limit is not reached
     # and in a group: each member's arrays hold its own runs' last samples
     ctrls = {n: controller(n) for n in ("fosmc-obs", "pismc")}
     cases = {1: case(0.0, 2.0), 2: case(1300.0, 2.0)}
     res = compare(cases, controllers=ctrls, backend=backend, ride=False)
     for j, key in enumerate(cases):
         assert ctrls["fosmc-obs"].observer.d_hat[j] == res[(key, "fosmc-obs")].d_hat[-1]
-        assert ctrls["pismc"].kernel.u[j] == res[(key, "pismc")].torque[-1]
-        assert ctrls["pismc"].kernel.s[j] == res[(key, "pismc")].s[-1]
+        assert ctrls["pismc"].kernel.state[LAW_U][j] == res[(key, "pismc")].torque[-1]
+        assert ctrls["pismc"].kernel.state[LAW_S][j] == res[(key, "pismc")].s[-1]
