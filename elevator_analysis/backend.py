@@ -9,9 +9,11 @@ in one of two forms:
     runs are fast; a single run pays numpy's call overhead (tens of µs per sample).
 ``"numba"``
     The same source compiled by `numba <https://numba.pydata.org>`_ (``pip install
-    "elevator-analysis[fast]"``). About 20× faster for a single run. The first use on a
-    machine compiles the loop (tens of seconds) and caches it next to the package (or in
-    ``NUMBA_CACHE_DIR``); later processes load it in about a second.
+    "elevator-analysis[fast]"``). A single run is about ten times faster (the numpy
+    backend pays numpy's call overhead at every sample); a large batch about as fast as
+    numpy. The first use on a machine compiles the loop (about 25 s) and caches it next
+    to the package (or in ``NUMBA_CACHE_DIR``); a new process then loads it in about a
+    second.
 ``"auto"`` (default)
     ``"numba"`` when numba is installed, else ``"numpy"``. The environment variable
     ``ELEVATOR_ANALYSIS_BACKEND`` (``numpy``, ``numba`` or ``auto``) sets the default.
@@ -42,7 +44,7 @@ from types import ModuleType
 
 from . import _laws
 
-__all__ = ["BACKENDS", "numba_available", "resolve_backend", "laws", "ENV_VAR"]
+__all__ = ["BACKENDS", "numba_available", "resolve_backend", "laws", "warm_up", "ENV_VAR"]
 
 BACKENDS = ("auto", "numpy", "numba")
 """Accepted backend names."""
@@ -121,3 +123,26 @@ def laws(backend: str | None = None) -> ModuleType:
     if resolve_backend(backend) == "numba":
         return _load_jit()
     return _laws
+
+
+def warm_up(backend: str | None = None) -> str:
+    """Compile (or load from the cache) the laws of ``backend`` in this process.
+
+    A sweep calls it before it starts its worker processes, so that they load the compiled
+    code from the disk cache instead of each compiling it at once. It runs one 10 ms
+    closed loop; with numpy it does nothing.
+
+    Returns
+    -------
+    str
+        The concrete backend, ``"numpy"`` or ``"numba"``.
+    """
+    name = resolve_backend(backend)
+    if name == "numba":
+        from .cases import Case
+        from .controllers import controller
+        from .simulator import simulate
+
+        simulate(Case("warm-up", h=1e-3, duration=0.01), controller("fosmc-obs"),
+                 backend="numba", ride=False)
+    return name

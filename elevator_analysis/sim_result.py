@@ -99,6 +99,8 @@ class SimulationResult:
         The divergence message.
     divergence_time : float or None
         When divergence was detected [s].
+    backend : str or None
+        Where the laws ran: ``"numpy"`` or ``"numba"`` (:mod:`elevator_analysis.backend`).
 
     Examples
     --------
@@ -129,6 +131,7 @@ class SimulationResult:
     diverged: bool = False
     divergence: str | None = None
     divergence_time: float | None = None
+    backend: str | None = None
 
     @property
     def params(self):
@@ -168,7 +171,7 @@ class SimulationResult:
         """Case, controller, gains and divergence flags (JSON-friendly)."""
         return {"case": self.case.to_dict(), "controller": self.controller,
                 "gains": self.gains, "diverged": self.diverged,
-                "divergence": self.divergence}
+                "divergence": self.divergence, "backend": self.backend}
 
     def to_dict(self) -> dict:
         """Metrics, their units and the settings (no signals), JSON-friendly."""
@@ -238,10 +241,12 @@ class BatchResult(Sequence):
     cases, controllers, gains, designs : lists of length B
     elapsed : float
         Wall time of the time loop [s].
+    backend : str or None
+        Where the laws ran: ``"numpy"`` or ``"numba"``.
     """
 
     def __init__(self, t, signals, metrics, diverged, messages, times, cases, controllers,
-                 gains, designs, elapsed=float("nan")):
+                 gains, designs, elapsed=float("nan"), backend=None):
         self.t = t
         self.signals = signals
         self.metrics = metrics
@@ -253,6 +258,7 @@ class BatchResult(Sequence):
         self.gains = list(gains)
         self.designs = list(designs)
         self.elapsed = elapsed
+        self.backend = backend
 
     def __len__(self) -> int:
         return len(self.cases)
@@ -271,7 +277,7 @@ class BatchResult(Sequence):
             design=self.designs[i], t=self.t, **sig,
             metrics={k: float(v[i]) for k, v in self.metrics.items()},
             diverged=bool(self.diverged[i]), divergence=self.messages[i],
-            divergence_time=self.divergence_times[i])
+            divergence_time=self.divergence_times[i], backend=self.backend)
 
     @property
     def failures(self) -> list[int]:
@@ -290,4 +296,5 @@ class BatchResult(Sequence):
 
     def __repr__(self) -> str:
         return (f"BatchResult(runs={len(self)}, samples={self.t.size}, "
-                f"diverged={int(np.sum(self.diverged))}, elapsed={self.elapsed:.3g} s)")
+                f"diverged={int(np.sum(self.diverged))}, elapsed={self.elapsed:.3g} s, "
+                f"backend={self.backend!r})")

@@ -442,7 +442,7 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
     if not store_signals:
         signals = {k: v for k, v in signals.items() if k in ("v_ref", "a_ref")}
     return BatchResult(t, signals, metrics, div.diverged, div.messages, div.times, cases,
-                       names, [p[1] for p in per_run], designs, elapsed)
+                       names, [p[1] for p in per_run], designs, elapsed, backend=name)
 
 
 def simulate(case: Case, controller, **kwargs) -> SimulationResult:

@@ -42,6 +42,7 @@ from typing import Any
 
 import numpy as np
 
+from .backend import warm_up
 from .distributions import Uncertainty, sample_runs
 from .executors import CsvAppender, chunk_runs, open_executor, read_csv_rows, run_chunks
 from .io import atomic_write_text
@@ -446,6 +447,8 @@ def run_sweep(
         raise ValueError("resume needs an output file (out=/--out) to resume from")
     columns = sweep_columns(spec.uncertainty)
     check_support(spec)
+    # compile numba's laws here once (or load them): local workers then read the cache
+    warm_up()
     with contextlib.ExitStack() as stack:
         if executor is None:
             # open (or connect to) the executor before touching ``out``: an unreachable

@@ -364,3 +364,36 @@ def test_compiled_loop_updates_the_controllers_own_arrays(backend):
         assert ctrls["fosmc-obs"].observer.d_hat[j] == res[(key, "fosmc-obs")].d_hat[-1]
         assert ctrls["pismc"].kernel.state[LAW_U][j] == res[(key, "pismc")].torque[-1]
         assert ctrls["pismc"].kernel.state[LAW_S][j] == res[(key, "pismc")].s[-1]
+
+
+# ------------------------------------------------------------------ 7. command line
+def _cli_json(capsys, argv):
+    import json
+
+    from elevator_analysis.cli import main
+
+    code = main(argv)
+    out = capsys.readouterr()
+    return code, (json.loads(out.out) if code == 0 else None), out.err
+
+
+@pytest.mark.parametrize("name", ["numpy", "numba"])
+def test_cli_backend_flag_is_used_and_reported(capsys, monkeypatch, name):
+    if name == "numba":
+        pytest.importorskip("numba")
+    monkeypatch.delenv(backend_mod.ENV_VAR, raising=False)
+    code, doc, _ = _cli_json(capsys, ["simulate", "--case", "1", "--controller", "pismc",
+                                      "--h", "0.005", "--backend", name, "--json"])
+    assert code == 0 and doc["backend"] == name
+    # the flag is scoped to the command: main() may run in-process, as here
+    import os
+
+    assert backend_mod.ENV_VAR not in os.environ
+
+
+def test_cli_backend_numba_missing_is_one_line(capsys, monkeypatch):
+    monkeypatch.setattr(backend_mod, "numba_available", lambda: False)
+    code, _, err = _cli_json(capsys, ["simulate", "--case", "1", "--controller", "pismc",
+                                      "--backend", "numba", "--json"])
+    assert code == 2
+    assert err.count("\n") == 1 and "elevator-analysis[fast]" in err

@@ -13,7 +13,9 @@ the process exits with status 2; Ctrl-C exits with status 130.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import sys
 
 from ..errors import ElevatorAnalysisError
@@ -61,6 +63,27 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+@contextlib.contextmanager
+def _backend(name: str | None):
+    """Run a command with ``--backend``: through the environment, so that the local worker
+    processes of a sweep inherit it; restored afterwards (``main`` may run in-process)."""
+    if name is None:
+        yield
+        return
+    from ..backend import ENV_VAR, resolve_backend
+
+    old = os.environ.get(ENV_VAR)
+    os.environ[ENV_VAR] = name
+    try:
+        resolve_backend()          # e.g. numba not installed: one line, before any work
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(ENV_VAR, None)
+        else:
+            os.environ[ENV_VAR] = old
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``elevator-analysis`` console script.
 
@@ -76,7 +99,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     prog = "elevator-analysis"
     try:
-        return int(args.func(args) or 0)
+        with _backend(getattr(args, "backend", None)):
+            return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130

@@ -85,3 +85,12 @@ def nonnegative_int(text: str) -> int:
 def progress(message: str) -> None:
     """Print a progress line on stderr (never stdout, which may carry JSON)."""
     print(message, file=sys.stderr, flush=True)
+
+
+def add_backend_argument(p) -> None:
+    """``--backend {auto,numpy,numba}``: where the closed-loop laws run (``main`` applies it)."""
+    from ..backend import BACKENDS
+
+    p.add_argument("--backend", choices=BACKENDS, default=None,
+                   help="run the closed-loop laws as numpy or compiled by numba (default: "
+                        "auto = numba when installed, or $ELEVATOR_ANALYSIS_BACKEND)")

@@ -17,7 +17,7 @@ import argparse
 import dataclasses
 import math
 
-from ._common import print_json, progress
+from ._common import add_backend_argument, print_json, progress
 
 __all__ = ["register", "run_simulate", "run_compare"]
 
@@ -55,6 +55,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--csv", metavar="FILE", default=None,
                    help="write the signals (t, v_ref, v_sheave, v_car, a_car, torque, d_hat, "
                         "d_true, s, ...) to FILE")
+    add_backend_argument(p)
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.set_defaults(func=run_simulate)
 
@@ -63,6 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Run the paper's four cases with FOSMC + observer, FOSMC and PISMC (one "
                     "batched time loop) and print MAE/RMSE [m/s] and our reductions next to "
                     "the paper's.")
+    add_backend_argument(c)
     c.add_argument("--h", type=_number, default=None, metavar="S",
                    help="sample period [s], in (0, 0.01] (default 0.001)")
     c.add_argument("--json", action="store_true",
@@ -114,11 +116,11 @@ def run_simulate(args: argparse.Namespace) -> int:
         progress(f"signals written to {args.csv}")
     if args.json:
         print_json({"case": case.to_dict(), "controller": res.controller, "gains": res.gains,
-                    "metrics": res.metrics})
+                    "metrics": res.metrics, "backend": res.backend})
         return 0
     from ..sim_result import METRIC_UNITS
 
-    print(f"{case.name}, {res.controller}")
+    print(f"{case.name}, {res.controller} ({res.backend} backend)")
     for key, value in res.metrics.items():
         print(f"  {key:22s} {value:12.6g} {METRIC_UNITS.get(key, '')}")
     return 0
@@ -141,7 +143,8 @@ def run_compare(args: argparse.Namespace) -> int:
             r.to_csv(Path(args.csv_dir) / f"case{case}_{name}.csv")
         progress(f"signals written to {args.csv_dir}")
     if args.json:
-        print_json({"results": rows, "reductions": red})
+        print_json({"results": rows, "reductions": red,
+                    "backend": next(iter(res.values())).backend})
         return 0
     print(f"{'case':>4} {'controller':>10} {'MAE [m/s]':>11} {'RMSE [m/s]':>11} "
           f"{'car MAE':>10} {'car RMSE':>10} {'peak T [N·m]':>12}")

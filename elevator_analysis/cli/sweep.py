@@ -21,7 +21,14 @@ import argparse
 import math
 import sys
 
-from ._common import nonnegative_int, positive_float, positive_int, print_json, progress
+from ._common import (
+    add_backend_argument,
+    nonnegative_int,
+    positive_float,
+    positive_int,
+    print_json,
+    progress,
+)
 
 __all__ = ["register"]
 
@@ -33,6 +40,7 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_backend_argument(p)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
