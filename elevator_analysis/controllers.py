@@ -68,6 +68,10 @@ nominal 83 m/s² capacity) PISMC's surface ``k_p e + k_i ∫e`` reaches zero wit
 opposite error (−3.7 m/s overshoot, 1 s to recover, measured), while both FOSMC laws
 recover within 0.2 s. The paper's cases never saturate.
 
+Both laws are written once, in :mod:`elevator_analysis._laws` (``law_step``); ``step()``
+here and the simulator's compiled or numpy loop (:mod:`elevator_analysis.backend`) call that
+same function on the state each controller keeps.
+
 Gains are frozen dataclasses (:class:`FOSMCGains`, :class:`PISMCGains`,
 :class:`~elevator_analysis.observer.ObserverGains`) whose fields may be floats or (B,) arrays;
 their defaults come from :func:`elevator_analysis.gains.design_gains`.

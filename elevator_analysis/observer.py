@@ -62,6 +62,10 @@ semi-implicit step ``e_k = (e_{k-1} + h s_k)/(1 + h G_1(e_{k-1}))``,
 difference quotient: ``s_k = (e_k − e_{k-1})/h + G_1(e_{k-1}) e_k``.
 
 Units: ``D``, ``D̂`` and ``s_o`` in m/s², ``Θ̂`` in m/s³, ``e_o`` in m/s.
+
+The update is written once, as ``observer_step`` in :mod:`elevator_analysis._laws`;
+:meth:`FASMO.step` and the simulator (numpy or numba, :mod:`elevator_analysis.backend`)
+both call it on the state this class keeps.
 """
 
 from __future__ import annotations
@@ -162,13 +166,6 @@ class ObserverGains(GainsBase):
     estimate_low_exponent: float = gain(0.5, "φ2", "-", 0.0, 1.0)
     adaptation_rate: float = gain(7.972, "ϑ", "s^-1", 0.0, None)
     adaptive_gain_initial: float = gain(0.0, "Θ̂(0)", "m/s³", 0.0, None, low_inclusive=True)
-
-
-def _exponent(p, B: int):
-    """A scalar exponent stays a float (numpy's fast square/sqrt paths), else a (B,) array."""
-    if isinstance(p, np.ndarray):
-        return np.broadcast_to(p, (B,)).copy()
-    return float(p)
 
 
 class FASMO:
