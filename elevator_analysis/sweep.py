@@ -128,6 +128,11 @@ class SweepSpec:
         from :func:`elevator_analysis.tuning.load_tuned_gains`).
     chunk_size : int
         Runs per task (one batch simulation each), default 100.
+    backend : {"numpy", "numba"} or None
+        Where the laws run (:mod:`elevator_analysis.backend`). ``None`` (default) is
+        resolved when the sweep starts (``"auto"`` or ``ELEVATOR_ANALYSIS_BACKEND``) and
+        then recorded, so that every worker, local or remote, runs the same backend and a
+        resumed file is not completed with another one's round-off.
 
     Examples
     --------
@@ -144,6 +149,7 @@ class SweepSpec:
     params: ElevatorParams = field(default_factory=ElevatorParams)
     gains: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     chunk_size: int = 100
+    backend: str | None = None
 
     def __post_init__(self) -> None:
         from .errors import check_range
@@ -160,6 +166,8 @@ class SweepSpec:
         bad = [k for k in self.gains if k not in CONTROLLERS]
         if bad:
             raise ValueError(f"gains given for unknown controller {bad[0]!r}")
+        if self.backend not in (None, "numpy", "numba"):
+            raise ValueError(f"backend must be 'numpy', 'numba' or None, got {self.backend!r}")
 
     def to_dict(self) -> dict:
         """JSON-serialisable settings (the identity checked on ``--resume``)."""
@@ -169,6 +177,7 @@ class SweepSpec:
             "duration": float(self.duration), "h": float(self.h),
             "params": self.params.to_dict(),
             "gains": {k: {g: _jsonable(v) for g, v in d.items()} for k, d in self.gains.items()},
+            "backend": self.backend,
         }
 
 
@@ -265,7 +274,7 @@ def evaluate_chunk(spec: SweepSpec, controller_name: str, runs: Sequence[int]) -
     # gains designed for the sweep's nominal elevator (the stored defaults for the spec's one)
     ctrl = designed_controllers(spec.params, [controller_name],
                                 **dict(spec.gains.get(controller_name, {})))[controller_name]
-    batch = simulate_batch(cases, ctrl, on_divergence="mark")
+    batch = simulate_batch(cases, ctrl, on_divergence="mark", backend=spec.backend)
     return _result_rows(controller_name, samples, _batch_metrics(batch), spec.uncertainty)
 
 
@@ -447,8 +456,9 @@ def run_sweep(
         raise ValueError("resume needs an output file (out=/--out) to resume from")
     columns = sweep_columns(spec.uncertainty)
     check_support(spec)
-    # compile numba's laws here once (or load them): local workers then read the cache
-    warm_up()
+    # one backend for every worker, recorded in the meta file; numba's laws are compiled
+    # (or loaded) here once, so that local workers read the cache instead of compiling
+    spec = dataclasses.replace(spec, backend=warm_up(spec.backend))
     with contextlib.ExitStack() as stack:
         if executor is None:
             # open (or connect to) the executor before touching ``out``: an unreachable
@@ -495,7 +505,9 @@ def _run_sweep(indices, spec, executor, out, resume, columns, run_fn, retries, p
             if not mp.exists():
                 raise ValueError(f"--resume: {mp} is missing, so the settings of {out} "
                                  "cannot be checked; use another --out or drop --resume")
-            if json.loads(mp.read_text()) != json.loads(meta):
+            old = json.loads(mp.read_text())
+            old.setdefault("backend", "numpy")     # files from before backends were numpy
+            if old != json.loads(meta):
                 raise ValueError(f"--resume: {out} was written with different settings "
                                  f"(see {mp}); use another --out or drop --resume")
             writer = CsvAppender(out, columns)   # checks the header, drops a partial line

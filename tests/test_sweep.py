@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from elevator_analysis.backend import numba_available
 from elevator_analysis.distributions import Uncertainty, parse_distribution, sample_runs
 from elevator_analysis.errors import ElevatorAnalysisError
 from elevator_analysis.executors import (
@@ -192,6 +193,33 @@ def test_resume_refuses_other_settings(tmp_path):
     with pytest.raises(ValueError, match="different settings"):
         run_sweep(4, SweepSpec(seed=4, chunk_size=4), run_fn=fake_run, workers=1, out=out,
                   resume=True)
+
+
+def test_sweep_records_its_backend_and_resume_refuses_another(tmp_path, monkeypatch):
+    import dataclasses
+    import json
+
+    out = tmp_path / "s.csv"
+    monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "numpy")
+    res = run_sweep(4, SPEC, run_fn=fake_run, workers=1, out=out)
+    assert res.spec.backend == "numpy"            # resolved once, passed to every worker
+    meta = out.with_name(out.name + ".meta.json")
+    assert json.loads(meta.read_text())["backend"] == "numpy"
+    # a file written on one backend is not completed with another one's round-off
+    if numba_available():
+        with pytest.raises(ValueError, match="different settings"):
+            run_sweep(8, dataclasses.replace(SPEC, backend="numba"), run_fn=fake_run,
+                      workers=1, out=out, resume=True)
+    # meta files from before backends existed were written by the numpy code
+    doc = json.loads(meta.read_text())
+    del doc["backend"]
+    meta.write_text(json.dumps(doc))
+    assert run_sweep(8, SPEC, run_fn=fake_run, workers=1, out=out, resume=True).computed == 12
+
+
+def test_sweep_spec_refuses_an_unknown_backend():
+    with pytest.raises(ValueError, match="backend"):
+        SweepSpec(backend="cuda")
 
 
 def test_failed_chunk_is_retried(tmp_path):
