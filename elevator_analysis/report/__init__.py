@@ -95,9 +95,16 @@ def environment_info() -> dict[str, str]:
     import scipy
 
     from .. import __version__
+    from ..backend import resolve_backend
 
+    backend = resolve_backend()
+    if backend == "numba":
+        import numba
+
+        backend = f"numba {numba.__version__}"
     return {
         "elevator_analysis": __version__,
+        "simulation_backend": backend,
         "git_revision": _git_revision(),
         "python": platform.python_version(),
         "numpy": numpy.__version__,
