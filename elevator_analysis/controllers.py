@@ -92,6 +92,7 @@ from ._gainbase import GainsBase, gain
 from ._kernel_state import (
     FOSMC_KIND,
     LAW_ACTIVE,
+    LAW_D_HAT,
     LAW_GAIN_ROWS,
     LAW_K1,
     LAW_K2,
@@ -100,6 +101,7 @@ from ._kernel_state import (
     LAW_P1,
     LAW_P2,
     LAW_PHI,
+    LAW_S,
     LAW_STATE_ROWS,
     LAW_U_UNSAT,
     PISMC_KIND,
@@ -279,11 +281,22 @@ class SpeedController:
     @property
     def kernel(self) -> LawState:
         """The gains and state arrays that :func:`._laws.law_step` updates (after reset)."""
+        obs = self.observer
+        if obs is not None and obs.kernel is not self._k.observer:
+            # the observer was reset on its own since: step its new state, as before
+            self._k = self._k._replace(observer=obs.kernel)
         return self._k
 
     def kernel_parts(self, offset: int = 0) -> tuple[LawState, ...]:
         """This law as the part of a batch starting at run ``offset`` (for the simulator)."""
-        return (self._k._replace(lo=int(offset), hi=int(offset) + self.batch_size),)
+        return (self.kernel._replace(lo=int(offset), hi=int(offset) + self.batch_size),)
+
+    def sync_last(self) -> None:
+        """Set :attr:`last` (fresh arrays) from the law's state, e.g. after the simulator's
+        loop, which steps the state without calling :meth:`step`."""
+        st = self._k.state
+        self.last = {"s": st[LAW_S].copy(), "d_hat": st[LAW_D_HAT].copy(),
+                     "torque_unsat": st[LAW_U_UNSAT].copy()}
 
     def step(self, t: float, v_ref, a_ref, v_meas) -> np.ndarray:
         """One sample of the law.
@@ -307,9 +320,8 @@ class SpeedController:
         def batch(x):
             return np.broadcast_to(np.asarray(x, dtype=float), (B,))
 
-        u, s, d_hat = _laws.law_step(self._k, t, batch(v_ref), batch(a_ref), batch(v_meas))
-        self.last = {"s": s.copy(), "d_hat": d_hat.copy(),
-                     "torque_unsat": self._k.state[LAW_U_UNSAT].copy()}
+        u, _, _ = _laws.law_step(self.kernel, t, batch(v_ref), batch(a_ref), batch(v_meas))
+        self.sync_last()
         return u.copy()
 
     def to_dict(self) -> dict[str, Any]:

@@ -297,13 +297,18 @@ class FASMO:
 
     @property
     def d_hat(self) -> np.ndarray:
-        """Current estimate ``D̂`` [m/s²], shape (B,) (a view of the state)."""
-        return self._k.state[OBS_D_HAT]
+        """Current estimate ``D̂`` [m/s²], shape (B,) (a copy: the state is updated in place,
+        so a kept value must not change at the next step). Assigning sets the estimate."""
+        return self._k.state[OBS_D_HAT].copy()
+
+    @d_hat.setter
+    def d_hat(self, value) -> None:
+        self._k.state[OBS_D_HAT] = value
 
     @property
     def s(self) -> np.ndarray:
-        """``s_o = D̂_{k-1} − D^m_k`` of the last step [m/s²] (a view of the state)."""
-        return self._k.state[OBS_S]
+        """``s_o = D̂_{k-1} − D^m_k`` of the last step [m/s²] (a copy, like :attr:`d_hat`)."""
+        return self._k.state[OBS_S].copy()
 
     @property
     def error(self) -> np.ndarray | None:

@@ -128,7 +128,20 @@ class ControllerGroup:
                 last["torque_unsat"][sl] = part.controller.last.get("torque_unsat", u[sl])
             else:
                 last["torque_unsat"][sl] = part.state[LAW_U_UNSAT]
+        for c, _ in self.parts:             # the toolkit members' own ``last``, as before
+            if hasattr(c, "sync_last"):
+                c.sync_last()
         return u
+
+    def sync_last(self) -> None:
+        """Every member's and the group's :attr:`last` from the laws' state (after the
+        simulator's loop, which steps the state without calling :meth:`step`)."""
+        for (c, _), sl in zip(self.parts, self.slices, strict=True):
+            if hasattr(c, "sync_last"):
+                c.sync_last()
+            for key, value in c.last.items():
+                if key in self.last:
+                    self.last[key][sl] = value
 
     def per_run(self) -> list[tuple[str, dict, object]]:
         """``(name, gains dict, design)`` of each run's controller."""
@@ -418,6 +431,8 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
             if not store_signals and ride:
                 full["v_car"][k0:k1] = v_car
                 full["a_car"][k0:k1] = a_car
+    if hasattr(controller, "sync_last"):
+        controller.sync_last()          # ``last`` = the last sample, as a step() loop leaves it
     elapsed = _time.perf_counter() - t_start
 
     signals: dict[str, np.ndarray | None] = {k: None for k in keys}
