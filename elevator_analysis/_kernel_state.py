@@ -11,26 +11,72 @@ is the same for every run is broadcast), flags are ``bool``, counts ``int``. A b
 has no use for a field holds an empty array there (numba needs one type for all blocks).
 
 The per-run gains and states are packed as the rows of a few 2-D arrays, named by the
-row constants below, because every array in a tuple costs a reference count each time a
-compiled law passes the tuple on: measured 0.6 µs per call for sixty arrays against
-0.17 µs for ten, at one run.
+row constants ``OBS_*``, ``LAW_*`` and ``PL_*`` (defined in :mod:`._laws`), because every
+array in a tuple costs a reference count each time a compiled law passes the tuple on:
+measured 0.6 µs per call for sixty arrays against 0.17 µs for ten, at one run.
 """
 
 from __future__ import annotations
 
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
+from ._laws import (  # noqa: F401 - the layout lives beside the laws that use it
+    FOSMC_KIND,
+    LAW_ACTIVE,
+    LAW_D_HAT,
+    LAW_GAIN_ROWS,
+    LAW_K1,
+    LAW_K2,
+    LAW_K3,
+    LAW_K4,
+    LAW_MEMORY,
+    LAW_P1,
+    LAW_P2,
+    LAW_PHI,
+    LAW_S,
+    LAW_STATE_ROWS,
+    LAW_U,
+    LAW_U_UNSAT,
+    OBS_A_HB,
+    OBS_A_HG,
+    OBS_A_LIN,
+    OBS_A_PH,
+    OBS_A_PL,
+    OBS_CORR,
+    OBS_D_HAT,
+    OBS_ERROR,
+    OBS_GAIN_ROWS,
+    OBS_H2RATE,
+    OBS_HA,
+    OBS_HB,
+    OBS_HG,
+    OBS_KNOWN,
+    OBS_LIN,
+    OBS_PH,
+    OBS_PL,
+    OBS_S,
+    OBS_STATE_ROWS,
+    OBS_THETA_H,
+    PISMC_KIND,
+    PL_COULOMB,
+    PL_GRAVITY,
+    PL_INV_DU,
+    PL_INV_SMOOTHING,
+    PL_L1S,
+    PL_L2S,
+    PL_LAST,
+    PL_OFFSET,
+    PL_RADIUS,
+    PL_ROWS,
+    ExternalPart,
+)
+
 __all__ = ["SoeState", "ObserverState", "LawState", "PlantState", "Logs", "ExternalPart",
            "FOSMC_KIND", "PISMC_KIND", "empty_soe", "empty_observer", "uniform"]
-# and the row names OBS_*, LAW_*, PL_* of the packed arrays
-
-FOSMC_KIND = 0
-"""``LawState.kind`` of FOSMC (with or without observer)."""
-PISMC_KIND = 1
-"""``LawState.kind`` of PISMC."""
-
+# and the row names OBS_*, LAW_*, PL_* of the packed arrays, defined in ._laws: numba
+# freezes them into its compiled code and checks only that file's stamp for a stale cache
 
 class SoeState(NamedTuple):
     """Sum-of-exponentials Grünwald–Letnikov operator (``FractionalOperator`` "soe").
@@ -43,19 +89,6 @@ class SoeState(NamedTuple):
     decay: np.ndarray       # (n_exp,) per-sample decay of each exponential [-]
     coef: np.ndarray        # (n_exp + k0,) weight of each row, h^{-γ} included
     n_exp: int              # number of exponentials
-
-
-# Rows of ObserverState.gains
-OBS_LIN, OBS_HA, OBS_HB, OBS_HG, OBS_PH, OBS_PL, OBS_H2RATE = range(7)
-"""``1 + hα2``, ``hα2``, ``hβ2``, ``hγ2``, ``ϕ2``, ``φ2``, ``h²ϑ`` [s]."""
-OBS_A_LIN, OBS_A_HB, OBS_A_HG, OBS_A_PH, OBS_A_PL = range(7, 12)
-"""Auxiliary loop: ``α1``, ``β1``, ``γ1``, ``ϕ1 − 1``, ``φ1 − 1``."""
-OBS_GAIN_ROWS = 12
-# Rows of ObserverState.state
-OBS_D_HAT, OBS_S, OBS_CORR, OBS_KNOWN, OBS_THETA_H, OBS_ERROR = range(6)
-"""``D̂`` [m/s²]; ``s_o`` of the last step [m/s²]; ``D̂_k − D̂_{k−1}`` [m/s²];
-``D̂_{k−1} + (decay/hold) v_{k−1}`` [m/s²]; ``h Θ̂`` (+ 1e-300) [m/s²]; ``e_o`` [m/s]."""
-OBS_STATE_ROWS = 6
 
 
 class ObserverState(NamedTuple):
@@ -81,19 +114,6 @@ class ObserverState(NamedTuple):
     first: np.ndarray       # (1,) bool, True until the first measurement is seen
 
 
-# Rows of LawState.gains
-LAW_K1, LAW_K2, LAW_P1, LAW_P2, LAW_K3, LAW_K4, LAW_PHI = range(7)
-"""FOSMC: ``ρk1``, ``ρk2``, ``α1``, ``α2``, ``k3``, ``k4``, ``φ``; PISMC: ``k_p``, ``k_i``,
-unused, unused, ``k_i/k_p``, ``K``, ``φ`` (``φ`` floored at 1e-200) [m/s]."""
-LAW_GAIN_ROWS = 7
-# Rows of LawState.state
-LAW_U, LAW_ACTIVE, LAW_MEMORY, LAW_S, LAW_D_HAT, LAW_U_UNSAT = range(6)
-"""Torque held since the last sample [N·m]; 1 integrate / 0 frozen (anti-windup); FOSMC
-``I_{k−1}`` [m/s] or PISMC ``∫e dt`` [m]; last ``s`` [m/s]; last ``D̂`` [m/s²]; last torque
-before saturation [N·m]."""
-LAW_STATE_ROWS = 6
-
-
 class LawState(NamedTuple):
     """A speed controller acting on the runs ``[lo, hi)`` of a batch (FOSMC or PISMC)."""
 
@@ -114,14 +134,6 @@ class LawState(NamedTuple):
     integral: SoeState      # FOSMC: I^{α0}; PISMC: empty
     derivative: SoeState    # FOSMC "operator": D^{1−α0}; else empty
     observer: ObserverState  # FOSMC + FASMO; else empty
-
-
-# Rows of PlantState.params
-(PL_RADIUS, PL_INV_SMOOTHING, PL_COULOMB, PL_GRAVITY, PL_L1S, PL_L2S, PL_INV_DU, PL_OFFSET,
- PL_LAST) = range(9)
-"""``R`` [m]; ``1/ω_s`` [s/rad]; ``T_c`` [N·m]; ``T_g`` [N·m]; rope lengths at the bottom
-landing [m]; ``1/Δu`` and ``−u0/Δu`` of each run's grid; index of its last interval."""
-PL_ROWS = 9
 
 
 class PlantState(NamedTuple):
@@ -147,18 +159,6 @@ class Logs(NamedTuple):
     torque: np.ndarray
     d_hat: np.ndarray
     s: np.ndarray
-
-
-class ExternalPart(NamedTuple):
-    """A controller that is not one of the toolkit's laws, driving runs ``[lo, hi)``.
-
-    Any object with the block interface (``reset``, ``step(t, v_ref, a_ref, v_meas)``,
-    ``last``) runs through this; only the numpy backend can call it.
-    """
-
-    controller: Any
-    lo: int
-    hi: int
 
 
 def _f(n: int) -> np.ndarray:

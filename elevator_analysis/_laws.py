@@ -27,60 +27,76 @@ state (valid until the next call): callers that keep them copy them.
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import numpy as np
 
-from ._kernel_state import (
-    FOSMC_KIND,
-    LAW_ACTIVE,
-    LAW_D_HAT,
-    LAW_K1,
-    LAW_K2,
-    LAW_K3,
-    LAW_K4,
-    LAW_MEMORY,
-    LAW_P1,
-    LAW_P2,
-    LAW_PHI,
-    LAW_S,
-    LAW_U,
-    LAW_U_UNSAT,
-    OBS_A_HB,
-    OBS_A_HG,
-    OBS_A_LIN,
-    OBS_A_PH,
-    OBS_A_PL,
-    OBS_CORR,
-    OBS_D_HAT,
-    OBS_ERROR,
-    OBS_H2RATE,
-    OBS_HA,
-    OBS_HB,
-    OBS_HG,
-    OBS_KNOWN,
-    OBS_LIN,
-    OBS_PH,
-    OBS_PL,
-    OBS_S,
-    OBS_THETA_H,
-    PL_COULOMB,
-    PL_GRAVITY,
-    PL_INV_DU,
-    PL_INV_SMOOTHING,
-    PL_L1S,
-    PL_L2S,
-    PL_LAST,
-    PL_OFFSET,
-    PL_RADIUS,
-    ExternalPart,
-)
-
 _JIT = globals().get("_JIT", False)
+_CACHE = globals().get("_CACHE", True)
+
+# ------------------------------------------------------- layout of the packed state
+# The row names of the packed arrays of ._kernel_state (which re-exports them). They live in
+# this file because numba freezes them into the compiled laws and decides whether its disk
+# cache is stale from this file's stamp alone: a layout edited elsewhere would be served by
+# stale compiled code.
+FOSMC_KIND = 0
+"""``LawState.kind`` of FOSMC (with or without observer)."""
+PISMC_KIND = 1
+"""``LawState.kind`` of PISMC."""
+
+
+# Rows of ObserverState.gains
+OBS_LIN, OBS_HA, OBS_HB, OBS_HG, OBS_PH, OBS_PL, OBS_H2RATE = range(7)
+"""``1 + hα2``, ``hα2``, ``hβ2``, ``hγ2``, ``ϕ2``, ``φ2``, ``h²ϑ`` [s]."""
+OBS_A_LIN, OBS_A_HB, OBS_A_HG, OBS_A_PH, OBS_A_PL = range(7, 12)
+"""Auxiliary loop: ``α1``, ``β1``, ``γ1``, ``ϕ1 − 1``, ``φ1 − 1``."""
+OBS_GAIN_ROWS = 12
+# Rows of ObserverState.state
+OBS_D_HAT, OBS_S, OBS_CORR, OBS_KNOWN, OBS_THETA_H, OBS_ERROR = range(6)
+"""``D̂`` [m/s²]; ``s_o`` of the last step [m/s²]; ``D̂_k − D̂_{k−1}`` [m/s²];
+``D̂_{k−1} + (decay/hold) v_{k−1}`` [m/s²]; ``h Θ̂`` (+ 1e-300) [m/s²]; ``e_o`` [m/s]."""
+OBS_STATE_ROWS = 6
+
+
+# Rows of LawState.gains
+LAW_K1, LAW_K2, LAW_P1, LAW_P2, LAW_K3, LAW_K4, LAW_PHI = range(7)
+"""FOSMC: ``ρk1``, ``ρk2``, ``α1``, ``α2``, ``k3``, ``k4``, ``φ``; PISMC: ``k_p``, ``k_i``,
+unused, unused, ``k_i/k_p``, ``K``, ``φ`` (``φ`` floored at 1e-200) [m/s]."""
+LAW_GAIN_ROWS = 7
+# Rows of LawState.state
+LAW_U, LAW_ACTIVE, LAW_MEMORY, LAW_S, LAW_D_HAT, LAW_U_UNSAT = range(6)
+"""Torque held since the last sample [N·m]; 1 integrate / 0 frozen (anti-windup); FOSMC
+``I_{k−1}`` [m/s] or PISMC ``∫e dt`` [m]; last ``s`` [m/s]; last ``D̂`` [m/s²]; last torque
+before saturation [N·m]."""
+LAW_STATE_ROWS = 6
+
+
+# Rows of PlantState.params
+(PL_RADIUS, PL_INV_SMOOTHING, PL_COULOMB, PL_GRAVITY, PL_L1S, PL_L2S, PL_INV_DU, PL_OFFSET,
+ PL_LAST) = range(9)
+"""``R`` [m]; ``1/ω_s`` [s/rad]; ``T_c`` [N·m]; ``T_g`` [N·m]; rope lengths at the bottom
+landing [m]; ``1/Δu`` and ``−u0/Δu`` of each run's grid; index of its last interval."""
+PL_ROWS = 9
+
+
+class ExternalPart(NamedTuple):
+    """A controller that is not one of the toolkit's laws, driving runs ``[lo, hi)``.
+
+    Any object with the block interface (``reset``, ``step(t, v_ref, a_ref, v_meas)``,
+    ``last``) runs through this; only the numpy backend can call it.
+    """
+
+    controller: Any
+    lo: int
+    hi: int
+
+
 
 if _JIT:  # pragma: no cover - exercised in the numba copy of this module
     import numba
 
-    kernel = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
-    loop_kernel = numba.njit(cache=True, nogil=True, error_model="numpy")
+    kernel = numba.njit(cache=_CACHE, nogil=True, error_model="numpy", inline="always")
+    loop_kernel = numba.njit(cache=_CACHE, nogil=True, error_model="numpy")
 
     @kernel
     def weighted_rows(w, rows):

@@ -11,9 +11,11 @@ in one of two forms:
     The same source compiled by `numba <https://numba.pydata.org>`_ (``pip install
     "elevator-analysis[fast]"``). A single run is about ten times faster (the numpy
     backend pays numpy's call overhead at every sample); a large batch about as fast as
-    numpy. The first use on a machine compiles the loop (about 25 s) and caches it next
-    to the package (or in ``NUMBA_CACHE_DIR``); a new process then loads it in about a
-    second.
+    numpy. The first use on a machine compiles the loop (about 30 s) and caches it: in
+    ``NUMBA_CACHE_DIR`` when set, else next to the package, else in the user's cache
+    directory (``~/.cache``). A new process then loads it in about a second. With no
+    writable place at all, the laws are compiled in every process (a ``RuntimeWarning``
+    says so).
 ``"auto"`` (default)
     ``"numba"`` when numba is installed, else ``"numpy"``. The environment variable
     ``ELEVATOR_ANALYSIS_BACKEND`` (``numpy``, ``numba`` or ``auto``) sets the default.
@@ -40,6 +42,7 @@ import importlib.util
 import os
 import sys
 import threading
+import warnings
 from types import ModuleType
 
 from . import _laws
@@ -95,20 +98,37 @@ def resolve_backend(backend: str | None = None, *, foreign: str | None = None) -
     return backend
 
 
+def _exec_jit(cache: bool) -> ModuleType:
+    spec = importlib.util.spec_from_file_location(_JIT_NAME, _laws.__file__)
+    module = importlib.util.module_from_spec(spec)
+    module._JIT = True              # read by the source before anything is defined
+    module._CACHE = cache
+    sys.modules[_JIT_NAME] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[_JIT_NAME]
+        raise
+    return module
+
+
 def _load_jit() -> ModuleType:
     global _jit_module
     with _lock:
         if _jit_module is None:
-            spec = importlib.util.spec_from_file_location(_JIT_NAME, _laws.__file__)
-            module = importlib.util.module_from_spec(spec)
-            module._JIT = True            # read by the source before anything is defined
-            sys.modules[_JIT_NAME] = module
             try:
-                spec.loader.exec_module(module)
-            except BaseException:
-                del sys.modules[_JIT_NAME]
-                raise
-            _jit_module = module
+                _jit_module = _exec_jit(cache=True)
+            except RuntimeError as exc:
+                # numba finds no writable cache directory (read-only install, no writable
+                # home): compile in this process instead of failing the run
+                if "cannot cache" not in str(exc):
+                    raise
+                warnings.warn(
+                    "numba cannot cache the compiled laws here (no writable cache "
+                    "directory); they are compiled in every process, about 30 s. Set "
+                    "NUMBA_CACHE_DIR to a writable directory to cache them.",
+                    RuntimeWarning, stacklevel=3)
+                _jit_module = _exec_jit(cache=False)
     return _jit_module
 
 

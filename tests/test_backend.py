@@ -397,3 +397,50 @@ def test_cli_backend_numba_missing_is_one_line(capsys, monkeypatch):
                                       "--backend", "numba", "--json"])
     assert code == 2
     assert err.count("\n") == 1 and "elevator-analysis[fast]" in err
+
+
+# ------------------------------------------------------------------ 8. numba's cache
+def test_no_writable_cache_falls_back_to_compiling_with_a_warning(monkeypatch):
+    # numba raises "cannot cache function ...: no locator available" when it finds no
+    # writable cache directory (read-only install, read-only home); the backend then
+    # compiles without a cache instead of failing. (Checked for real once in a read-only
+    # mount namespace: a RuntimeWarning, then the run on numba; a real compile takes 30 s,
+    # so here the loader is stubbed.)
+    calls = []
+
+    def fake_exec(cache):
+        calls.append(cache)
+        if cache:
+            raise RuntimeError("cannot cache function 'weighted_rows': no locator available")
+        return "compiled-without-cache"
+
+    monkeypatch.setattr(backend_mod, "_jit_module", None)
+    monkeypatch.setattr(backend_mod, "_exec_jit", fake_exec)
+    with pytest.warns(RuntimeWarning, match="NUMBA_CACHE_DIR"):
+        assert backend_mod._load_jit() == "compiled-without-cache"
+    assert calls == [True, False]
+
+
+def test_other_load_errors_are_not_hidden(monkeypatch):
+    def fake_exec(cache):
+        raise RuntimeError("something else")
+
+    monkeypatch.setattr(backend_mod, "_jit_module", None)
+    monkeypatch.setattr(backend_mod, "_exec_jit", fake_exec)
+    with pytest.raises(RuntimeError, match="something else"):
+        backend_mod._load_jit()
+
+
+def test_the_packed_layout_is_defined_in_the_laws_file():
+    # numba freezes the row constants into its compiled code and checks only _laws.py's
+    # stamp for a stale cache: a layout defined in another file could be served stale
+    import re
+    from pathlib import Path
+
+    from elevator_analysis import _kernel_state, _laws
+
+    src = Path(_kernel_state.__file__).read_text()
+    assert not re.findall(r"^\(?(?:OBS|LAW|PL)_\w+[\w, ]*\)?\s*=", src, flags=re.M)
+    for name in dir(_kernel_state):
+        if re.fullmatch(r"(OBS|LAW|PL)_\w+|\w+_KIND", name):
+            assert getattr(_kernel_state, name) == getattr(_laws, name)
