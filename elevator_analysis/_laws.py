@@ -95,6 +95,8 @@ class ExternalPart(NamedTuple):
 if _JIT:  # pragma: no cover - exercised in the numba copy of this module
     import numba
 
+    # the laws are inlined into the time loop (run_chunk), which is the one entry point;
+    # error_model="numpy": a division by zero gives inf/NaN as in numpy, not an exception
     kernel = numba.njit(cache=_CACHE, nogil=True, error_model="numpy", inline="always")
     loop_kernel = numba.njit(cache=_CACHE, nogil=True, error_model="numpy")
 
