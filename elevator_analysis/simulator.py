@@ -33,7 +33,7 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from . import _laws
-from ._kernel_state import LAW_U_UNSAT, ExternalPart, Logs
+from ._kernel_state import ExternalPart, Logs
 from ._sim_metrics import OnlineMetrics, ride_metrics
 from .backend import laws as backend_laws
 from .backend import resolve_backend
@@ -119,18 +119,11 @@ class ControllerGroup:
         def batch(x):
             return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
 
-        u, last, parts = np.empty(B), self.last, self.kernel_parts()
-        _laws.control_step(parts, t, batch(v_ref), batch(a_ref), batch(v_meas),
+        u, last = np.empty(B), self.last
+        _laws.control_step(self.kernel_parts(), t, batch(v_ref), batch(a_ref), batch(v_meas),
                            u, last["s"], last["d_hat"])
-        for part in parts:
-            sl = slice(part.lo, part.hi)
-            if isinstance(part, ExternalPart):
-                last["torque_unsat"][sl] = part.controller.last.get("torque_unsat", u[sl])
-            else:
-                last["torque_unsat"][sl] = part.state[LAW_U_UNSAT]
-        for c, _ in self.parts:             # the toolkit members' own ``last``, as before
-            if hasattr(c, "sync_last"):
-                c.sync_last()
+        last["torque_unsat"][:] = u      # kept for a foreign member that reports none
+        self.sync_last()
         return u
 
     def sync_last(self) -> None:
