@@ -68,9 +68,9 @@ nominal 83 m/s² capacity) PISMC's surface ``k_p e + k_i ∫e`` reaches zero wit
 opposite error (−3.7 m/s overshoot, 1 s to recover, measured), while both FOSMC laws
 recover within 0.2 s. The paper's cases never saturate.
 
-Both laws are written once, in :mod:`elevator_analysis._laws` (``law_step``); ``step()``
-here and the simulator's compiled or numpy loop (:mod:`elevator_analysis.backend`) call that
-same function on the state each controller keeps.
+Every law is written once, as scalar numba code over one run's record, in
+:mod:`elevator_analysis._kernels` (``control_step``); ``step()`` here and the simulator's
+compiled loop call that same function on the records each controller keeps.
 
 Gains are frozen dataclasses (:class:`FOSMCGains`, :class:`PISMCGains`,
 :class:`~elevator_analysis.observer.ObserverGains`) whose fields may be floats or (B,) arrays;
@@ -87,38 +87,20 @@ from typing import Any
 
 import numpy as np
 
-from . import _laws
+from . import _kernels as K
 from ._gainbase import GainsBase, gain
-from ._kernel_state import (
-    FOSMC_KIND,
-    LAW_ACTIVE,
-    LAW_D_HAT,
-    LAW_GAIN_ROWS,
-    LAW_K1,
-    LAW_K2,
-    LAW_K3,
-    LAW_K4,
-    LAW_P1,
-    LAW_P2,
-    LAW_PHI,
-    LAW_S,
-    LAW_STATE_ROWS,
-    LAW_U_UNSAT,
-    PISMC_KIND,
-    LawState,
-    empty_observer,
-    empty_soe,
-    uniform,
-)
 from .fractional import FractionalOperator
 from .observer import FASMO, ObserverGains
-from .params import ElevatorParams
+from .params import GRAVITY, ElevatorParams
 
-__all__ = ["FOSMCGains", "PISMCGains", "SpeedController", "FOSMC", "PISMC", "controller",
-           "CONTROLLER_NAMES"]
+__all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "FOSMC", "PISMC", "PI",
+           "controller", "CONTROLLER_NAMES"]
 
-CONTROLLER_NAMES = ("fosmc-obs", "fosmc", "pismc")
+CONTROLLER_NAMES = ("fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi")
 """Names accepted by :func:`controller`."""
+
+OBSERVER_NAMES = ("fosmc-obs", "pismc-obs")
+"""The names of the controllers with the FASMO observer."""
 
 # floor of |s| in k/max(|s|, φ): small enough never to matter, large enough that k/_TINY
 # stays finite for any gain below 1e100 (so k·s/max(|s|, φ) is 0, not inf·0, at s = 0)
@@ -188,9 +170,12 @@ class PISMCGains(GainsBase):
     integral_gain : float
         ``k_i`` [s⁻¹], > 0. On the surface ``ė = −(k_i/k_p) e``.
     switching_gain : float
-        ``K`` [m/s²], > 0: gain of ``sgn(s)``; must exceed ``|D|``.
+        ``K`` [m/s²], > 0: gain of ``sgn(s)``; must exceed ``|D|`` (without observer).
     boundary_layer : float
         ``φ`` [m/s], ≥ 0: ``sgn(s)`` → ``sat(s/φ)``; 0 (default) is pure ``sgn``.
+    reaching_gain : float
+        ``λ`` [s⁻¹], ≥ 0: gain of the continuous reaching term ``λ s`` (the counterpart of
+        FOSMC's ``k3|s|^{1/2}s``); on the nominal model ``ṡ = −k_p(K sat(s/φ) + λ s + D − D̂)``.
 
     Examples
     --------
@@ -204,6 +189,40 @@ class PISMCGains(GainsBase):
     integral_gain: float = gain(7.972, "k_i", "s^-1", 0.0, None)
     switching_gain: float = gain(38.11, "K", "m/s²", 0.0, None)
     boundary_layer: float = gain(0.0, "φ", "m/s", 0.0, None, low_inclusive=True)
+    reaching_gain: float = gain(0.0, "λ", "s^-1", 0.0, None, low_inclusive=True)
+
+
+@dataclass(frozen=True, eq=False)
+class PIGains(GainsBase):
+    """Gains of the industrial PI speed controller (issue 12).
+
+    The law is ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(weighed payload)`` on the
+    rim-speed error ``e``, with conditional-integration anti-windup.
+
+    Attributes
+    ----------
+    proportional_gain : float
+        ``k_p`` [s⁻¹], > 0: the speed loop's bandwidth on the design model.
+    integral_gain : float
+        ``k_i`` [s⁻²], ≥ 0.
+
+    Examples
+    --------
+    >>> PIGains(proportional_gain=10.0).proportional_gain
+    10.0
+    >>> PIGains(integral_gain=-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: integral_gain (k_i) must be in [0, inf) s^-2, got -1.0
+    """
+
+    proportional_gain: float = gain(7.972, "k_p", "s^-1", 0.0, None)
+    integral_gain: float = gain(15.89, "k_i", "s^-2", 0.0, None, low_inclusive=True)
+
+
+GAINS_CLASSES = {"fosmc-obs": FOSMCGains, "fosmc": FOSMCGains, "pismc": PISMCGains,
+                 "pismc-obs": PISMCGains, "pi": PIGains}
+"""The gains class of each controller name."""
 
 
 def _as_batch(x, B: int) -> np.ndarray:
@@ -263,40 +282,59 @@ class SpeedController:
             self.observer.reset(B, h, v0=None)
         self.last = {"s": np.zeros(B), "d_hat": np.zeros(B), "torque_unsat": np.zeros(B)}
         p = self.design
-        gains = np.zeros((LAW_GAIN_ROWS, B))
-        fields = self._law_fields(B, float(h), gains)
-        state = np.zeros((LAW_STATE_ROWS, B))
-        state[LAW_ACTIVE] = 1.0                  # 1: integrate, 0: frozen (anti-windup)
-        self._k = LawState(
-            lo=0, hi=B, a=p.viscous_friction / p.sheave_inertia, inv_b=1.0 / p.control_gain,
-            tmax=float(p.torque_limit), inv_h=1.0 / h, h=float(h),
-            has_observer=self.observer is not None, gains=gains, state=state,
-            observer=(self.observer.kernel if self.observer is not None
-                      else empty_observer(B)),
-            **fields)
+        c = K.records(K.CONTROLLER_DTYPE, B)
+        c.a = p.viscous_friction / p.sheave_inertia
+        c.inv_b = 1.0 / p.control_gain
+        c.tmax = float(p.torque_limit)
+        c.h, c.inv_h = float(h), 1.0 / h
+        c.has_observer = self.observer is not None
+        c.active = 1.0                              # 1: integrate, 0: frozen (anti-windup)
+        ops = self._law_fields(c, B, float(h))
+        self._ctrl = c
+        # the two operator slots of each run: rows (state, decay, coef) of the longest one
+        rows = max([1] + [coef.shape[0] for _, coef, _ in ops])
+        self._ops = np.zeros((B, 2, 3, rows))
+        self._nexp = np.zeros((B, 2), dtype=np.int64)
+        self._nrows = np.zeros((B, 2), dtype=np.int64)
+        for j, (decay, coef, m) in enumerate(ops):
+            self._ops[:, j, 1, :decay.shape[0]] = decay
+            self._ops[:, j, 2, :coef.shape[0]] = coef
+            self._nexp[:, j] = m
+            self._nrows[:, j] = coef.shape[0]
 
-    def _law_fields(self, B: int, h: float, gains: np.ndarray) -> dict:  # pragma: no cover
+    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:  # pragma: no cover
         raise NotImplementedError
 
-    @property
-    def kernel(self) -> LawState:
-        """The gains and state arrays that :func:`._laws.law_step` updates (after reset)."""
-        obs = self.observer
-        if obs is not None and obs.kernel is not self._k.observer:
-            # the observer was reset on its own since: step its new state, as before
-            self._k = self._k._replace(observer=obs.kernel)
-        return self._k
+    def _observer_records(self) -> np.recarray:
+        if self.observer is not None:
+            return self.observer.records
+        return K.records(K.OBSERVER_DTYPE, self.batch_size)
 
-    def kernel_parts(self, offset: int = 0) -> tuple[LawState, ...]:
-        """This law as the part of a batch starting at run ``offset`` (for the simulator)."""
-        return (self.kernel._replace(lo=int(offset), hi=int(offset) + self.batch_size),)
+    def kernel_records(self) -> tuple:
+        """``(controller, observer, operators, n_exp, rows)``: the per-run records and arrays
+        that :func:`._kernels.control_step` updates (after :meth:`reset`).
+
+        ``controller`` and ``observer`` are ``recarray`` (B,) of
+        :data:`._kernels.CONTROLLER_DTYPE` and :data:`._kernels.OBSERVER_DTYPE` (zeros
+        without observer); ``operators`` (B, 2, 3, rows) the state, decay and weights of the
+        fractional operators; ``n_exp`` and ``rows`` (B, 2) their sizes.
+        """
+        return self._ctrl, self._observer_records(), self._ops, self._nexp, self._nrows
+
+    def load_records(self, ctrl, obs, ops) -> None:
+        """Take back the state of this controller's runs from a batch's records (the
+        simulator runs them in its own arrays); sets :attr:`last`."""
+        self._ctrl[:] = ctrl
+        if self.observer is not None:
+            self.observer.records[:] = obs
+        self._ops[...] = ops[:, :, :, :self._ops.shape[3]]
+        self.sync_last()
 
     def sync_last(self) -> None:
-        """Set :attr:`last` (fresh arrays) from the law's state, e.g. after the simulator's
-        loop, which steps the state without calling :meth:`step`."""
-        st = self._k.state
-        self.last = {"s": st[LAW_S].copy(), "d_hat": st[LAW_D_HAT].copy(),
-                     "torque_unsat": st[LAW_U_UNSAT].copy()}
+        """Set :attr:`last` (fresh arrays) from the law's state."""
+        c = self._ctrl
+        self.last = {"s": np.array(c.s), "d_hat": np.array(c.d_hat),
+                     "torque_unsat": np.array(c.u_unsat)}
 
     def step(self, t: float, v_ref, a_ref, v_meas) -> np.ndarray:
         """One sample of the law.
@@ -313,16 +351,21 @@ class SpeedController:
         Returns
         -------
         ndarray (B,)
-            Saturated torque ``u_k`` [N·m] to hold over ``[t_k, t_{k+1}]`` (a new array).
+            Saturated torque ``u_k`` [N·m] to hold over ``[t_k, t_{k+1}]`` (a new array). The
+            observer (if any) is fed this controller's own last torque (the simulator feeds
+            it the torque the drive applied).
         """
         B = self.batch_size
 
         def batch(x):
-            return np.broadcast_to(np.asarray(x, dtype=float), (B,))
+            return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
 
-        u, _, _ = _laws.law_step(self.kernel, t, batch(v_ref), batch(a_ref), batch(v_meas))
+        ctrl, obs, ops, nexp, nrows = self.kernel_records()
+        u = np.empty(B)
+        K.control_batch(ctrl, obs, ops, nexp, nrows, batch(v_ref), batch(a_ref),
+                        batch(v_meas), np.array(ctrl.u), u)
         self.sync_last()
-        return u.copy()
+        return u
 
     def to_dict(self) -> dict[str, Any]:
         """``{"name", "gains", "observer"}`` (observer gains or ``None``).
@@ -373,22 +416,23 @@ class FOSMC(SpeedController):
         self.derivative = derivative
         self.name = "fosmc" if observer is None else "fosmc-obs"
 
-    def _law_fields(self, B: int, h: float, gains: np.ndarray) -> dict:
+    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
         g = self.gains
         a0 = g.surface_order
-        integral = FractionalOperator(-a0, h, "soe", check_finite=False).kernel_state(B)
-        derivative = (FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
-                      .kernel_state(B) if self.derivative == "operator" else empty_soe(B))
-        gains[LAW_K1] = g.surface_weight * g.low_power_gain        # ρ folded in
-        gains[LAW_K2] = g.surface_weight * g.high_power_gain
-        gains[LAW_P1] = g.low_power_exponent
-        gains[LAW_P2] = g.high_power_exponent
-        gains[LAW_K3] = g.reaching_gain
-        gains[LAW_K4] = g.switching_gain
-        gains[LAW_PHI] = np.maximum(g.boundary_layer, _TINY)
-        return dict(kind=FOSMC_KIND, operator_derivative=self.derivative == "operator",
-                    p1u=uniform(gains[LAW_P1]), p2u=uniform(gains[LAW_P2]),
-                    integral=integral, derivative=derivative)
+        ops = [FractionalOperator(-a0, h, "soe", check_finite=False).kernel_arrays()]
+        if self.derivative == "operator":
+            ops.append(FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
+                       .kernel_arrays())
+        c.kind = K.FOSMC
+        c.operator_derivative = self.derivative == "operator"
+        c.k1 = np.multiply(g.surface_weight, g.low_power_gain)      # ρ folded in
+        c.k2 = np.multiply(g.surface_weight, g.high_power_gain)
+        c.p1 = g.low_power_exponent
+        c.p2 = g.high_power_exponent
+        c.k3 = g.reaching_gain
+        c.k4 = g.switching_gain
+        c.phi = np.maximum(g.boundary_layer, _TINY)
+        return ops
 
 
 class PISMC(SpeedController):
@@ -399,7 +443,10 @@ class PISMC(SpeedController):
     gains : PISMCGains, optional
         Controller gains; defaults to :class:`PISMCGains`.
     design : ElevatorParams, optional
-        Nominal elevator of the law (nominal by default).
+        Nominal elevator of the law (nominal by default; the observer's when it has one).
+    observer : FASMO or None
+        Disturbance observer whose ``D̂`` is compensated (``−D̂/b``): ``"pismc-obs"``, the
+        ablation that separates the observer's contribution from the fractional surface's.
 
     Examples
     --------
@@ -408,26 +455,86 @@ class PISMC(SpeedController):
     >>> c.reset(1, 1e-3)
     >>> float(c.step(0.0, np.ones(1), np.zeros(1), np.zeros(1))[0]) > 0
     True
+    >>> controller("pismc-obs").observer is not None
+    True
     """
 
-    name = "pismc"
-
-    def __init__(self, gains: PISMCGains | None = None, design: ElevatorParams | None = None):
+    def __init__(self, gains: PISMCGains | None = None, design: ElevatorParams | None = None,
+                 observer: FASMO | None = None):
         gains = PISMCGains() if gains is None else gains
         if not isinstance(gains, PISMCGains):
             raise ValueError(f"gains must be PISMCGains, got {type(gains).__name__}")
-        super().__init__(gains, design, None)
+        super().__init__(gains, design, observer)
+        self.name = "pismc" if observer is None else "pismc-obs"
 
-    def _law_fields(self, B: int, h: float, gains: np.ndarray) -> dict:
+    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
         g = self.gains
-        gains[LAW_K1] = g.proportional_gain
-        gains[LAW_K2] = g.integral_gain
-        gains[LAW_K3] = g.integral_gain / g.proportional_gain
-        gains[LAW_K4] = g.switching_gain
-        gains[LAW_PHI] = np.maximum(g.boundary_layer, _TINY)
-        nan = float("nan")
-        return dict(kind=PISMC_KIND, operator_derivative=False, p1u=nan, p2u=nan,
-                    integral=empty_soe(B), derivative=empty_soe(B))
+        c.kind = K.PISMC
+        c.k1 = g.proportional_gain
+        c.k2 = g.integral_gain
+        c.k3 = np.divide(g.integral_gain, g.proportional_gain)
+        c.k4 = g.switching_gain
+        c.phi = np.maximum(g.boundary_layer, _TINY)
+        c.lam = g.reaching_gain
+        return []
+
+
+class PI(SpeedController):
+    """Industrial PI speed controller: the baseline a real elevator drive ships (issue 12).
+
+    ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(m_w)`` on the rim-speed error
+    ``e = v_ref − v``: a PI loop, the reference-acceleration feed-forward ``J_eq a_ref/R``
+    and a gravity pre-torque from the load-weighing signal, with conditional-integration
+    anti-windup like the sliding-mode laws. ``J_eq = J + R²(m_car + m_load + m_w)`` is the
+    whole inertia reflected to the sheave on the **design** model. The load-weighing signal
+    ``m_w`` is, for now, each run's true payload (``weighed_payload``, set by the simulator
+    from the case; issue 15 adds the weighing error); the gravity pre-torque is
+    ``(m_car,empty + m_w − m_cwt) g R`` on the design model.
+
+    Parameters
+    ----------
+    gains : PIGains, optional
+        Controller gains; defaults to :class:`PIGains`.
+    design : ElevatorParams, optional
+        Nominal elevator of the law (nominal by default).
+
+    Attributes
+    ----------
+    weighed_payload : ndarray (B,) or float
+        Load-weighing signal [kg] used by the next :meth:`reset` (default: the design's
+        payload; :func:`~elevator_analysis.simulator.simulate_batch` sets each case's).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> c = controller("pi")
+    >>> c.reset(1, 1e-3)
+    >>> u = c.step(0.0, np.zeros(1), np.zeros(1), np.zeros(1))   # at rest: the pre-torque
+    >>> bool(np.isclose(u[0], c.design.gravity_torque))
+    True
+    """
+
+    name = "pi"
+
+    def __init__(self, gains: PIGains | None = None, design: ElevatorParams | None = None):
+        gains = PIGains() if gains is None else gains
+        if not isinstance(gains, PIGains):
+            raise ValueError(f"gains must be PIGains, got {type(gains).__name__}")
+        super().__init__(gains, design, None)
+        self.weighed_payload = None
+
+    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
+        g, p = self.gains, self.design
+        m_w = p.payload if self.weighed_payload is None else self.weighed_payload
+        m_w = np.broadcast_to(np.asarray(m_w, dtype=float), (B,))
+        R = p.sheave_radius
+        reflected = p.car_total_mass - p.payload + p.counterweight_mass
+        c.kind = K.PI
+        c.k1 = g.proportional_gain
+        c.k2 = g.integral_gain
+        c.inertia_ff = (p.sheave_inertia + R * R * (reflected + m_w)) / R
+        c.pre_torque = (p.car_total_mass - p.payload + m_w - p.counterweight_mass) * GRAVITY * R
+        return []
 
 
 # ---------------------------------------------------------------------- factory
@@ -464,14 +571,16 @@ def controller(name: str, *, gains=None, observer_gains=None,
 
     Parameters
     ----------
-    name : {"fosmc-obs", "fosmc", "pismc"}
-        FOSMC with the FASMO observer, FOSMC alone (paper benchmark 1), PISMC (benchmark 2).
-    gains : FOSMCGains, PISMCGains, mapping or path, optional
+    name : {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
+        FOSMC with the FASMO observer, FOSMC alone (paper benchmark 1), PISMC (benchmark 2),
+        PISMC with the FASMO observer (the ablation), the industrial PI baseline.
+    gains : FOSMCGains, PISMCGains, PIGains, mapping or path, optional
         The controller's gains (a mapping of field names, missing ones taking the designed
         defaults), or a gains file (JSON/TOML, :func:`elevator_analysis.gains.load_gains`)
-        whose ``name`` entry is used (with its observer gains for ``"fosmc-obs"``).
+        whose ``name`` entry is used (with its observer gains for ``"fosmc-obs"`` and
+        ``"pismc-obs"``).
     observer_gains : ObserverGains or mapping, optional
-        Observer gains for ``"fosmc-obs"``.
+        Observer gains for ``"fosmc-obs"`` and ``"pismc-obs"``.
     design : ElevatorParams, optional
         Nominal elevator used by the law (nominal by default). The defaults are the gains
         designed for the nominal elevator.
@@ -495,17 +604,18 @@ def controller(name: str, *, gains=None, observer_gains=None,
     'fosmc'
     >>> controller("pismc", switching_gain=30.0).gains.switching_gain
     30.0
-    >>> controller("lqr")
+    >>> controller("lqr")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: unknown controller 'lqr'; valid names: ['fosmc-obs', 'fosmc', 'pismc']
+    ValueError: unknown controller 'lqr'; valid names: ['fosmc-obs', 'fosmc', 'pismc', ...]
     """
     from .gains import default_gains, load_gains
 
     if name not in CONTROLLER_NAMES:
         raise ValueError(f"unknown controller {name!r}; valid names: {list(CONTROLLER_NAMES)}")
     base = default_gains()[name]
-    ctrl_cls = PISMCGains if name == "pismc" else FOSMCGains
+    ctrl_cls = GAINS_CLASSES[name]
+    has_observer = name in OBSERVER_NAMES
     if isinstance(gains, (str, os.PathLike)):
         entry = load_gains(gains).get(name)
         if entry is None:
@@ -513,19 +623,21 @@ def controller(name: str, *, gains=None, observer_gains=None,
         gains = entry["gains"]
         if observer_gains is None:
             observer_gains = entry.get("observer")
-    if name != "fosmc-obs" and observer_gains is not None:
-        raise ValueError(f"observer_gains only apply to 'fosmc-obs', not {name!r}")
-    classes = (FOSMCGains, ObserverGains) if name == "fosmc-obs" else (ctrl_cls,)
+    if not has_observer and observer_gains is not None:
+        raise ValueError(f"observer_gains only apply to {list(OBSERVER_NAMES)}, not {name!r}")
+    classes = (ctrl_cls, ObserverGains) if has_observer else (ctrl_cls,)
     parts = _split_overrides(name, overrides, classes)
     g = _coerce(gains, ctrl_cls, "gains", base["gains"])
     if parts[0]:
         g = g.replace(**parts[0])
-    if name == "pismc":
-        return PISMC(g, design=design)
     obs = None
-    if name == "fosmc-obs":
+    if has_observer:
         og = _coerce(observer_gains, ObserverGains, "observer_gains", base["observer"])
         if parts[1]:
             og = og.replace(**parts[1])
         obs = FASMO(og, design=design)
+    if name == "pi":
+        return PI(g, design=design)
+    if name.startswith("pismc"):
+        return PISMC(g, design=design, observer=obs)
     return FOSMC(g, observer=obs, design=design)

@@ -96,6 +96,22 @@ class SerialExecutor(cf.Executor):
         return fut
 
 
+def _process_pool(workers: int) -> cf.ProcessPoolExecutor:
+    """A process pool; forked workers unless this process already started numba's thread
+    pool (a batch of several runs), after which a fork is unsafe with GNU OpenMP: then
+    ``forkserver`` workers, which load the compiled loop from numba's disk cache."""
+    try:
+        from numba.np.ufunc import parallel
+        started = bool(getattr(parallel, "_is_initialized", False))
+    except ImportError:  # pragma: no cover - numba is a dependency
+        started = False
+    if not started:
+        return cf.ProcessPoolExecutor(max_workers=workers)
+    import multiprocessing as mp
+
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("forkserver"))
+
+
 class RestartingProcessPool(cf.Executor):
     """A :class:`~concurrent.futures.ProcessPoolExecutor` that replaces itself when broken.
 
@@ -112,7 +128,7 @@ class RestartingProcessPool(cf.Executor):
 
     def __init__(self, max_workers: int):
         self.max_workers = int(max_workers)
-        self._pool = cf.ProcessPoolExecutor(max_workers=self.max_workers)
+        self._pool = _process_pool(self.max_workers)
         self.restarts = 0
 
     def submit(self, fn, /, *args, **kwargs) -> cf.Future:  # noqa: D102
@@ -122,7 +138,7 @@ class RestartingProcessPool(cf.Executor):
             return self._pool.submit(fn, *args, **kwargs)
         except BrokenProcessPool:
             self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = cf.ProcessPoolExecutor(max_workers=self.max_workers)
+            self._pool = _process_pool(self.max_workers)
             self.restarts += 1
             return self._pool.submit(fn, *args, **kwargs)
 

@@ -131,14 +131,13 @@ import numpy as np
 from scipy.signal import fftconvolve
 from scipy.special import gammaln, rgamma
 
-from elevator_analysis import _laws
+from elevator_analysis import _kernels
 from elevator_analysis._fractional_kernels import (
     cq_starting_weights,
     cq_weights,
     gl_weights,
     soe_kernel,
 )
-from elevator_analysis._kernel_state import SoeState
 from elevator_analysis._oustaloup import (
     oustaloup,
     oustaloup_accuracy,
@@ -413,11 +412,12 @@ class FractionalOperator:
         shape = shape or (1,)
         if self.method == "soe":
             m, k0 = self.n_exp, self._kern.k0
-            self._state = _zeros(m + k0, shape)
-            # writable copies: the kernels' cached arrays are read-only, and numba types a
-            # read-only array differently
-            self._soe = SoeState(self._state, np.array(self._kern.decay, dtype=float),
-                                 np.array(self._coef, dtype=float), int(m))
+            # one row per signal of the batch, the exponentials then the newest k0 samples
+            # (the scalar law of _kernels.soe_step runs on each row)
+            self._state = np.zeros(shape + (m + k0,))
+            # writable copies: the kernels' cached arrays are read-only
+            self._decay = np.array(self._kern.decay, dtype=float)
+            self._coefs = np.array(self._coef, dtype=float)
             self._sums = [np.zeros(shape) for _ in range(self._n_sums)]
             self._push = self._push_soe
         elif self.method == "full":
@@ -433,25 +433,29 @@ class FractionalOperator:
 
     # ------------------------------------------------------------------ kernels
     def _push_soe(self, x):
-        y = _laws.soe_step(self._soe, x)        # the one law of the operator
+        x = np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float),
+                                                 self._state.shape[:1]))
+        y = np.empty(x.shape[0])
+        _kernels.soe_batch(self._state, self._decay, self._coefs, self.n_exp,
+                           self._state.shape[1], x, y)      # the one law of the operator
         for acc in self._sums:
             acc += y
             y = acc.copy()
         return y
 
-    def kernel_state(self, batch_size: int) -> SoeState:
-        """Reset, fix the batch to ``(batch_size,)`` and return the state the laws step.
+    def kernel_arrays(self) -> tuple[np.ndarray, np.ndarray, int]:
+        """``(decay, coef, n_exp)`` of the ``"soe"`` law (:func:`._kernels.soe_step`).
 
-        For the controllers, which step the operator inside :mod:`._laws` (one call per
-        sample, for either backend). Only ``"soe"`` operators of order in (-1, 1] have one;
-        :attr:`steps` does not count the samples stepped this way.
+        For the controllers, which step the operator inside their compiled law: ``decay``
+        (n_exp,) per-sample decay of each exponential, ``coef`` (n_exp + k0,) the weight of
+        each state row (``h^{-γ}`` included). Only ``"soe"`` operators of order in (-1, 1]
+        have them.
         """
         if self.method != "soe" or self._n_sums:
-            raise ValueError("kernel_state needs method 'soe' and an order in (-1, 1], got "
+            raise ValueError("kernel_arrays needs method 'soe' and an order in (-1, 1], got "
                              f"method {self.method!r}, order {self.order:g}")
-        self.reset()
-        self._start((int(batch_size),))
-        return self._soe
+        return (np.array(self._kern.decay, dtype=float), np.array(self._coef, dtype=float),
+                int(self.n_exp))
 
     def _push_full(self, x):
         n = self.steps

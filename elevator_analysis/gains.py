@@ -70,7 +70,13 @@ from typing import Any
 
 import numpy as np
 
-from .controllers import CONTROLLER_NAMES, FOSMCGains, PISMCGains
+from .controllers import (
+    CONTROLLER_NAMES,
+    GAINS_CLASSES,
+    OBSERVER_NAMES,
+    FOSMCGains,
+    PISMCGains,
+)
 from .io import atomic_write_text
 from .observer import ObserverGains
 from .params import ElevatorParams
@@ -385,7 +391,20 @@ _DEFAULTS: dict[str, dict[str, dict[str, float]]] = {
     },
     "pismc": {
         "gains": {"proportional_gain": 1.0, "integral_gain": 7.972, "switching_gain": 38.11,
-                   "boundary_layer": 0.0},
+                   "boundary_layer": 0.0, "reaching_gain": 0.0},
+    },
+    "pismc-obs": {
+        "gains": {"proportional_gain": 1.0, "integral_gain": 7.972, "switching_gain": 0.8678,
+                   "boundary_layer": 0.0, "reaching_gain": 0.0},
+        "observer": {"error_high_gain": 55.12, "error_low_gain": 10.72,
+                      "error_linear_gain": 39.86, "error_high_exponent": 2.0,
+                      "error_low_exponent": 0.5, "estimate_high_gain": 55.12,
+                      "estimate_low_gain": 10.72, "estimate_linear_gain": 39.86,
+                      "estimate_high_exponent": 2.0, "estimate_low_exponent": 0.5,
+                      "adaptation_rate": 7.972, "adaptive_gain_initial": 0.0},
+    },
+    "pi": {
+        "gains": {"proportional_gain": 39.86, "integral_gain": 317.8},
     },
 }
 
@@ -454,8 +473,8 @@ def gain_set_to_dict(gain_set: Mapping[str, Mapping[str, Any]]) -> dict[str, Any
 def _entry_classes(name: str):
     if name not in CONTROLLER_NAMES:
         raise ValueError(f"unknown controller {name!r} in gains; valid: {list(CONTROLLER_NAMES)}")
-    return {"gains": PISMCGains if name == "pismc" else FOSMCGains,
-            **({"observer": ObserverGains} if name == "fosmc-obs" else {})}
+    return {"gains": GAINS_CLASSES[name],
+            **({"observer": ObserverGains} if name in OBSERVER_NAMES else {})}
 
 
 def gains_from_dict(d: Mapping[str, Any]):

@@ -63,9 +63,9 @@ difference quotient: ``s_k = (e_k − e_{k-1})/h + G_1(e_{k-1}) e_k``.
 
 Units: ``D``, ``D̂`` and ``s_o`` in m/s², ``Θ̂`` in m/s³, ``e_o`` in m/s.
 
-The update is written once, as ``observer_step`` in :mod:`elevator_analysis._laws`;
-:meth:`FASMO.step` and the simulator (numpy or numba, :mod:`elevator_analysis.backend`)
-both call it on the state this class keeps.
+The update is written once, as ``observer_step`` in :mod:`elevator_analysis._kernels`
+(scalar numba code over one run's record); :meth:`FASMO.step` and the simulator's compiled
+loop both call it on the records this class keeps.
 """
 
 from __future__ import annotations
@@ -75,32 +75,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _laws
+from . import _kernels as K
 from ._gainbase import GainsBase, gain
-from ._kernel_state import (
-    OBS_A_HB,
-    OBS_A_HG,
-    OBS_A_LIN,
-    OBS_A_PH,
-    OBS_A_PL,
-    OBS_CORR,
-    OBS_D_HAT,
-    OBS_ERROR,
-    OBS_GAIN_ROWS,
-    OBS_H2RATE,
-    OBS_HA,
-    OBS_HB,
-    OBS_HG,
-    OBS_KNOWN,
-    OBS_LIN,
-    OBS_PH,
-    OBS_PL,
-    OBS_S,
-    OBS_STATE_ROWS,
-    OBS_THETA_H,
-    ObserverState,
-    uniform,
-)
 from .params import ElevatorParams
 
 __all__ = ["ObserverGains", "FASMO"]
@@ -263,62 +239,60 @@ class FASMO:
         def arr(x):
             return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
 
-        aux = self.auxiliary
-        gains = np.zeros((OBS_GAIN_ROWS, B))
-        gains[OBS_LIN] = 1.0 + h * g.estimate_linear_gain
-        gains[OBS_HA] = h * g.estimate_linear_gain
-        gains[OBS_HB] = h * g.estimate_high_gain
-        gains[OBS_HG] = h * g.estimate_low_gain
-        gains[OBS_PH] = g.estimate_high_exponent
-        gains[OBS_PL] = g.estimate_low_exponent
-        gains[OBS_H2RATE] = h * h * g.adaptation_rate
-        gains[OBS_A_LIN] = g.error_linear_gain
-        gains[OBS_A_HB] = g.error_high_gain
-        gains[OBS_A_HG] = g.error_low_gain
-        gains[OBS_A_PH] = g.error_high_exponent - 1.0
-        gains[OBS_A_PL] = g.error_low_exponent - 1.0
-        state = np.zeros((OBS_STATE_ROWS, B))
+        o = K.records(K.OBSERVER_DTYPE, B)
+        o.c_v, o.c_vp, o.b, o.h = 1.0 / hold, decay / hold, float(b), float(h)
+        o.explicit = self.scheme == "explicit"
+        o.auxiliary = self.auxiliary
+        o.first = v0 is None
+        o.lin = 1.0 + h * g.estimate_linear_gain
+        o.ha = h * g.estimate_linear_gain
+        o.hb = h * g.estimate_high_gain
+        o.hg = h * g.estimate_low_gain
+        o.ph = g.estimate_high_exponent
+        o.pl = g.estimate_low_exponent
+        o.h2rate = h * h * g.adaptation_rate
+        o.a_lin = g.error_linear_gain
+        o.a_hb = g.error_high_gain
+        o.a_hg = g.error_low_gain
+        o.a_ph = np.asarray(g.error_high_exponent) - 1.0
+        o.a_pl = np.asarray(g.error_low_exponent) - 1.0
         v_prev = np.zeros(B) if v0 is None else arr(v0)
         # s = D̂ − D^m = D̂ − v/hold + (decay/hold) v_prev + b u_prev
-        state[OBS_KNOWN] = state[OBS_D_HAT] + v_prev * (decay / hold)
+        o.known = o.d_hat + v_prev * (decay / hold)
         # h·Θ̂ (+ tiny so that the denominator stays positive)
-        state[OBS_THETA_H] = h * g.adaptive_gain_initial + _TINY
-        self._k = ObserverState(
-            c_v=1.0 / hold, c_vp=decay / hold, b=float(b), h=float(h),
-            explicit=self.scheme == "explicit", auxiliary=aux,
-            phu=uniform(gains[OBS_PH]), plu=uniform(gains[OBS_PL]),
-            a_phu=uniform(gains[OBS_A_PH]), a_plu=uniform(gains[OBS_A_PL]),
-            gains=gains, state=state, first=np.array([v0 is None]))
+        o.theta_h = h * np.asarray(g.adaptive_gain_initial) + _TINY
+        self._rec = o
 
     @property
-    def kernel(self) -> ObserverState:
-        """The gains and state arrays that :func:`._laws.observer_step` updates (after reset)."""
-        return self._k
+    def records(self) -> np.recarray:
+        """The per-run records (:data:`._kernels.OBSERVER_DTYPE`) that
+        :func:`._kernels.observer_step` updates (after :meth:`reset`)."""
+        return self._rec
 
     @property
     def d_hat(self) -> np.ndarray:
         """Current estimate ``D̂`` [m/s²], shape (B,) (a copy: the state is updated in place,
         so a kept value must not change at the next step). Assigning sets the estimate."""
-        return self._k.state[OBS_D_HAT].copy()
+        return np.array(self._rec.d_hat)
 
     @d_hat.setter
     def d_hat(self, value) -> None:
-        self._k.state[OBS_D_HAT] = value
+        self._rec.d_hat = value
 
     @property
     def s(self) -> np.ndarray:
         """``s_o = D̂_{k-1} − D^m_k`` of the last step [m/s²] (a copy, like :attr:`d_hat`)."""
-        return self._k.state[OBS_S].copy()
+        return np.array(self._rec.s)
 
     @property
     def error(self) -> np.ndarray | None:
         """Auxiliary error ``e_o`` [m/s] when ``auxiliary``, else None."""
-        return self._k.state[OBS_ERROR] if self.auxiliary else None
+        return np.array(self._rec.error) if self.auxiliary else None
 
     @property
     def adaptive_gain(self) -> np.ndarray:
         """Adaptive switching gain ``Θ̂`` [m/s³], shape (B,)."""
-        return (self._k.state[OBS_THETA_H] - _TINY) / self.h
+        return (self._rec.theta_h - _TINY) / self.h
 
     # ------------------------------------------------------------------ one sample
     def step(self, v_meas, u_prev) -> np.ndarray:
@@ -339,13 +313,15 @@ class FASMO:
         B = self.batch_size
         v = np.broadcast_to(np.asarray(v_meas, dtype=float), (B,))
         u = np.broadcast_to(np.asarray(u_prev, dtype=float), (B,))
-        return _laws.observer_step(self._k, v, u).copy()
+        out = np.empty(B)
+        K.observer_batch(self._rec, np.ascontiguousarray(v), np.ascontiguousarray(u), out)
+        return out
 
     @property
     def d_meas(self) -> np.ndarray:
         """Measured disturbance ``D^m_k = D̂_{k-1} − s_k`` over the last interval [m/s²]."""
-        st = self._k.state
-        return st[OBS_D_HAT] - st[OBS_CORR] - st[OBS_S]
+        o = self._rec
+        return o.d_hat - o.corr - o.s
 
     def __repr__(self) -> str:
         return f"FASMO(scheme={self.scheme!r}, batch_size={self.batch_size}, h={self.h:g})"

@@ -30,24 +30,15 @@ broadcasts over arrays of parameters so that the batch simulator uses the same l
 
 from __future__ import annotations
 
-import control
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from . import _laws
-from ._kernel_state import (
-    PL_COULOMB,
-    PL_GRAVITY,
-    PL_INV_DU,
-    PL_INV_SMOOTHING,
-    PL_L1S,
-    PL_L2S,
-    PL_LAST,
-    PL_OFFSET,
-    PL_RADIUS,
-    PL_ROWS,
-    PlantState,
-)
+from . import _kernels as K
 from .params import ElevatorParams
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = [
     "STATE_NAMES",
@@ -205,6 +196,8 @@ def paper_model(params: ElevatorParams | None = None, car_position: float = 0.0
     params = params or ElevatorParams()
     (A, B), ropes = _matrices(params, car_position, sheave_coupled=False)
     C, D = _outputs(params, A, B, ropes)
+    import control  # lazy: the simulator never needs python-control
+
     return control.ss(A, B, C, D, states=STATE_NAMES, inputs=["T_e", "T_d"],
                       outputs=OUTPUT_NAMES, name="paper_model")
 
@@ -236,6 +229,8 @@ def coupled_model(params: ElevatorParams | None = None, car_position: float = 0.
     params = params or ElevatorParams()
     (A, B), ropes = _matrices(params, car_position, sheave_coupled=True)
     C, D = _outputs(params, A, B, ropes)
+    import control  # lazy: the simulator never needs python-control
+
     return control.ss(A, B, C, D, states=STATE_NAMES, inputs=["T_e", "T_load"],
                       outputs=OUTPUT_NAMES, name="coupled_model")
 
@@ -453,19 +448,22 @@ class SampledPlant:
         self._last = counts - 2
         self._offset = -self.u0 * self.inv_du
         self.n_tables = n_uniq
-        q = np.zeros((PL_ROWS, B))
-        q[PL_RADIUS] = self.radius
-        q[PL_INV_SMOOTHING] = self.inv_smoothing
-        q[PL_COULOMB] = self.coulomb
-        q[PL_GRAVITY] = self.gravity_torque
-        q[PL_L1S] = self.L1s
-        q[PL_L2S] = self.L2s
-        q[PL_INV_DU] = self.inv_du
-        q[PL_OFFSET] = self._offset
-        q[PL_LAST] = self._last
-        self._k = PlantState(z=np.zeros((B, 8)), z_next=np.zeros((B, 8)), params=q,
-                             base=self._base.astype(np.int64), table=self._table,
-                             dtable=self._dtable)
+        rec = K.records(K.PLANT_DTYPE, B)
+        rec.radius = self.radius
+        rec.inv_smoothing = self.inv_smoothing
+        rec.coulomb = self.coulomb
+        # T_g0 + T_g1 x_car: affine in the car position (slope 0 for massless ropes)
+        rec.gravity0 = self.gravity_torque
+        rec.gravity1 = 0.0
+        rec.l1s = self.L1s
+        rec.l2s = self.L2s
+        rec.inv_du = self.inv_du
+        rec.offset = self._offset
+        rec.last = self._last
+        rec.row0 = self._base
+        self._rec = rec
+        self._z = np.zeros((B, 8))
+        self._zn = np.zeros((B, 8))
 
     def _node_matrices(self, q: ElevatorParams, pos: np.ndarray) -> np.ndarray:
         """Table rows ``[[Φ, Γ, 0], [A_car, 0, 0], [R A_sheave, R/J, 0]]`` at positions."""
@@ -482,19 +480,20 @@ class SampledPlant:
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
         """Rest at brake release: ropes at their static stretch (δ = 0), all speeds zero."""
-        self._k.z[:] = 0.0
-        self._k.z_next[:] = 0.0
+        self._z[:] = 0.0
+        self._zn[:] = 0.0
 
     @property
     def z(self) -> np.ndarray:
         """``(B, 8)``: state ``[x1, ẋ1, x2, ẋ2, θ, θ̇]`` in columns 0–5, then the net torque
         of the last step / the outputs (car and rim acceleration) in columns 6–7."""
-        return self._k.z
+        return self._z
 
-    @property
-    def kernel(self) -> PlantState:
-        """The tables and state arrays that :func:`._laws.plant_step` updates."""
-        return self._k
+    def kernel_arrays(self) -> tuple:
+        """``(records, z, z_work, table, dtable)`` that :func:`._kernels.plant_step` updates:
+        the per-run records (:data:`._kernels.PLANT_DTYPE`), the state (B, 8), a work array
+        (B, 8), and the node matrices and their differences (rows, 64)."""
+        return self._rec, self._z, self._zn, self._table, self._dtable
 
     @property
     def state(self) -> np.ndarray:
@@ -524,11 +523,12 @@ class SampledPlant:
             (valid until the next call).
         """
         B = self.batch_size
-        torque = np.broadcast_to(np.asarray(torque, dtype=float), (B,))
-        if external is None:
-            _laws.plant_step(self._k, torque, torque, False)
-        else:
-            ext = np.broadcast_to(np.asarray(external, dtype=float), (B,))
-            _laws.plant_step(self._k, torque, ext, True)
-        z = self._k.z
+
+        def batch(x):
+            return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
+
+        ext = np.zeros(B) if external is None else batch(external)
+        K.plant_batch(self._rec, self._z, self._zn, self._table, self._dtable, batch(torque),
+                      ext)
+        z = self._z
         return z[:, 6], z[:, 7]

@@ -13,37 +13,59 @@ import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from .io import atomic_write_text
 
-__all__ = ["SimulationResult", "BatchResult", "UNITS", "CSV_COLUMNS", "METRIC_UNITS"]
+__all__ = ["SimulationResult", "BatchResult", "UNITS", "CSV_COLUMNS", "METRIC_UNITS",
+           "SIGNALS", "Signal", "LOOP_SIGNALS"]
 
-UNITS = {
-    "t": "s",
-    "v_ref": "m/s",
-    "a_ref": "m/s²",
-    "v_sheave": "m/s",
-    "v_meas": "m/s",
-    "v_car": "m/s",
-    "x_car": "m",
-    "a_car": "m/s²",
-    "a_sheave": "m/s²",
-    "torque": "N·m",
-    "d_hat": "m/s²",
-    "d_true": "m/s²",
-    "s": "m/s",
-    "error": "m/s",
-    "car_error": "m/s",
-}
+class Signal(NamedTuple):
+    """One signal of a result: name, unit and what it is.
+
+    ``source``: ``"time"``, ``"reference"`` (the profile), ``"loop"`` (logged by the time
+    loop, :data:`elevator_analysis._kernels.LOGGED`) or ``"derived"`` (computed from the
+    others by :class:`SimulationResult`).
+    """
+
+    name: str
+    unit: str
+    description: str
+    source: str
+
+
+SIGNALS = (
+    Signal("t", "s", "sample instant t_k = k h", "time"),
+    Signal("v_ref", "m/s", "reference rim speed", "reference"),
+    Signal("a_ref", "m/s²", "reference acceleration", "reference"),
+    Signal("v_sheave", "m/s", "true rim speed R θ̇", "loop"),
+    Signal("v_meas", "m/s", "measured rim speed (with the case's noise)", "loop"),
+    Signal("v_car", "m/s", "car speed", "loop"),
+    Signal("x_car", "m", "car position above the bottom landing", "loop"),
+    Signal("a_car", "m/s²", "car acceleration right after the sample's torque", "loop"),
+    Signal("a_sheave", "m/s²", "rim acceleration right after the sample's torque", "loop"),
+    Signal("torque", "N·m", "torque the drive applied", "loop"),
+    Signal("d_hat", "m/s²", "observer estimate of the lumped disturbance (0 without)", "loop"),
+    Signal("d_true", "m/s²", "true lumped disturbance on the nominal model", "loop"),
+    Signal("s", "m/s", "controller's sliding variable (the PI: its speed error)", "loop"),
+    Signal("error", "m/s", "rim-speed tracking error v_ref − v_sheave", "derived"),
+    Signal("car_error", "m/s", "car-speed tracking error v_ref − v_car", "derived"),
+)
+"""Every signal of a result, in CSV order: the one list from which :data:`UNITS`,
+:data:`CSV_COLUMNS`, the result fields and the loop's logs are made."""
+
+UNITS = {sig.name: sig.unit for sig in SIGNALS}
 """Unit of every signal of a result (``s`` is in the unit of the controller's surface; for
 the FOSMC and PISMC surfaces of this toolkit that is m/s)."""
 
-CSV_COLUMNS = ["t", "v_ref", "a_ref", "v_sheave", "v_meas", "v_car", "x_car", "a_car",
-               "a_sheave", "torque", "d_hat", "d_true", "s", "error", "car_error"]
+CSV_COLUMNS = [sig.name for sig in SIGNALS]
 """Columns of :meth:`SimulationResult.to_csv`, in order."""
+
+_SIGNALS = tuple(sig.name for sig in SIGNALS if sig.source in ("reference", "loop"))
+LOOP_SIGNALS = tuple(sig.name for sig in SIGNALS if sig.source == "loop")
+"""The signals the time loop logs."""
 
 METRIC_UNITS = {
     "mae": "m/s", "rmse": "m/s", "car_mae": "m/s", "car_rmse": "m/s",
@@ -100,7 +122,7 @@ class SimulationResult:
     divergence_time : float or None
         When divergence was detected [s].
     backend : str or None
-        Where the laws ran: ``"numpy"`` or ``"numba"`` (:mod:`elevator_analysis.backend`).
+        ``"numba"`` (kept so that JSON keys stay; the laws always run compiled).
 
     Examples
     --------
@@ -115,18 +137,9 @@ class SimulationResult:
     gains: dict
     design: Any
     t: np.ndarray
-    v_ref: np.ndarray
-    a_ref: np.ndarray
-    v_sheave: np.ndarray
-    v_meas: np.ndarray
-    v_car: np.ndarray
-    x_car: np.ndarray
-    a_car: np.ndarray
-    a_sheave: np.ndarray
-    torque: np.ndarray
-    d_hat: np.ndarray
-    d_true: np.ndarray
-    s: np.ndarray
+    for _name in _SIGNALS:                 # one field per signal of SIGNALS
+        __annotations__[_name] = np.ndarray
+    del _name
     metrics: dict = field(default_factory=dict)
     diverged: bool = False
     divergence: str | None = None
@@ -220,10 +233,6 @@ class SimulationResult:
                 f"rmse={m.get('rmse', float('nan')):.4g} m/s, diverged={self.diverged})")
 
 
-_SIGNALS = ("v_ref", "a_ref", "v_sheave", "v_meas", "v_car", "x_car", "a_car", "a_sheave",
-            "torque", "d_hat", "d_true", "s")
-
-
 class BatchResult(Sequence):
     """The runs of one batched time loop; a sequence of :class:`SimulationResult`.
 
@@ -242,7 +251,7 @@ class BatchResult(Sequence):
     elapsed : float
         Wall time of the time loop [s].
     backend : str or None
-        Where the laws ran: ``"numpy"`` or ``"numba"``.
+        ``"numba"`` (kept so that JSON keys stay).
     """
 
     def __init__(self, t, signals, metrics, diverged, messages, times, cases, controllers,

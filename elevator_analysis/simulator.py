@@ -28,36 +28,68 @@ Examples
 from __future__ import annotations
 
 import time as _time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from . import _laws
-from ._kernel_state import ExternalPart, Logs
-from ._sim_metrics import OnlineMetrics, ride_metrics
-from .backend import laws as backend_laws
-from .backend import resolve_backend
+from . import _kernels as K
+from ._sim_metrics import ride_metrics
 from .cases import Case, Disturbance, Noise, load_cases, paper_cases
+from .controllers import PI, SpeedController
 from .errors import SimulationDivergedError
+from .params import ElevatorParams
 from .plant import DEFAULT_GRID_STEP, SampledPlant
-from .sim_result import BatchResult, SimulationResult
+from .sim_result import LOOP_SIGNALS, BatchResult, SimulationResult
 
 __all__ = [
     "Case", "Disturbance", "Noise", "paper_cases", "load_cases",
     "simulate", "simulate_batch", "compare", "ControllerGroup", "comparison_rows",
-    "reductions",
+    "reductions", "Block",
     "SimulationResult", "BatchResult", "ROPE_STRETCH_BOUND", "CHECK_EVERY",
 ]
+
+assert K.LOGGED == LOOP_SIGNALS, "the loop's log slots must be sim_result.SIGNALS' loop signals"
 
 ROPE_STRETCH_BOUND = 0.25
 """|δ| [m] beyond which a run counts as diverged: about 6× the static stretch of a fully
 loaded car on the 65 m rope (4.4 cm), far beyond any physical rope (it would have broken or
 gone slack long before)."""
 
-CHECK_EVERY = 100
-"""Samples between two divergence checks. A non-finite value or a runaway speed is located at
-its exact sample; a car position out of range or an over-stretched rope is reported at the
-end of the chunk in which it is seen (at most ``CHECK_EVERY`` samples late)."""
+CHECK_EVERY = 1
+"""Samples between two divergence checks: the compiled loop checks every sample, so a
+divergence is located at its exact sample."""
+
+
+@runtime_checkable
+class Block(Protocol):
+    """A speed controller block of the closed loop: what :func:`simulate_batch` requires.
+
+    A controller of your own needs exactly these two methods. The toolkit's controllers
+    (:class:`~elevator_analysis.controllers.SpeedController`) also run in the compiled loop;
+    any other block runs in a slower path that calls its :meth:`step` from Python at every
+    sample (about 10 µs per sample and controller, plus the step itself). Optional
+    attributes, read when present: ``name`` (str, default the class name), ``design`` (the
+    :class:`~elevator_analysis.params.ElevatorParams` of the nominal model used for
+    ``d_true``; default nominal), ``gains`` (a mapping or an object with ``to_dict()``,
+    default ``{}``) and ``last`` (a dict with ``"s"`` and ``"d_hat"``, (B,) arrays after each
+    step; default zeros).
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers import controller
+    >>> isinstance(controller("fosmc"), Block)
+    True
+    """
+
+    def reset(self, batch_size: int, h: float) -> None:
+        """Start ``batch_size`` independent loops sampled every ``h`` [s]."""
+
+    def step(self, t: float, v_ref, a_ref, v_meas):
+        """Torque [N·m] (B,) for the sample at ``t`` [s] from the (B,) reference speed [m/s],
+        acceleration [m/s²] and measured rim speed [m/s]."""
 
 
 # ---------------------------------------------------------------- controller group
@@ -93,7 +125,7 @@ class ControllerGroup:
         for _, n in self.parts:
             self.slices.append(slice(start, start + n))
             start += n
-        self.design = self.parts[0][0].design
+        self.design = getattr(self.parts[0][0], "design", None)
         self.gains = None
         self.last: dict[str, np.ndarray] = {}
 
@@ -107,32 +139,25 @@ class ControllerGroup:
         self.last = {"s": np.zeros(self.size), "d_hat": np.zeros(self.size),
                      "torque_unsat": np.zeros(self.size)}
 
-    def kernel_parts(self, offset: int = 0) -> tuple:
-        """Every member as the parts of a batch from run ``offset`` on (after :meth:`reset`)."""
-        return tuple(part for (c, _), sl in zip(self.parts, self.slices, strict=True)
-                     for part in _parts(c, sl.stop - sl.start, offset + sl.start))
-
     def step(self, t, v_ref, a_ref, v_meas):
         """Step every member on its slice and gather torques and ``last`` signals."""
         B = self.size
 
         def batch(x):
-            return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
+            return np.broadcast_to(np.asarray(x, dtype=float), (B,))
 
-        u, last = np.empty(B), self.last
-        _laws.control_step(self.kernel_parts(), t, batch(v_ref), batch(a_ref), batch(v_meas),
-                           u, last["s"], last["d_hat"])
-        last["torque_unsat"][:] = u      # kept for a foreign member that reports none
+        v_ref, a_ref, v_meas = batch(v_ref), batch(a_ref), batch(v_meas)
+        u = np.empty(B)
+        for (c, _), sl in zip(self.parts, self.slices, strict=True):
+            u[sl] = c.step(t, v_ref[sl], a_ref[sl], v_meas[sl])
+        self.last["torque_unsat"][:] = u      # kept for a foreign member that reports none
         self.sync_last()
         return u
 
     def sync_last(self) -> None:
-        """Every member's and the group's :attr:`last` from the laws' state (after the
-        simulator's loop, which steps the state without calling :meth:`step`)."""
+        """The group's :attr:`last` from its members' (after :meth:`step` or a simulation)."""
         for (c, _), sl in zip(self.parts, self.slices, strict=True):
-            if hasattr(c, "sync_last"):
-                c.sync_last()
-            for key, value in c.last.items():
+            for key, value in getattr(c, "last", {}).items():
                 if key in self.last:
                     self.last[key][sl] = value
 
@@ -144,55 +169,60 @@ class ControllerGroup:
         return out
 
 
-def _parts(c, n: int, offset: int = 0) -> tuple:
-    """The law parts of controller ``c`` driving runs ``[offset, offset + n)``."""
-    if hasattr(c, "kernel_parts"):
-        return tuple(c.kernel_parts(offset))
-    return (ExternalPart(c, int(offset), int(offset) + int(n)),)
+def _leaves(c, n: int, offset: int = 0) -> list[tuple[Any, int, int]]:
+    """The controllers of ``c`` driving ``n`` runs from ``offset`` (a group's members,
+    recursively) as ``(c, lo, hi)``."""
+    if isinstance(c, ControllerGroup):
+        out = []
+        for (m, count), sl in zip(c.parts, c.slices, strict=True):
+            out.extend(_leaves(m, count, offset + sl.start))
+        return out
+    return [(c, offset, offset + n)]
 
 
 def _describe(c, n: int) -> list[tuple[str, dict, object]]:
-    """Per-run (name, gains, design) of a plain controller driving ``n`` runs."""
-    if hasattr(c, "per_run"):
+    """Per-run (name, gains, design) of a controller driving ``n`` runs."""
+    if isinstance(c, ControllerGroup):
         return c.per_run()
-    gains = c.gains.to_dict() if hasattr(c.gains, "to_dict") else dict(c.gains or {})
+    gains = getattr(c, "gains", None)
+    gains = gains.to_dict() if callable(getattr(gains, "to_dict", None)) else dict(gains or {})
     observer = getattr(c, "observer", None)
-    if observer is not None and hasattr(observer.gains, "to_dict"):
+    if observer is not None:
         gains = dict(gains, **{f"observer_{k}": v for k, v in observer.gains.to_dict().items()})
+    name = getattr(c, "name", None) or type(c).__name__
+    design = getattr(c, "design", None) or ElevatorParams()
     rows = []
     for i in range(n):
         g = {k: (v[i] if isinstance(v, list | np.ndarray) and len(v) == n else v)
              for k, v in gains.items()}
-        rows.append((c.name, g, c.design))
+        rows.append((name, g, design))
     return rows
 
 
 # ------------------------------------------------------------------------ batch loop
 def _reference(cases: Sequence[Case], t: np.ndarray):
-    """``v_ref, a_ref`` (N, B) and the car position range (B, 2) of each run's profile."""
+    """Distinct references ``(P, N)`` of speed and acceleration, each run's index into them,
+    and the car position range (B, 2) of each run's profile."""
     which: dict[int, int] = {}
     uniq = []
-    col = np.empty(len(cases), dtype=np.intp)
+    col = np.empty(len(cases), dtype=np.int64)
     for r, c in enumerate(cases):
         key = id(c.profile)
         if key not in which:
             which[key] = len(uniq)
             uniq.append(c.profile)
         col[r] = which[key]
-    V = np.column_stack([np.asarray(p.velocity(t), dtype=float) for p in uniq])
-    A = np.column_stack([np.asarray(p.acceleration(t), dtype=float) for p in uniq])
+    V = np.array([np.asarray(p.velocity(t), dtype=float) for p in uniq])
+    A = np.array([np.asarray(p.acceleration(t), dtype=float) for p in uniq])
     rng = np.empty((len(uniq), 2))
     for j, p in enumerate(uniq):
-        if hasattr(p, "position"):
+        if callable(getattr(p, "position", None)):
             pos = np.asarray(p.position(t), dtype=float)
         else:
-            v = V[:, j]
+            v = V[j]
             pos = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
         rng[j] = pos.min(), pos.max()
-    if len(uniq) == 1:     # one profile: a read-only broadcast view, no (N, B) memory
-        shape = (t.size, len(cases))
-        return np.broadcast_to(V, shape), np.broadcast_to(A, shape), rng[col]
-    return np.ascontiguousarray(V[:, col]), np.ascontiguousarray(A[:, col]), rng[col]
+    return np.ascontiguousarray(V), np.ascontiguousarray(A), col, rng[col]
 
 
 def _cause(what: str, h: float) -> str:
@@ -200,123 +230,56 @@ def _cause(what: str, h: float) -> str:
             f"h = {h * 1e3:g} ms; try a smaller h or smaller gains")
 
 
-class _Divergence:
-    """Bounds of each run and the bookkeeping of diverged runs."""
-
-    def __init__(self, cases, v_ref, plant, names, h, on_divergence):
-        B = len(cases)
-        self.h, self.mode, self.cases, self.names = h, on_divergence, cases, names
-        self.speed_bound = 3.0 * np.max(np.abs(v_ref), axis=0) + 1.0
-        travel = np.array([c.params.travel for c in cases])
-        self.pos_lo = -1.0
-        self.pos_hi = np.minimum(travel + 1.0, plant.L2s - 0.05)
-        self.radius = plant.radius
-        self.diverged = np.zeros(B, dtype=bool)
-        self.first = np.full(B, -1, dtype=np.intp)
-        self.messages: list[str | None] = [None] * B
-        self.times: list[float | None] = [None] * B
-
-    def check(self, k0: int, buf: dict, z: np.ndarray) -> None:
-        """Check the chunk of samples from ``k0`` on (``buf``: its logs) and the state."""
-        v = buf["v_sheave"]
-        u = buf["torque"]
-        dh = buf["d_hat"]
-        k1 = k0 + v.shape[0]
-        with np.errstate(invalid="ignore"):
-            bad_v = ~np.isfinite(v) | (np.abs(v) > self.speed_bound)
-            bad_u = ~np.isfinite(u)
-            bad_d = ~np.isfinite(dh)
-            x = z[:, :6]
-            R = self.radius
-            delta = np.maximum(np.abs(R * x[:, 4] - x[:, 0]), np.abs(R * x[:, 4] - x[:, 2]))
-            bad_state = (~np.all(np.isfinite(x), axis=1) | (x[:, 2] < self.pos_lo)
-                         | (x[:, 2] > self.pos_hi) | (delta > ROPE_STRETCH_BOUND))
-        bad = bad_v | bad_u | bad_d
-        runs = np.flatnonzero((bad.any(axis=0) | bad_state) & ~self.diverged)
-        for r in runs:
-            col = bad[:, r]
-            j = int(np.argmax(col)) if col.any() else k1 - 1 - k0
-            k = k0 + j
-            t = k * self.h
-            if bad_d[j, r]:
-                what = "observer estimate d_hat non-finite"
-            elif bad_u[j, r]:
-                what = "controller torque non-finite"
-            elif not np.isfinite(v[j, r]):
-                what = "sheave speed non-finite"
-            elif bad_v[j, r]:
-                what = (f"sheave speed {v[j, r]:.3g} m/s beyond the bound "
-                        f"{self.speed_bound[r]:.3g} m/s (3 × max reference + 1 m/s)")
-            elif not np.all(np.isfinite(x[r])):
-                what = "plant state non-finite"
-            elif delta[r] > ROPE_STRETCH_BOUND:
-                what = (f"rope stretch {delta[r]:.3g} m beyond {ROPE_STRETCH_BOUND:g} m")
-            else:
-                what = (f"car position {x[r, 2]:.3g} m outside the hoistway "
-                        f"[{self.pos_lo:g}, {self.pos_hi[r]:.3g}] m")
-            case = self.cases[r]
-            who = (f"run {r} (case {case.name!r}, controller {self.names[r]!r})"
-                   if len(self.cases) > 1 else
-                   f"case {case.name!r}, controller {self.names[r]!r}")
-            msg = f"{who}: {_cause(f'{what} at t = {t:.3f} s', self.h)}"
-            if self.mode == "raise":
-                raise SimulationDivergedError(msg, time=t)
-            self.diverged[r] = True
-            self.first[r] = k
-            self.messages[r] = msg
-            self.times[r] = t
-        if self.diverged.any():
-            z[self.diverged] = 0.0          # freeze diverged runs at rest (results are NaN)
+def _what(code: int, value: float, chk) -> str:
+    """The divergence cause of a ``CHECK_DTYPE`` record, in words."""
+    cause = K.CAUSES[code]
+    if cause == "d_hat":
+        return "observer estimate d_hat non-finite"
+    if cause == "torque":
+        return "controller torque non-finite"
+    if cause == "speed_nonfinite":
+        return "sheave speed non-finite"
+    if cause == "speed":
+        return (f"sheave speed {value:.3g} m/s beyond the bound {chk.speed_bound:.3g} m/s "
+                "(3 × max reference + 1 m/s)")
+    if cause == "state":
+        return "plant state non-finite"
+    if cause == "stretch":
+        return f"rope stretch {value:.3g} m beyond {ROPE_STRETCH_BOUND:g} m"
+    return (f"car position {value:.3g} m outside the hoistway "
+            f"[{chk.pos_lo:g}, {chk.pos_hi:.3g}] m")
 
 
-def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "raise",
-                   grid_step: float = DEFAULT_GRID_STEP, ride: bool = True,
-                   store_signals: bool = True,
-                   progress: Callable[[str], None] | None = None,
-                   backend: str | None = None) -> BatchResult:
-    """Simulate ``B = len(cases)`` closed loops in one time loop.
+@dataclass
+class _Loop:
+    """Everything one batched time loop works on (:func:`_prepare` → :func:`_run`)."""
 
-    Parameters
-    ----------
-    cases : sequence of Case
-        One per run; they may differ in payload, profile, elevator parameters, external
-        torque and noise, but must share ``h`` and ``duration``.
-    controller : SpeedController or ControllerGroup
-        Reset to ``B`` runs before the loop (gains may be (B,) arrays).
-    on_divergence : {"raise", "mark"}
-        ``raise``: :class:`~elevator_analysis.errors.SimulationDivergedError` naming the run,
-        the time and the likely cause. ``mark``: freeze that run, set its signals from the
-        divergence on and its metrics to NaN, flag it (``result.diverged``,
-        ``metrics["diverged"] = 1``) and go on.
-    grid_step : float
-        Stiffness-grid spacing in ``ln(L1/L2)`` (:class:`~elevator_analysis.plant.SampledPlant`).
-    ride : bool
-        Compute the ride-quality metrics (``ride_*``; about 2 ms per run).
-    store_signals : bool
-        Keep the ``(N, B)`` signals (default). ``False`` keeps only the metrics (and the car
-        speed and acceleration when ``ride``): for large sweeps, where the memory of the
-        signals (≈ 0.1 GB per 100 runs of 10 s at 1 ms) and its page faults cost more than
-        the loop. The metrics are the same bit for bit either way.
-    progress : callable, optional
-        Called with a message every second of simulated time.
-    backend : {"auto", "numpy", "numba"}, optional
-        Where the laws run (:mod:`elevator_analysis.backend`); default ``"auto"`` (numba
-        when installed), or the ``ELEVATOR_ANALYSIS_BACKEND`` environment variable. A
-        controller that is not one of the toolkit's laws runs on numpy.
+    cases: list
+    t: np.ndarray
+    h: float
+    vref: np.ndarray
+    aref: np.ndarray
+    profile: np.ndarray
+    plant: SampledPlant
+    leaves: list
+    foreign: list
+    mask: np.ndarray
+    ctrl: np.recarray
+    obs: np.recarray
+    ops: np.ndarray
+    nexp: np.ndarray
+    nrows: np.ndarray
+    drive: np.recarray
+    met: np.recarray
+    chk: np.recarray
+    noise: np.ndarray
+    ext: np.ndarray
+    logs: np.ndarray
+    slot: np.ndarray
+    per_run: list
 
-    Returns
-    -------
-    BatchResult
-        A sequence of :class:`SimulationResult` (``batch[i]``) with ``(N, B)`` signals.
 
-    Raises
-    ------
-    ValueError
-        For no cases, cases of different ``h`` or ``duration``, a bad ``on_divergence``, an
-        unknown backend, or ``backend="numba"`` without numba or with a foreign controller.
-    SimulationDivergedError
-        When a run diverges and ``on_divergence="raise"``.
-    """
+def _check_cases(cases, on_divergence):
     cases = list(cases)
     if not cases:
         raise ValueError("cases must hold at least one Case")
@@ -331,126 +294,272 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
             raise ValueError(f"all cases of a batch must share h and duration: case "
                              f"{c.name!r} has h = {c.h:g} s, duration = {c.duration:g} s, "
                              f"case {cases[0].name!r} h = {h:g} s, duration = {duration:g} s")
+    return cases
+
+
+def _controller_records(leaves, B: int):
+    """The batch's controller records: the toolkit controllers' own, zeros for the others."""
+    ctrl = K.records(K.CONTROLLER_DTYPE, B)
+    obs = K.records(K.OBSERVER_DTYPE, B)
+    rows = max([1] + [c.kernel_records()[2].shape[3] for c, _, _ in leaves
+                      if isinstance(c, SpeedController)])
+    ops = np.zeros((B, 2, 3, rows))
+    nexp = np.zeros((B, 2), dtype=np.int64)
+    nrows = np.zeros((B, 2), dtype=np.int64)
+    mask = np.zeros(B, dtype=np.bool_)
+    foreign = []
+    for c, lo, hi in leaves:
+        if isinstance(c, SpeedController):
+            cr, orec, op, ne, nr = c.kernel_records()
+            ctrl[lo:hi], obs[lo:hi] = cr, orec
+            ops[lo:hi, :, :, :op.shape[3]] = op
+            nexp[lo:hi], nrows[lo:hi] = ne, nr
+            mask[lo:hi] = True
+        else:
+            foreign.append((c, lo, hi))
+    return ctrl, obs, ops, nexp, nrows, mask, foreign
+
+
+def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
+    """Step 1: references, plant tables, noise and disturbance, controller and loop records."""
     B = len(cases)
+    h = cases[0].h
     t = cases[0].times
     N = t.size
-    v_ref, a_ref, pos_range = _reference(cases, t)
+    vref, aref, profile, pos_range = _reference(cases, t)
     plant = SampledPlant([c.params for c in cases], h, pos_range, grid_step)
-    ext = None
+    ext = np.zeros((B, 0))
     if any(c.disturbance is not None and c.disturbance.active for c in cases):
-        ext = np.zeros((N, B))
+        ext = np.zeros((B, N))
         for r, c in enumerate(cases):
             if c.disturbance is not None:
-                ext[:, r] = c.disturbance.torque(t)
-    noise = None
+                ext[r] = c.disturbance.torque(t)
+    noise = np.zeros((B, 0))
     if any(c.noise is not None and c.noise.std > 0 for c in cases):
-        noise = np.zeros((N, B))
+        noise = np.zeros((B, N))
         for r, c in enumerate(cases):
             if c.noise is not None:
-                noise[:, r] = c.noise.sample(N)
-    resolve_backend(backend)        # a bad name fails before any work
+                noise[r] = c.noise.sample(N)
     per_run = _describe(controller, B)
-    names = [p[0] for p in per_run]
-    div = _Divergence(cases, v_ref, plant, names, h, on_divergence)
-
     designs = [p[2] for p in per_run]
-    a_nom = np.array([d.viscous_friction / d.sheave_inertia for d in designs])
-    b_nom = np.array([d.control_gain for d in designs])
-    limit = np.array([c.params.torque_limit for c in cases])
-    # time at the limit counts against whichever clips first: the drive or the controller
-    acc = OnlineMetrics(B, np.minimum(limit, [d.torque_limit for d in designs]))
 
-    # logs: full (N, B) arrays when stored, else small chunk buffers reused every chunk
-    keys = ("v_sheave", "v_meas", "v_car", "x_car", "a_car", "a_sheave", "torque", "d_hat",
-            "s", "d_true")
-    K = CHECK_EVERY
-    full: dict[str, np.ndarray] = {}
-    if store_signals:
-        full = {k: np.empty((N, B)) for k in keys if k != "v_meas" or noise is not None}
-    elif ride:
-        full = {k: np.empty((N, B)) for k in ("v_car", "a_car")}
-    chunk = {k: np.empty((K, B)) for k in keys}
-    if noise is None:
-        chunk["v_meas"] = chunk["v_sheave"]
-
-    def buffers(k0, k1):
-        if store_signals:
-            out = {k: v[k0:k1] for k, v in full.items()}
-            out["v_meas"] = out["v_sheave"] if noise is None else out["v_meas"]
-            return out
-        return {k: v[:k1 - k0] for k, v in chunk.items()}
-
+    # the controllers: the PI's load-weighing signal is each run's true payload (for now)
+    leaves = _leaves(controller, B)
+    for c, lo, hi in leaves:
+        if isinstance(c, PI):
+            c.weighed_payload = np.array([cases[r].params.payload for r in range(lo, hi)])
     controller.reset(B, h)
     plant.reset()
-    parts = _parts(controller, B)
-    foreign = next((type(p.controller).__name__ for p in parts if isinstance(p, ExternalPart)),
-                   None)
-    name = resolve_backend(backend, foreign=foreign)
-    laws = backend_laws(name)
-    if name == "numba":
-        from numba.typed import List
+    ctrl, obs, ops, nexp, nrows, mask, foreign = _controller_records(leaves, B)
 
-        typed = List()
-        for part in parts:
-            typed.append(part)
-        parts = typed
-    no_rows = np.zeros((0, B))
-    report_every = max(1, int(round(1.0 / h)))
-    t_start = _time.perf_counter()
-    with np.errstate(all="ignore"):
-        for k0 in range(0, N, K):
-            k1 = min(N, k0 + K)
-            buf = buffers(k0, k1)
-            logs = Logs(**{f: buf[f] for f in Logs._fields})
-            laws.run_chunk(plant.kernel, parts, limit, t[k0:k1],
-                           np.array(v_ref[k0:k1], dtype=float),   # writable, C order
-                           np.array(a_ref[k0:k1], dtype=float),
-                           no_rows if noise is None else noise[k0:k1],
-                           no_rows if ext is None else ext[k0:k1], logs)
+    limit = np.array([c.params.torque_limit for c in cases])
+    drive = K.records(K.DRIVE_DTYPE, B)
+    drive.limit = limit
+    met = K.records(K.METRICS_DTYPE, B)
+    met.a_nom = [d.viscous_friction / d.sheave_inertia for d in designs]
+    met.b_nom = [d.control_gain for d in designs]
+    # time at the limit counts against whichever clips first: the drive or the controller
+    met.sat_limit = np.minimum(limit, [d.torque_limit for d in designs])
+    chk = K.records(K.CHECK_DTYPE, B)
+    chk.speed_bound = 3.0 * np.max(np.abs(vref), axis=1)[profile] + 1.0
+    chk.pos_lo = -1.0
+    chk.pos_hi = np.minimum(np.array([c.params.travel for c in cases]) + 1.0, plant.L2s - 0.05)
+    chk.stretch_bound = ROPE_STRETCH_BOUND
+    chk.k = -1
+
+    # log slots: every loop signal when stored (v_meas only with noise), else the car's
+    # speed and acceleration for the ride quality, else none
+    if store_signals:
+        kept = [n for n in K.LOGGED if n != "v_meas" or noise.shape[1]]
+    elif ride:
+        kept = ["v_car", "a_car"]
+    else:
+        kept = []
+    slot = np.array([kept.index(n) if n in kept else -1 for n in K.LOGGED], dtype=np.int64)
+    logs = np.empty((B, len(kept), N if kept else 0))
+    return _Loop(list(cases), t, h, vref, aref, profile, plant, leaves, foreign, mask, ctrl,
+                 obs, ops, nexp, nrows, drive, met, chk, noise, ext, logs, slot, per_run)
+
+
+def _run(L: _Loop, progress) -> float:
+    """Step 2: the time loop, compiled (or calling a Python controller at every sample)."""
+    N = L.t.size
+    rec, z, zn, table, dtable = L.plant.kernel_arrays()
+    t0 = _time.perf_counter()
+    if not L.foreign:
+        # one call for the whole run, or one per simulated second when progress is reported
+        step = N if progress is None else max(1, int(round(1.0 / L.h)))
+        # one run: no thread pool (faster, and keeps the process fork-safe for a sweep)
+        run = K.run_serial if len(L.cases) == 1 else K.run_batch
+        for k0 in range(0, N, step):
+            k1 = min(N, k0 + step)
+            run(k0, k1, L.ctrl, L.obs, L.ops, L.nexp, L.nrows, rec, z, zn, table,
+                        dtable, L.drive, L.met, L.chk, L.vref, L.aref, L.profile, L.noise,
+                        L.ext, L.logs, L.slot)
             if progress is not None:
-                for k in range(k0, k1):
-                    if (k + 1) % report_every == 0:
-                        progress(f"simulated {t[k]:.1f} s of {duration:g} s ({B} runs)")
-            v_s, v_car, a_car, a_sh, tq, dh = (buf[k] for k in ("v_sheave", "v_car", "a_car",
-                                                               "a_sheave", "torque", "d_hat"))
-            # true lumped disturbance on each run's nominal model (spec §4):
-            # D = a_sheave − (−(H/J) v + (R/J) u)
-            d_true = buf["d_true"]
-            np.multiply(v_s, a_nom, out=d_true)
-            d_true += a_sh
-            d_true -= b_nom * tq
-            div.check(k0, buf, plant.z)
-            acc.update(v_ref[k0:k1], v_s, v_car, tq, dh - d_true)
-            if not store_signals and ride:
-                full["v_car"][k0:k1] = v_car
-                full["a_car"][k0:k1] = a_car
-    if hasattr(controller, "sync_last"):
-        controller.sync_last()          # ``last`` = the last sample, as a step() loop leaves it
-    elapsed = _time.perf_counter() - t_start
+                progress(f"simulated {L.t[k1 - 1]:.1f} s of {L.t[-1]:g} s "
+                         f"({len(L.cases)} runs)")
+        return _time.perf_counter() - t0
+    _run_python(L, progress, rec, z, zn, table, dtable)
+    return _time.perf_counter() - t0
 
-    signals: dict[str, np.ndarray | None] = {k: None for k in keys}
-    signals.update(full, v_ref=v_ref, a_ref=a_ref)
-    if store_signals and noise is None:
-        signals["v_meas"] = full["v_sheave"]
-    for r in np.flatnonzero(div.diverged):
-        k = div.first[r]
-        for key, arr in signals.items():
-            if arr is not None and key not in ("v_ref", "a_ref", "v_meas"):
-                arr[k:, r] = np.nan
-        if noise is not None and signals["v_meas"] is not None:
-            signals["v_meas"][k:, r] = np.nan
+
+def _run_python(L: _Loop, progress, rec, z, zn, table, dtable) -> None:
+    """The time loop with a controller written in Python: the same per-sample kernels, the
+    Python controllers' ``step`` in between."""
+    B, N = len(L.cases), L.t.size
+    v_s, v_m, u = np.empty(B), np.empty(B), np.empty(B)
+    d_hat, s = np.zeros(B), np.zeros(B)
+    alive = np.ones(B, dtype=np.bool_)
+    vref, aref = L.vref[L.profile], L.aref[L.profile]
+    report_every = max(1, int(round(1.0 / L.h)))
     with np.errstate(all="ignore"):
-        metrics = acc.result()
+        for k in range(N):
+            K.sample_measure(k, rec, z, L.noise, v_s, v_m)
+            vr = np.ascontiguousarray(vref[:, k])
+            ar = np.ascontiguousarray(aref[:, k])
+            K.sample_control(L.ctrl, L.obs, L.ops, L.nexp, L.nrows, L.mask, vr, ar, v_m,
+                             L.drive, u, d_hat, s)
+            for c, lo, hi in L.foreign:
+                u[lo:hi] = c.step(float(L.t[k]), vr[lo:hi], ar[lo:hi], v_m[lo:hi].copy())
+                last = getattr(c, "last", None) or {}
+                d_hat[lo:hi] = last.get("d_hat", 0.0)
+                s[lo:hi] = last.get("s", 0.0)
+            K.sample_finish(k, alive, u, v_s, v_m, vr, d_hat, s, rec, z, zn, table, dtable,
+                            L.drive, L.met, L.chk, L.ext, L.logs, L.slot)
+            if progress is not None and (k + 1) % report_every == 0:
+                progress(f"simulated {L.t[k]:.1f} s of {L.t[-1]:g} s ({B} runs)")
+
+
+def _assemble(L: _Loop, controller, on_divergence, ride, store_signals,
+              elapsed) -> BatchResult:
+    """Step 3: divergence messages, signals, metrics, and the controllers' final state."""
+    B = len(L.cases)
+    names = [p[0] for p in L.per_run]
+    diverged = L.chk.k >= 0
+    messages: list[str | None] = [None] * B
+    times: list[float | None] = [None] * B
+    for r in np.flatnonzero(diverged):
+        k = int(L.chk.k[r])
+        t = k * L.h
+        case = L.cases[r]
+        who = (f"run {r} (case {case.name!r}, controller {names[r]!r})" if B > 1 else
+               f"case {case.name!r}, controller {names[r]!r}")
+        what = _what(int(L.chk.code[r]), float(L.chk.value[r]), L.chk[r])
+        messages[r] = f"{who}: {_cause(f'{what} at t = {t:.3f} s', L.h)}"
+        times[r] = t
+    if on_divergence == "raise" and diverged.any():
+        first = min(np.flatnonzero(diverged), key=lambda r: (L.chk.k[r], r))
+        raise SimulationDivergedError(messages[first], time=times[first])
+
+    # the controllers keep the state of their runs (their ``last`` is the last sample)
+    for c, lo, hi in L.leaves:
+        if isinstance(c, SpeedController):
+            c.load_records(L.ctrl[lo:hi], L.obs[lo:hi], L.ops[lo:hi])
+    if isinstance(controller, ControllerGroup):
+        controller.sync_last()
+
+    signals: dict[str, np.ndarray | None] = {n: None for n in K.LOGGED}
+    for name, j in zip(K.LOGGED, L.slot, strict=True):
+        if j >= 0:
+            signals[name] = L.logs[:, j, :].T           # (N, B) view of the per-run rows
+    if signals["v_meas"] is None and store_signals:
+        signals["v_meas"] = signals["v_sheave"]
+    signals["v_ref"] = L.vref[L.profile].T
+    signals["a_ref"] = L.aref[L.profile].T
+
+    m = L.met
+    n = np.maximum(m.n, 1)
+    with np.errstate(all="ignore"):
+        metrics = {
+            "mae": m.sum_abs_e / n, "rmse": np.sqrt(m.sum_sq_e / n),
+            "car_mae": m.sum_abs_ec / n, "car_rmse": np.sqrt(m.sum_sq_ec / n),
+            "max_error": np.array(m.max_e), "final_error": np.array(m.final_e),
+            "peak_torque": np.array(m.max_u), "torque_variation": np.array(m.tv),
+            "saturated_fraction": m.n_sat / n,
+            "disturbance_rmse": np.sqrt(m.sum_sq_d / n),
+        }
         if ride:
-            metrics.update(ride_metrics(t, signals["a_car"], signals["v_car"], cases,
-                                        div.diverged))
+            metrics.update(ride_metrics(L.t, signals["a_car"], signals["v_car"], L.cases,
+                                        diverged))
         for v in metrics.values():
-            v[div.diverged] = np.nan
-        metrics["diverged"] = div.diverged.astype(float)
+            v[diverged] = np.nan
+    metrics["diverged"] = diverged.astype(float)
     if not store_signals:
         signals = {k: v for k, v in signals.items() if k in ("v_ref", "a_ref")}
-    return BatchResult(t, signals, metrics, div.diverged, div.messages, div.times, cases,
-                       names, [p[1] for p in per_run], designs, elapsed, backend=name)
+    return BatchResult(L.t, signals, metrics, diverged, messages, times, L.cases, names,
+                       [p[1] for p in L.per_run], [p[2] for p in L.per_run], elapsed,
+                       backend="numba")
+
+
+def _deprecated_backend(backend) -> None:
+    if backend is not None:
+        warnings.warn("backend= is deprecated and ignored: the laws always run compiled by "
+                      "numba (NUMBA_DISABLE_JIT=1 runs them as Python)", DeprecationWarning,
+                      stacklevel=3)
+
+
+def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "raise",
+                   grid_step: float = DEFAULT_GRID_STEP, ride: bool = True,
+                   store_signals: bool = True,
+                   progress: Callable[[str], None] | None = None,
+                   backend: str | None = None) -> BatchResult:
+    """Simulate ``B = len(cases)`` closed loops in one time loop.
+
+    The runs are independent: the compiled loop runs them in parallel (``numba.prange``),
+    each from its own records, so a batch equals its runs one by one bit for bit.
+
+    Parameters
+    ----------
+    cases : sequence of Case
+        One per run; they may differ in payload, profile, elevator parameters, external
+        torque and noise, but must share ``h`` and ``duration``.
+    controller : SpeedController, ControllerGroup or Block
+        Reset to ``B`` runs before the loop (gains may be (B,) arrays). Any object with the
+        :class:`Block` interface runs, in a slower path that calls it from Python.
+    on_divergence : {"raise", "mark"}
+        ``raise``: :class:`~elevator_analysis.errors.SimulationDivergedError` naming the run,
+        the time and the likely cause (the earliest divergence of the batch). ``mark``:
+        stop that run, set its signals from the divergence on and its metrics to NaN, flag
+        it (``result.diverged``, ``metrics["diverged"] = 1``) and go on.
+    grid_step : float
+        Stiffness-grid spacing in ``ln(L1/L2)`` (:class:`~elevator_analysis.plant.SampledPlant`).
+    ride : bool
+        Compute the ride-quality metrics (``ride_*``; about 2 ms per run).
+    store_signals : bool
+        Keep the ``(N, B)`` signals (default). ``False`` keeps only the metrics (and the car
+        speed and acceleration when ``ride``): for large sweeps. The metrics are the same
+        bit for bit either way.
+    progress : callable, optional
+        Called with a message every second of simulated time.
+    backend : str, optional
+        Deprecated and ignored (a ``DeprecationWarning``): the laws always run compiled.
+
+    Returns
+    -------
+    BatchResult
+        A sequence of :class:`SimulationResult` (``batch[i]``) with ``(N, B)`` signals.
+
+    Raises
+    ------
+    ValueError
+        For no cases, cases of different ``h`` or ``duration``, or a bad ``on_divergence``.
+    SimulationDivergedError
+        When a run diverges and ``on_divergence="raise"``.
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers import controller
+    >>> cases = [Case("a", payload=p, h=2e-3, duration=1.0) for p in (0.0, 325.0)]
+    >>> batch = simulate_batch(cases, controller("fosmc-obs"), ride=False)
+    >>> len(batch), batch[1].torque.shape
+    (2, (501,))
+    """
+    _deprecated_backend(backend)
+    cases = _check_cases(cases, on_divergence)
+    loop = _prepare(cases, controller, grid_step, ride, store_signals)
+    elapsed = _run(loop, progress)
+    return _assemble(loop, controller, on_divergence, ride, store_signals, elapsed)
 
 
 def simulate(case: Case, controller, **kwargs) -> SimulationResult:

@@ -274,7 +274,7 @@ def evaluate_chunk(spec: SweepSpec, controller_name: str, runs: Sequence[int]) -
     # gains designed for the sweep's nominal elevator (the stored defaults for the spec's one)
     ctrl = designed_controllers(spec.params, [controller_name],
                                 **dict(spec.gains.get(controller_name, {})))[controller_name]
-    batch = simulate_batch(cases, ctrl, on_divergence="mark", backend=spec.backend)
+    batch = simulate_batch(cases, ctrl, on_divergence="mark")
     return _result_rows(controller_name, samples, _batch_metrics(batch), spec.uncertainty)
 
 

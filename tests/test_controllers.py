@@ -13,6 +13,7 @@ import pytest
 
 from elevator_analysis.controllers import (
     CONTROLLER_NAMES,
+    PI,
     FOSMC,
     PISMC,
     FOSMCGains,
@@ -131,7 +132,7 @@ def test_difference_and_operator_derivatives_agree():
 
 
 # ------------------------------------------------------------------ nominal-plant closed loop
-@pytest.mark.parametrize("name", CONTROLLER_NAMES)
+@pytest.mark.parametrize("name", [n for n in CONTROLLER_NAMES if n != "pi"])  # sliding modes
 def test_sliding_variable_reaches_a_band_from_brake_release(name):
     ctrl = controller(name)
     log = nominal_loop(ctrl, 2.0, lambda t: GRAVITY_D, comfort_like, comfort_like_acc)
@@ -184,7 +185,7 @@ def test_boundary_layer_zero_is_sgn_and_positive_smooths():
 def test_torque_never_exceeds_the_limit_and_integral_freezes(name):
     # A 10 m/s reference step: the drive saturates for a while (b·T_max = 83 m/s²).
     ctrl = controller(name)
-    log = nominal_loop(ctrl, 1.0, lambda t: 5.0, v_ref=lambda t: 10.0)
+    log = nominal_loop(ctrl, 1.0, lambda t: 5.0, v_ref=lambda t: 20.0)
     u, u_unsat, e, s = log["u"][:, 0], log["u_unsat"][:, 0], log["e"][:, 0], log["s"][:, 0]
     assert np.max(np.abs(u)) <= P.torque_limit
     sat = np.abs(u_unsat) > P.torque_limit
@@ -214,11 +215,12 @@ def test_without_anti_windup_the_integral_would_grow():
 @pytest.mark.parametrize("name", CONTROLLER_NAMES)
 def test_batch_equals_single_runs_bit_identical(name):
     k = np.array([30.0, 40.0, 55.0])
-    batched = controller(name, switching_gain=k)
+    field = "proportional_gain" if name == "pi" else "switching_gain"
+    batched = controller(name, **{field: k})
     logs_b = nominal_loop(batched, 0.5, lambda t: np.array([GRAVITY_D, 3.0, -10.0]),
                           comfort_like, comfort_like_acc, batch=3)
     for i, d in enumerate((GRAVITY_D, 3.0, -10.0)):
-        single = controller(name, switching_gain=float(k[i]))
+        single = controller(name, **{field: float(k[i])})
         log = nominal_loop(single, 0.5, lambda t, d=d: d, comfort_like, comfort_like_acc)
         # elementwise ufuncs and einsum reductions: each column gets the same operations
         for key in ("u", "s", "d_hat", "u_unsat"):
@@ -230,8 +232,8 @@ def test_controller_by_name():
     for name in CONTROLLER_NAMES:
         c = controller(name)
         assert c.name == name
-        assert (c.observer is not None) == (name == "fosmc-obs")
-        assert isinstance(c, PISMC if name == "pismc" else FOSMC)
+        assert (c.observer is not None) == (name in ("fosmc-obs", "pismc-obs"))
+        assert isinstance(c, {"pismc": PISMC, "pismc-obs": PISMC, "pi": PI}.get(name, FOSMC))
         c.reset(2, H)
         u = c.step(0.0, np.zeros(2), np.zeros(2), np.zeros(2))
         assert u.shape == (2,)

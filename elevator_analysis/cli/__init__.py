@@ -13,9 +13,7 @@ the process exits with status 2; Ctrl-C exits with status 130.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import importlib
-import os
 import sys
 
 from ..errors import ElevatorAnalysisError
@@ -63,25 +61,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-@contextlib.contextmanager
-def _backend(name: str | None):
-    """Run a command with ``--backend``: through the environment, so that the local worker
-    processes of a sweep inherit it; restored afterwards (``main`` may run in-process)."""
-    if name is None:
-        yield
-        return
-    from ..backend import ENV_VAR, resolve_backend
-
-    old = os.environ.get(ENV_VAR)
-    os.environ[ENV_VAR] = name
-    try:
-        resolve_backend()          # e.g. numba not installed: one line, before any work
-        yield
-    finally:
-        if old is None:
-            os.environ.pop(ENV_VAR, None)
-        else:
-            os.environ[ENV_VAR] = old
+def _backend_note(name: str | None) -> None:
+    """One stderr note when the deprecated ``--backend`` is given (it is ignored)."""
+    if name is not None:
+        print("elevator-analysis: note: --backend is deprecated and ignored; the laws always "
+              "run compiled by numba", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -99,8 +83,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     prog = "elevator-analysis"
     try:
-        with _backend(getattr(args, "backend", None)):
-            return int(args.func(args) or 0)
+        _backend_note(getattr(args, "backend", None))
+        return int(args.func(args) or 0)
     except KeyboardInterrupt:
         print(f"{prog}: interrupted", file=sys.stderr)
         return 130

@@ -88,9 +88,6 @@ def progress(message: str) -> None:
 
 
 def add_backend_argument(p) -> None:
-    """``--backend {auto,numpy,numba}``: where the closed-loop laws run (``main`` applies it)."""
-    from ..backend import BACKENDS
-
-    p.add_argument("--backend", choices=BACKENDS, default=None,
-                   help="run the closed-loop laws as numpy or compiled by numba (default: "
-                        "auto = numba when installed, or $ELEVATOR_ANALYSIS_BACKEND)")
+    """``--backend``: deprecated, accepted and ignored (``main`` prints one note)."""
+    p.add_argument("--backend", choices=("auto", "numpy", "numba"), default=None,
+                   help="deprecated and ignored: the laws always run compiled by numba")

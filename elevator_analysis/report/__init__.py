@@ -91,17 +91,13 @@ def environment_info() -> dict[str, str]:
     import casadi
     import control
     import matplotlib
+    import numba
     import numpy
     import scipy
 
     from .. import __version__
-    from ..backend import resolve_backend
 
-    backend = resolve_backend()
-    if backend == "numba":
-        import numba
-
-        backend = f"numba {numba.__version__}"
+    backend = f"numba {numba.__version__}"
     return {
         "elevator_analysis": __version__,
         "simulation_backend": backend,
