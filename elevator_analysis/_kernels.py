@@ -40,6 +40,10 @@ jit = numba.njit(cache=True, nogil=True, error_model="numpy")
 """The one compilation setting of the laws (``error_model="numpy"``: x/0 is inf, not an
 exception)."""
 
+law = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+"""The per-sample laws: inlined into their callers by numba (no call overhead nor reference
+counting of array arguments at each sample)."""
+
 # ------------------------------------------------------------------------ the law kinds
 FOSMC = 0
 """``kind`` of FOSMC (``has_observer`` selects FOSMC + FASMO)."""
@@ -128,7 +132,7 @@ def records(dtype: np.dtype, n: int) -> np.recarray:
 
 
 # ---------------------------------------------------------------------------- helpers
-@jit
+@law
 def power(x, p):
     """``x ** p`` [-] for ``x ≥ 0``; 0.5 and 2 by ``sqrt`` and ``x·x`` (as numpy's fast paths)."""
     if p == 0.5:
@@ -138,14 +142,14 @@ def power(x, p):
     return x ** p
 
 
-@jit
+@law
 def _max(x, y):
     """``max(x, y)`` that propagates a NaN ``x`` (as ``np.maximum``)."""
     return x if (x >= y or x != x) else y
 
 
 # ---------------------------------------------------------------- fractional operator
-@jit
+@law
 def soe_step(state, decay, coef, m, rows, x):
     """One sample of the streaming sum-of-exponentials GL operator; returns its output.
 
@@ -177,7 +181,7 @@ def soe_batch(state, decay, coef, m, rows, x, out):
 
 
 # ---------------------------------------------------------------------------- observer
-@jit
+@law
 def observer_step(o, v_meas, u_prev):
     """One sample of FASMO (spec §5, the discretisation of :mod:`.observer`); returns ``D̂_k``.
 
@@ -222,7 +226,7 @@ def observer_batch(obs, v_meas, u_prev, out):
 
 
 # -------------------------------------------------------------------------- controllers
-@jit
+@law
 def _fosmc(c, ops, nexp, nrows, v_ref, a_ref, v_meas, d_hat):
     """FOSMC (spec §6): the torque before saturation and ``e``."""
     e = v_ref - v_meas
@@ -243,7 +247,7 @@ def _fosmc(c, ops, nexp, nrows, v_ref, a_ref, v_meas, d_hat):
     return (c.a * v_meas + a_ref + dg + sw - d_hat) * c.inv_b, e
 
 
-@jit
+@law
 def _pismc(c, v_ref, a_ref, v_meas, d_hat):
     """PISMC (spec §6) with the reaching term ``λ s``: the torque before saturation and ``e``."""
     e = v_ref - v_meas
@@ -256,7 +260,7 @@ def _pismc(c, v_ref, a_ref, v_meas, d_hat):
     return (acc - d_hat) * c.inv_b, e
 
 
-@jit
+@law
 def _pi(c, v_ref, a_ref, v_meas):
     """Industrial PI: ``(J_eq/R)(a_ref + k_p e + k_i ∫e) + T_g(weighed)``, and ``e``."""
     e = v_ref - v_meas
@@ -265,7 +269,7 @@ def _pi(c, v_ref, a_ref, v_meas):
     return c.inertia_ff * (a_ref + c.k1 * e + c.k2 * c.memory) + c.pre_torque, e
 
 
-@jit
+@law
 def control_step(c, o, ops, nexp, nrows, v_ref, a_ref, v_meas, u_applied):
     """One sample of a speed controller (with its observer): the saturated torque [N·m].
 
@@ -298,7 +302,7 @@ def control_batch(ctrl, obs, ops, nexp, nrows, v_ref, a_ref, v_meas, u_applied, 
 
 
 # ------------------------------------------------------------------------------ drive
-@jit
+@law
 def drive_step(d, u_cmd):
     """The torque the drive applies for the command ``u_cmd`` [N·m]: saturation at ``±limit``.
 
@@ -311,7 +315,7 @@ def drive_step(d, u_cmd):
     return u
 
 
-@jit
+@law
 def measure(p, z, noise):
     """The rim speed ``R θ̇`` [m/s] and its measurement (+ ``noise``) [m/s].
 
@@ -322,7 +326,7 @@ def measure(p, z, noise):
 
 
 # ------------------------------------------------------------------------------ plant
-@jit
+@law
 def plant_step(p, z, zn, table, dtable, torque, external):
     """Hold ``torque`` and ``external`` [N·m] over one sample: exact ZOH on the interpolated
     stiffness grid (:class:`~elevator_analysis.plant.SampledPlant`).
@@ -359,13 +363,13 @@ def plant_batch(plant, z, zn, table, dtable, torque, external):
 
 
 # ------------------------------------------------------------------------ the sample
-@jit
+@law
 def _log(logs, slot, j, k, value):
     if slot[j] >= 0:
         logs[slot[j], k] = value
 
 
-@jit
+@law
 def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, p, z, zn, table, dtable, d, m, chk, ext,
            logs, slot):
     """Steps 4–6 of sample ``k`` of one run, from the controller's command ``u_cmd``.

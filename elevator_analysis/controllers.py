@@ -189,7 +189,7 @@ class PISMCGains(GainsBase):
     integral_gain: float = gain(7.972, "k_i", "s^-1", 0.0, None)
     switching_gain: float = gain(38.11, "K", "m/s²", 0.0, None)
     boundary_layer: float = gain(0.0, "φ", "m/s", 0.0, None, low_inclusive=True)
-    reaching_gain: float = gain(0.0, "λ", "s^-1", 0.0, None, low_inclusive=True)
+    reaching_gain: float = gain(39.86, "λ", "s^-1", 0.0, None, low_inclusive=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,8 +216,8 @@ class PIGains(GainsBase):
     ValueError: integral_gain (k_i) must be in [0, inf) s^-2, got -1.0
     """
 
-    proportional_gain: float = gain(7.972, "k_p", "s^-1", 0.0, None)
-    integral_gain: float = gain(15.89, "k_i", "s^-2", 0.0, None, low_inclusive=True)
+    proportional_gain: float = gain(39.86, "k_p", "s^-1", 0.0, None)
+    integral_gain: float = gain(317.8, "k_i", "s^-2", 0.0, None, low_inclusive=True)
 
 
 GAINS_CLASSES = {"fosmc-obs": FOSMCGains, "fosmc": FOSMCGains, "pismc": PISMCGains,
@@ -235,7 +235,7 @@ class SpeedController:
     Attributes
     ----------
     name : str
-        ``"fosmc-obs"``, ``"fosmc"`` or ``"pismc"``.
+        One of :data:`CONTROLLER_NAMES`.
     gains : FOSMCGains or PISMCGains
         The law's gains.
     design : ElevatorParams

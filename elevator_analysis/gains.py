@@ -1,8 +1,11 @@
-r"""One documented, fair procedure for the gains of all three controllers; gain files.
+r"""One documented, fair procedure for the gains of all five controllers; gain files.
 
 The paper publishes no gains. :func:`design_gains` computes every default from the nominal
-elevator by **one** procedure, the same for the three controllers (never tuned to the
-paper's percentages):
+elevator by **one** procedure, the same for the five controllers (FOSMC + FASMO, FOSMC,
+PISMC, PISMC + FASMO and the industrial PI; never tuned to the paper's percentages). In
+short, the rule: every loop's surface (or PI zero) at the common bandwidth ``ω_c``, every
+inner rate (reaching law, observer, PI proportional gain) at ``N ω_c``, every switching gain
+``κ`` times the disturbance it faces, and the two observers identical:
 
 1. **Common bandwidth.** ``ω_c = ω_ar / 2``: one octave below the lowest rope
    anti-resonance ``ω_ar`` of the torque → rim-speed transfer of the coupled model
@@ -11,9 +14,13 @@ paper's percentages):
    persons, car at the bottom: ``√(k_car/m_car)``), so ``f_c = 1.27 Hz``
    (``ω_c = 7.972 rad/s``). A speed loop well below the anti-resonance does not try to move
    the sheave against the rope mode.
-2. **Same error dynamics on the sliding surface.** PISMC: ``s = k_p e + k_i ∫e`` gives
-   ``ė = −(k_i/k_p) e``; with ``k_p = 1``, ``k_i = ω_c``. FOSMC: ``s = e + ρ I^{α0} g(e)``
-   linearised with the describing gain ``k_eq = g(e_ref)/e_ref`` gives the loop
+2. **Same error dynamics on the sliding surface.** PISMC (with or without observer):
+   ``s = k_p e + k_i ∫e`` gives ``ė = −(k_i/k_p) e``; with ``k_p = 1``, ``k_i = ω_c``. The
+   PI: ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e) + T_g`` is ``(J_eq/R) k_p s`` on that same
+   surface ``s = e + (k_i/k_p) ∫e``, so ``k_i/k_p = ω_c`` and ``k_p`` is its reaching rate
+   (step 4): ``k_p = N ω_c`` [s⁻¹], ``k_i = N ω_c²`` [s⁻²]; it has no switching term.
+   FOSMC: ``s = e + ρ I^{α0} g(e)`` linearised with the describing gain
+   ``k_eq = g(e_ref)/e_ref`` gives the loop
    ``ρ k_eq s^{−α0}`` whose crossover is ``ω_c`` when ``ρ k_eq = ω_c^{α0}``; the two power
    terms contribute equally at ``e_ref`` (``k1 e_ref^{α1} = k2 e_ref^{α2}``), so ``g(e)/e`` is
    smallest near ``e_ref`` and the FOSMC surface is at least as fast as the PI surface at
@@ -23,14 +30,16 @@ paper's percentages):
 3. **Same switching budget.** Every discontinuous gain is ``κ = 1.2`` times the disturbance
    it must dominate (spec §8: ``k4 > d_max``): ``K`` (PISMC) and ``k4`` (FOSMC) face the whole
    lumped disturbance, bound ``d_max`` (:func:`disturbance_bound`); FOSMC + FASMO's ``k4``
-   faces only the observer's residual ``d_res = Ḋ_max / α2`` (the lag of the observer's
-   linear part behind the fastest disturbance change) — the observer's whole point
+   (and PISMC + FASMO's ``K``) faces only the observer's residual ``d_res = Ḋ_max / α2``
+   (the lag of the observer's linear part behind the fastest disturbance change) — the
+   observer's whole point
    ("a marginally larger sliding gain than the observation error"). Simulated on the four
    paper cases (coupled plant): the residual ``|D̂ − D|`` after the first 0.2 s has RMS
    0.10–0.13 m/s² and peaks of 0.75–1.0 m/s², briefly above this ``k4 = 0.87`` m/s², so the
    sliding variable leaves its band for a moment there; the loop stays well behaved.
 4. **Faster inner dynamics by one separation factor** ``N = 5``: the FOSMC reaching law
-   ``k3|s|^{1/2}s`` has the rate ``N ω_c`` at ``|s| = e_ref`` (``k3 = N ω_c / √e_ref``); the
+   ``k3|s|^{1/2}s`` has the rate ``N ω_c`` at ``|s| = e_ref`` (``k3 = N ω_c / √e_ref``), the
+   PISMC reaching term ``λ s`` the same rate (``λ = N ω_c``), as does the PI's ``k_p``; the
    observer's linear gain is ``α2 = N ω_c`` (6.4 Hz). Its high-power term takes over above the
    residual level (``β2 r^{ϕ2} = α2 r`` at ``r = d_res``, ``ϕ2 = 2``), its low-power term a decade
    below (``γ2 r^{φ2} = α2 r`` at ``r = d_res/10``, ``φ2 = 0.5``); ``ϑ = ω_c``, ``Θ̂(0) = 0``. The
@@ -38,18 +47,21 @@ paper's percentages):
    an explicit Euler step of the observer is locally unstable at brake release
    (``h(α2 + 2β2|s|) ≈ 2.4 > 2`` at ``|s| = 21`` m/s²): its first step overshoots by 20 %, and
    it diverges at h = 2 ms, or at 1 ms once ``|s_o(0)| > 35.6`` m/s²; the observer's
-   semi-implicit step is monotone in all these cases (tests/test_observer.py).
+   semi-implicit step is monotone in all these cases (tests/test_observer.py). PISMC +
+   FASMO takes exactly FOSMC + FASMO's observer gains.
 
 All values are rounded to 4 significant digits. :func:`default_gains` returns the stored
 defaults (a test checks that they equal ``design_gains()``).
 
 Gain files
 ----------
-A *gain set* maps controller names to ``{"gains": FOSMCGains | PISMCGains, "observer":
-ObserverGains}`` (``"observer"`` only for ``"fosmc-obs"``). On disk (JSON, or TOML to read)::
+A *gain set* maps controller names to ``{"gains": FOSMCGains | PISMCGains | PIGains,
+"observer": ObserverGains}`` (``"observer"`` only for ``"fosmc-obs"`` and ``"pismc-obs"``).
+On disk (JSON, or TOML to read)::
 
     {"fosmc-obs": {"gains": {...}, "observer": {...}}, "fosmc": {"gains": {...}},
-     "pismc": {"gains": {...}}}
+     "pismc": {"gains": {...}}, "pismc-obs": {"gains": {...}, "observer": {...}},
+     "pi": {"gains": {...}}}
 
 :func:`save_gains` / :func:`load_gains`, :func:`gain_set_to_dict` / :func:`gains_from_dict`
 round-trip exactly; missing fields take the designed defaults.
@@ -75,6 +87,7 @@ from .controllers import (
     GAINS_CLASSES,
     OBSERVER_NAMES,
     FOSMCGains,
+    PIGains,
     PISMCGains,
 )
 from .io import atomic_write_text
@@ -247,7 +260,7 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
                  d_max: float | None = None, d_rate_max: float | None = None,
                  separation: float = SEPARATION, margin: float = SWITCHING_MARGIN,
                  error_scale: float = ERROR_SCALE) -> dict[str, dict[str, Any]]:
-    """Gains of the three controllers by the project's one procedure (module docstring).
+    """Gains of the five controllers by the project's one procedure (module docstring).
 
     Parameters
     ----------
@@ -269,13 +282,16 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
     -------
     dict
         Gain set ``{"fosmc-obs": {"gains", "observer"}, "fosmc": {"gains"},
-        "pismc": {"gains"}}``, values rounded to 4 significant digits.
+        "pismc": {"gains"}, "pismc-obs": {"gains", "observer"}, "pi": {"gains"}}``, values
+        rounded to 4 significant digits.
 
     Examples
     --------
     >>> gs = design_gains()
     >>> gs["pismc"]["gains"].integral_gain, gs["fosmc"]["gains"].switching_gain
     (7.972, 38.11)
+    >>> gs["pismc"]["gains"].reaching_gain, gs["pi"]["gains"].proportional_gain
+    (39.86, 39.86)
     """
     params = params or ElevatorParams()
     for name, v, lo in (("separation", separation, 1.0), ("margin", margin, 1.0),
@@ -307,6 +323,8 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
                  low_power_gain=rd(0.5 * k_eq * error_scale ** (1 - a1)), low_power_exponent=a1,
                  high_power_gain=rd(0.5 * k_eq * error_scale ** (1 - a2)),
                  high_power_exponent=a2, reaching_gain=rd(w_fast / math.sqrt(error_scale)))
+    # PISMC: s = e + ω_c ∫e (the same surface rate), reaching λ s at the same N ω_c
+    pismc = dict(proportional_gain=1.0, integral_gain=w_c, reaching_gain=rd(w_fast))
     phi_hi, phi_lo = 2.0, 0.5
     beta = rd(w_fast / d_res ** (phi_hi - 1))
     gamma = rd(w_fast * (d_res / 10) ** (1 - phi_lo))
@@ -320,13 +338,16 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
         "fosmc-obs": {"gains": FOSMCGains(**fosmc, switching_gain=rd(margin * d_res)),
                       "observer": obs},
         "fosmc": {"gains": FOSMCGains(**fosmc, switching_gain=rd(margin * d_max))},
-        "pismc": {"gains": PISMCGains(proportional_gain=1.0, integral_gain=w_c,
-                                      switching_gain=rd(margin * d_max))},
+        "pismc": {"gains": PISMCGains(**pismc, switching_gain=rd(margin * d_max))},
+        "pismc-obs": {"gains": PISMCGains(**pismc, switching_gain=rd(margin * d_res)),
+                      "observer": obs},
+        "pi": {"gains": PIGains(proportional_gain=rd(w_fast),
+                                integral_gain=rd(w_fast * w_c))},
     }
 
 
 def designed_controllers(params: ElevatorParams | None = None,
-                         names: Sequence[str] = ("fosmc-obs", "fosmc", "pismc"),
+                         names: Sequence[str] = CONTROLLER_NAMES,
                          **overrides) -> dict[str, Any]:
     """Controllers by name with gains designed for ``params`` by :func:`design_gains`.
 
@@ -391,11 +412,11 @@ _DEFAULTS: dict[str, dict[str, dict[str, float]]] = {
     },
     "pismc": {
         "gains": {"proportional_gain": 1.0, "integral_gain": 7.972, "switching_gain": 38.11,
-                   "boundary_layer": 0.0, "reaching_gain": 0.0},
+                   "boundary_layer": 0.0, "reaching_gain": 39.86},
     },
     "pismc-obs": {
         "gains": {"proportional_gain": 1.0, "integral_gain": 7.972, "switching_gain": 0.8678,
-                   "boundary_layer": 0.0, "reaching_gain": 0.0},
+                   "boundary_layer": 0.0, "reaching_gain": 39.86},
         "observer": {"error_high_gain": 55.12, "error_low_gain": 10.72,
                       "error_linear_gain": 39.86, "error_high_exponent": 2.0,
                       "error_low_exponent": 0.5, "estimate_high_gain": 55.12,
@@ -437,7 +458,7 @@ def gains_table(gain_set: Mapping[str, Mapping[str, Any]] | None = None) -> list
     Examples
     --------
     >>> rows = gains_table()
-    >>> {r["controller"] for r in rows} == {"fosmc-obs", "fosmc", "pismc"}
+    >>> {r["controller"] for r in rows} == set(CONTROLLER_NAMES)
     True
     """
     gs = default_gains() if gain_set is None else gain_set

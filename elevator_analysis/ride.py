@@ -6,6 +6,7 @@ simulated car (noisy, h = 1 ms). See its docstring for each definition and unit.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
@@ -75,13 +76,22 @@ class RideQuality(Mapping):
         return {k: float(getattr(self, k)) for k in self._keys()}
 
 
+@functools.lru_cache(maxsize=64)
+def _butter_sos(order: int, cutoff: float, btype: str, fs: float) -> np.ndarray:
+    """The filter's second-order sections, designed once per setting (a sweep filters
+    thousands of runs with the same few filters; the design cost more than the filtering)."""
+    from scipy.signal import butter
+
+    sos = butter(order, cutoff, btype=btype, fs=fs, output="sos")
+    return sos
+
+
 def _butter(x: np.ndarray, fs: float, cutoff: float | None, btype: str, order: int):
     if cutoff is None or cutoff >= 0.5 * fs or x.size < 3 * (2 * order + 1):
         return x if btype == "low" else x - np.mean(x)
-    from scipy.signal import butter, sosfiltfilt
+    from scipy.signal import sosfiltfilt
 
-    sos = butter(order, cutoff, btype=btype, fs=fs, output="sos")
-    return sosfiltfilt(sos, x)
+    return sosfiltfilt(_butter_sos(int(order), float(cutoff), btype, float(fs)).copy(), x)
 
 
 def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,

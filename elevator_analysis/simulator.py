@@ -38,7 +38,7 @@ import numpy as np
 from . import _kernels as K
 from ._sim_metrics import ride_metrics
 from .cases import Case, Disturbance, Noise, load_cases, paper_cases
-from .controllers import PI, SpeedController
+from .controllers import CONTROLLER_NAMES, PI, SpeedController
 from .errors import SimulationDivergedError
 from .params import ElevatorParams
 from .plant import DEFAULT_GRID_STEP, SampledPlant
@@ -589,7 +589,7 @@ def simulate(case: Case, controller, **kwargs) -> SimulationResult:
 
 
 def compare(cases: Mapping | Sequence[Case] | None = None,
-            names: Sequence[str] = ("fosmc-obs", "fosmc", "pismc"), *,
+            names: Sequence[str] = CONTROLLER_NAMES, *,
             controllers: Mapping[str, object] | None = None, **kwargs
             ) -> dict[tuple, SimulationResult]:
     """Run every case with every controller in **one** time loop.
@@ -615,7 +615,7 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
     --------
     >>> res = compare(paper_cases(h=5e-3, duration=2.0), ride=False)
     >>> sorted({name for _, name in res})
-    ['fosmc', 'fosmc-obs', 'pismc']
+    ['fosmc', 'fosmc-obs', 'pi', 'pismc', 'pismc-obs']
     """
     if cases is None:
         cases = paper_cases()

@@ -43,6 +43,7 @@ from typing import Any
 import numpy as np
 
 from .backend import warm_up
+from .controllers import CONTROLLER_NAMES
 from .distributions import Uncertainty, sample_runs
 from .executors import CsvAppender, chunk_runs, open_executor, read_csv_rows, run_chunks
 from .io import atomic_write_text
@@ -62,7 +63,7 @@ __all__ = [
     "build_cases",
 ]
 
-CONTROLLERS = ("fosmc-obs", "fosmc", "pismc")
+CONTROLLERS = CONTROLLER_NAMES
 """Controller names, in report order."""
 
 METRIC_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
@@ -77,7 +78,7 @@ STAT_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_var
 
 
 def check_controllers(names: str | Sequence[str] | None) -> tuple[str, ...]:
-    """Normalise controller names; ``None`` or ``"all"`` means all three.
+    """Normalise controller names; ``None`` or ``"all"`` means all five.
 
     Raises
     ------
@@ -87,7 +88,7 @@ def check_controllers(names: str | Sequence[str] | None) -> tuple[str, ...]:
     Examples
     --------
     >>> check_controllers("all")
-    ('fosmc-obs', 'fosmc', 'pismc')
+    ('fosmc-obs', 'fosmc', 'pismc', 'pismc-obs', 'pi')
     >>> check_controllers(["pismc"])
     ('pismc',)
     """
@@ -129,10 +130,9 @@ class SweepSpec:
     chunk_size : int
         Runs per task (one batch simulation each), default 100.
     backend : {"numpy", "numba"} or None
-        Where the laws run (:mod:`elevator_analysis.backend`). ``None`` (default) is
-        resolved when the sweep starts (``"auto"`` or ``ELEVATOR_ANALYSIS_BACKEND``) and
-        then recorded, so that every worker, local or remote, runs the same backend and a
-        resumed file is not completed with another one's round-off.
+        Deprecated: the laws always run compiled. The sweep records ``"numba"`` in its meta
+        file, so that a file written by the former numpy backend (whose round-off differs)
+        is not resumed with this one.
 
     Examples
     --------

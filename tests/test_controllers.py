@@ -13,8 +13,8 @@ import pytest
 
 from elevator_analysis.controllers import (
     CONTROLLER_NAMES,
-    PI,
     FOSMC,
+    PI,
     PISMC,
     FOSMCGains,
     PISMCGains,
@@ -98,7 +98,8 @@ def test_fosmc_law_gives_the_reaching_law_exactly():
 
 
 def test_pismc_law_gives_its_reaching_law_exactly():
-    g = PISMCGains(proportional_gain=2.0, integral_gain=5.0, switching_gain=4.0)
+    g = PISMCGains(proportional_gain=2.0, integral_gain=5.0, switching_gain=4.0,
+                   reaching_gain=3.0)
     ctrl = PISMC(g, design=P)
     ctrl.reset(1, H)
     z, v = 0.0, 0.0
@@ -114,7 +115,9 @@ def test_pismc_law_gives_its_reaching_law_exactly():
         D = -0.7
         s_dot = 2.0 * (ar + A * v - B_GAIN * ctrl.last["torque_unsat"][0] - D) + 5.0 * e
         # 1e-10: a few roundings of terms of size ~1e3 (torque × b ≈ 1e1)
-        assert s_dot == pytest.approx(-2.0 * (4.0 * np.sign(s) + D), rel=1e-10, abs=1e-10)
+        # ṡ = −k_p(K sgn(s) + λ s + D)
+        assert s_dot == pytest.approx(-2.0 * (4.0 * np.sign(s) + 3.0 * s + D), rel=1e-10,
+                                      abs=1e-10)
 
 
 def test_difference_and_operator_derivatives_agree():

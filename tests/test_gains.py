@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from elevator_analysis.controllers import FOSMCGains, PISMCGains, controller
+from elevator_analysis.controllers import FOSMCGains, PIGains, PISMCGains, controller
 from elevator_analysis.gains import (
     PAPER_CASE_LIMITS,
     default_gains,
@@ -164,8 +164,9 @@ def test_gain_file_errors(tmp_path):
 
 def test_gains_table_rows():
     rows = gains_table()
-    n = len(FOSMCGains.field_names()) * 2 + len(PISMCGains.field_names()) \
-        + len(ObserverGains.field_names())
+    # fosmc-obs, fosmc, pismc, pismc-obs (+ its observer, the same as fosmc-obs's), pi
+    n = len(FOSMCGains.field_names()) * 2 + len(PISMCGains.field_names()) * 2 \
+        + len(ObserverGains.field_names()) * 2 + len(PIGains.field_names())
     assert len(rows) == n
     r = next(r for r in rows if r["controller"] == "fosmc" and r["name"] == "switching_gain")
     assert r["symbol"] == "k4" and r["unit"] == "m/s²" and r["block"] == "controller"

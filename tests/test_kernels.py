@@ -170,7 +170,8 @@ def test_backend_keyword_is_accepted_with_a_deprecation_warning():
 
 def test_cli_backend_flag_is_accepted_with_one_note(capsys, monkeypatch):
     monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "fortran")      # ignored too
-    code = main(["simulate", "--case", "1", "--controller", "pismc", "--h", "0.005", "--backend", "numpy", "--json"])
+    code = main(["simulate", "--case", "1", "--controller", "pismc", "--h", "0.005",
+                 "--backend", "numpy", "--json"])
     out, err = capsys.readouterr()
     assert code == 0 and json.loads(out)["backend"] == "numba"
     assert err.count("deprecated") == 1 and "Traceback" not in err

@@ -132,9 +132,11 @@ def test_comparison_section_runs_configured_cases_and_the_boundary_layer_variant
                                                     "a_max": 1.0, "j_max": 1.0}}})
     sec = build(ReportContext(quick=True, config={"cases": cases}))
     tables = {b.name: b for b in sec.blocks if isinstance(b, Table)}
-    assert [r[0] for r in tables["comparison_user_cases"].rows] == ["hop"] * 3
+    assert [r[0] for r in tables["comparison_user_cases"].rows] == ["hop"] * 5
     bl = tables["comparison_boundary_layer"]
-    assert len(bl.rows) == 12
-    # the boundary layer must cut the chattering measure of every run (it replaces sgn)
-    assert all(row[6] < row[7] for row in bl.rows)
+    assert len(bl.rows) == 20                      # 4 cases x 5 controllers
+    # the boundary layer must cut the chattering measure of every sliding-mode run (it
+    # replaces sgn); the PI has no switching function and runs unchanged
+    assert all(row[6] < row[7] for row in bl.rows if row[1] != "pi")
+    assert all(row[6] == row[7] for row in bl.rows if row[1] == "pi")
     assert len(sec.metrics["boundary_layer"]["reductions"]) == 16

@@ -225,8 +225,8 @@ def test_compare_runs_all_pairs_in_one_loop_like_separate_runs():
 
     cases = {1: short_case(0.0, duration=2.0), 4: short_case(1300.0, duration=2.0)}
     res = compare(cases, ride=False)
-    assert list(res) == [(1, "fosmc-obs"), (1, "fosmc"), (1, "pismc"),
-                         (4, "fosmc-obs"), (4, "fosmc"), (4, "pismc")]
+    names = ["fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"]
+    assert list(res) == [(c, n) for c in (1, 4) for n in names]
     single = simulate(cases[4], controller("fosmc"), ride=False)
     assert np.array_equal(res[(4, "fosmc")].torque, single.torque)
     assert res[(4, "fosmc")].controller == "fosmc"
@@ -317,7 +317,7 @@ def test_cli_compare_json_keys(capsys):
     code, out, _ = _cli(capsys, "compare", "--json", "--h", "0.01")
     assert code == 0
     d = json.loads(out)
-    assert len(d["results"]) == 12
+    assert len(d["results"]) == 20                  # 4 cases x 5 controllers
     for row in d["results"]:
         assert {"case", "controller", "mae", "rmse", "car_mae", "car_rmse",
                 "peak_torque"} <= set(row)

@@ -20,7 +20,7 @@ def test_quick_comparison_section():
             "comparison_reductions", "comparison_disturbance"} <= set(figures)
     assert {"comparison_errors", "comparison_reductions"} <= set(tables)
     cache = ctx.cache["comparison"]
-    assert len(cache["results"]) == 12 and cache["h"] == 2e-3
+    assert len(cache["results"]) == 20 and cache["h"] == 2e-3
     # the paper's numbers are shown beside ours, ours are computed
     red = {(r["case"], r["metric"], r["versus"]): r for r in sec.metrics["reductions"]}
     assert red[(1, "mae", "fosmc")]["paper"] == 32.71

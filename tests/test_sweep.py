@@ -12,7 +12,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from elevator_analysis.backend import numba_available
 from elevator_analysis.distributions import Uncertainty, parse_distribution, sample_runs
 from elevator_analysis.errors import ElevatorAnalysisError
 from elevator_analysis.executors import (
@@ -37,7 +36,7 @@ from elevator_analysis.sweep import (
 def fake_run(spec: SweepSpec, name: str, runs) -> list[dict]:
     """Stand-in for evaluate_chunk: metrics are a deterministic function of the samples."""
     s = sample_runs(np.asarray(runs), spec.seed, spec.uncertainty)
-    off = {"fosmc-obs": 0.0, "fosmc": 1.0, "pismc": 2.0}[name]
+    off = {"fosmc-obs": 0.0, "fosmc": 1.0, "pismc": 2.0, "pismc-obs": 3.0, "pi": 4.0}[name]
     metrics = []
     for j in range(len(s["run"])):
         x = s["payload"][j] * 1e-4 + s["noise_std"][j] + off
@@ -81,7 +80,7 @@ def always_fails(spec, name, runs):
     raise RuntimeError("broken")
 
 
-SPEC = SweepSpec(chunk_size=4, seed=3)
+SPEC = SweepSpec(chunk_size=4, seed=3, controllers=("fosmc-obs", "fosmc", "pismc"))
 
 
 def test_sampling_is_per_run_deterministic():
@@ -132,7 +131,8 @@ def test_unknown_controller():
 
 def test_chunking_does_not_change_results():
     a = run_sweep(12, SPEC, run_fn=fake_run, workers=1)
-    b = run_sweep(12, SweepSpec(chunk_size=5, seed=3), run_fn=fake_run, workers=1)
+    b = run_sweep(12, SweepSpec(chunk_size=5, seed=3, controllers=SPEC.controllers),
+                  run_fn=fake_run, workers=1)
     assert a.rows == b.rows
     assert len(a.rows) == 36 and a.computed == 36
 
@@ -195,26 +195,24 @@ def test_resume_refuses_other_settings(tmp_path):
                   resume=True)
 
 
-def test_sweep_records_its_backend_and_resume_refuses_another(tmp_path, monkeypatch):
-    import dataclasses
+def test_sweep_records_numba_and_resume_refuses_a_file_of_the_old_numpy_backend(tmp_path,
+                                                                               monkeypatch):
     import json
 
     out = tmp_path / "s.csv"
-    monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "numpy")
+    monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "numpy")       # ignored now
     res = run_sweep(4, SPEC, run_fn=fake_run, workers=1, out=out)
-    assert res.spec.backend == "numpy"            # resolved once, passed to every worker
+    assert res.spec.backend == "numba"
     meta = out.with_name(out.name + ".meta.json")
-    assert json.loads(meta.read_text())["backend"] == "numpy"
-    # a file written on one backend is not completed with another one's round-off
-    if numba_available():
-        with pytest.raises(ValueError, match="different settings"):
-            run_sweep(8, dataclasses.replace(SPEC, backend="numba"), run_fn=fake_run,
-                      workers=1, out=out, resume=True)
-    # meta files from before backends existed were written by the numpy code
-    doc = json.loads(meta.read_text())
-    del doc["backend"]
-    meta.write_text(json.dumps(doc))
+    assert json.loads(meta.read_text())["backend"] == "numba"
     assert run_sweep(8, SPEC, run_fn=fake_run, workers=1, out=out, resume=True).computed == 12
+    # a file of the removed numpy backend (or from before backends: numpy too) is not
+    # completed with the compiled loop's round-off
+    doc = json.loads(meta.read_text())
+    for old in ({**doc, "backend": "numpy"}, {k: v for k, v in doc.items() if k != "backend"}):
+        meta.write_text(json.dumps(old))
+        with pytest.raises(ValueError, match="different settings"):
+            run_sweep(12, SPEC, run_fn=fake_run, workers=1, out=out, resume=True)
 
 
 def test_sweep_spec_refuses_an_unknown_backend():
@@ -260,7 +258,7 @@ def test_run_chunks_generic_and_csv_appender(tmp_path):
 def test_summary_statistics():
     res = run_sweep(40, SweepSpec(seed=1, chunk_size=10), run_fn=fake_run, workers=1)
     summ = res.summary()
-    assert set(summ) == {"fosmc-obs", "fosmc", "pismc"}
+    assert set(summ) == {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
     div = res.column("diverged", "fosmc")
     assert summ["fosmc"]["failure_rate"] == pytest.approx(div.mean(), abs=0)
     ok = res.column("rmse", "fosmc")[div == 0]

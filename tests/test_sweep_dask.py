@@ -22,7 +22,7 @@ import test_sweep as stand_in  # noqa: E402  (stand-in run functions)
 from elevator_analysis.executors import open_executor  # noqa: E402
 from elevator_analysis.sweep import SweepSpec, load_sweep_csv, run_sweep  # noqa: E402
 
-SPEC = SweepSpec(chunk_size=4, seed=11)
+SPEC = SweepSpec(chunk_size=4, seed=11, controllers=("fosmc-obs", "fosmc", "pismc"))
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ def test_quick_section_names_and_metrics():
     assert len(names) == len(set(names))
     m = sec.metrics
     assert m["runs"] == robustness.QUICK["runs"]
-    assert set(m["controllers"]) == {"fosmc-obs", "fosmc", "pismc"}
+    assert set(m["controllers"]) == {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
     for v in m["controllers"].values():
         assert 0.0 <= v["failure_rate"] <= 1.0
     assert "tuning" not in m                                   # the quick report skips it

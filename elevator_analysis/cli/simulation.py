@@ -17,11 +17,12 @@ import argparse
 import dataclasses
 import math
 
+from ..controllers import CONTROLLER_NAMES
 from ._common import add_backend_argument, print_json, progress
 
 __all__ = ["register", "run_simulate", "run_compare"]
 
-CONTROLLERS = ("fosmc-obs", "fosmc", "pismc")
+CONTROLLERS = CONTROLLER_NAMES
 
 
 def _number(text: str) -> float:
@@ -45,7 +46,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--case", required=True, metavar="N",
                    help="paper case 1-4 (spec §7), or a case name of --cases")
     p.add_argument("--controller", required=True, choices=CONTROLLERS,
-                   help="fosmc-obs (FOSMC + FASMO), fosmc or pismc")
+                   help="fosmc-obs (FOSMC + FASMO), fosmc, pismc, pismc-obs (PISMC + FASMO) "
+                        "or pi (industrial PI)")
     p.add_argument("--cases", metavar="FILE", default=None,
                    help="TOML file of user-defined cases ([cases.NAME] tables)")
     p.add_argument("--h", type=_number, default=None, metavar="S",
@@ -60,10 +62,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run_simulate)
 
     c = sub.add_parser(
-        "compare", help="the paper's 4 cases x 3 controllers in one run",
-        description="Run the paper's four cases with FOSMC + observer, FOSMC and PISMC (one "
-                    "batched time loop) and print MAE/RMSE [m/s] and our reductions next to "
-                    "the paper's.")
+        "compare", help="the paper's 4 cases x 5 controllers in one run",
+        description="Run the paper's four cases with FOSMC + observer, FOSMC, PISMC, PISMC + "
+                    "observer and the PI (one batched time loop) and print MAE/RMSE [m/s] and "
+                    "our reductions (against the paper's FOSMC and PISMC) next to the "
+                    "paper's.")
     add_backend_argument(c)
     c.add_argument("--h", type=_number, default=None, metavar="S",
                    help="sample period [s], in (0, 0.01] (default 0.001)")

@@ -2,7 +2,7 @@
 
 Examples
 --------
-Local processes, all three controllers, 300 runs, a CSV row per controller and run::
+Local processes, all five controllers, 300 runs, a CSV row per controller and run::
 
     elevator-analysis sweep --runs 300 --out reports/sweep.csv --json
 
@@ -36,7 +36,8 @@ __all__ = ["register"]
 
 def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", action="append", dest="controllers", metavar="NAME",
-                   help="fosmc-obs, fosmc, pismc or all (repeatable; default: all)")
+                   help="fosmc-obs, fosmc, pismc, pismc-obs, pi or all (repeatable; default: "
+                        "all)")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -13,9 +13,9 @@ from matplotlib.figure import Figure
 __all__ = ["new_figure", "CONTROLLER_COLORS", "CONTROLLER_LABELS"]
 
 CONTROLLER_COLORS = {"fosmc-obs": "tab:red", "fosmc": "tab:blue", "pismc": "tab:green",
-                     "reference": "black"}
+                     "pismc-obs": "tab:purple", "pi": "tab:orange", "reference": "black"}
 CONTROLLER_LABELS = {"fosmc-obs": "FOSMC + Obs", "fosmc": "FOSMC", "pismc": "PISMC",
-                     "reference": "reference"}
+                     "pismc-obs": "PISMC + Obs", "pi": "PI", "reference": "reference"}
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(8.0, 4.5), **kwargs):

@@ -1,11 +1,11 @@
 """Report section "comparison": FOSMC + observer against FOSMC and PISMC (paper §5.2).
 
 Contents: the equivalents of the paper's Figs. 3–10 (per case: speed tracking, tracking
-errors, torques; MAE/RMSE bars), the table of MAE/RMSE of all 4 × 3 runs, our reductions
+errors, torques; MAE/RMSE bars), the table of MAE/RMSE of all 4 × 5 runs, our reductions
 next to the paper's (:data:`~elevator_analysis.cases.PAPER_REDUCTIONS`, reference data of the
 paper; everything else is computed here) with a discussion of why they differ, the
 observer's estimate against the true disturbance, car speed against sheave speed, and the
-gains of all three controllers.
+gains of all five controllers.
 
 All twelve runs are one batched time loop (:func:`~elevator_analysis.simulator.compare`).
 The results are cached in ``ctx.cache["comparison"]`` (``results``, ``rows``,
@@ -22,6 +22,7 @@ import time
 import numpy as np
 
 from ...cases import PAPER_REDUCTIONS, paper_cases
+from ...controllers import CONTROLLER_NAMES
 from ...params import ElevatorParams
 from ...plots.simulation import (
     plot_car_vs_sheave,
@@ -37,7 +38,8 @@ __all__ = ["build", "SECTION_ID"]
 
 SECTION_ID = "comparison"
 
-NAMES = ("fosmc-obs", "fosmc", "pismc")
+NAMES = CONTROLLER_NAMES
+OTHERS = tuple(n for n in NAMES if n != "fosmc-obs")
 
 
 def _gain_rows(params: ElevatorParams):
@@ -56,7 +58,7 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
     ours_mae = [r["ours"] for r in red if r["metric"] == "mae"]
     paper_mae = [r["paper"] for r in red if r["metric"] == "mae" and r["paper"] is not None]
     best = [c for c in cases if (c, "fosmc-obs") in by and all(
-        by[(c, "fosmc-obs")][m] <= by[(c, o)][m] for o in ("fosmc", "pismc")
+        by[(c, "fosmc-obs")][m] <= by[(c, o)][m] for o in OTHERS
         if (c, o) in by for m in ("mae", "rmse"))]
     obs_rmse = [by[(c, "fosmc-obs")]["rmse"] for c in cases if (c, "fosmc-obs") in by]
     bench_rmse = [by[(c, o)]["rmse"] for c in cases for o in ("fosmc", "pismc")
@@ -68,9 +70,11 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
     paper_by_case = {c: np.mean([r["paper"] for r in red if r["case"] == c
                                  and r["paper"] is not None] or [np.nan]) for c in cases}
     spread = float(np.ptp(list(ours_by_case.values())))
-    ranking = ("FOSMC + observer has the smallest MAE and RMSE in every case"
-               if len(best) == len(cases) else
-               f"FOSMC + observer has the smallest MAE and RMSE in cases {best} only")
+    compared = len({r["controller"] for r in rows})
+    ranking = (f"FOSMC + observer has the smallest MAE and RMSE of the {compared} "
+               "controllers in every case" if len(best) == len(cases) else
+               f"FOSMC + observer has the smallest MAE and RMSE of the {compared} "
+               f"controllers in cases {best} only")
     trend = ", ".join(f"case {c}: {ours_by_case[c]:.1f} % (paper {paper_by_case[c]:.1f} %)"
                       for c in cases)
     if not paper_mae:
@@ -89,7 +93,7 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
         "coupled plant (rope reactions on the sheave, stiffness following the car, gravity "
         "imbalance, Coulomb friction), not the paper's model with a lumped input.",
         "- **Different gains.** The paper's gains are unpublished; ours come from one "
-        "documented procedure for all three controllers (gains table below). Without an "
+        "documented procedure for all five controllers (gains table below). Without an "
         "observer a sliding-mode controller needs a switching gain above the whole "
         f"disturbance (here up to {d_max:.0f} m/s² in |D|), and with a pure sign "
         "function sampled at h that gain chatters: the benchmarks' rim-speed RMSE is "
@@ -125,10 +129,14 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
     """
     from ...gains import designed_controllers
 
-    k4 = {n: float(c.gains.switching_gain) for n, c in designed_controllers(ctx.params).items()}
-    ctrls = {n: designed_controllers(ctx.params, [n], boundary_layer=k4[n] * h)[n]
+    # the PI has no switching function: it runs as it is
+    designed = designed_controllers(ctx.params)
+    k4 = {n: float(getattr(c.gains, "switching_gain", 0.0)) for n, c in designed.items()}
+    ctrls = {n: (designed_controllers(ctx.params, [n], boundary_layer=k4[n] * h)[n]
+                 if "boundary_layer" in type(designed[n].gains).field_names() else designed[n])
              for n in NAMES}
-    ctx.progress("comparison: the same 12 runs with a boundary layer phi = k4 h")
+    ctx.progress(f"comparison: the same {len(cases) * len(NAMES)} runs with a boundary "
+                 "layer phi = k4 h")
     bl_results = compare(cases, controllers=ctrls, ride=False)
     bl_rows = comparison_rows(bl_results)
     bl_red = reductions(bl_results)
@@ -165,7 +173,7 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
     rms = [r["ours"] for r in bl_red if r["metric"] == "rmse"]
     car_worse = [c for c in dict.fromkeys(r["case"] for r in bl_rows)
                  if by[(c, "fosmc-obs")]["car_rmse"] > min(by[(c, o)]["car_rmse"]
-                                                           for o in ("fosmc", "pismc"))]
+                                                           for o in OTHERS if (c, o) in by)]
     tv_cut = [sgn[k]["torque_variation"] / by[k]["torque_variation"] for k in by]
     sec.text(
         f"With the boundary layer the torque total variation falls by {min(tv_cut):.0f}–"
@@ -188,7 +196,7 @@ def _bandwidth_note(ctx) -> str:
     from ...gains import BANDWIDTH_FRACTION, rope_anti_resonance
 
     f_ar = rope_anti_resonance(ctx.params) / (2 * math.pi)
-    text = (f"All three controllers share the design bandwidth f_c = "
+    text = (f"All five controllers share the design bandwidth f_c = "
             f"{BANDWIDTH_FRACTION * f_ar:.2f} Hz, {BANDWIDTH_FRACTION:g} × the lowest rope "
             f"anti-resonance over the paper's payloads ({f_ar:.2f} Hz).")
     model = ctx.cache.get("model")
@@ -205,7 +213,7 @@ def _user_cases(ctx, sec: Section) -> list[dict]:
     user = (ctx.config or {}).get("cases")
     if not user:
         return []
-    ctx.progress(f"comparison: {len(user)} configured case(s) x 3 controllers")
+    ctx.progress(f"comparison: {len(user)} configured case(s) x {len(NAMES)} controllers")
     groups: dict = {}
     for key, case in user.items():  # one batched loop per (h, duration)
         groups.setdefault((case.h, case.duration), {})[key] = case
@@ -215,7 +223,7 @@ def _user_cases(ctx, sec: Section) -> list[dict]:
     for group in groups.values():
         rows += comparison_rows(compare(group, controllers=designed_controllers(ctx.params)))
     sec.text("### The configured cases\nThe cases of the configuration file, run with the "
-             "same three controllers on the configured elevator.")
+             "same five controllers on the configured elevator.")
     sec.table("comparison_user_cases",
               ["case", "controller", "MAE [m/s]", "RMSE [m/s]", "car RMSE [m/s]",
                "peak torque [N·m]", "saturated [-]"],
@@ -242,7 +250,7 @@ def build(ctx) -> Section:
     h = 2e-3 if ctx.quick else 1e-3
     sec = Section(SECTION_ID, "FOSMC + observer against FOSMC and PISMC (paper §5.2)")
     cases = paper_cases(h=h, params=ctx.params)
-    ctx.progress(f"comparison: 4 cases x 3 controllers at h = {h * 1e3:g} ms (one loop)")
+    ctx.progress(f"comparison: 4 cases x {len(NAMES)} controllers at h = {h * 1e3:g} ms (one loop)")
     from ...gains import designed_controllers
 
     results = compare(cases, controllers=designed_controllers(ctx.params))
@@ -312,7 +320,7 @@ def build(ctx) -> Section:
     if gains:
         sec.table("comparison_gains", ["controller", "block", "name", "symbol", "value",
                                        "unit"], gains,
-                  "Gains of the three controllers (designed by one procedure, see the "
+                  "Gains of the five controllers (designed by one procedure, see the "
                   "control-laws documentation).")
 
     obs = {c: results[(c, "fosmc-obs")] for c in cases}
