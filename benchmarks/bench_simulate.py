@@ -59,7 +59,8 @@ from elevator_analysis.controllers import controller
 from elevator_analysis.simulator import simulate, simulate_batch
 simulate(paper_cases(duration=1.0)[1], controller("fosmc-obs"), ride=False)
 t1 = time.time()
-simulate_batch(paper_cases(duration=1.0)[:2], controller("fosmc-obs"), ride=False)
+simulate_batch([paper_cases(duration=1.0)[k] for k in (1, 2)], controller("fosmc-obs"),
+               ride=False)
 print(t1 - t0, time.time() - t1)
 """
 

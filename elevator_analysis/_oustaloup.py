@@ -36,11 +36,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
 from elevator_analysis.errors import check_range
+
+if TYPE_CHECKING:
+    import control
 
 __all__ = [
     "oustaloup",
@@ -119,6 +122,8 @@ def oustaloup(gamma: float, wb: float, wh: float, N: int) -> control.TransferFun
     """
     gamma, wb, wh, N = _check(gamma, wb, wh, N, False)
     z, p, k = _oustaloup_zpk(gamma, wb, wh, N)
+    import control  # lazy: python-control is slow to import and the loop never uses it
+
     return control.zpk(z, p, k)
 
 
@@ -152,6 +157,8 @@ def refined_oustaloup(
     b = check_range("b", b, "-", 0.0, None)
     d = check_range("d", d, "-", 0.0, None)
     z, p, k = _refined_zpk(gamma, wb, wh, N, b, d)
+    import control
+
     return control.zpk(_real_if_close(z), _real_if_close(p), k)
 
 
@@ -293,4 +300,6 @@ def oustaloup_state_space(
         pos += m
     b_mat = np.vstack(blocks_b)
     c_mat = np.hstack(blocks_c)
+    import control
+
     return control.ss(a_mat, b_mat, c_mat, np.array([[float(np.real(k))]]))

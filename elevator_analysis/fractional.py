@@ -128,7 +128,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.signal import fftconvolve
 from scipy.special import gammaln, rgamma
 
 from elevator_analysis import _kernels
@@ -198,6 +197,8 @@ def _causal_convolve(w: np.ndarray, x: np.ndarray) -> np.ndarray:
     toep = np.where(lag >= 0, w[np.clip(lag, 0, None)], 0.0)
     y[:nd] = np.einsum("nk,kb->nb", toep, x[:nd])  # not BLAS: columns stay bit-identical
     if n > nd:
+        from scipy.signal import fftconvolve  # lazy: scipy.signal is slow to import
+
         y[nd:] = fftconvolve(x, w[:, None], mode="full", axes=0)[nd:n]
     return y
 

@@ -465,8 +465,13 @@ def _assemble(L: _Loop, controller, on_divergence, ride, store_signals,
             signals[name] = L.logs[:, j, :].T           # (N, B) view of the per-run rows
     if signals["v_meas"] is None and store_signals:
         signals["v_meas"] = signals["v_sheave"]
-    signals["v_ref"] = L.vref[L.profile].T
-    signals["a_ref"] = L.aref[L.profile].T
+    N = L.t.size
+    if L.vref.shape[0] == 1:     # one profile: a read-only broadcast view, no (N, B) memory
+        signals["v_ref"] = np.broadcast_to(L.vref[0][:, None], (N, B))
+        signals["a_ref"] = np.broadcast_to(L.aref[0][:, None], (N, B))
+    else:
+        signals["v_ref"] = L.vref[L.profile].T
+        signals["a_ref"] = L.aref[L.profile].T
 
     m = L.met
     n = np.maximum(m.n, 1)
