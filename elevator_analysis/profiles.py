@@ -41,7 +41,13 @@ __all__ = [
     "RideQuality",
     "ride_quality",
     "PAPER_PROFILES",
+    "SAMPLE_UNITS",
 ]
+
+SAMPLE_UNITS = {"t": "s", "position": "m", "velocity": "m/s", "acceleration": "m/s²",
+                "jerk": "m/s³"}
+"""Unit of every column of :meth:`Profile.sample`, :meth:`Profile.to_csv` and
+:meth:`Profile.to_pandas`."""
 
 PAPER_PROFILES = ("comfort", "fast")
 """Names accepted by :func:`paper_profile`."""
@@ -286,6 +292,77 @@ class Profile:
         return {"max_velocity": float(np.max(np.abs(self.velocity(tl)))),
                 "max_acceleration": float(np.max(np.abs(self.acceleration(tl)))),
                 "max_jerk": float(np.max(np.abs(self.jerk(tl))))}
+
+
+    # ------------------------------------------------------ tables, figures
+    def to_csv(self, path=None, h: float = 1e-3) -> str:
+        """:meth:`sample` as CSV: ``t, position, velocity, acceleration, jerk`` (units in
+        :data:`SAMPLE_UNITS`), one row per sample at full precision. Written atomically to
+        ``path`` when given; the text is returned either way."""
+        from ._tabular import signals_csv
+
+        return signals_csv(self._samples(h), path)
+
+    def to_pandas(self, h: float = 1e-3):
+        """:meth:`sample` as a :class:`pandas.DataFrame`, one row per sample.
+
+        The columns of :meth:`to_csv`; ``attrs`` holds ``units``, ``name``, ``duration`` [s]
+        and ``distance`` [m].
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+
+        Examples
+        --------
+        >>> df = paper_profile("comfort").to_pandas(h=0.01)   # doctest: +SKIP
+        >>> df.attrs["units"]["jerk"]                           # doctest: +SKIP
+        'm/s³'
+        """
+        from ._tabular import require_pandas, signals_frame
+
+        require_pandas()
+        return signals_frame(self._samples(h), {"name": self.name, "duration": self.duration,
+                                                "distance": self.distance})
+
+    def _samples(self, h: float) -> dict[str, tuple[np.ndarray, str]]:
+        return {k: (v, SAMPLE_UNITS[k]) for k, v in self.sample(h).items()}
+
+    def plot(self, quantities: Sequence[str] = ("position", "velocity", "acceleration", "jerk"),
+             *, h: float = 2e-3, title: str | None = None):
+        """Position, velocity, acceleration and jerk over ``[0, t_end]``, one panel each.
+
+        Parameters
+        ----------
+        quantities : sequence of str
+            Rows, from ``"position"``, ``"velocity"``, ``"acceleration"``, ``"jerk"``.
+        h : float
+            Sample step of the curves [s].
+        title : str, optional
+            Figure title (default: :func:`repr` of the profile).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure of :func:`elevator_analysis.plots.profiles.plot_profiles`.
+
+        Examples
+        --------
+        >>> [ax.get_ylabel() for ax in paper_profile("fast").plot(["velocity", "jerk"]).axes]
+        ['velocity [m/s]', 'jerk [m/s³]']
+        """
+        from .plots.profiles import plot_profiles
+
+        return plot_profiles([self], h=h, quantities=quantities,
+                             title=repr(self) if title is None else title)
+
+    def __repr__(self) -> str:
+        lim = self.limits()
+        return (f"Profile({self.name!r}, duration={self.duration:.4g} s, "
+                f"t_end={self.t_end:.4g} s, distance={self.distance:.6g} m, "
+                f"peaks: v={lim['max_velocity']:.4g} m/s, a={lim['max_acceleration']:.4g} m/s², "
+                f"j={lim['max_jerk']:.4g} m/s³; {self.n_segments} segments)")
 
 
 # ================================================================ paper profiles

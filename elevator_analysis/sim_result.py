@@ -19,7 +19,8 @@ import numpy as np
 
 from .io import atomic_write_text
 
-__all__ = ["SimulationResult", "BatchResult", "UNITS", "CSV_COLUMNS", "METRIC_UNITS"]
+__all__ = ["SimulationResult", "BatchResult", "ComparisonResult", "UNITS", "CSV_COLUMNS",
+           "METRIC_UNITS"]
 
 UNITS = {
     "t": "s",
@@ -213,11 +214,81 @@ class SimulationResult:
             atomic_write_text(path, text)
         return text
 
+    def to_pandas(self):
+        """The signals as a :class:`pandas.DataFrame`, one row per sample.
+
+        Columns are those of :meth:`to_csv` (``t, v_ref, a_ref, v_sheave, …``, float64), so
+        ``pandas.read_csv`` of that text gives the same frame. ``attrs`` holds ``units``
+        (``{column: unit}``), ``case``, ``controller``, ``metrics``, ``metric_units`` and
+        ``settings``.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+        ValueError
+            If the run was simulated with ``store_signals=False``.
+
+        Examples
+        --------
+        >>> df = res.to_pandas()                                    # doctest: +SKIP
+        >>> df.attrs["units"]["torque"], len(df) == res.t.size      # doctest: +SKIP
+        ('N·m', True)
+        """
+        from ._tabular import require_pandas, signals_frame
+
+        require_pandas()
+        if not self.stored:
+            raise ValueError("the signals of this run were not stored "
+                             "(simulate_batch(..., store_signals=False)); nothing to export")
+        d = self.to_dict()
+        return signals_frame(self.signals, {k: d[k] for k in ("case", "controller", "metrics",
+                                                              "metric_units", "settings")})
+
+    def plot(self, panels: Sequence[str] = ("speed", "car_speed", "error", "torque"), *,
+             title: str | None = None):
+        """Speed tracking, car speed, tracking error and torque of this run, one panel each.
+
+        Parameters
+        ----------
+        panels : sequence of str
+            Rows of the figure: ``"speed"``, ``"car_speed"``, ``"error"``, ``"car_error"``,
+            ``"torque"``, ``"disturbance"`` or any signal name of :attr:`signals` (see
+            :func:`elevator_analysis.plots.simulation.plot_runs`).
+        title : str, optional
+            Figure title (default: case, controller and RMSE).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Not shown and not registered with pyplot; save it with ``fig.savefig`` or
+            :func:`elevator_analysis.plots.save_figure`.
+
+        Examples
+        --------
+        >>> fig = res.plot(["speed", "torque"])             # doctest: +SKIP
+        >>> [ax.get_ylabel() for ax in fig.axes]             # doctest: +SKIP
+        ['rim speed [m/s]', 'torque [N·m]']
+        """
+        from .plots.simulation import plot_runs
+
+        if title is None:
+            title = (f"{self.case.name}: {self.controller}, rim-speed RMSE "
+                     f"{self.metrics.get('rmse', float('nan')):.3g} m/s"
+                     + (f" (diverged at {self.divergence_time:g} s)" if self.diverged else ""))
+        return plot_runs({self.controller: self}, panels, title=title)
+
     def __repr__(self) -> str:
         m = self.metrics
-        return (f"SimulationResult(case={self.case.name!r}, controller={self.controller!r}, "
-                f"mae={m.get('mae', float('nan')):.4g} m/s, "
-                f"rmse={m.get('rmse', float('nan')):.4g} m/s, diverged={self.diverged})")
+        nan = float("nan")
+        case = self.case
+        run = f"{case.duration:g} s at h = {case.h * 1e3:g} ms"
+        state = (f"diverged at t = {self.divergence_time:g} s" if self.diverged
+                 else f"rmse={m.get('rmse', nan):.4g} m/s, mae={m.get('mae', nan):.4g} m/s, "
+                      f"car_rmse={m.get('car_rmse', nan):.4g} m/s, "
+                      f"peak_torque={m.get('peak_torque', nan):.5g} N·m")
+        return (f"SimulationResult(case={case.name!r}, controller={self.controller!r}, {run}, "
+                f"{state}, backend={self.backend!r})")
 
 
 _SIGNALS = ("v_ref", "a_ref", "v_sheave", "v_meas", "v_car", "x_car", "a_car", "a_sheave",
@@ -294,7 +365,156 @@ class BatchResult(Sequence):
             rows.append(row)
         return rows
 
+    def _table(self) -> tuple[list[dict], list[str], dict]:
+        rows = self.metrics_table()
+        keys = [k for k in self.metrics if k != "diverged"]   # the run's flag comes last
+        columns = ["index", "case", "controller", *keys, "diverged"]
+        units = {k: METRIC_UNITS.get(k, "") for k in keys} | {"diverged": "-"}
+        return rows, columns, units
+
+    def to_csv(self, path=None) -> str:
+        """The per-run metrics as CSV, one row per run (:meth:`metrics_table`).
+
+        Columns ``index, case, controller, <metric keys>, diverged`` (``diverged`` as
+        ``1``/``0``; units in :data:`METRIC_UNITS`). Written atomically to ``path`` when
+        given; the text is returned either way.
+        """
+        from ._tabular import rows_csv
+
+        rows, columns, _ = self._table()
+        return rows_csv(rows, columns, path)
+
+    def to_pandas(self):
+        """The per-run metrics as a :class:`pandas.DataFrame`, one row per run.
+
+        The same columns as :meth:`to_csv`; ``attrs["units"]`` gives each column's unit.
+        The signals of run ``i`` are ``batch[i].to_pandas()``.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+        """
+        from ._tabular import rows_frame
+
+        rows, columns, units = self._table()
+        return rows_frame(rows, columns, units, {"backend": self.backend})
+
+    def _labels(self, runs: Sequence[int]) -> list[str]:
+        names = [self.controllers[i] for i in runs]
+        cases = {self.cases[i].name for i in runs}
+        if len(set(names)) == len(names):      # one run per controller: colour by name
+            return names if len(cases) == 1 else [f"{n} ({self.cases[i].name})"
+                                                  for n, i in zip(names, runs, strict=True)]
+        return [f"run {i}: {self.cases[i].name}, {self.controllers[i]}" for i in runs]
+
+    def plot(self, panels: Sequence[str] = ("speed", "error", "torque"), *,
+             runs: Sequence[int] | None = None, title: str | None = None):
+        """The signals of the runs overlaid, one panel per row (as the case figures).
+
+        Parameters
+        ----------
+        panels : sequence of str
+            See :meth:`SimulationResult.plot`.
+        runs : sequence of int, optional
+            Indices of the runs to draw (default: all; more than 12 are drawn without a
+            legend).
+        title : str, optional
+            Figure title.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+
+        Raises
+        ------
+        ValueError
+            The signals were not stored (``store_signals=False``), or a bad panel.
+        """
+        from .plots.simulation import plot_runs
+
+        idx = list(range(len(self))) if runs is None else [int(i) for i in runs]
+        results = [self[i] for i in idx]
+        labels = self._labels([i % len(self) for i in idx])
+        if title is None:
+            title = f"{len(idx)} of {len(self)} runs, {int(np.sum(self.diverged))} diverged"
+        return plot_runs(dict(zip(labels, results, strict=True)), panels, title=title)
+
     def __repr__(self) -> str:
         return (f"BatchResult(runs={len(self)}, samples={self.t.size}, "
                 f"diverged={int(np.sum(self.diverged))}, elapsed={self.elapsed:.3g} s, "
                 f"backend={self.backend!r})")
+
+
+class ComparisonResult(dict):
+    """What :func:`~elevator_analysis.simulator.compare` returns: a plain ``dict``
+    ``{(case_key, controller): SimulationResult}`` (everything a dict does works as
+    before), plus :meth:`plot`, :meth:`to_pandas` and :meth:`to_csv`.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulator import compare, paper_cases
+    >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ride=False)
+    >>> isinstance(res, dict), sorted(name for _, name in res)
+    (True, ['fosmc', 'fosmc-obs', 'pismc'])
+    >>> len(res.plot().axes)
+    3
+    """
+
+    @property
+    def cases(self) -> list:
+        """The case keys, in order."""
+        return list(dict.fromkeys(case for case, _ in self))
+
+    def _table(self) -> tuple[list[dict], list[str], dict]:
+        keys = [k for k in (next(iter(self.values())).metrics if self else {})
+                if k != "diverged"]                      # the run's flag comes last
+        rows = [{"case": case, "controller": name, **{k: r.metrics[k] for k in keys},
+                 "diverged": r.diverged} for (case, name), r in self.items()]
+        units = {k: METRIC_UNITS.get(k, "") for k in keys} | {"diverged": "-"}
+        return rows, ["case", "controller", *keys, "diverged"], units
+
+    def to_csv(self, path=None) -> str:
+        """Metrics as CSV, one row per ``(case, controller)``: ``case, controller, <metric
+        keys>, diverged`` (1/0). Written atomically to ``path`` when given."""
+        from ._tabular import rows_csv
+
+        rows, columns, _ = self._table()
+        return rows_csv(rows, columns, path)
+
+    def to_pandas(self):
+        """Metrics as a :class:`pandas.DataFrame`, one row per ``(case, controller)``.
+
+        The columns of :meth:`to_csv`; ``attrs["units"]`` gives each column's unit.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+        """
+        from ._tabular import rows_frame
+
+        rows, columns, units = self._table()
+        return rows_frame(rows, columns, units)
+
+    def plot(self, case=None, panels: Sequence[str] = ("speed", "error", "torque"), *,
+             title: str | None = None):
+        """The controllers' runs overlaid: one case (the report's case figure), or every
+        case side by side, one column each.
+
+        Parameters
+        ----------
+        case : optional
+            A case key; default all cases (a single case gives the report's case figure).
+        panels : sequence of str
+            Rows, see :meth:`SimulationResult.plot`.
+        title : str, optional
+            Figure title.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from .plots.simulation import plot_cases
+
+        return plot_cases(self, None if case is None else [case], panels, title=title)

@@ -40,13 +40,13 @@ from .backend import resolve_backend
 from .cases import Case, Disturbance, Noise, load_cases, paper_cases
 from .errors import SimulationDivergedError
 from .plant import DEFAULT_GRID_STEP, SampledPlant
-from .sim_result import BatchResult, SimulationResult
+from .sim_result import BatchResult, ComparisonResult, SimulationResult
 
 __all__ = [
     "Case", "Disturbance", "Noise", "paper_cases", "load_cases",
     "simulate", "simulate_batch", "compare", "ControllerGroup", "comparison_rows",
     "reductions",
-    "SimulationResult", "BatchResult", "ROPE_STRETCH_BOUND", "CHECK_EVERY",
+    "SimulationResult", "BatchResult", "ComparisonResult", "ROPE_STRETCH_BOUND", "CHECK_EVERY",
 ]
 
 ROPE_STRETCH_BOUND = 0.25
@@ -482,7 +482,7 @@ def simulate(case: Case, controller, **kwargs) -> SimulationResult:
 def compare(cases: Mapping | Sequence[Case] | None = None,
             names: Sequence[str] = ("fosmc-obs", "fosmc", "pismc"), *,
             controllers: Mapping[str, object] | None = None, **kwargs
-            ) -> dict[tuple, SimulationResult]:
+            ) -> ComparisonResult:
     """Run every case with every controller in **one** time loop.
 
     Parameters
@@ -499,8 +499,9 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
 
     Returns
     -------
-    dict
-        ``{(case_key, controller_name): SimulationResult}`` in case-major order.
+    ComparisonResult
+        A ``dict`` ``{(case_key, controller_name): SimulationResult}`` in case-major order,
+        with ``.plot()``, ``.to_pandas()`` and ``.to_csv()``.
 
     Examples
     --------
@@ -524,7 +525,7 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
     n = len(case_list)
     group = ControllerGroup([(controllers[name], n) for name in names])
     batch = simulate_batch(case_list * len(names), group, **kwargs)
-    out = {}
+    out = ComparisonResult()
     for ci, key in enumerate(keys):
         for ni, name in enumerate(names):
             out[(key, name)] = batch[ni * n + ci]

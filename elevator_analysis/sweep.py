@@ -51,6 +51,7 @@ from .params import ElevatorParams
 __all__ = [
     "CONTROLLERS",
     "METRIC_COLUMNS",
+    "METRIC_COLUMN_UNITS",
     "SweepSpec",
     "SweepResult",
     "sweep_columns",
@@ -71,6 +72,12 @@ METRIC_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_v
 """Per-run result columns: rim-speed RMSE/MAE [m/s], car-speed RMSE/MAE [m/s], peak torque
 [N·m], torque total variation [N·m], fraction of samples at the torque limit [-], car
 ride quality (peak |a| [m/s²], peak |jerk| [m/s³], A95 of |a| [m/s²]) and ``diverged`` (0/1)."""
+
+METRIC_COLUMN_UNITS = {"rmse": "m/s", "mae": "m/s", "car_rmse": "m/s", "car_mae": "m/s",
+                      "peak_torque": "N·m", "torque_variation": "N·m",
+                      "saturated_fraction": "-", "ride_peak_acceleration": "m/s²",
+                      "ride_peak_jerk": "m/s³", "ride_a95": "m/s²", "diverged": "-"}
+"""Unit of every column of :data:`METRIC_COLUMNS` (``diverged`` is 0/1)."""
 
 STAT_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
                 "saturated_fraction", "ride_peak_acceleration", "ride_peak_jerk", "ride_a95")
@@ -317,6 +324,74 @@ class SweepResult:
     def summary(self) -> dict:
         """Per-controller statistics, see :func:`summarize`."""
         return summarize(self.rows)
+
+    def _columns(self) -> list[str]:
+        cols = sweep_columns(self.spec.uncertainty)
+        extra = [k for k in (self.rows[0] if self.rows else {}) if k not in cols]
+        return cols + extra
+
+    def to_csv(self, path: str | Path | None = None) -> str:
+        """The rows as CSV, in :func:`sweep_columns` order (the format of the ``out=`` file,
+        rows sorted by controller and run). Written atomically to ``path`` when given."""
+        from ._tabular import rows_csv
+
+        return rows_csv(self.rows, self._columns(), path)
+
+    def to_pandas(self):
+        """The rows as a :class:`pandas.DataFrame`, one row per controller and run.
+
+        The columns of :meth:`to_csv`; ``attrs["units"]`` gives each column's unit
+        (:data:`METRIC_COLUMN_UNITS` and the sampled parameters' units), ``attrs["settings"]``
+        the sweep's :meth:`SweepSpec.to_dict`.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+        """
+        from ._tabular import rows_frame
+        from .distributions import PARAMETER_UNITS
+
+        units = {**PARAMETER_UNITS, **METRIC_COLUMN_UNITS, "controller": "", "run": "",
+                 "noise_seed": ""}
+        return rows_frame(self.rows, self._columns(), units, {"settings": self.spec.to_dict()})
+
+    def plot(self, kind: str = "box", metrics: str | Sequence[str] | None = None):
+        """Distributions of the metrics per controller (the robustness section's figures).
+
+        Parameters
+        ----------
+        kind : {"box", "ecdf"}
+            ``"box"``: box plots (whiskers 5th-95th percentile) of the runs that did not
+            diverge, one panel per metric; ``"ecdf"``: the empirical CDF of one metric,
+            diverged runs counted as +inf (the curve stops below 1 by the failure rate).
+        metrics : str or sequence of str, optional
+            Columns of :data:`METRIC_COLUMNS` (default: ``rmse, car_rmse, peak_torque,
+            ride_peak_jerk`` for box plots, ``rmse`` for the ECDF).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+
+        Raises
+        ------
+        ValueError
+            An unknown kind or metric.
+        """
+        from .plots.robustness import box_plots, ecdf_plot
+
+        if kind not in ("box", "ecdf"):
+            raise ValueError(f"kind must be 'box' or 'ecdf', got {kind!r}")
+        if isinstance(metrics, str):
+            metrics = [metrics]
+        bad = [m for m in (metrics or []) if m not in STAT_COLUMNS]
+        if bad:
+            raise ValueError(f"unknown metric {bad[0]!r}; choose from {list(STAT_COLUMNS)}")
+        if kind == "ecdf":
+            if metrics is not None and len(metrics) != 1:
+                raise ValueError("kind='ecdf' plots one metric; give one name")
+            return ecdf_plot(self.rows, metrics[0] if metrics else "rmse")
+        return box_plots(self.rows) if metrics is None else box_plots(self.rows, metrics)
 
 
 def summarize(rows: Sequence[Mapping]) -> dict:

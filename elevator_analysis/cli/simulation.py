@@ -9,6 +9,8 @@ Examples
     elevator-analysis simulate --case 2 --controller fosmc --payload 650 --csv run.csv
     elevator-analysis simulate --cases my_cases.toml --case gusty --controller fosmc-obs
     elevator-analysis compare --json        # {"results": [...], "reductions": [...]}
+    elevator-analysis simulate --case 1 --controller fosmc-obs --plot run.png
+    elevator-analysis compare --plot compare.svg
 """
 
 from __future__ import annotations
@@ -55,6 +57,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--csv", metavar="FILE", default=None,
                    help="write the signals (t, v_ref, v_sheave, v_car, a_car, torque, d_hat, "
                         "d_true, s, ...) to FILE")
+    p.add_argument("--plot", metavar="FILE", default=None,
+                   help="write the figure of the run (speed, car speed, error, torque) to "
+                        "FILE, PNG or SVG by its extension")
     add_backend_argument(p)
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.set_defaults(func=run_simulate)
@@ -71,6 +76,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help='print {"results": [...], "reductions": [...]} as JSON')
     c.add_argument("--csv-dir", metavar="DIR", default=None,
                    help="write one signals CSV per case and controller into DIR")
+    c.add_argument("--plot", metavar="FILE", default=None,
+                   help="write the figure of every case (speed, error, torque of the three "
+                        "controllers) to FILE, PNG or SVG by its extension")
     c.set_defaults(func=run_compare)
 
 
@@ -101,11 +109,28 @@ def _select_case(args):
     return dataclasses.replace(case, **changes) if changes else case
 
 
+def _check_plot(path) -> None:
+    """Refuse a ``--plot`` file that is neither .png nor .svg before any work."""
+    if path is not None:
+        from ..plots import figure_format
+
+        figure_format(path)
+
+
+def _write_plot(result, path) -> None:
+    if path is not None:
+        from ..plots import save_figure
+
+        save_figure(result.plot(), path)
+        progress(f"figure written to {path}")
+
+
 def run_simulate(args: argparse.Namespace) -> int:
     """Run ``simulate``; returns the exit code (errors are raised as ``ValueError``)."""
     from ..controllers import controller
     from ..simulator import simulate
 
+    _check_plot(args.plot)
     case = _select_case(args)
     ctrl = controller(args.controller)
     progress(f"simulating {case.name} ({case.payload:g} kg, {case.profile.name}, "
@@ -114,6 +139,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     if args.csv:
         res.to_csv(args.csv)
         progress(f"signals written to {args.csv}")
+    _write_plot(res, args.plot)
     if args.json:
         print_json({"case": case.to_dict(), "controller": res.controller, "gains": res.gains,
                     "metrics": res.metrics, "backend": res.backend})
@@ -131,6 +157,7 @@ def run_compare(args: argparse.Namespace) -> int:
     from ..cases import paper_cases
     from ..simulator import compare, comparison_rows, reductions
 
+    _check_plot(args.plot)
     cases = paper_cases(h=args.h) if args.h is not None else paper_cases()
     progress(f"simulating 4 cases x 3 controllers at h = {cases[1].h * 1e3:g} ms ...")
     res = compare(cases)
@@ -142,6 +169,7 @@ def run_compare(args: argparse.Namespace) -> int:
         for (case, name), r in res.items():
             r.to_csv(Path(args.csv_dir) / f"case{case}_{name}.csv")
         progress(f"signals written to {args.csv_dir}")
+    _write_plot(res, args.plot)
     if args.json:
         print_json({"results": rows, "reductions": red,
                     "backend": next(iter(res.values())).backend})

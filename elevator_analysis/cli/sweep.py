@@ -78,6 +78,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="sample period [s] (default 0.001)")
     p.add_argument("--gains", metavar="FILE", default=None,
                    help="tuned gains JSON from 'elevator-analysis tune'")
+    p.add_argument("--plot", metavar="FILE", default=None,
+                   help="write box plots of the metrics per controller to FILE, PNG or SVG "
+                        "by its extension")
     p.set_defaults(func=run_sweep_cmd)
 
     t = sub.add_parser(
@@ -116,6 +119,10 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     from ..distributions import Uncertainty
     from ..sweep import SweepSpec, check_controllers, run_sweep
 
+    if args.plot is not None:
+        from ..plots import figure_format
+
+        figure_format(args.plot)        # a bad extension fails before the sweep runs
     controllers = check_controllers(args.controllers)
     uncertainty = Uncertainty().with_overrides(_parse_dists(args.dist))
     gains = {}
@@ -136,6 +143,12 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     if not args.quiet:
         progress(f"{res.computed} rows computed, {len(res.rows) - res.computed} kept; "
                  f"written to {args.out}")
+    if args.plot is not None:
+        from ..plots import save_figure
+
+        save_figure(res.plot(), args.plot)
+        if not args.quiet:
+            progress(f"figure written to {args.plot}")
     if args.json:
         print_json({"runs": args.runs, "seed": args.seed, "out": str(args.out),
                     "computed": res.computed, "settings": spec.to_dict(),

@@ -8,9 +8,12 @@ errors, torques, MAE/RMSE bars), ``bounds`` (fixed-time experiment), ``robustnes
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from matplotlib.figure import Figure
 
-__all__ = ["new_figure", "CONTROLLER_COLORS", "CONTROLLER_LABELS"]
+__all__ = ["new_figure", "CONTROLLER_COLORS", "CONTROLLER_LABELS", "FIGURE_FORMATS",
+           "figure_format", "save_figure"]
 
 CONTROLLER_COLORS = {"fosmc-obs": "tab:red", "fosmc": "tab:blue", "pismc": "tab:green",
                      "reference": "black"}
@@ -34,3 +37,65 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(8.0, 4.5), **kwargs):
     fig = Figure(figsize=figsize, layout="constrained")
     axes = fig.subplots(nrows, ncols, **kwargs)
     return fig, axes
+
+
+FIGURE_FORMATS = {".png": "png", ".svg": "svg"}
+"""File extensions :func:`save_figure` writes, and their formats."""
+
+
+def figure_format(path) -> str:
+    """The format of a figure file from its extension: ``"png"`` or ``"svg"``.
+
+    Raises
+    ------
+    ValueError
+        Any other extension (checked before any work, so a CLI can refuse it at once).
+
+    Examples
+    --------
+    >>> figure_format("run.SVG")
+    'svg'
+    """
+    ext = Path(path).suffix.lower()
+    if ext not in FIGURE_FORMATS:
+        raise ValueError(f"figure file {str(path)!r} must end in .png or .svg "
+                         f"(got {ext or 'no extension'!r})")
+    return FIGURE_FORMATS[ext]
+
+
+def save_figure(fig: Figure, path, *, dpi: int = 110) -> Path:
+    """Write ``fig`` to ``path`` atomically as PNG or SVG, chosen by the extension.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure (e.g. from a result's ``.plot()``).
+    path : str or path-like
+        Target file, ``*.png`` or ``*.svg``; parent directories are created.
+    dpi : int
+        Resolution of a PNG [dots per inch].
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Raises
+    ------
+    ValueError
+        An extension other than .png or .svg.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> fig, ax = new_figure()
+    >>> out = save_figure(fig, pathlib.Path(tempfile.mkdtemp()) / "f.svg")
+    >>> out.read_text()[:5]
+    '<?xml'
+    """
+    from ..io import atomic_path
+
+    fmt = figure_format(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=fmt, bbox_inches="tight", **({"dpi": dpi} if fmt == "png" else {}))
+    return Path(path)

@@ -9,11 +9,17 @@ import numpy as np
 
 from . import new_figure
 
-__all__ = ["plot_profiles", "plot_flexible_comparison", "plot_pareto"]
+__all__ = ["QUANTITIES", "plot_profiles", "plot_flexible_comparison", "plot_pareto"]
+
+
+QUANTITIES = {"position": "position [m]", "velocity": "velocity [m/s]",
+              "acceleration": "acceleration [m/s²]", "jerk": "jerk [m/s³]"}
+"""Quantities :func:`plot_profiles` can draw, with their axis labels."""
 
 
 def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
-                  styles: Sequence[dict] | None = None):
+                  styles: Sequence[dict] | None = None,
+                  quantities: Sequence[str] = ("velocity", "acceleration")):
     """Velocity (top) and acceleration (bottom) of several profiles (the paper's Fig. 2).
 
     Parameters
@@ -26,10 +32,18 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
         Figure title.
     styles : sequence of dict, optional
         Matplotlib line keywords per profile.
+    quantities : sequence of str
+        Rows, top to bottom, from :data:`QUANTITIES` (``"position"``, ``"velocity"``,
+        ``"acceleration"``, ``"jerk"``).
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        An unknown quantity, or no quantity.
 
     Examples
     --------
@@ -38,19 +52,28 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
     >>> len(fig.axes)
     2
     """
-    fig, (ax_v, ax_a) = new_figure(2, 1, figsize=(8.0, 5.5), sharex=True)
+    quantities = list(quantities)
+    bad = [q for q in quantities if q not in QUANTITIES]
+    if bad or not quantities:
+        raise ValueError(f"unknown quantity {bad[0]!r}; choose from {list(QUANTITIES)}" if bad
+                         else "quantities must name at least one of " + str(list(QUANTITIES)))
+    fig, axes = new_figure(len(quantities), 1, figsize=(8.0, 1.5 + 2.0 * len(quantities)),
+                           sharex=True, squeeze=False)
+    axes = axes[:, 0]
     styles = list(styles) if styles is not None else [{}] * len(profiles)
     for prof, st in zip(profiles, styles, strict=True):
         t = np.arange(0.0, prof.t_end + h / 2, h)
-        line, = ax_v.plot(t, prof.velocity(t), label=prof.name, **st)
-        ax_a.plot(t, prof.acceleration(t), color=line.get_color(),
-                  **{k: v for k, v in st.items() if k != "color"})
-    ax_v.set_ylabel("velocity [m/s]")
-    ax_a.set_ylabel("acceleration [m/s²]")
-    ax_a.set_xlabel("time [s]")
-    for ax in (ax_v, ax_a):
+        color = st.get("color")
+        rest = {k: v for k, v in st.items() if k != "color"}
+        for i, (ax, q) in enumerate(zip(axes, quantities, strict=True)):
+            line, = ax.plot(t, getattr(prof, q)(t), color=color,
+                            label=prof.name if i == 0 else None, **rest)
+            color = line.get_color()
+    for ax, q in zip(axes, quantities, strict=True):
+        ax.set_ylabel(QUANTITIES[q])
         ax.grid(True, alpha=0.3)
-    ax_v.legend(fontsize=8, loc="upper right")
+    axes[-1].set_xlabel("time [s]")
+    axes[0].legend(fontsize=8, loc="upper right")
     if title:
         fig.suptitle(title)
     return fig

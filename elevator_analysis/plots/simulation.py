@@ -21,8 +21,8 @@ import numpy as np
 
 from . import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
 
-__all__ = ["plot_case", "plot_error_bars", "plot_reductions", "plot_disturbance_estimate",
-           "plot_car_vs_sheave", "envelope"]
+__all__ = ["plot_runs", "PANELS", "plot_case", "plot_cases", "plot_error_bars",
+           "plot_reductions", "plot_disturbance_estimate", "plot_car_vs_sheave", "envelope"]
 
 
 def _label(name: str) -> str:
@@ -63,7 +63,9 @@ def envelope(t, y, max_points: int = MAX_POINTS):
     m = n // bins
     tt = t[: bins * m].reshape(bins, m)
     yy = y[: bins * m].reshape(bins, m)
-    lo, hi = np.nanargmin(yy, axis=1), np.nanargmax(yy, axis=1)
+    nan = np.isnan(yy)        # a diverged run is NaN from its divergence on: keep the gap
+    lo = np.argmin(np.where(nan, np.inf, yy), axis=1)
+    hi = np.argmax(np.where(nan, -np.inf, yy), axis=1)
     first = np.minimum(lo, hi)
     second = np.maximum(lo, hi)
     rows = np.arange(bins)
@@ -76,7 +78,125 @@ def _plot(ax, t, y, **kw):
     ax.plot(*envelope(t, y), **kw)
 
 
-def plot_case(results: Mapping[tuple, object], case, *, title: str | None = None):
+PANELS = ("speed", "car_speed", "error", "car_error", "torque", "disturbance")
+"""Named panels of :func:`plot_runs`; any other signal name of ``result.signals`` (e.g.
+``"x_car"``, ``"a_car"``, ``"s"``) is a panel of its own."""
+
+# panel -> (title, quantity, signal drawn per run, reference drawn once per distinct v_ref)
+_PANEL_SPEC = {
+    "speed": ("speed tracking", "rim speed", "v_sheave", True),
+    "car_speed": ("car speed", "car speed", "v_car", True),
+    "error": ("tracking errors", "error v_ref − v_sheave", "error", False),
+    "car_error": ("car-speed errors", "error v_ref − v_car", "car_error", False),
+    "torque": ("drive torques", "torque", "torque", False),
+    "disturbance": ("lumped disturbance", "D̂ (dashed: true D)", "d_hat", False),
+}
+_LEGEND_MAX = 12     # more runs than this: no legend (it would hide the curves)
+
+
+def _signals(r) -> dict:
+    if not getattr(r, "stored", True):
+        raise ValueError("the signals of this run were not stored "
+                         "(simulate_batch(..., store_signals=False)); nothing to plot")
+    return r.signals
+
+
+def _panel(ax, runs: Mapping[str, object], panel: str, letter: str) -> None:
+    """Draw one panel of :func:`plot_runs` on ``ax`` (units from ``result.signals``)."""
+    first = _signals(next(iter(runs.values())))
+    if panel in _PANEL_SPEC:
+        title, quantity, name, reference = _PANEL_SPEC[panel]
+    elif panel in first:
+        title, quantity, name, reference = panel, panel, panel, False
+    else:
+        raise ValueError(f"unknown panel {panel!r}; choose from {list(PANELS)} or a signal "
+                         f"name: {list(first)}")
+    many = len(runs) > _LEGEND_MAX
+    lw = 0.5 if many else {"torque": 0.6, "speed": 0.9, "car_speed": 0.9}.get(panel, 0.7)
+    for label, r in runs.items():
+        sig = _signals(r)
+        if panel == "disturbance":
+            _plot(ax, r.t, sig["d_true"][0], color="0.3", lw=0.8, ls="--")
+        _plot(ax, r.t, sig[name][0], color=_color(label), lw=lw, label=_label(label))
+    if reference:
+        refs: list = []
+        for r in runs.values():
+            v = r.v_ref
+            if not any(v is w or np.array_equal(v, w, equal_nan=True) for w in refs):
+                refs.append(v)
+        for i, v in enumerate(refs):
+            _plot(ax, first["t"][0], v, color=_color("reference"), lw=1.0, ls="--",
+                  label="reference" if i == 0 else None)
+    ax.set_ylabel(f"{quantity} [{first[name][1]}]")
+    ax.set_title(f"({letter}) {title}")
+    if not many:
+        ax.legend(loc="upper right", fontsize=8)
+
+
+def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]],
+              panels: Sequence[str] = ("speed", "error", "torque"), *,
+              title: str | None = None, grid: bool = False):
+    """Signals of several runs overlaid, one panel per row (the case figures' layout).
+
+    Parameters
+    ----------
+    runs : mapping
+        ``{label: SimulationResult}``, drawn in order (the last on top); a label that is a
+        controller name gets that controller's colour. With ``grid=True``, a mapping
+        ``{column title: {label: SimulationResult}}``: one column of panels per entry.
+    panels : sequence of str
+        Rows, top to bottom: ``"speed"`` (rim speed and reference), ``"car_speed"`` (car
+        speed and reference), ``"error"`` (``v_ref − v_sheave``), ``"car_error"``,
+        ``"torque"``, ``"disturbance"`` (estimate D̂, true D dashed), or the name of any
+        signal in ``result.signals``. Units come from ``result.signals``.
+    title : str, optional
+        Figure title.
+    grid : bool
+        ``runs`` maps column titles to runs.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        ``len(panels)`` rows of axes (times the number of columns), time [s] on the bottom
+        row; no pyplot state.
+
+    Raises
+    ------
+    ValueError
+        No runs, an unknown panel, or a run whose signals were not stored.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulator import compare, paper_cases
+    >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ride=False)
+    >>> fig = plot_runs({name: r for (_, name), r in res.items()}, ["speed", "torque"])
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['rim speed [m/s]', 'torque [N·m]']
+    """
+    columns = dict(runs) if grid else {None: runs}
+    if not columns or any(not col for col in columns.values()):
+        raise ValueError("no runs to plot")
+    panels = list(panels)
+    if not panels:
+        raise ValueError("panels must name at least one panel")
+    ncol = len(columns)
+    fig, axes = new_figure(len(panels), ncol,
+                           figsize=(8.0 if ncol == 1 else 4.2 * ncol + 0.5,
+                                    2.5 * len(panels) + 1.0),
+                           sharex="col", squeeze=False)
+    for j, (heading, col) in enumerate(columns.items()):
+        for i, panel in enumerate(panels):
+            _panel(axes[i, j], col, panel, "abcdefghijklmnopqrstuvwxyz"[i % 26])
+        axes[-1, j].set_xlabel("time [s]")
+        if heading is not None:
+            axes[0, j].set_title(f"{heading}\n{axes[0, j].get_title()}")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def plot_case(results: Mapping[tuple, object], case, *, title: str | None = None,
+              panels: Sequence[str] = ("speed", "error", "torque")):
     """(a) speed tracking, (b) tracking errors, (c) torques of one case (paper Figs. 3/5/7/9).
 
     Parameters
@@ -88,37 +208,57 @@ def plot_case(results: Mapping[tuple, object], case, *, title: str | None = None
         The case key to plot.
     title : str, optional
         Figure title (default: the case name, payload and profile).
+    panels : sequence of str
+        Rows of the figure, see :func:`plot_runs`.
     """
     runs = _of_case(results, case)
     if not runs:
         raise ValueError(f"no results for case {case!r}")
-    fig, axes = new_figure(3, 1, figsize=(8.0, 8.5), sharex=True)
-    first = next(iter(runs.values()))
-    t = first.t
-    ax = axes[0]
-    for name, r in runs.items():
-        _plot(ax, t, r.v_sheave, color=_color(name), lw=0.9, label=_label(name))
-    _plot(ax, t, first.v_ref, color=_color("reference"), lw=1.0, ls="--", label="reference")
-    ax.set_ylabel("rim speed [m/s]")
-    ax.set_title("(a) speed tracking")
-    ax.legend(loc="upper right", fontsize=8)
-    ax = axes[1]
-    for name, r in runs.items():
-        _plot(ax, t, r.v_ref - r.v_sheave, color=_color(name), lw=0.7, label=_label(name))
-    ax.set_ylabel("error v_ref − v_sheave [m/s]")
-    ax.set_title("(b) tracking errors")
-    ax.legend(loc="upper right", fontsize=8)
-    ax = axes[2]
-    for name, r in runs.items():
-        _plot(ax, t, r.torque, color=_color(name), lw=0.6, label=_label(name))
-    ax.set_ylabel("torque [N·m]")
-    ax.set_xlabel("time [s]")
-    ax.set_title("(c) drive torques")
-    ax.legend(loc="upper right", fontsize=8)
-    c = first.case
-    fig.suptitle(title or f"case {case}: {c.payload:g} kg, {getattr(c.profile, 'name', '')}, "
-                          f"h = {c.h * 1e3:g} ms")
-    return fig
+    c = next(iter(runs.values())).case
+    return plot_runs(runs, panels,
+                     title=title or f"case {case}: {c.payload:g} kg, "
+                                    f"{getattr(c.profile, 'name', '')}, h = {c.h * 1e3:g} ms")
+
+
+def plot_cases(results: Mapping[tuple, object], cases: Sequence | None = None,
+               panels: Sequence[str] = ("speed", "error", "torque"), *,
+               title: str | None = None):
+    """The controllers' runs of several cases overlaid, one column of panels per case.
+
+    One case gives exactly :func:`plot_case` (the report's case figure).
+
+    Parameters
+    ----------
+    results : mapping
+        ``{(case, controller): SimulationResult}`` as returned by
+        :func:`~elevator_analysis.simulator.compare`.
+    cases : sequence, optional
+        Case keys, in column order (default: all, in the order of ``results``).
+    panels : sequence of str
+        Rows, see :func:`plot_runs`.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        A case key without results.
+    """
+    keys = list(dict.fromkeys(c for c, _ in results)) if cases is None else list(cases)
+    if len(keys) == 1:
+        return plot_case(results, keys[0], title=title, panels=panels)
+    columns = {}
+    for c in keys:
+        columns[f"case {c}"] = _of_case(results, c)
+        if not columns[f"case {c}"]:
+            raise ValueError(f"no results for case {c!r}")
+    names = {n for _, n in results}
+    return plot_runs(columns, panels, grid=True,
+                     title=title or f"{len(keys)} cases × {len(names)} controllers")
 
 
 def plot_error_bars(rows: Sequence[Mapping], *, car: bool = False):
