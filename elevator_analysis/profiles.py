@@ -340,7 +340,7 @@ class Profile:
         h : float
             Sample step of the curves [s].
         title : str, optional
-            Figure title (default: :func:`repr` of the profile).
+            Figure title (default: name, distance and duration).
 
         Returns
         -------
@@ -354,8 +354,10 @@ class Profile:
         """
         from .plots.profiles import plot_profiles
 
-        return plot_profiles([self], h=h, quantities=quantities,
-                             title=repr(self) if title is None else title)
+        if title is None:
+            title = (f"{self.name}: {self.distance:.6g} m in {self.duration:.4g} s "
+                     f"(run to t_end = {self.t_end:.4g} s)")
+        return plot_profiles([self], h=h, quantities=quantities, title=title)
 
     def __repr__(self) -> str:
         lim = self.limits()

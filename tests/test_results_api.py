@@ -1,0 +1,352 @@
+"""`.plot()`, `.to_pandas()`, `.to_csv()` and `repr` of the results a user gets back, and the
+CLI's `--plot FILE` (issue 17, items 1, 2, 3 and 5)."""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import sys
+import xml.etree.ElementTree as ET
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from elevator_analysis.cases import paper_cases
+from elevator_analysis.cli import main
+from elevator_analysis.controllers import controller
+from elevator_analysis.plots.simulation import MAX_POINTS, envelope, plot_case
+from elevator_analysis.profiles import SAMPLE_UNITS, paper_profile, scurve
+from elevator_analysis.sim_result import CSV_COLUMNS, METRIC_UNITS, UNITS, ComparisonResult
+from elevator_analysis.simulator import compare, simulate_batch
+from elevator_analysis.sweep import METRIC_COLUMN_UNITS, SweepSpec, load_sweep_csv, run_sweep
+
+pd = pytest.importorskip("pandas")
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+# coarse and short runs: these tests check plumbing (figures, tables, files), not accuracy
+H, DURATION = 5e-3, 1.5
+
+
+def _read_csv(text_or_path):
+    """pandas' reading of a CSV written by the toolkit. Since pandas 3 the default float
+    parser is exact; pandas 2 needs ``float_precision="round_trip"`` for that."""
+    src = io.StringIO(text_or_path) if isinstance(text_or_path, str) else text_or_path
+    kw = {} if int(pd.__version__.split(".")[0]) >= 3 else {"float_precision": "round_trip"}
+    return pd.read_csv(src, **kw)
+
+
+@pytest.fixture(scope="module")
+def comparison():
+    cases = paper_cases(h=H, duration=DURATION)
+    return compare({k: cases[k] for k in (1, 4)}, ride=False)
+
+
+@pytest.fixture(scope="module")
+def batch():
+    cases = paper_cases(h=H, duration=DURATION)
+    return simulate_batch([cases[1], cases[2], cases[3]], controller("pismc"), ride=False)
+
+
+@pytest.fixture(scope="module")
+def sweep(tmp_path_factory):
+    out = tmp_path_factory.mktemp("sweep") / "sweep.csv"
+    spec = SweepSpec(controllers=("fosmc-obs", "pismc"), duration=0.5, h=2e-3, chunk_size=3)
+    return run_sweep(3, spec, workers=1, out=out), out
+
+
+def _ylabels(fig):
+    return [ax.get_ylabel() for ax in fig.axes]
+
+
+# ------------------------------------------------------------------ .plot()
+def test_simulation_result_plot_default_panels_and_units(comparison):
+    r = comparison[(1, "fosmc-obs")]
+    before = plt.get_fignums()
+    fig = r.plot()
+    assert isinstance(fig, Figure)
+    assert plt.get_fignums() == before            # nothing left open in pyplot
+    units = {k: u for k, (_, u) in r.signals.items()}
+    assert _ylabels(fig) == [f"rim speed [{units['v_sheave']}]", f"car speed [{units['v_car']}]",
+                             f"error v_ref − v_sheave [{units['error']}]",
+                             f"torque [{units['torque']}]"]
+    assert fig.axes[-1].get_xlabel() == "time [s]"
+    assert "fosmc-obs" in fig.get_suptitle() and "RMSE" in fig.get_suptitle()
+    # the curves are the run's signals (short enough not to be enveloped)
+    assert r.t.size <= MAX_POINTS
+    rim = fig.axes[0].get_lines()[0]
+    np.testing.assert_array_equal(rim.get_xdata(), r.t)
+    np.testing.assert_array_equal(rim.get_ydata(), r.v_sheave)
+    ref = [ln for ln in fig.axes[1].get_lines() if ln.get_label() == "reference"][0]
+    np.testing.assert_array_equal(ref.get_ydata(), r.v_ref)
+    np.testing.assert_array_equal(fig.axes[3].get_lines()[0].get_ydata(), r.torque)
+
+
+def test_simulation_result_plot_chooses_signals(comparison):
+    r = comparison[(4, "fosmc-obs")]
+    fig = r.plot(["x_car", "disturbance", "car_error"])
+    assert _ylabels(fig) == [f"x_car [{UNITS['x_car']}]", "D̂ (dashed: true D) [m/s²]",
+                             "error v_ref − v_car [m/s]"]
+    lines = fig.axes[1].get_lines()
+    np.testing.assert_array_equal(lines[0].get_ydata(), r.d_true)
+    np.testing.assert_array_equal(lines[1].get_ydata(), r.d_hat)
+    np.testing.assert_array_equal(fig.axes[2].get_lines()[0].get_ydata(), r.v_ref - r.v_car)
+    with pytest.raises(ValueError, match="unknown panel 'nope'.*speed"):
+        r.plot(["nope"])
+    with pytest.raises(ValueError, match="at least one panel"):
+        r.plot([])
+
+
+def test_plot_of_a_run_without_signals_says_so():
+    case = paper_cases(h=H, duration=0.5)[1]
+    b = simulate_batch([case], controller("fosmc"), ride=False, store_signals=False)
+    with pytest.raises(ValueError, match="not stored"):
+        b[0].plot()
+    with pytest.raises(ValueError, match="not stored"):
+        b.plot()
+
+
+def test_batch_plot_overlays_every_run(batch):
+    fig = batch.plot()
+    assert _ylabels(fig) == ["rim speed [m/s]", "error v_ref − v_sheave [m/s]", "torque [N·m]"]
+    # one curve per run on the error panel; labels name run, case and controller
+    err = fig.axes[1].get_lines()
+    assert len(err) == len(batch)
+    assert [ln.get_label() for ln in err] == [
+        f"run {i}: {batch.cases[i].name}, pismc" for i in range(len(batch))]
+    for i, ln in enumerate(err):
+        np.testing.assert_array_equal(ln.get_ydata(), batch[i].error)
+    # one dashed reference curve per distinct reference signal among the runs
+    refs = {tuple(np.round(batch[i].v_ref, 12)) for i in range(len(batch))}
+    drawn = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "--"]
+    assert len(drawn) == len(refs)
+    sub = batch.plot(["torque"], runs=[2])
+    assert len(sub.axes[0].get_lines()) == 1
+
+
+def test_comparison_result_is_still_the_dict(comparison):
+    assert isinstance(comparison, ComparisonResult) and isinstance(comparison, dict)
+    plain = dict(comparison)
+    assert comparison == plain and list(comparison) == list(plain)
+    assert comparison.cases == [1, 4]
+
+
+def test_comparison_plot_one_case_is_the_report_figure(comparison):
+    fig = comparison.plot(case=4)
+    ref = plot_case(comparison, 4)              # what the report draws
+    assert _ylabels(fig) == _ylabels(ref) == ["rim speed [m/s]", "error v_ref − v_sheave [m/s]",
+                                              "torque [N·m]"]
+    assert [ax.get_title() for ax in fig.axes] == [ax.get_title() for ax in ref.axes]
+    for a, b in zip(fig.axes, ref.axes, strict=True):
+        assert [ln.get_label() for ln in a.get_lines()] == [ln.get_label() for ln in b.get_lines()]
+    labels = [ln.get_label() for ln in fig.axes[2].get_lines()]
+    assert sorted(labels) == ["FOSMC", "FOSMC + Obs", "PISMC"]
+    assert labels[-1] == "FOSMC + Obs"          # the observer-based controller on top
+
+
+def test_comparison_plot_all_cases_side_by_side(comparison):
+    fig = comparison.plot(panels=("speed", "torque"))
+    assert len(fig.axes) == 2 * 2               # 2 panels x 2 cases
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles[0].startswith("case 1") and titles[1].startswith("case 4")
+    assert all(ax.get_xlabel() == "time [s]" for ax in fig.axes[2:])
+    with pytest.raises(ValueError, match="no results for case 7"):
+        comparison.plot(case=7)
+
+
+def test_sweep_plot_distributions(sweep):
+    res, _ = sweep
+    fig = res.plot()
+    assert isinstance(fig, Figure)
+    titles = [ax.get_title() for ax in fig.axes]
+    assert titles == ["rim-speed RMSE [m/s]", "car-speed RMSE [m/s]", "peak |torque| [N·m]",
+                      "car peak |jerk| [m/s³]"]
+    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["FOSMC + Obs", "PISMC"]
+    ecdf = res.plot("ecdf", "car_rmse")
+    assert ecdf.axes[0].get_xlabel() == "car-speed RMSE [m/s]"
+    steps = ecdf.axes[0].get_lines()
+    assert len(steps) == 2
+    # the ECDF's abscissae are the controller's sorted values
+    np.testing.assert_array_equal(steps[0].get_xdata(),
+                                  np.sort(res.column("car_rmse", "fosmc-obs")))
+    with pytest.raises(ValueError, match="kind must be"):
+        res.plot("violin")
+    with pytest.raises(ValueError, match="unknown metric 'speed'"):
+        res.plot("box", ["speed"])
+
+
+def test_profile_plot_four_quantities():
+    p = paper_profile("comfort")
+    fig = p.plot(h=0.01)
+    assert _ylabels(fig) == ["position [m]", "velocity [m/s]", "acceleration [m/s²]",
+                             "jerk [m/s³]"]
+    assert fig.axes[-1].get_xlabel() == "time [s]"
+    t = np.arange(0.0, p.t_end + 0.005, 0.01)
+    for ax, q in zip(fig.axes, ("position", "velocity", "acceleration", "jerk"), strict=True):
+        line = ax.get_lines()[0]
+        np.testing.assert_array_equal(line.get_ydata(), getattr(p, q)(t))
+    assert p.name in fig.get_suptitle()
+    with pytest.raises(ValueError, match="unknown quantity 'speed'"):
+        p.plot(["speed"])
+
+
+def test_envelope_keeps_the_gap_of_a_diverged_tail():
+    t = np.arange(10_000.0)
+    y = np.sin(t)
+    y[6000:] = np.nan                           # a diverged run is NaN from then on
+    te, ye = envelope(t, y, 100)
+    assert te.size == 100
+    assert np.all(np.isnan(ye[te >= 6000 + 100]))        # whole bins past the divergence
+    assert np.nanmax(ye) == np.nanmax(y) and np.nanmin(ye) == np.nanmin(y)
+
+
+# --------------------------------------------------------------- to_pandas()
+def test_simulation_result_to_pandas_round_trips_to_csv(comparison):
+    r = comparison[(1, "pismc")]
+    df = r.to_pandas()
+    assert list(df.columns) == CSV_COLUMNS and len(df) == r.t.size
+    # bit-exact: to_csv writes repr() of every float
+    pd.testing.assert_frame_equal(df, _read_csv(r.to_csv()), check_exact=True)
+    assert df.attrs["units"] == {c: UNITS[c] for c in CSV_COLUMNS}
+    assert df.attrs["metrics"]["rmse"] == r.metrics["rmse"]
+    assert df.attrs["controller"] == "pismc"
+    np.testing.assert_array_equal(df["error"].to_numpy(), r.v_ref - r.v_sheave)
+
+
+def test_batch_to_pandas_one_row_per_run(batch, tmp_path):
+    df = batch.to_pandas()
+    assert len(df) == len(batch)
+    path = tmp_path / "batch.csv"
+    text = batch.to_csv(path)
+    assert path.read_text() == text
+    pd.testing.assert_frame_equal(df, _read_csv(path), check_exact=True)
+    assert list(df["case"]) == [c.name for c in batch.cases]
+    np.testing.assert_array_equal(df["rmse"].to_numpy(), batch.metrics["rmse"])
+    assert list(df["diverged"]) == [0, 0, 0]
+    assert df.attrs["units"]["peak_torque"] == "N·m" and df.attrs["units"]["case"] == ""
+
+
+def test_comparison_to_pandas(comparison):
+    df = comparison.to_pandas()
+    pd.testing.assert_frame_equal(df, _read_csv(comparison.to_csv()), check_exact=True)
+    assert list(zip(df["case"], df["controller"], strict=True)) == list(comparison)
+    for (case, name), r in comparison.items():
+        row = df[(df["case"] == case) & (df["controller"] == name)].iloc[0]
+        assert row["mae"] == r.metrics["mae"] and row["car_rmse"] == r.metrics["car_rmse"]
+    assert {k: df.attrs["units"][k] for k in ("mae", "peak_torque")} == {
+        k: METRIC_UNITS[k] for k in ("mae", "peak_torque")}
+
+
+def test_sweep_to_pandas_matches_its_csv_file(sweep):
+    res, out = sweep
+    df = res.to_pandas()
+    pd.testing.assert_frame_equal(df, _read_csv(res.to_csv()), check_exact=True)
+    # and the file the sweep itself wrote chunk by chunk (same rows, maybe another order)
+    disk = _read_csv(out)
+    disk["order"] = disk["controller"].map({"fosmc-obs": 0, "pismc": 1})
+    disk = disk.sort_values(["order", "run"]).drop(columns="order").reset_index(drop=True)
+    pd.testing.assert_frame_equal(df, disk, check_exact=True)
+    assert load_sweep_csv(out) == res.rows
+    assert df.attrs["units"]["rmse"] == METRIC_COLUMN_UNITS["rmse"] == "m/s"
+    assert df.attrs["units"]["payload"] == "kg"
+    assert df.attrs["settings"]["seed"] == res.spec.seed
+
+
+def test_profile_to_pandas():
+    p = scurve(13.2075, 2.5, 1.2, 1.0)
+    df = p.to_pandas(h=0.01)
+    pd.testing.assert_frame_equal(df, _read_csv(p.to_csv(h=0.01)), check_exact=True)
+    assert list(df.columns) == list(SAMPLE_UNITS) and df.attrs["units"] == SAMPLE_UNITS
+    s = p.sample(0.01)
+    for k in SAMPLE_UNITS:
+        np.testing.assert_array_equal(df[k].to_numpy(), s[k])
+    assert df.attrs["distance"] == p.distance
+
+
+def test_to_pandas_without_pandas_says_what_to_install(monkeypatch, comparison, batch, sweep):
+    monkeypatch.setitem(sys.modules, "pandas", None)     # `import pandas` now fails
+    r = comparison[(1, "fosmc")]
+    calls = [r.to_pandas, batch.to_pandas, comparison.to_pandas, sweep[0].to_pandas,
+             paper_profile("fast").to_pandas]
+    for call in calls:
+        with pytest.raises(ModuleNotFoundError, match=r"pip install 'elevator-analysis\[pandas\]'"):
+            call()
+    # the CSV export does not need pandas
+    assert r.to_csv().startswith(",".join(CSV_COLUMNS))
+
+
+# ----------------------------------------------------------------------- repr
+def test_simulation_result_repr(comparison):
+    r = comparison[(4, "fosmc-obs")]
+    text = repr(r)
+    m = r.metrics
+    assert text.startswith(f"SimulationResult(case={r.case.name!r}, controller='fosmc-obs'")
+    for piece in (f"{DURATION:g} s at h = {H * 1e3:g} ms", f"rmse={m['rmse']:.4g} m/s",
+                  f"car_rmse={m['car_rmse']:.4g} m/s", f"peak_torque={m['peak_torque']:.5g} N·m"):
+        assert piece in text
+    assert "\n" not in text
+    broken = dataclasses.replace(r, diverged=True, divergence_time=0.75)
+    assert "diverged at t = 0.75 s" in repr(broken) and "rmse=" not in repr(broken)
+
+
+def test_profile_repr():
+    p = paper_profile("comfort")
+    text = repr(p)
+    lim = p.limits()
+    assert text.startswith("Profile('paper comfort', duration=8.566 s, t_end=10 s")
+    assert f"distance={p.distance:.6g} m" in text and "13.2075" in text
+    assert f"v={lim['max_velocity']:.4g} m/s" in text and "a=1.2 m/s²" in text
+    assert f"{p.n_segments} segments" in text and "array" not in text
+
+
+# ---------------------------------------------------------------------- CLI
+def _is_svg(path) -> bool:
+    root = ET.parse(path).getroot()
+    return root.tag == "{http://www.w3.org/2000/svg}svg"
+
+
+def test_simulate_plot_writes_png_and_svg(tmp_path, capsys):
+    png, svg = tmp_path / "run.png", tmp_path / "sub" / "run.svg"
+    for path in (png, svg):
+        code = main(["simulate", "--case", "1", "--controller", "fosmc-obs", "--h", "0.005",
+                     "--plot", str(path)])
+        assert code == 0
+    assert png.read_bytes()[:8] == PNG_MAGIC
+    assert _is_svg(svg)
+    assert "figure written to" in capsys.readouterr().err
+    leftovers = [p.name for p in tmp_path.rglob(".*")]
+    assert leftovers == []                        # atomic writes leave no temporary file
+
+
+def test_compare_plot(tmp_path):
+    path = tmp_path / "cmp.svg"
+    assert main(["compare", "--h", "0.005", "--plot", str(path)]) == 0
+    assert _is_svg(path)
+    text = path.read_text()
+    for c in (1, 2, 3, 4):                       # one column per paper case
+        assert f"case {c}" in text
+
+
+def test_sweep_plot(tmp_path):
+    path = tmp_path / "sweep.png"
+    code = main(["sweep", "--runs", "2", "--controller", "fosmc", "--workers", "1",
+                 "--duration", "0.5", "--h", "0.002", "--quiet", "--out",
+                 str(tmp_path / "s.csv"), "--plot", str(path)])
+    assert code == 0
+    assert path.read_bytes()[:8] == PNG_MAGIC
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--case", "1", "--controller", "pismc"],
+    ["compare"],
+    ["sweep", "--runs", "2", "--quiet"],
+])
+def test_bad_plot_extension_is_one_line_before_any_work(argv, tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = main(argv + ["--plot", str(tmp_path / "fig.pdf")])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "must end in .png or .svg" in err and "'.pdf'" in err
+    assert list(tmp_path.iterdir()) == []         # nothing simulated, nothing written
