@@ -350,3 +350,27 @@ def test_bad_plot_extension_is_one_line_before_any_work(argv, tmp_path, capsys, 
     assert err.count("\n") == 1 and "Traceback" not in err
     assert "must end in .png or .svg" in err and "'.pdf'" in err
     assert list(tmp_path.iterdir()) == []         # nothing simulated, nothing written
+
+
+# ------------------------------------------------------------ the example
+def test_api_tour_example_runs(tmp_path):
+    """examples/api_tour.py (percent-format cells) runs end to end and saves its figures."""
+    import os
+    import subprocess
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    script = root / "examples" / "api_tour.py"
+    assert "# %%" in script.read_text()
+    env = dict(os.environ, EA_TOUR_OUT=str(tmp_path), EA_TOUR_H="0.005",   # coarse: plumbing
+               ELEVATOR_ANALYSIS_BACKEND="numpy", MPLBACKEND="Agg",
+               PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "SimulationResult(case='case2', controller='fosmc-obs', 10 s at h = 5 ms" in proc.stdout
+    assert "Profile('minimum time (IPOPT)'" in proc.stdout
+    for name in ("case2.png", "case2_disturbance.png", "comparison.png",
+                 "comparison_case4.png", "trip.png"):
+        assert (tmp_path / name).read_bytes()[:8] == PNG_MAGIC, name
+    assert (tmp_path / "case2.csv").read_text().startswith(",".join(CSV_COLUMNS))
