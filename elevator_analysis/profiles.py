@@ -316,9 +316,9 @@ class Profile:
 
         Examples
         --------
-        >>> df = paper_profile("comfort").to_pandas(h=0.01)   # doctest: +SKIP
-        >>> df.attrs["units"]["jerk"]                           # doctest: +SKIP
-        'm/s³'
+        >>> df = paper_profile("comfort").to_pandas(h=0.01)
+        >>> df.attrs["units"]["jerk"], len(df)
+        ('m/s³', 1001)
         """
         from ._tabular import require_pandas, signals_frame
 

@@ -231,8 +231,12 @@ class SimulationResult:
 
         Examples
         --------
-        >>> df = res.to_pandas()                                    # doctest: +SKIP
-        >>> df.attrs["units"]["torque"], len(df) == res.t.size      # doctest: +SKIP
+        >>> from elevator_analysis.cases import paper_cases
+        >>> from elevator_analysis.controllers import controller
+        >>> from elevator_analysis.simulator import simulate
+        >>> res = simulate(paper_cases(h=5e-3, duration=1.0)[1], controller("pismc"))
+        >>> df = res.to_pandas()
+        >>> df.attrs["units"]["torque"], len(df) == res.t.size
         ('N·m', True)
         """
         from ._tabular import require_pandas, signals_frame
@@ -266,8 +270,12 @@ class SimulationResult:
 
         Examples
         --------
-        >>> fig = res.plot(["speed", "torque"])             # doctest: +SKIP
-        >>> [ax.get_ylabel() for ax in fig.axes]             # doctest: +SKIP
+        >>> from elevator_analysis.cases import paper_cases
+        >>> from elevator_analysis.controllers import controller
+        >>> from elevator_analysis.simulator import simulate
+        >>> res = simulate(paper_cases(h=5e-3, duration=1.0)[1], controller("pismc"))
+        >>> fig = res.plot(["speed", "torque"])
+        >>> [ax.get_ylabel() for ax in fig.axes]
         ['rim speed [m/s]', 'torque [N·m]']
         """
         from .plots.simulation import plot_runs
@@ -394,6 +402,19 @@ class BatchResult(Sequence):
         ------
         ModuleNotFoundError
             pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+
+        Examples
+        --------
+        >>> from elevator_analysis.cases import paper_cases
+        >>> from elevator_analysis.controllers import controller
+        >>> from elevator_analysis.simulator import simulate_batch
+        >>> cases = paper_cases(h=5e-3, duration=1.0)
+        >>> batch = simulate_batch([cases[1], cases[3]], controller("fosmc"))
+        >>> df = batch.to_pandas()
+        >>> list(df["case"]), df.attrs["units"]["rmse"]
+        (['case1', 'case3'], 'm/s')
+        >>> [len(ax.get_lines()) for ax in batch.plot(["error", "torque"]).axes]
+        [2, 2]
         """
         from ._tabular import rows_frame
 

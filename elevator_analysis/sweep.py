@@ -377,6 +377,16 @@ class SweepResult:
         ------
         ValueError
             An unknown kind or metric.
+
+        Examples
+        --------
+        >>> spec = SweepSpec(controllers=("pismc",), duration=0.5, h=2e-3, chunk_size=2)
+        >>> res = run_sweep(2, spec, workers=1)
+        >>> [ax.get_title() for ax in res.plot("box", ["rmse", "peak_torque"]).axes]
+        ['rim-speed RMSE [m/s]', 'peak |torque| [N·m]']
+        >>> df = res.to_pandas()
+        >>> list(df["run"]), df.attrs["units"]["payload"]
+        ([0, 1], 'kg')
         """
         from .plots.robustness import box_plots, ecdf_plot
 
