@@ -325,6 +325,12 @@ class SweepResult:
         """Per-controller statistics, see :func:`summarize`."""
         return summarize(self.rows)
 
+    def __repr__(self) -> str:
+        per = {name: s["failure_rate"] for name, s in self.summary().items()}
+        failed = ", ".join(f"{n} {r:.1%}" for n, r in per.items())
+        return (f"SweepResult(rows={len(self.rows)}, seed={self.spec.seed}, "
+                f"failure rates: {failed or 'none'}, path={self.path!r})")
+
     def _columns(self) -> list[str]:
         cols = sweep_columns(self.spec.uncertainty)
         extra = [k for k in (self.rows[0] if self.rows else {}) if k not in cols]

@@ -300,6 +300,15 @@ def test_profile_repr():
     assert f"{p.n_segments} segments" in text and "array" not in text
 
 
+def test_sweep_repr_is_short(sweep):
+    res, out = sweep
+    text = repr(res)
+    rates = {n: s["failure_rate"] for n, s in res.summary().items()}
+    assert text.startswith(f"SweepResult(rows={len(res.rows)}, seed={res.spec.seed}")
+    assert f"fosmc-obs {rates['fosmc-obs']:.1%}, pismc {rates['pismc']:.1%}" in text
+    assert "\n" not in text and "'rmse'" not in text      # no rows dumped
+
+
 # ---------------------------------------------------------------------- CLI
 def _is_svg(path) -> bool:
     root = ET.parse(path).getroot()
