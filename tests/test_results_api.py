@@ -107,6 +107,29 @@ def test_plot_of_a_run_without_signals_says_so():
         b.plot()
 
 
+def test_a_diverged_run_plots_and_says_when():
+    """A run marked diverged is NaN from its divergence on; its figure still draws (the
+    signals are long enough to be reduced to their envelope) and its title says when."""
+    from elevator_analysis.controllers import FOSMC
+    from elevator_analysis.observer import FASMO, ObserverGains
+    from elevator_analysis.simulator import ControllerGroup
+
+    case = dataclasses.replace(paper_cases()[1], h=2e-3, duration=6.0)
+    assert case.n_samples > MAX_POINTS
+    unstable = FOSMC(controller("fosmc-obs").gains,    # explicit Euler + absurd β2: D̂ blows up
+                     observer=FASMO(ObserverGains(estimate_high_gain=1e6), scheme="explicit"))
+    group = ControllerGroup([(controller("pismc"), 1), (unstable, 1)])
+    b = simulate_batch([case, case], group, on_divergence="mark", ride=False)
+    r = b[1]
+    assert r.diverged and np.isnan(r.v_sheave[-1])
+    fig = r.plot()
+    assert f"diverged at {r.divergence_time:g} s" in fig.get_suptitle()
+    y = fig.axes[0].get_lines()[0].get_ydata()
+    assert y.size <= MAX_POINTS and np.isnan(y[-1]) and np.isfinite(y[0])
+    assert f"diverged at t = {r.divergence_time:g} s" in repr(r)
+    assert len(b.plot().axes) == 3
+
+
 def test_batch_plot_overlays_every_run(batch):
     fig = batch.plot()
     assert _ylabels(fig) == ["rim speed [m/s]", "error v_ref − v_sheave [m/s]", "torque [N·m]"]
