@@ -459,7 +459,8 @@ def _coerce(value, cls, what: str, base):
 
 
 def controller(name: str, *, gains=None, observer_gains=None,
-               design: ElevatorParams | None = None, **overrides) -> SpeedController:
+               design: ElevatorParams | None = None, point: int | None = None,
+               max_torque_variation: float | None = None, **overrides) -> SpeedController:
     """Build a controller by name with the project's designed gains.
 
     Parameters
@@ -469,7 +470,14 @@ def controller(name: str, *, gains=None, observer_gains=None,
     gains : FOSMCGains, PISMCGains, mapping or path, optional
         The controller's gains (a mapping of field names, missing ones taking the designed
         defaults), or a gains file (JSON/TOML, :func:`elevator_analysis.gains.load_gains`)
-        whose ``name`` entry is used (with its observer gains for ``"fosmc-obs"``).
+        whose ``name`` entry is used (with its observer gains for ``"fosmc-obs"``), or a
+        Pareto-front file of ``elevator-analysis tune --pareto``
+        (:mod:`elevator_analysis.pareto`) with ``point`` or ``max_torque_variation``.
+    point : int, optional
+        With a front file: the index of the front point to load.
+    max_torque_variation : float, optional
+        With a front file: load the point with the lowest held-out rim-speed RMSE whose
+        held-out torque variation is at most this [N·m].
     observer_gains : ObserverGains or mapping, optional
         Observer gains for ``"fosmc-obs"``.
     design : ElevatorParams, optional
@@ -506,6 +514,13 @@ def controller(name: str, *, gains=None, observer_gains=None,
         raise ValueError(f"unknown controller {name!r}; valid names: {list(CONTROLLER_NAMES)}")
     base = default_gains()[name]
     ctrl_cls = PISMCGains if name == "pismc" else FOSMCGains
+    if point is not None or max_torque_variation is not None or (
+            isinstance(gains, (str, os.PathLike)) and os.fspath(gains).endswith(".json")):
+        from .pareto import gains_from_front_argument
+
+        front = gains_from_front_argument(name, gains, point, max_torque_variation)
+        if front is not None:
+            gains, overrides = None, {**front, **overrides}
     if isinstance(gains, (str, os.PathLike)):
         entry = load_gains(gains).get(name)
         if entry is None:

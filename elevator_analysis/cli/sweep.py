@@ -13,6 +13,11 @@ On a Dask cluster, resuming an interrupted sweep::
 Tune the gains of all three controllers with the same budget::
 
     elevator-analysis tune --controller all --budget 60 --out reports/tuned_gains.json
+
+Pareto fronts of (rim-speed RMSE, torque variation) of every controller, NSGA-II, 1000
+evaluations each, held-out evaluation of every front point (regenerates the shipped fronts)::
+
+    elevator-analysis tune --pareto --out elevator_analysis/data/fronts.json
 """
 
 from __future__ import annotations
@@ -87,10 +92,18 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "torque total variation; the same budget for every controller. Reports "
                     "held-out cases before and after tuning.")
     _add_common(t)
-    t.add_argument("--budget", type=positive_int, default=60, metavar="N",
-                   help="candidate gain sets evaluated per controller (default 60)")
-    t.add_argument("--out", default="reports/tuned_gains.json", metavar="FILE",
-                   help="tuned gains JSON (default: reports/tuned_gains.json)")
+    t.add_argument("--budget", type=positive_int, default=None, metavar="N",
+                   help="candidate gain sets evaluated per controller (default 60; 1000 "
+                        "with --pareto)")
+    t.add_argument("--pareto", action="store_true",
+                   help="Pareto fronts of (mean rim-speed RMSE, mean torque variation) by "
+                        "pymoo's NSGA-II, the same seed, budget and search-space rule for "
+                        "every controller; every front point evaluated on held-out cases")
+    t.add_argument("--population", type=positive_int, default=None, metavar="N",
+                   help="NSGA-II population with --pareto (default 50)")
+    t.add_argument("--out", default=None, metavar="FILE",
+                   help="tuned gains JSON (default: reports/tuned_gains.json), or with "
+                        "--pareto the fronts JSON (default: reports/fronts.json)")
     t.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
                    help="sample period [s] (default 0.001)")
     t.add_argument("--duration", type=positive_float, default=10.0, metavar="S",
@@ -152,10 +165,60 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     return 0
 
 
+def run_pareto_cmd(args: argparse.Namespace) -> int:
+    """``tune --pareto``: fronts of every controller, saved (atomically) and summarised."""
+    from ..pareto import (
+        DEFAULT_BUDGET,
+        POPULATION,
+        SEARCH_SPACE,
+        available_controllers,
+        save_fronts,
+        tune_pareto,
+    )
+
+    names = args.controllers or ["all"]
+    if "all" in names:
+        names = list(SEARCH_SPACE)
+    bad = [n for n in names if n not in SEARCH_SPACE]
+    if bad:
+        raise ValueError(f"--controller: unknown controller {bad[0]!r}; valid: "
+                         f"{list(SEARCH_SPACE)} or 'all'")
+    _, missing = available_controllers()
+    for n in names:
+        if n in missing and not args.quiet:
+            progress(f"skipping {n}: declared in the search space but not in this version")
+    fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
+                         population=args.population or POPULATION, h=args.h,
+                         duration=args.duration, backend=args.backend,
+                         progress=None if args.quiet else progress)
+    for s in fronts["settings"]["skipped"]:
+        if not args.quiet:
+            progress(f"skipped {s}")
+    path = save_fronts(args.out or "reports/fronts.json", fronts)
+    if not args.quiet:
+        progress(f"fronts written to {path}")
+    if args.json:
+        print_json(fronts)
+        return 0
+    for name, entry in fronts["controllers"].items():
+        front = entry["front"]
+        best = min((p["held_out_rmse"] for p in front), default=math.nan)
+        least = min((p["held_out_torque_variation"] for p in front), default=math.nan)
+        print(f"{name:<10} {entry['evaluations']} evaluations, {len(front)} front points; "
+              f"held-out RMSE from {_fmt(best)} m/s, torque variation from {_fmt(least)} N·m")
+    return 0
+
+
 def run_tune_cmd(args: argparse.Namespace) -> int:
     from ..sweep import check_controllers
     from ..tuning import save_tuned_gains, tune
 
+    if args.pareto:
+        return run_pareto_cmd(args)
+    if args.population is not None:
+        raise ValueError("--population applies to --pareto only")
+    args.budget = 60 if args.budget is None else args.budget
+    args.out = args.out or "reports/tuned_gains.json"
     controllers = check_controllers(args.controllers)
     results = {}
     for name in controllers:
