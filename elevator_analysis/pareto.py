@@ -73,7 +73,8 @@ from .io import atomic_write_text
 
 __all__ = [
     "SEARCH_SPACE", "SEARCH_FACTOR", "BOUNDARY_LAYER_RANGE", "POPULATION", "DEFAULT_BUDGET",
-    "SATURATION_LIMIT", "SearchDim", "SearchSpace", "search_space", "search_space_table",
+    "SATURATION_LIMIT", "HV_REFERENCE_RMSE", "SearchDim", "SearchSpace", "search_space",
+    "search_space_table",
     "available_controllers", "training_cases", "heldout_cases", "tune_pareto",
     "save_fronts", "load_fronts", "is_front_file", "front_point", "front_gains",
     "shipped_fronts", "shipped_fronts_path", "effort_budgets", "best_within",
@@ -541,6 +542,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     check_range("h", h, "s", 0.0, 0.1)
     check_range("duration", duration, "s", 0.0, 3600.0)
     backend = resolve_backend(backend)
+    revision = _revision()                # the code that makes the fronts, before it runs
     n_gen = int(budget) // int(population)
     train = training_cases(h, duration, params)
     held = heldout_cases(h, duration, params)
@@ -603,7 +605,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         "skipped": skipped, "seconds": timings,
         "versions": {"elevator_analysis": _package_version(), "numpy": numpy.__version__,
                      "pymoo": pymoo.__version__},
-        "revision": _revision(),
+        "revision": revision,
         "command": (f"elevator-analysis tune --pareto --budget {int(budget)} --seed {int(seed)}"
                     f" --h {h:g} --duration {duration:g} --out FILE"),
     }
@@ -632,7 +634,8 @@ def _jsonable(obj):
 def save_fronts(path: str | os.PathLike, fronts: Mapping[str, Any]) -> Path:
     """Write fronts (the JSON contract) atomically; floats round-trip exactly."""
     path = Path(path)
-    atomic_write_text(path, json.dumps(_jsonable(fronts), indent=1) + "\n")
+    atomic_write_text(path, json.dumps(_jsonable(fronts), indent=None, separators=(",", ":"))
+                      + "\n")
     return path
 
 
@@ -775,12 +778,18 @@ def equal_effort_table(fronts: Mapping[str, Any], budgets: Sequence[float] | Non
     return rows
 
 
+HV_REFERENCE_RMSE = 0.01
+"""Rim-speed RMSE of the hypervolume's reference point [m/s]: 1 cm/s, 0.4 % of the rated
+speed and about ten times the best held-out RMSE of the shipped fronts. A point worse than
+that is not a useful tuning, so it adds no volume (with the worst point of all fronts as the
+reference, fronts that reach low effort only with failed rides, RMSE ~1 m/s, would win)."""
+
+
 def hypervolumes(fronts: Mapping[str, Any]) -> tuple[dict[str, float], tuple[float, float]]:
     """Hypervolume of each front's held-out points in ``(log10 RMSE, log10 TV)``.
 
-    The reference point, the same for all, is ``log10(2 ×)`` the largest held-out RMSE and
-    torque variation over all fronts (each front's worst point then still adds volume).
-    Larger is better; the units are decades².
+    The reference point, the same for all, is (:data:`HV_REFERENCE_RMSE`, twice the largest
+    held-out torque variation over all fronts). Larger is better; the units are decades².
 
     Returns
     -------
@@ -793,7 +802,7 @@ def hypervolumes(fronts: Mapping[str, Any]) -> tuple[dict[str, float], tuple[flo
     allp = np.vstack([p for p in pts.values() if len(p)] or [np.zeros((0, 2))])
     if not len(allp):
         return {n: 0.0 for n in pts}, (math.nan, math.nan)
-    ref = allp.max(axis=0) + math.log10(2.0)
+    ref = np.array([math.log10(HV_REFERENCE_RMSE), allp[:, 1].max() + math.log10(2.0)])
     hv = HV(ref_point=ref)
     return ({n: float(hv(p)) if len(p) else 0.0 for n, p in pts.items()},
             (float(ref[0]), float(ref[1])))

@@ -1,6 +1,9 @@
-"""Report section "comparison": FOSMC + observer against FOSMC and PISMC (paper §5.2).
+"""Report section "comparison": the fair comparison, then the paper's setup (paper §5.2).
 
-Contents: the equivalents of the paper's Figs. 3–10 (per case: speed tracking, tracking
+It leads with the fair comparison (:mod:`.fair`): every controller tuned to its best by one
+rule, compared as Pareto fronts at equal effort, from the fronts shipped with the package
+(no tuning is rerun). Then the paper's setup (sign switching, designed gains). Its contents:
+the equivalents of the paper's Figs. 3–10 (per case: speed tracking, tracking
 errors, torques; MAE/RMSE bars), the table of MAE/RMSE of all 4 × 3 runs, our reductions
 next to the paper's (:data:`~elevator_analysis.cases.PAPER_REDUCTIONS`, reference data of the
 paper; everything else is computed here) with a discussion of why they differ, the
@@ -240,7 +243,11 @@ def build(ctx) -> Section:
     """
     t0 = time.perf_counter()
     h = 2e-3 if ctx.quick else 1e-3
-    sec = Section(SECTION_ID, "FOSMC + observer against FOSMC and PISMC (paper §5.2)")
+    sec = Section(SECTION_ID, "Comparison of the controllers: at equal effort, then the "
+                              "paper's setup (§5.2)")
+    from .fair import add_fair_comparison
+
+    fair = add_fair_comparison(ctx, sec)
     cases = paper_cases(h=h, params=ctx.params)
     ctx.progress(f"comparison: 4 cases x 3 controllers at h = {h * 1e3:g} ms (one loop)")
     from ...gains import designed_controllers
@@ -254,6 +261,7 @@ def build(ctx) -> Section:
                     "cases": {k: c.to_dict() for k, c in cases.items()},
                     "plant": "physical coupled plant, exact ZOH, stiffness following the car"}
     sec.text(
+        "### The paper's setup: sign switching, designed gains\n"
         "The paper's four cases (spec §7: empty car and 325 kg on the comfort profile, "
         "325 kg and 1300 kg on the fast profile), each run with FOSMC + FASMO observer, "
         "FOSMC alone and PISMC, all twelve in one batched simulation of the physical "
@@ -326,6 +334,7 @@ def build(ctx) -> Section:
         "max_rmse_fosmc_obs": float(np.max([r.metrics["rmse"] for r in obs.values()])),
         "boundary_layer": boundary_layer,
         "user_cases": user_rows,
+        "fair": fair,
         "seconds": round(time.perf_counter() - t0, 2),
     }
     return sec

@@ -1,0 +1,107 @@
+"""The fair comparison that leads the report's "comparison" section (issue 12).
+
+Every controller tuned to its best by the same rule (:mod:`elevator_analysis.pareto`),
+compared as Pareto fronts of held-out rim-speed RMSE against torque total variation: the
+search-space table, the best point of each within a few torque-variation budgets, the
+hypervolumes, the share of each front dominated by each other, and the log-log figure. It
+reads the fronts shipped with the package (:func:`elevator_analysis.pareto.shipped_fronts`)
+and never reruns the tuning, so it costs well under a second. Every sentence that says who
+wins is generated from those numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ...pareto import (
+    SEARCH_FACTOR,
+    dominance_sentence,
+    dominance_shares,
+    effort_budgets,
+    equal_effort_sentence,
+    equal_effort_table,
+    hypervolume_sentence,
+    hypervolumes,
+    search_space_table,
+    shipped_fronts,
+)
+from ...plots.pareto import plot_fronts
+
+__all__ = ["add_fair_comparison"]
+
+
+def add_fair_comparison(ctx, sec) -> dict:
+    """Append the fair comparison to section ``sec``; returns its metrics.
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        Uses ``params`` (the shipped fronts are for the nominal elevator; another elevator
+        gets a note).
+    sec : Section
+
+    Returns
+    -------
+    dict
+        ``{"budgets", "equal_effort", "hypervolume", "reference_point", "dominance",
+        "settings"}``.
+    """
+    from ...params import ElevatorParams
+
+    fronts = shipped_fronts()
+    st = fronts.get("settings", {})
+    names = list(fronts["controllers"])
+    sec.text(
+        "### The fair comparison: every controller at its best, at equal effort\n"
+        "Each controller is tuned by the same rule (pymoo's NSGA-II, seed "
+        f"{st.get('seed')}, {st.get('budget')} evaluations each; every loop gain "
+        f"log-uniform within {SEARCH_FACTOR:g}× its designed value, the boundary layer φ "
+        "from sign switching to a soft layer) for two objectives at once, the mean rim-speed "
+        "RMSE and the mean torque total variation over training cases with speed noise, "
+        "starting at brake release. Every point of each Pareto front is then run on "
+        f"held-out cases ({', '.join(st.get('heldout', []))}). The fronts ship with the "
+        f"package (code revision {st.get('revision', 'unknown')}); "
+        "`elevator-analysis tune --pareto` recomputes them."
+        + ("" if ctx.params == ElevatorParams() else
+           " *They were computed for the nominal elevator, not the configured one.*"))
+    skipped = st.get("skipped", [])
+    sec.table("comparison_search_space",
+              ["controller", "gain", "symbol", "unit", "designed", "search range"],
+              [[r["controller"], r["gain"], r["symbol"], r["unit"],
+                "" if not math.isfinite(r["designed"]) else r["designed"], r["range"]]
+               for r in search_space_table()],
+              "The search space, one rule for every controller (elevator_analysis.pareto)."
+              + (f" Skipped by the code that made the fronts: {'; '.join(skipped)}."
+                 if skipped else ""))
+    budgets = effort_budgets(fronts)
+    rows = equal_effort_table(fronts, budgets)
+    sec.table("comparison_equal_effort",
+              ["torque-variation budget [N·m]", "controller", "front point",
+               "held-out RMSE [m/s]", "held-out car RMSE [m/s]",
+               "held-out torque variation [N·m]"],
+              [[r["budget"], r["controller"], "" if r["point"] is None else r["point"],
+                r["held_out_rmse"], r["held_out_car_rmse"], r["held_out_torque_variation"]]
+               for r in rows],
+              "Each controller's best held-out point within the budget: the smallest budget "
+              "at which every controller has a point, and 2× and 5× that.")
+    hv, ref = hypervolumes(fronts)
+    shares = dominance_shares(fronts)
+    sec.table("comparison_dominance",
+              ["front", "hypervolume [decades²]",
+               *[f"share dominated by {n}" for n in names]],
+              [[a, hv[a], *["" if a == b else shares[a][b] for b in names]] for a in names],
+              "Hypervolume of each front's held-out points in (log10 RMSE, log10 torque "
+              f"variation), reference point ({10 ** ref[0]:.3g} m/s, {10 ** ref[1]:.3g} N·m) "
+              "for all, and the share of each front's points that another front dominates.",
+              float_format="{:.3g}")
+    sec.figure("comparison_fronts", plot_fronts(fronts, budgets=budgets),
+               "Pareto fronts: held-out rim-speed RMSE against held-out torque total "
+               "variation (markers), training front (thin lines); dotted: the budgets.")
+    lines = [equal_effort_sentence([r for r in rows if r["budget"] == b]) for b in budgets]
+    lines.append(hypervolume_sentence(hv, ref))
+    lines.append(dominance_sentence(shares))
+    sec.text("\n".join(f"- {s}" for s in lines if s))
+    return {"budgets": budgets, "equal_effort": rows, "hypervolume": hv,
+            "reference_point": list(ref), "dominance": shares,
+            "settings": {k: st.get(k) for k in ("seed", "budget", "population", "h",
+                                                  "duration", "revision", "heldout")}}
