@@ -716,8 +716,8 @@ def front_point(fronts: Mapping[str, Any], name: str, *, point: int | None = Non
     best = best_within(front, tv)
     if best is None:
         least = min((p["held_out_torque_variation"] for p in front), default=math.nan)
-        raise ValueError(f"no point of {name!r}'s front has a held-out torque variation "
-                         f"within {tv:g} N·m; the smallest is {least:.4g} N·m")
+        raise ValueError(f"no point of the {name!r} front has a held-out torque variation "
+                         f"within {tv:.4g} N·m; the smallest is {least:.4g} N·m")
     return best
 
 

@@ -1,0 +1,325 @@
+"""Pareto-front tuning (issue 12): one search-space rule and one budget for every
+controller, a small front recomputed end to end, the JSON contract, the loaders and their
+errors, the equal-effort comparison and its sentence generators, and the shipped fronts
+re-simulated from their gains."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from elevator_analysis import pareto
+from elevator_analysis.controllers import CONTROLLER_NAMES, controller
+from elevator_analysis.pareto import (
+    BOUNDARY_LAYER_RANGE,
+    SEARCH_FACTOR,
+    SEARCH_SPACE,
+    available_controllers,
+    best_within,
+    dominance_sentence,
+    dominance_shares,
+    effort_budgets,
+    equal_effort_sentence,
+    equal_effort_table,
+    hypervolume_sentence,
+    hypervolumes,
+    save_fronts,
+    search_space,
+    shipped_fronts,
+    tune_pareto,
+)
+
+POINT_KEYS = {"gains", "rmse", "torque_variation", "car_rmse", "held_out_rmse",
+              "held_out_torque_variation", "held_out_car_rmse"}
+
+
+# ---------------------------------------------------------------- the search-space rule
+def test_the_table_declares_the_five_controllers():
+    assert set(SEARCH_SPACE) == {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
+    tunable, missing = available_controllers()
+    assert set(tunable) == set(CONTROLLER_NAMES) & set(SEARCH_SPACE)
+    assert set(tunable) | set(missing) == set(SEARCH_SPACE)
+    for name in missing:
+        with pytest.raises(ValueError, match="not in this version"):
+            search_space(name)
+
+
+@pytest.mark.parametrize("name", available_controllers()[0])
+def test_same_search_space_rule_for_every_controller(name):
+    sp = search_space(name)
+    assert sorted([d.name for d in sp.dims] + [s.split(":")[0] for s in sp.skipped]) == sorted(
+        SEARCH_SPACE[name])
+    for d in sp.dims:
+        if d.kind == "loop":
+            # a factor 30 either side of the designed value (or of N·ω_c if it is 0)
+            assert d.centre == (d.designed if d.designed > 0 else pareto._fast_rate())
+            assert math.exp(d.high) / d.centre == pytest.approx(SEARCH_FACTOR, rel=1e-12)
+            assert d.centre / math.exp(d.low) == pytest.approx(SEARCH_FACTOR, rel=1e-12)
+        else:
+            assert d.name == "boundary_layer"
+            lo, hi = BOUNDARY_LAYER_RANGE
+            assert (d.low, d.high) == (math.log10(lo) - 1, math.log10(hi))
+            # the bottom decade is sign switching, the rest soft layers
+            assert d.value(np.array([d.low, math.log10(lo) - 1e-9]))[0] == 0.0
+            assert d.value(np.array([d.high]))[0] == pytest.approx(hi)
+    # the designed gains are a point of the space and decode to themselves
+    g = sp.gains(sp.designed_x())[0]
+    assert g == pytest.approx(sp.defaults, rel=1e-12)
+    # every gains key is one controller() accepts
+    controller(name, **g)
+
+
+def test_sliding_mode_laws_share_the_boundary_layer_and_observer_rules():
+    spaces = [search_space(n) for n in available_controllers()[0]]
+    layers = {(d.low, d.high) for sp in spaces for d in sp.dims if d.kind == "layer"}
+    assert len(layers) == 1
+    for sp in spaces:
+        if sp.controller.endswith("-obs"):
+            assert {"error_linear_gain", "estimate_linear_gain"} <= {d.name for d in sp.dims}
+
+
+def test_a_field_the_code_lacks_is_skipped_with_a_message():
+    sp = search_space("pismc")
+    if "reaching_gain" in sp.defaults:
+        pytest.skip("this version's PISMC has a reaching gain")
+    assert any(s.startswith("reaching_gain:") for s in sp.skipped)
+    rows = pareto.search_space_table(["pismc"])
+    assert any(r["gain"] == "reaching_gain" and "skipped" in r["range"] for r in rows)
+
+
+# ---------------------------------------------------------------- a small front end to end
+@pytest.fixture(scope="module")
+def small_fronts():
+    # tiny budget, short rides, coarse h: the whole procedure, not its numbers
+    return tune_pareto(budget=12, population=4, seed=3, duration=0.6, h=2e-3,
+                       backend="numpy")
+
+
+def test_small_front_contract_and_budget(small_fronts):
+    fr = small_fronts
+    assert set(fr) == {"controllers", "settings"}
+    assert set(fr["controllers"]) == set(available_controllers()[0])
+    evals = {n: e["evaluations"] for n, e in fr["controllers"].items()}
+    assert set(evals.values()) == {12}, evals          # the same budget for all
+    st = fr["settings"]
+    assert (st["budget"], st["seed"], st["population"]) == (12, 3, 4)
+    assert len(st["heldout"]) == 6 and len(st["training"]) == 4
+    for name, entry in fr["controllers"].items():
+        assert entry["front"], name
+        F = np.array([[p["rmse"], p["torque_variation"]] for p in entry["front"]])
+        for i, fi in enumerate(F):          # no front point dominates another
+            others = np.delete(F, i, axis=0)
+            assert not np.any(np.all(others <= fi, axis=1) & np.any(others < fi, axis=1))
+        for p in entry["front"]:
+            assert POINT_KEYS <= set(p)
+            controller(name, **p["gains"])  # keys are exactly what controller() accepts
+
+
+def test_small_front_points_reproduce_from_their_gains(small_fronts):
+    st = small_fronts["settings"]
+    train = pareto.training_cases(st["h"], st["duration"])
+    held = pareto.heldout_cases(st["h"], st["duration"])
+    for name, entry in small_fronts["controllers"].items():
+        p = entry["front"][-1]
+        # a single gain set, in a batch of its own: a run does not depend on the batch's
+        # other runs, so the means agree to the round-off of the mean (1e-12 relative)
+        tr = pareto._summarise(pareto._evaluate(name, [p["gains"]], train, "numpy")[0])
+        ho = pareto._summarise(pareto._evaluate(name, [p["gains"]], held, "numpy")[0])
+        assert tr["rmse"] == pytest.approx(p["rmse"], rel=1e-12)
+        assert tr["torque_variation"] == pytest.approx(p["torque_variation"], rel=1e-12)
+        assert ho["rmse"] == pytest.approx(p["held_out_rmse"], rel=1e-12)
+        assert ho["car_rmse"] == pytest.approx(p["held_out_car_rmse"], rel=1e-12)
+
+
+def test_bad_budget_and_population():
+    with pytest.raises(ValueError, match="budget"):
+        tune_pareto(["fosmc"], budget=10, population=4)
+    with pytest.raises(ValueError, match="population"):
+        tune_pareto(["fosmc"], budget=12, population=3)
+    with pytest.raises(ValueError, match="unknown controller"):
+        tune_pareto(["lqr"], budget=8, population=4)
+
+
+def test_cli_tune_pareto_json_and_bad_input(tmp_path, capsys):
+    from elevator_analysis.cli import main
+
+    out = tmp_path / "fr.json"
+    rc = main(["tune", "--pareto", "--controller", "pismc", "--budget", "8",
+               "--population", "4", "--duration", "0.4", "--h", "0.002", "--json",
+               "--quiet", "--out", str(out)])
+    assert rc == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["controllers"]["pismc"]["evaluations"] == 8
+    assert json.loads(out.read_text())["controllers"]["pismc"]["front"]
+    rc = main(["tune", "--pareto", "--controller", "pismc", "--budget", "9",
+               "--population", "4", "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "budget" in err and "Traceback" not in err
+
+
+# ---------------------------------------------------------------- loading
+def _synthetic(tv=(1e5, 1e6, 1e7), rmse=(3e-3, 2e-3, 1e-3)):
+    base = controller("pismc").gains.to_dict()
+    front = [{"gains": {**base, "integral_gain": 5.0 + i}, "rmse": r, "torque_variation": t,
+              "car_rmse": 2 * r, "held_out_rmse": r, "held_out_torque_variation": t,
+              "held_out_car_rmse": 2 * r} for i, (t, r) in enumerate(zip(tv, rmse, strict=True))]
+    return {"controllers": {"pismc": {"evaluations": 3, "front": front}},
+            "settings": {"budget": 3}}
+
+
+def test_controller_loads_a_front_point(tmp_path):
+    path = save_fronts(tmp_path / "fr.json", _synthetic())
+    assert controller("pismc", gains=path, point=2).gains.integral_gain == 7.0
+    assert controller("pismc", gains=str(path), point=0).gains.integral_gain == 5.0
+    # lowest held-out RMSE within the effort: point 1 (2e-3 at 1e6), not point 2 (1e7)
+    assert controller("pismc", gains=path, max_torque_variation=2e6).gains.integral_gain == 6
+    # explicit overrides still win
+    assert controller("pismc", gains=path, point=0, switching_gain=3.0).gains.switching_gain == 3
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"point": 3}, r"point must be a whole number in \[0, 2\]"),
+    ({"point": -1}, r"point must be"),
+    ({"point": 1.5}, r"point must be"),
+    ({"max_torque_variation": 1e4}, r"no point .* within 1e\+04 N·m; the smallest is 1e\+05"),
+    ({"max_torque_variation": -1.0}, r"max_torque_variation must be in \(0, inf\) N·m"),
+    ({"point": 0, "max_torque_variation": 1e6}, "exactly one"),
+    ({}, "Pareto-front file: give point=K"),
+])
+def test_front_loading_errors(tmp_path, kwargs, match):
+    path = save_fronts(tmp_path / "fr.json", _synthetic())
+    with pytest.raises(ValueError, match=match):
+        controller("pismc", gains=path, **kwargs)
+
+
+def test_front_file_without_that_controller(tmp_path):
+    path = save_fronts(tmp_path / "fr.json", _synthetic())
+    with pytest.raises(ValueError, match="no front for 'fosmc'"):
+        controller("fosmc", gains=path, point=0)
+
+
+def test_neither_gains_nor_front_file_and_old_gains_files(tmp_path):
+    from elevator_analysis.gains import default_gains, save_gains
+
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps({"foo": {"bar": 1}}))
+    with pytest.raises(ValueError, match="neither a gains file .* nor a Pareto-front file"):
+        controller("pismc", gains=bad)
+    broken = tmp_path / "broken.json"
+    broken.write_text("{")
+    with pytest.raises(ValueError, match="not valid JSON"):
+        controller("pismc", gains=broken, point=0)
+    old = save_gains(tmp_path / "gains.json", default_gains())
+    assert controller("pismc", gains=old).gains == controller("pismc").gains
+    with pytest.raises(ValueError, match="gains file, not a Pareto-front file"):
+        controller("pismc", gains=old, point=0)
+    with pytest.raises(ValueError, match="give gains=FILE"):
+        controller("pismc", point=0)
+
+
+# ---------------------------------------------------------------- equal effort
+def _two(a_tv, a_rmse, b_tv, b_rmse):
+    def front(tv, rm):
+        return [{"gains": {}, "rmse": r, "torque_variation": t, "car_rmse": r,
+                 "held_out_rmse": r, "held_out_torque_variation": t, "held_out_car_rmse": r}
+                for t, r in zip(tv, rm, strict=True)]
+    return {"controllers": {"a": {"front": front(a_tv, a_rmse)},
+                            "b": {"front": front(b_tv, b_rmse)}}, "settings": {}}
+
+
+def test_budgets_and_best_within():
+    fr = _two([1e5, 1e6], [4e-3, 1e-3], [3e5, 3e6], [2e-3, 5e-4])
+    assert effort_budgets(fr) == [3e5, 6e5, 1.5e6]   # b's least effort is the larger
+    rows = equal_effort_table(fr)
+    by = {(r["budget"], r["controller"]): r for r in rows}
+    assert by[(3e5, "a")]["held_out_rmse"] == 4e-3 and by[(3e5, "b")]["held_out_rmse"] == 2e-3
+    assert by[(1.5e6, "a")]["held_out_rmse"] == 1e-3 and by[(1.5e6, "b")]["point"] == 0
+    assert best_within(fr["controllers"]["a"]["front"], 5e4) is None
+
+
+def test_equal_effort_sentence_flips_with_the_numbers():
+    rows = [{"budget": 1e6, "controller": "fosmc-obs", "held_out_rmse": 1e-3},
+            {"budget": 1e6, "controller": "pismc", "held_out_rmse": 2e-3}]
+    s = equal_effort_sentence(rows)
+    assert "FOSMC + observer has the lowest" in s and "50.0 % below" in s and "PISMC" in s
+    rows[1]["held_out_rmse"] = 5e-4
+    s = equal_effort_sentence(rows)
+    assert "PISMC has the lowest" in s and "50.0 % below the next best, FOSMC + observer" in s
+    rows[1]["held_out_rmse"] = 1e-3
+    assert "tie" in equal_effort_sentence(rows)
+    rows[1]["held_out_rmse"] = math.nan
+    s = equal_effort_sentence(rows)
+    assert "only FOSMC + observer has a point" in s and "PISMC has no point" in s
+
+
+def test_dominance_shares_and_sentence():
+    fr = _two([1e5, 1e6], [4e-3, 1e-3], [1e5, 1e6], [3e-3, 5e-4])   # b dominates a
+    sh = dominance_shares(fr)
+    assert sh == {"a": {"b": 1.0}, "b": {"a": 0.0}}
+    assert dominance_sentence(sh).startswith("b's front dominates all of a's points")
+    fr = _two([1e5, 1e6], [1e-3, 1e-3], [1e5, 1e6], [3e-3, 5e-4])   # a's first beats b's
+    sh = dominance_shares(fr)
+    assert sh == {"a": {"b": 0.5}, "b": {"a": 0.5}}
+    assert dominance_sentence(sh).startswith("No front dominates another entirely")
+    s = dominance_sentence({"a": {"b": 0.0}, "b": {"a": 1.0}})
+    assert s.startswith("a's front dominates all of b's points")
+
+
+def test_hypervolume_analytic_and_sentence():
+    # one point (1e-3 m/s, 1e5 N·m): reference (1e-2 m/s, 2e5 N·m), so the box is
+    # 1 decade × log10(2) decades, exactly
+    fr = {"controllers": {"a": {"front": [{"held_out_rmse": 1e-3,
+                                            "held_out_torque_variation": 1e5}]}}}
+    hv, ref = hypervolumes(fr)
+    assert hv["a"] == pytest.approx(math.log10(2.0), rel=1e-12)
+    assert ref == pytest.approx((-2.0, math.log10(2e5)), rel=1e-12)
+    # a point worse than the reference RMSE adds nothing
+    fr["controllers"]["b"] = {"front": [{"held_out_rmse": 0.5, "held_out_torque_variation": 1e3}]}
+    hv, _ = hypervolumes(fr)
+    assert hv["b"] == 0.0
+    assert hypervolume_sentence(hv, ref).endswith("a covers the most.")
+    assert hypervolume_sentence({"a": 1.0, "b": 2.0}, ref).endswith("b covers the most.")
+
+
+# ---------------------------------------------------------------- the shipped fronts
+def test_shipped_fronts_structure_and_equal_budget():
+    fr = shipped_fronts()
+    st = fr["settings"]
+    assert st["budget"] >= 1000 and st["optimiser"] == "pymoo NSGA2"
+    assert st["revision"] and st["command"].startswith("elevator-analysis tune --pareto")
+    evals = {e["evaluations"] for e in fr["controllers"].values()}
+    assert evals == {st["budget"]}
+    assert {"fosmc-obs", "fosmc", "pismc"} <= set(fr["controllers"])
+    for name, entry in fr["controllers"].items():
+        for p in entry["front"]:
+            assert POINT_KEYS <= set(p)
+            assert set(p["gains"]) <= set(search_space(name).defaults) | {"boundary_layer"}
+
+
+@pytest.mark.slow
+def test_every_shipped_point_reproduces_from_its_gains():
+    fr = shipped_fronts()
+    st = fr["settings"]
+    train = pareto.training_cases(st["h"], st["duration"])
+    held = pareto.heldout_cases(st["h"], st["duration"])
+    for name, entry in fr["controllers"].items():
+        if name not in CONTROLLER_NAMES:
+            continue
+        gains = [p["gains"] for p in entry["front"]]
+        tr = [pareto._summarise(m) for m in pareto._evaluate(name, gains, train,
+                                                             st["backend"])]
+        ho = [pareto._summarise(m) for m in pareto._evaluate(name, gains, held,
+                                                             st["backend"])]
+        for p, t, h in zip(entry["front"], tr, ho, strict=True):
+            # same code, same backend, same cases: each run is independent of the rest of
+            # its batch, so only the round-off of the mean over cases may differ; 1e-9
+            # relative leaves room for the JSON round trip of nothing (floats round-trip
+            # exactly) and for a BLAS/libm change between machines, not for a changed law
+            for key, got in (("rmse", t["rmse"]), ("torque_variation", t["torque_variation"]),
+                             ("car_rmse", t["car_rmse"]), ("held_out_rmse", h["rmse"]),
+                             ("held_out_torque_variation", h["torque_variation"]),
+                             ("held_out_car_rmse", h["car_rmse"])):
+                assert got == pytest.approx(p[key], rel=1e-9), (name, key)
