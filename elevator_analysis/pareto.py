@@ -80,7 +80,7 @@ __all__ = [
     "shipped_fronts", "shipped_fronts_path", "effort_budgets", "best_within",
     "equal_effort_table", "hypervolumes", "dominance_shares", "equal_effort_sentence",
     "dominance_sentence", "hypervolume_sentence", "fair_comparison_markdown",
-    "gains_from_front_argument",
+    "gains_from_front_argument", "paper_setup_sentence", "search_space_markdown",
 ]
 
 SEARCH_FACTOR = 30.0
@@ -1019,3 +1019,58 @@ def gains_from_front_argument(name: str, gains, point, max_torque_variation
         raise ValueError(f"{path} is a gains file, not a Pareto-front file: point and "
                          "max_torque_variation apply to front files only")
     return None
+
+
+def paper_setup_sentence(rows: Sequence[Mapping[str, Any]], setup: str,
+                         ours: str = "fosmc-obs") -> str:
+    """Where ``ours`` has the smallest rim-speed MAE and RMSE, and the smallest car-speed
+    RMSE, in a per-case comparison (computed from ``rows``).
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        :func:`~elevator_analysis.simulator.comparison_rows` (``case``, ``controller``,
+        ``mae``, ``rmse``, ``car_rmse``).
+    setup : str
+        Name of the setup, e.g. ``"With sign switching"``.
+
+    Examples
+    --------
+    >>> rows = [{"case": c, "controller": n, "mae": m, "rmse": m, "car_rmse": k}
+    ...         for c, n, m, k in [(1, "fosmc-obs", 1, 2), (1, "pismc", 2, 1),
+    ...                            (2, "fosmc-obs", 3, 1), (2, "pismc", 2, 2)]]
+    >>> paper_setup_sentence(rows, "Here")
+    'Here, FOSMC + observer has the smallest rim-speed MAE and RMSE in case 1 only (of 1–2), and the smallest car-speed RMSE in case 2 only.'
+    """  # noqa: E501
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    by = {(r["case"], r["controller"]): r for r in rows}
+    others = [n for n in dict.fromkeys(r["controller"] for r in rows) if n != ours]
+
+    def best(c, keys):
+        return all(by[(c, ours)][k] <= by[(c, o)][k] for o in others if (c, o) in by
+                   for k in keys)
+
+    rim = [c for c in cases if (c, ours) in by and best(c, ("mae", "rmse"))]
+    car = [c for c in cases if (c, ours) in by and best(c, ("car_rmse",))]
+
+    def where(cs):
+        if len(cs) == len(cases):
+            return "in every case"
+        if not cs:
+            return "in no case"
+        return (f"in case{'s' if len(cs) > 1 else ''} {', '.join(str(c) for c in cs)} only")
+
+    span = f" (of {cases[0]}–{cases[-1]})" if 0 < len(rim) < len(cases) else ""
+    return (f"{setup}, {_label(ours)} has the smallest rim-speed MAE and RMSE {where(rim)}"
+            f"{span}, and the smallest car-speed RMSE {where(car)}.")
+
+
+def search_space_markdown() -> str:
+    """The search-space table (:func:`search_space_table`) as Markdown, for the docs."""
+    lines = ["| controller | gain | symbol | unit | designed | search range |",
+             "|---|---|---|---|---|---|"]
+    for r in search_space_table():
+        d = "" if not math.isfinite(r["designed"]) else f"{r['designed']:.4g}"
+        lines.append(f"| {r['controller']} | {r['gain']} | {r['symbol']} | {r['unit']} | "
+                     f"{d} | {r['range']} |")
+    return "\n".join(lines)

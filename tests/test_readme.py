@@ -1,5 +1,7 @@
 """The README's numbers and code are checked against the library, so they cannot go stale:
-the Python API example runs, and the table of reductions is what the simulator computes."""
+the Python API example runs, the table of reductions is what the simulator computes, and the
+generated blocks (search space, fair comparison, the paper setup's ranking) are what the
+library generates. ``python tests/test_readme.py --write`` regenerates those blocks."""
 
 from __future__ import annotations
 
@@ -58,3 +60,79 @@ def test_reduction_table_matches_the_simulator():
             # (plus a hair for binary rounding) is exact agreement
             assert abs(ours_sgn - sgn[(case, metric, other)]) <= 0.051
             assert abs(ours_phi - phi[(case, metric, other)]) <= 0.051
+
+
+# ------------------------------------------------------------ generated blocks
+def _block(text: str, marker: str) -> str:
+    return text.split(f"<!-- {marker}:start -->")[1].split(f"<!-- {marker}:end -->")[0].strip()
+
+
+def _paper_setup_block() -> str:
+    from elevator_analysis.cases import paper_cases
+    from elevator_analysis.controllers import controller
+    from elevator_analysis.pareto import paper_setup_sentence
+    from elevator_analysis.simulator import compare, comparison_rows
+
+    names = ("fosmc-obs", "fosmc", "pismc")
+    cases = paper_cases()
+    h = cases[1].h
+    sgn = comparison_rows(compare(cases, names, ride=False))
+    smooth = {n: controller(n, boundary_layer=controller(n).gains.switching_gain * h)
+              for n in names}
+    phi = comparison_rows(compare(cases, controllers=smooth, ride=False))
+    return (paper_setup_sentence(sgn, "With the paper's sign switching") + " "
+            + paper_setup_sentence(phi, "With the boundary layer φ = k4·h"))
+
+
+def _generated_blocks(slow: bool = True) -> dict[str, str]:
+    from elevator_analysis.pareto import (
+        fair_comparison_markdown,
+        search_space_markdown,
+        shipped_fronts,
+    )
+
+    out = {"search-space": search_space_markdown(),
+           "fair-comparison": fair_comparison_markdown(shipped_fronts())}
+    if slow:
+        out["paper-setup"] = _paper_setup_block()
+    return out
+
+
+def test_readme_fair_comparison_is_generated_from_the_shipped_fronts():
+    for marker, text in _generated_blocks(slow=False).items():
+        assert _block(README, marker) == text, (
+            f"README block {marker!r} is stale: run python tests/test_readme.py --write")
+
+
+@pytest.mark.slow
+def test_readme_paper_setup_ranking_is_computed():
+    assert _block(README, "paper-setup") == _paper_setup_block(), (
+        "README block 'paper-setup' is stale: run python tests/test_readme.py --write")
+
+
+def test_readme_has_no_typed_ranking():
+    section = README.split("## How the results compare with the paper's")[1].split("\n## ")[0]
+    assert "The paper's ranking holds" not in section
+    # every sentence naming a winner sits inside a generated block
+    outside = section
+    for marker in ("search-space", "fair-comparison", "paper-setup", "reductions-table"):
+        outside = outside.replace(_block(section, marker), "")
+    for claim in ("has the smallest", "has the lowest", "is the best", "is *not* the best",
+                  "beats", "covers the most", "dominates"):
+        assert claim not in outside, claim
+
+
+if __name__ == "__main__":
+    import sys
+
+    if sys.argv[1:] != ["--write"]:
+        sys.exit("usage: python tests/test_readme.py --write")
+    text = README
+    for marker, block in _generated_blocks().items():
+        head, rest = text.split(f"<!-- {marker}:start -->")
+        _, tail = rest.split(f"<!-- {marker}:end -->")
+        text = f"{head}<!-- {marker}:start -->\n{block}\n<!-- {marker}:end -->{tail}"
+    from elevator_analysis.io import atomic_write_text
+
+    atomic_write_text(ROOT / "README.md", text)
+    print("README.md blocks regenerated")
