@@ -3,7 +3,7 @@
 
 Modules: ``model`` (Bode, pole-zero, rope-resonance), ``profiles``, ``simulation`` (tracking,
 errors, torques, MAE/RMSE bars), ``bounds`` (fixed-time experiment), ``robustness``
-(Monte Carlo distributions, tuning).
+(Monte Carlo distributions, tuning), ``pareto`` (the fronts of ``tune --pareto``).
 """
 
 from __future__ import annotations
