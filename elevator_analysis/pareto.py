@@ -158,10 +158,12 @@ class SearchDim:
         return np.exp(x)
 
     def encode(self, value: float) -> float:
-        """Decision variable of a gain value (φ = 0 maps to the bottom of the range)."""
+        """Decision variable of a gain value (φ = 0, or a loop gain designed as 0, maps to
+        the bottom of the range)."""
+        if value <= 0:
+            return self.low
         if self.kind == "layer":
-            return self.low if value <= 0 else float(np.clip(math.log10(value), self.low,
-                                                             self.high))
+            return float(np.clip(math.log10(value), self.low, self.high))
         return float(np.clip(math.log(value), self.low, self.high))
 
     def range_text(self) -> str:
@@ -242,7 +244,10 @@ def _accepted_gains(name: str) -> tuple[dict, dict]:
         blocks.append(obs.gains)
     for block in blocks:
         for f in dataclasses.fields(block):
-            values[f.name] = float(getattr(block, f.name))
+            v = getattr(block, f.name)
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)):
+                continue                    # only numeric gains are searched and stored
+            values[f.name] = float(v)
             meta[f.name] = f.metadata
     return values, meta
 
@@ -990,6 +995,11 @@ def gains_from_front_argument(name: str, gains, point, max_torque_variation
     from .gains import gains_from_dict
 
     asked = point is not None or max_torque_variation is not None
+    if isinstance(gains, (str, os.PathLike)) and Path(gains).suffix.lower() == ".toml":
+        if asked:
+            raise ValueError(f"{os.fspath(gains)} is a TOML gains file, not a Pareto-front "
+                             "file: point and max_torque_variation apply to front files only")
+        return None
     if not isinstance(gains, (str, os.PathLike)):
         if asked:
             raise ValueError("point and max_torque_variation pick a point of a Pareto-front "

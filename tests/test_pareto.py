@@ -65,9 +65,12 @@ def test_same_search_space_rule_for_every_controller(name):
             # the bottom decade is sign switching, the rest soft layers
             assert d.value(np.array([d.low, math.log10(lo) - 1e-9]))[0] == 0.0
             assert d.value(np.array([d.high]))[0] == pytest.approx(hi)
-    # the designed gains are a point of the space and decode to themselves
+    # the designed gains are a point of the space and decode to themselves (a loop gain
+    # designed as 0 is not representable: it starts at the bottom of its range)
     g = sp.gains(sp.designed_x())[0]
-    assert g == pytest.approx(sp.defaults, rel=1e-12)
+    zero = {d.name for d in sp.dims if d.kind == "loop" and d.designed <= 0}
+    assert {k: v for k, v in g.items() if k not in zero} == pytest.approx(
+        {k: v for k, v in sp.defaults.items() if k not in zero}, rel=1e-12)
     # every gains key is one controller() accepts
     controller(name, **g)
 
