@@ -326,3 +326,48 @@ def test_every_shipped_point_reproduces_from_its_gains():
                              ("held_out_torque_variation", h["torque_variation"]),
                              ("held_out_car_rmse", h["car_rmse"])):
                 assert got == pytest.approx(p[key], rel=1e-9), (name, key)
+
+
+def test_paper_setup_sentence_flips_with_the_numbers():
+    from elevator_analysis.pareto import paper_setup_sentence
+
+    def rows(obs_rmse):
+        return [{"case": c, "controller": n, "mae": v, "rmse": v, "car_rmse": v}
+                for c in (1, 2) for n, v in (("fosmc-obs", obs_rmse[c - 1]), ("pismc", 2.0))]
+
+    assert paper_setup_sentence(rows([1.0, 1.0]), "X") == (
+        "X, FOSMC + observer has the smallest rim-speed MAE and RMSE in every case, and the "
+        "smallest car-speed RMSE in every case.")
+    s = paper_setup_sentence(rows([3.0, 1.0]), "X")
+    assert "in case 2 only (of 1–2)" in s
+    s = paper_setup_sentence(rows([3.0, 3.0]), "X")
+    assert "MAE and RMSE in no case" in s and "car-speed RMSE in no case" in s
+
+
+def test_fair_comparison_text_is_generated_and_flips():
+    from elevator_analysis.pareto import fair_comparison_markdown
+
+    a_wins = fair_comparison_markdown(_two([1e5, 1e6], [1e-3, 5e-4], [1e5, 1e6], [2e-3, 1e-3]))
+    b_wins = fair_comparison_markdown(_two([1e5, 1e6], [2e-3, 1e-3], [1e5, 1e6], [1e-3, 5e-4]))
+    assert "a has the lowest" in a_wins and "b has the lowest" not in a_wins
+    assert "b has the lowest" in b_wins and "a has the lowest" not in b_wins
+    assert "a covers the most" in a_wins and "b covers the most" in b_wins
+
+
+def test_report_block_reads_the_shipped_fronts_without_tuning(monkeypatch):
+    from elevator_analysis.report import ReportContext
+    from elevator_analysis.report.document import Section
+    from elevator_analysis.report.sections.fair import add_fair_comparison
+
+    def no_tuning(*args, **kwargs):
+        raise AssertionError("the report must not rerun the tuning")
+
+    monkeypatch.setattr(pareto, "tune_pareto", no_tuning)
+    sec = Section("comparison", "c")
+    m = add_fair_comparison(ReportContext(), sec)
+    fr = shipped_fronts()
+    assert m["budgets"] == effort_budgets(fr)
+    assert m["hypervolume"] == hypervolumes(fr)[0]
+    names = [getattr(b, "name", None) for b in sec.blocks]
+    assert {"comparison_equal_effort", "comparison_dominance", "comparison_fronts",
+            "comparison_search_space"} <= set(names)

@@ -82,7 +82,8 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
         "### Why our reductions differ from the paper's",
         f"Our FOSMC + observer reduces the rim-speed MAE by {min(ours_mae):.1f}–"
         f"{max(ours_mae):.1f} % against the two benchmarks; the paper reports "
-        f"{min(paper_mae):.1f}–{max(paper_mae):.1f} %. {ranking}, as in the paper; the size "
+        f"{min(paper_mae):.1f}–{max(paper_mae):.1f} %. {ranking}"
+        f"{', as in the paper' if len(best) == len(cases) else ', unlike the paper'}; the size "
         "differs, and it is not meant to match:",
         "- **Different plant.** The paper publishes no plant values; ours is "
         + ("the spec's illustrative 1600 kg, 2.5 m/s elevator" if params is None
@@ -170,16 +171,17 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
                  if by[(c, "fosmc-obs")]["car_rmse"] > min(by[(c, o)]["car_rmse"]
                                                            for o in ("fosmc", "pismc"))]
     tv_cut = [sgn[k]["torque_variation"] / by[k]["torque_variation"] for k in by]
+    from ...pareto import paper_setup_sentence
+
+    # the ranking is generated from the rows (it may flip); only the mechanism is typed
     sec.text(
         f"With the boundary layer the torque total variation falls by {min(tv_cut):.0f}–"
-        f"{max(tv_cut):.0f}×, and FOSMC + observer still has the smallest rim-speed error: "
-        f"it reduces the MAE by {min(mae):.1f}–{max(mae):.1f} % and the RMSE by "
-        f"{min(rms):.1f}–{max(rms):.1f} % against the benchmarks, closer to the paper's "
-        "range than the sign-switching comparison. "
-        + (f"On the **car** speed, however, it is not the best in case(s) {car_worse}: the "
+        f"{max(tv_cut):.0f}×. " + paper_setup_sentence(bl_rows, "With it") + " "
+        f"The reductions by FOSMC + observer against the benchmarks are {min(mae):.1f}–"
+        f"{max(mae):.1f} % on the MAE and {min(rms):.1f}–{max(rms):.1f} % on the RMSE. "
+        + (f"On the **car** speed another controller is better in case(s) {car_worse}: the "
            "observer cancels the rope reactions at the sheave quickly, which holds the rim "
-           "speed but does not damp the car on its rope." if car_worse else
-           "It also has the smallest car-speed RMSE in every case."))
+           "speed but does not damp the car on its rope." if car_worse else ""))
     ctx.cache.setdefault("comparison", {})["boundary_layer_rows"] = bl_rows
     return {"errors": bl_rows, "reductions": bl_red}
 
