@@ -317,10 +317,11 @@ def test_every_shipped_point_reproduces_from_its_gains():
         ho = [pareto._summarise(m) for m in pareto._evaluate(name, gains, held,
                                                              st["backend"])]
         for p, t, h in zip(entry["front"], tr, ho, strict=True):
-            # same code, same backend, same cases: each run is independent of the rest of
-            # its batch, so only the round-off of the mean over cases may differ; 1e-9
-            # relative leaves room for the JSON round trip of nothing (floats round-trip
-            # exactly) and for a BLAS/libm change between machines, not for a changed law
+            # same code, backend and cases: a run does not depend on the other runs of its
+            # batch and the means are summed in the same order, so the numbers agree bit
+            # for bit here; 1e-9 relative leaves room for another CPU/libm (numba and numpy
+            # differ by ~6e-13 relative on the rim speed, benchmarks/README.md) and is
+            # still far tighter than anything a changed law or case would move
             for key, got in (("rmse", t["rmse"]), ("torque_variation", t["torque_variation"]),
                              ("car_rmse", t["car_rmse"]), ("held_out_rmse", h["rmse"]),
                              ("held_out_torque_variation", h["torque_variation"]),
