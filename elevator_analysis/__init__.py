@@ -141,6 +141,7 @@ _EXPORTS = {
     "load_tuned_gains": "tuning",
     "tune_pareto": "pareto",
     "shipped_fronts": "pareto",
+    "shipped_fronts_path": "pareto",
     "save_fronts": "pareto",
     "load_fronts": "pareto",
     "search_space": "pareto",

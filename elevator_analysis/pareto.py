@@ -539,6 +539,9 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
             raise ValueError(f"unknown controller {n!r}; declared: {list(SEARCH_SPACE)}")
     skipped = [f"{n}: not in this version's CONTROLLER_NAMES" for n in names if n in missing]
     names = [n for n in names if n in tunable]
+    if not names:
+        raise ValueError(f"none of the controllers asked for is in this version "
+                         f"({'; '.join(skipped)}); tunable: {list(tunable)}")
     if int(population) != population or population < 4:
         raise ValueError(f"population must be a whole number >= 4, got {population!r}")
     if int(budget) != budget or budget < 2 * population or budget % population:
@@ -728,7 +731,16 @@ def front_point(fronts: Mapping[str, Any], name: str, *, point: int | None = Non
 
 def front_gains(path: str | os.PathLike, name: str, *, point: int | None = None,
                 max_torque_variation: float | None = None) -> dict[str, float]:
-    """The gains of one front point of a fronts file (see :func:`front_point`)."""
+    """The gains of one front point of a fronts file (see :func:`front_point`).
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers import controller
+    >>> g = front_gains(shipped_fronts_path(), "pismc", max_torque_variation=1e6)
+    >>> controller("pismc", gains=shipped_fronts_path(), max_torque_variation=1e6
+    ...            ).gains.integral_gain == g["integral_gain"]
+    True
+    """
     p = front_point(load_fronts(path), name, point=point,
                     max_torque_variation=max_torque_variation)
     return dict(p["gains"])

@@ -144,6 +144,10 @@ def test_bad_budget_and_population():
         tune_pareto(["fosmc"], budget=12, population=3)
     with pytest.raises(ValueError, match="unknown controller"):
         tune_pareto(["lqr"], budget=8, population=4)
+    missing = available_controllers()[1]
+    if missing:
+        with pytest.raises(ValueError, match="none of the controllers asked for"):
+            tune_pareto([missing[0]], budget=8, population=4)
 
 
 def test_cli_tune_pareto_json_and_bad_input(tmp_path, capsys):
