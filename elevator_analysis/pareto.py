@@ -20,10 +20,11 @@ The search space (:data:`SEARCH_SPACE`, one table for every controller)
 - **Observer.** For the observer variants (``"fosmc-obs"``, ``"pismc-obs"``) the observer's
   two bandwidth gains, the linear gains α1 (``error_linear_gain``) and α2
   (``estimate_linear_gain``), are tuned by the same loop-gain rule, the same for both.
-- **Fixed.** Exponents, the fractional order α0 and the observer's power-law gains keep
-  their designed values. A gain that only rescales the sliding variable is fixed, because it
-  adds no freedom once the others are free: FOSMC's ρ (``ρ g = ρ k1 sig + ρ k2 sig``) and
-  PISMC's ``k_p`` (``s`` scaled by ``k_p`` is the same law with φ, λ and ``K`` rescaled).
+- **Fixed.** Exponents, the fractional order α0, the observer's power-law gains (β, γ), its
+  adaptation rate ϑ and Θ̂(0) keep their designed values. A gain that only rescales the
+  sliding variable is fixed, because it adds no freedom once the others are free: FOSMC's
+  ρ (``ρ g = ρ k1 sig + ρ k2 sig``) and PISMC's ``k_p`` (``s`` scaled by ``k_p`` is the
+  same law with φ and λ rescaled).
 
 The table already lists the five controllers of spec §6 (``"pi"`` and ``"pismc-obs"`` and
 PISMC's reaching gain λ included); a controller or field that the running code does not
@@ -60,6 +61,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import random
 import subprocess
 import time
 from collections.abc import Mapping, Sequence
@@ -572,7 +574,13 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         init = rng.uniform(lo, hi, size=(int(population), len(sp.dims)))
         init[0] = sp.designed_x()                       # the designed gains compete
         algorithm = NSGA2(pop_size=int(population), sampling=init, eliminate_duplicates=True)
-        minimize(problem, algorithm, ("n_gen", n_gen), seed=int(seed), verbose=False)
+        # pymoo seeds the global random generators: keep the caller's streams untouched
+        np_state, py_state = np.random.get_state(), random.getstate()  # noqa: NPY002
+        try:
+            minimize(problem, algorithm, ("n_gen", n_gen), seed=int(seed), verbose=False)
+        finally:
+            np.random.set_state(np_state)  # noqa: NPY002
+            random.setstate(py_state)
         feasible = [i for i, m in enumerate(archive_m) if not m["diverged"]
                     and m["saturated_fraction"] <= SATURATION_LIMIT]
         F = np.array([[archive_m[i]["rmse"], archive_m[i]["torque_variation"]]
@@ -796,10 +804,10 @@ def equal_effort_table(fronts: Mapping[str, Any], budgets: Sequence[float] | Non
 
 
 HV_REFERENCE_RMSE = 0.01
-"""Rim-speed RMSE of the hypervolume's reference point [m/s]: 1 cm/s, 0.4 % of the rated
-speed and about ten times the best held-out RMSE of the shipped fronts. A point worse than
-that is not a useful tuning, so it adds no volume (with the worst point of all fronts as the
-reference, fronts that reach low effort only with failed rides, RMSE ~1 m/s, would win)."""
+"""Rim-speed RMSE of the hypervolume's reference point [m/s]: 1 cm/s, 0.4 % of the nominal
+rated speed (2.5 m/s). A point worse than that is not a useful tuning, so it adds no volume;
+with the worst point of all fronts as the reference instead, a front would gain volume for
+reaching low effort with rides that fail."""
 
 
 def hypervolumes(fronts: Mapping[str, Any]) -> tuple[dict[str, float], tuple[float, float]]:
