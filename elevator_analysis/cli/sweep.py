@@ -171,7 +171,6 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
         DEFAULT_BUDGET,
         POPULATION,
         SEARCH_SPACE,
-        available_controllers,
         save_fronts,
         tune_pareto,
     )
@@ -183,10 +182,6 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
     if bad:
         raise ValueError(f"--controller: unknown controller {bad[0]!r}; valid: "
                          f"{list(SEARCH_SPACE)} or 'all'")
-    _, missing = available_controllers()
-    for n in names:
-        if n in missing and not args.quiet:
-            progress(f"skipping {n}: declared in the search space but not in this version")
     fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
                          population=args.population or POPULATION, h=args.h,
                          duration=args.duration, backend=args.backend,
