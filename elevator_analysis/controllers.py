@@ -515,7 +515,7 @@ def controller(name: str, *, gains=None, observer_gains=None,
     base = default_gains()[name]
     ctrl_cls = PISMCGains if name == "pismc" else FOSMCGains
     if point is not None or max_torque_variation is not None or (
-            isinstance(gains, (str, os.PathLike)) and os.fspath(gains).endswith(".json")):
+            isinstance(gains, (str, os.PathLike)) and os.fspath(gains).lower().endswith(".json")):
         from .pareto import gains_from_front_argument
 
         front = gains_from_front_argument(name, gains, point, max_torque_variation)
