@@ -158,9 +158,11 @@ def test_ideal_loop_converges_within_the_bounds():
     from elevator_analysis.fixed_time import ideal_convergence
 
     e0 = np.array([1e-2, 1.0, 10.0])
-    out = ideal_convergence(e0, laws={"fosmc-obs": ("fosmc-obs", {})}, h=2e-4, duration=1.5,
-                            band=1e-3)["fosmc-obs"]
     b = settling_bounds(controller("fosmc-obs"), 0.0)        # D = 0 in the ideal loop
+    # run until every point has settled, for at most the bound it checks
+    out = ideal_convergence(e0, laws={"fosmc-obs": ("fosmc-obs", {})}, h=2e-4,
+                            duration=b.total_time, band=1e-3,
+                            until_settled=True)["fosmc-obs"]
     assert np.all(np.isfinite(out.settling_time))
     assert np.all(out.reaching_time <= b.reaching_time)
     assert np.all(out.settling_time <= b.total_time)

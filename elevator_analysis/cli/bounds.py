@@ -14,19 +14,46 @@ Examples
 from __future__ import annotations
 
 import argparse
+import math
+import signal
+from contextlib import contextmanager
+from pathlib import Path
 
 from ._common import (
     nonnegative_float,
     nonnegative_int,
     positive_float,
-    positive_int,
     print_json,
     progress,
 )
 
-__all__ = ["register", "run_bounds", "run_fixed_time"]
+__all__ = ["register", "run_bounds", "run_fixed_time", "MAX_LYAPUNOV_STARTS", "THETA_MAX"]
+
+#: Upper limit of ``--lyapunov-starts`` (each start is one IPOPT solve of a few seconds;
+#: 8 inequalities × 200 starts is already well over an hour).
+MAX_LYAPUNOV_STARTS = 200
+#: Upper limit of ``--theta`` [m/s³]: 350× the design's |dD/dt| bound (28.8 m/s³); far above
+#: it the observer margin's terms overflow and come back NaN.
+THETA_MAX = 1e4
+#: Upper limit of ``--points`` of ``fixed-time``.
+MAX_POINTS = 200
 
 
+def _ranged(kind, low: float, high: float, unit: str, *, low_inclusive: bool = False):
+    """argparse type: a number of ``kind`` in (low, high] (``[low, high]``)."""
+    def parse(text: str):
+        try:
+            v = kind(text)
+        except ValueError:
+            what = "a whole number" if kind is int else "a number"
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        ok = (v >= low if low_inclusive else v > low) and v <= high
+        if not (math.isfinite(v) and ok):
+            lb = "[" if low_inclusive else "("
+            raise argparse.ArgumentTypeError(
+                f"must be in {lb}{low:g}, {high:g}]{unit}, got {text!r}")
+        return v
+    return parse
 
 
 _VERDICT = {True: "holds", False: "VIOLATED", None: "undecided"}
@@ -46,11 +73,16 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "observer residual for fosmc-obs, max |D| for fosmc)")
     p.add_argument("--splitting", type=positive_float, default=0.5, metavar="RHO",
                    help="splitting constant rho in (0, 1) of Eq. 45-47 (default 0.5)")
-    p.add_argument("--theta", type=positive_float, default=None, metavar="M/S3",
-                   help="assumed bound of |dD/dt| [m/s^3] for the observer check "
-                        "(default: the design's)")
-    p.add_argument("--lyapunov-starts", type=nonnegative_int, default=6, metavar="N",
-                   help="IPOPT starting points per check; 0 skips the check (default 6)")
+    p.add_argument("--theta", type=_ranged(float, 0.0, THETA_MAX, " m/s^3"), default=None,
+                   metavar="M/S3",
+                   help=f"assumed bound of |dD/dt| [m/s^3] for the observer check, in "
+                        f"(0, {THETA_MAX:g}] (default: the design's)")
+    p.add_argument("--lyapunov-starts", type=_ranged(int, 0, MAX_LYAPUNOV_STARTS, "",
+                                                     low_inclusive=True),
+                   default=6, metavar="N",
+                   help=f"IPOPT starting points per check, 0 ... {MAX_LYAPUNOV_STARTS}; 0 "
+                        "skips the check (default 6). Ctrl-C stops at the next start, "
+                        "prints what finished and exits 130")
     p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the starts")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run_bounds)
@@ -60,15 +92,28 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Simulate the ideal loop (nominal model, library laws, no saturation) from "
                     "initial speed errors spanning decades and compare the convergence times "
                     "with the bounds; contrast laws, the observer and the physical plant too.")
-    q.add_argument("--quick", action="store_true", help="fewer points, h = 1 ms (about 1 s)")
-    q.add_argument("--h", type=positive_float, default=2e-4, metavar="S",
-                   help="sample period of the ideal loop [s] (default 2e-4)")
-    q.add_argument("--duration", type=positive_float, default=2.5, metavar="S",
-                   help="horizon of the ideal loop [s] (default 2.5)")
-    q.add_argument("--band", type=positive_float, default=5e-4, metavar="M/S",
-                   help="convergence band of |e| and |s| [m/s] (default 5e-4)")
-    q.add_argument("--points", type=positive_int, default=11, metavar="N",
-                   help="initial errors, log-spaced over 1e-3 ... 1e2 m/s (default 11)")
+    q.add_argument("--quick", action="store_true",
+                   help="6 points over 1e-3 ... 1e2 m/s, h = 2e-4 s, band 2e-3 m/s; cannot "
+                        "be combined with --h, --duration, --band or --points")
+    q.add_argument("--h", type=_ranged(float, 0.0, 1e-3, " s"), default=None, metavar="S",
+                   help="sample period of the ideal loop [s], in (0, 1e-3] and below the "
+                        "sampled reaching law's stability limit at the largest e(0) "
+                        "(default 1e-4)")
+    q.add_argument("--duration", type=_ranged(float, 0.0, 3600.0, " s"), default=None,
+                   metavar="S",
+                   help="longest ideal-loop run [s]; the run stops once every point has "
+                        "settled, and lasts at least the bound T1 + T it checks when one has "
+                        "not (a shorter value is extended to the bound). Default: the bound")
+    q.add_argument("--band", type=_ranged(float, 0.0, 1.0, " m/s"), default=None,
+                   metavar="M/S",
+                   help="convergence band of |e| and |s| [m/s], in (0, 1] (default 5e-4)")
+    q.add_argument("--points", type=_ranged(int, 1, MAX_POINTS, ""), default=None,
+                   metavar="N",
+                   help=f"initial errors, log-spaced over 1e-3 ... 1e3 m/s, 2 ... "
+                        f"{MAX_POINTS} (default 13)")
+    q.add_argument("--plot", type=Path, default=None, metavar="FILE",
+                   help="write the settling/reaching-time figure, PNG or SVG by the "
+                        "extension")
     q.add_argument("--json", action="store_true", help="print JSON")
     q.set_defaults(func=run_fixed_time)
 
@@ -89,6 +134,7 @@ def run_bounds(args: argparse.Namespace) -> int:
     out = b.to_dict()
     out["controller"] = args.controller
     out["theta"] = theta
+    interrupted = False
     if args.lyapunov_starts > 0:
         from ..optimize.checks import lyapunov_check
 
@@ -99,16 +145,28 @@ def run_bounds(args: argparse.Namespace) -> int:
             kinds.insert(1, "observer")
         from ..gains import default_gains
         og_any = og if og is not None else default_gains()["fosmc-obs"]["observer"]
-        for kind in kinds:
-            for constrained in ((True, False) if kind in ("reaching", "observer") else (True,)):
-                r = lyapunov_check(kind, c.gains, og_any, d_max=d_max, theta_bound=theta,
-                                   use_observer=og is not None, constrained=constrained,
-                                   n_starts=args.lyapunov_starts, seed=args.seed)
+        todo = [(kind, constrained) for kind in kinds for constrained in
+                ((True, False) if kind in ("reaching", "observer") else (True,))]
+        with _sigint_flag() as stop:
+            for kind, constrained in todo:
+                try:
+                    r = lyapunov_check(kind, c.gains, og_any, d_max=d_max,
+                                       theta_bound=theta, use_observer=og is not None,
+                                       constrained=constrained,
+                                       n_starts=args.lyapunov_starts, seed=args.seed,
+                                       stop=stop)
+                except KeyboardInterrupt:
+                    interrupted = True
+                    break
                 checks.append(r.to_dict())
+                if r.interrupted or stop():
+                    interrupted = True
+                    break
         out["lyapunov_check"] = checks
+        out["interrupted"] = interrupted
     if args.json:
         print_json(out)
-        return 0
+        return _interrupted(out) if interrupted else 0
     print(f"Fixed-time bounds of {args.controller} (d_max = {d_max:.4g} m/s^2)")
     print(f"  reaching  T1  <= {b.reaching_time:10.4g} s   (Eq. 62)")
     print(f"  sliding   T   <= {b.sliding_time:10.4g} s   (Eq. 55; tight integer-order "
@@ -127,7 +185,40 @@ def run_bounds(args: argparse.Namespace) -> int:
               f"exact ({_VERDICT[r['holds']]}); {r['premise_name']} at worst: "
               f"{'yes' if r['premise_holds'] else 'no'} ({r['premise_value']:.3g} vs "
               f"{r['premise_bound']:.3g})")
-    return 0
+    return _interrupted(out) if interrupted else 0
+
+
+def _interrupted(out: dict) -> int:
+    """One line on stderr for a Ctrl-C'd multistart; exit status 130."""
+    checks = out.get("lyapunov_check", [])
+    part = sum(1 for r in checks if r.get("interrupted"))
+    progress(f"elevator-analysis: interrupted: kept {len(checks) - part} finished Lyapunov "
+             f"check(s)" + (f" and {part} partial one(s)" if part else ""))
+    return 130
+
+
+@contextmanager
+def _sigint_flag():
+    """While inside, the first Ctrl-C only sets a flag (returned as ``stop()``): the IPOPT
+    start under way finishes and the multistart stops before the next one. A second Ctrl-C
+    interrupts at once (KeyboardInterrupt)."""
+    hit = []
+
+    def handler(signum, frame):
+        if hit:
+            raise KeyboardInterrupt
+        hit.append(signum)
+        progress("elevator-analysis: Ctrl-C: stopping after this IPOPT start (again to abort)")
+
+    try:
+        old = signal.signal(signal.SIGINT, handler)
+    except ValueError:                       # not the main thread: no handler, plain Ctrl-C
+        yield lambda: False
+        return
+    try:
+        yield lambda: bool(hit)
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def run_fixed_time(args: argparse.Namespace) -> int:
@@ -136,24 +227,55 @@ def run_fixed_time(args: argparse.Namespace) -> int:
 
     from ..fixed_time import fixed_time_experiment
 
+    explicit = [f"--{k}" for k in ("h", "duration", "band", "points")
+                if getattr(args, k) is not None]
+    if args.quick and explicit:
+        raise ValueError(f"--quick sets h, duration, band and points itself; drop --quick "
+                         f"or {', '.join(explicit)}")
+    if args.plot is not None:
+        fmt = args.plot.suffix.lower().lstrip(".")
+        if fmt not in ("png", "svg"):
+            raise ValueError(f"--plot {args.plot}: the file must end in .png or .svg")
+        if not args.plot.parent.is_dir():
+            raise ValueError(f"--plot {args.plot}: folder {args.plot.parent} does not exist")
+    e0 = None if args.points is None else np.logspace(-3, 3, args.points)
     progress("fixed-time experiment: ideal loop, observer, physical plant")
-    e0 = None if args.quick else np.logspace(-3, 2, args.points)
     res = fixed_time_experiment(initial_errors=e0, h=args.h, duration=args.duration,
                                 band=args.band, quick=args.quick)
+    if res.settings["horizon_extended"]:
+        progress(f"--duration {args.duration:g} s is shorter than the bound T1 + T = "
+                 f"{res.bound:.4g} s it checks: extended to it")
+    if args.plot is not None:
+        from ..io import atomic_path
+
+        fig = res.plot()
+        with atomic_path(args.plot) as tmp:
+            fig.savefig(tmp, format=fmt, dpi=120)
     d = res.to_dict()
     if args.json:
         print_json(d)
         return 0
-    print(f"Ideal loop: bound T1 + T = {res.bound:.4g} s (T1 = {res.bounds.reaching_time:.4g} s, "
-          f"T = {res.bounds.sliding_time:.4g} s); band {res.settings['band']:g} m/s, "
-          f"h = {res.settings['h']:g} s")
+    from ..fixed_time import convergence_claims
+
+    print(f"Ideal loop: bound T1 + T = {res.bound:.4g} s with d = 0 (T1 = "
+          f"{res.bounds.reaching_time:.4g} s; with the design d_max = "
+          f"{res.design_bounds.d_max:.3g} m/s^2, T1 = {res.design_bounds.reaching_time:.4g} s);"
+          f" band {res.settings['band']:g} m/s, h = {res.settings['h']:g} s, horizon "
+          f"{res.horizon:.4g} s")
     labels = list(res.ideal)
-    print(f"{'e(0) [m/s]':>12}" + "".join(f"{lb:>16}" for lb in labels))
+    print(f"{'e(0) [m/s]':>12}" + "".join(f"{lb + ' ts':>18}{'tr':>8}" for lb in labels)
+          + f"{'within':>8}")
+    wb = res.within_bound()
     for i, e in enumerate(res.ideal[labels[0]].initial_errors):
-        cells = "".join(f"{res.ideal[lb].settling_time[i]:>16.4g}" for lb in labels)
-        print(f"{e:>12.3g}{cells}")
-    print(f"  (settling time [s] to |e| <= band; nan: not within the {res.settings['duration']:g}"
-          " s horizon)")
+        cells = "".join(f"{res.ideal[lb].settling_time[i]:>18.4g}"
+                        f"{res.ideal[lb].reaching_time[i]:>8.3g}" for lb in labels)
+        print(f"{e:>12.3g}{cells}{'yes' if wb[i] else 'NO':>8}")
+    print("  (ts: settling time [s] to |e| <= band, tr: reaching time [s] to |s| <= band; "
+          "nan: not settled within the horizon; within: ts <= T1 + T)")
+    ge = res.growth_exponents()
+    print("Growth exponent p of time ~ e0^p over the top two decades: " + "; ".join(
+        f"{lb}: settling {g['settling']:.3g}, reaching {g['reaching']:.3g}"
+        for lb, g in ge.items()))
     print(f"Observer: bound T_d = {res.bounds.observer_time:.4g} s")
     for lb, cv in res.observer.items():
         print(f"  {lb:<8} " + ", ".join(f"{e:.3g}: {t:.3g} s" for e, t in
@@ -162,4 +284,5 @@ def run_fixed_time(args: argparse.Namespace) -> int:
     for lb, cv in res.physical.items():
         print(f"  {lb:<10} " + ", ".join(f"{e:.3g}: {t:.3g} s" for e, t in
                                           zip(cv.initial_errors, cv.settling_time, strict=True)))
+    print(convergence_claims(res))
     return 0

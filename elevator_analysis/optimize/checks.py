@@ -127,6 +127,11 @@ class LyapunovCheckResult:
         The worst point in physical terms (``s``, ``e``, payload, EA …).
     n_starts, n_solved : int
         Starting points and IPOPT runs that ended with success.
+    n_run : int
+        Starting points actually run (fewer than ``n_starts`` when interrupted).
+    interrupted : bool
+        The multistart was stopped early (``stop`` or Ctrl-C); the result is the best of
+        the ``n_run`` starts that finished.
     """
 
     kind: str
@@ -141,6 +146,8 @@ class LyapunovCheckResult:
     n_starts: int
     n_solved: int
     settings: dict = field(default_factory=dict)
+    n_run: int = -1
+    interrupted: bool = False
 
     @property
     def holds(self) -> bool | None:
@@ -160,7 +167,8 @@ class LyapunovCheckResult:
         return {k: getattr(self, k) for k in (
             "kind", "premise_constrained", "worst", "worst_exact", "premise_name",
             "premise_value", "premise_bound", "premise_holds", "point", "n_starts",
-            "n_solved")} | {"holds": self.holds, "holds_smoothed": self.holds_smoothed}
+            "n_solved", "n_run", "interrupted")} | {"holds": self.holds,
+                                                   "holds_smoothed": self.holds_smoothed}
 
 
 def _spow(x2, a):
@@ -308,7 +316,7 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
                    theta_bound: float = 100.0, use_observer: bool = True,
                    constrained: bool = True, params: ElevatorParams | None = None,
                    box: CheckBox | None = None, n_starts: int = 16, seed: int = 0,
-                   eps: float = 1e-4) -> LyapunovCheckResult:
+                   eps: float = 1e-4, stop=None) -> LyapunovCheckResult:
     """Maximise one Lyapunov margin by multistart IPOPT (module docstring).
 
     Parameters
@@ -335,10 +343,19 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
     seed : int
     eps : float
         Smoothing width of ``sgn`` and ``|·|`` in the NLP.
+    stop : callable, optional
+        ``stop() -> bool``, asked before each start: True ends the multistart there and
+        returns the best of the starts that finished (``interrupted``). A Ctrl-C
+        (KeyboardInterrupt) during a start does the same.
 
     Returns
     -------
     LyapunovCheckResult
+
+    Raises
+    ------
+    KeyboardInterrupt
+        Interrupted before any start finished.
 
     Examples
     --------
@@ -366,13 +383,26 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
     pv_exact = np.concatenate([lo, hi, P_exact, [d_max, theta_bound]])
     rng = np.random.default_rng(seed)
     best = None
-    n_solved = 0
+    n_solved = n_run = 0
+    interrupted = False
     for _ in range(int(n_starts)):
+        if stop is not None and stop():
+            interrupted = True
+            break
         w0 = rng.uniform(-1, 1, nw)
         try:
             sol = solver(x0=w0, p=pv, lbx=-1, ubx=1, lbg=lbg, ubg=ubg)
+        except KeyboardInterrupt:
+            interrupted = True
+            break
         except RuntimeError:
+            # CasADi turns a Ctrl-C inside IPOPT into a RuntimeError: stop, do not go on
+            if stop is not None and stop():
+                interrupted = True
+                break
+            n_run += 1
             continue
+        n_run += 1
         stats = solver.stats()
         if stats.get("success"):
             n_solved += 1
@@ -385,6 +415,8 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
         val = -float(sol["f"])
         if math.isfinite(val) and (best is None or val > best[0]):
             best = (val, wopt)
+    if best is None and interrupted:
+        raise KeyboardInterrupt(f"{kind} check interrupted before any start finished")
     if best is None:
         from ..errors import OptimizationError
         raise OptimizationError(f"no feasible IPOPT solution in {n_starts} starts for the "
@@ -409,7 +441,8 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
     return LyapunovCheckResult(kind, bool(constrained), F_sm, F_ex, pname, abs(prem), bnd,
                                bool(holds), point, int(n_starts), n_solved,
                                {"d_max": d_max, "theta_bound": theta_bound, "eps": eps,
-                                "seed": seed, "use_observer": use_observer})
+                                "seed": seed, "use_observer": use_observer},
+                               n_run, interrupted)
 
 
 def lyapunov_checks(controller_gains, observer_gains=None, *, d_max: float,
