@@ -879,7 +879,7 @@ def convergence_claims(result: FixedTimeResult, residual: dict | None = None) ->
         lines.append(
             f"- **The physical loop** (paper cases 1–4, after the first "
             f"{residual['skip']:g} s): the residual |D̂ − D| peaks at "
-            f"{_g(residual['peak'])} m/s², "
+            f"{_g(residual['peak'], 3)} m/s², "
             + ("below" if holds else "above")
             + f" k4 = {_g(residual['k4'])} m/s², so the premise k4 > d_max of the reaching "
             "bound " + ("holds" if holds else "does not hold") + " there.")

@@ -310,14 +310,24 @@ def _zeros(rows: int, shape: tuple) -> np.ndarray:
     return np.zeros((rows, b + 1))[:, :b]
 
 
+#: Orders ``[low, high]`` :class:`FractionalOperator` accepts (GL error constant
+#: ``≈ γ(γ−1)/2 · h/t``: at most 3 h/t at the low end; measured in its docstring).
+STREAMING_ORDER_RANGE = (-2.0, 1.0)
+
+
 class FractionalOperator:
     r"""Streaming ``D^order`` (``order < 0``: integral of order ``-order``), one sample per step.
 
     Parameters
     ----------
     order : float
-        Signed order γ [-], in (-inf, 1]: γ < 0 integral ``I^{-γ}``, γ = 0 identity,
-        0 < γ ≤ 1 derivative, as in ``s^γ``.
+        Signed order γ [-], in [-2, 1] (:data:`STREAMING_ORDER_RANGE`): γ < 0 integral
+        ``I^{-γ}``, γ = 0 identity, 0 < γ ≤ 1 derivative, as in ``s^γ``. The GL sum is
+        first-order accurate with an error constant that grows like ``γ(γ−1)/2``: the
+        relative error on the ramp ``x = t`` at ``t = 1000 h`` (same for every method),
+        measured, is 1e-4 at γ = 0.3 and 0.7, 1.0e-3 at −1, 3.0e-3 at −2, 1.0e-2 at −4,
+        5.6e-2 at −10 and 2.5 (the result 3.5× too large) at −50. Orders below −2 are
+        refused; integrate first (``integral``, CQ3) for higher-order integrals.
     h : float
         Sample period [s], in (0, inf).
     method : {"soe", "full", "short"}
@@ -375,7 +385,8 @@ class FractionalOperator:
         horizon: int = 100_000,
         check_finite: bool = True,
     ):
-        self.order = check_range("order", order, "-", None, 1.0)
+        self.order = check_range("order", order, "-", STREAMING_ORDER_RANGE[0],
+                                 STREAMING_ORDER_RANGE[1], low_inclusive=True)
         self.h = check_range("h", h, "s", 0.0, None)
         self.method = _check_method(method, STREAMING_METHODS)
         self.tol = check_range("tol", tol, "-", 1e-12, 1e-2, low_inclusive=True)

@@ -314,7 +314,7 @@ def test_streaming_integer_orders():
         (lambda: integral(np.ones(5), H, 0.5, method="rl"), r"method must be one of"),
         (lambda: derivative(np.ones(5), H, 1.5), r"order must be in \(0, 1\] -, got 1.5"),
         (lambda: derivative(np.ones(5), H, 0.0), r"order must be in \(0, 1\] -"),
-        (lambda: FractionalOperator(1.5, H), r"order must be in \(-inf, 1\] -, got 1.5"),
+        (lambda: FractionalOperator(1.5, H), r"order must be in \[-2, 1\] -, got 1.5"),
         (lambda: FractionalOperator(float("nan"), H), r"order must be in"),
         (lambda: FractionalOperator(0.5, 0.0), r"h must be in \(0, inf\) s, got 0"),
         (lambda: FractionalOperator(0.5, H, "fast"), r"method must be one of"),

@@ -43,22 +43,51 @@ def _bounds_table(sec: Section, params) -> dict:
                                 c.observer.gains if c.observer is not None else None)
         b = settling_bounds(c, dd["d_max"])
         out[name] = (b, dd)
-        rows.append([name, dd["d_max"], c.gains.switching_gain, b.reaching_time,
+        rows.append([name, dd["d_max"], c.gains.switching_gain,
+                     settling_bounds(c, 0.0).reaching_time, b.reaching_time,
                      b.sliding_time, b.sliding_time_integer,
                      "-" if b.observer_time is None else b.observer_time])
     sec.table("bounds_formulas",
-              ["controller", "d_max [m/s²]", "k4 [m/s²]", "T1 (Eq. 62) [s]", "T (Eq. 55) [s]",
+              ["controller", "design d_max [m/s²]", "k4 [m/s²]", "T1 with d = 0 [s]",
+               "T1 with the design d_max (Eq. 62) [s]", "T (Eq. 55) [s]",
                "T integer-order, tight [s]", "T_d (Eq. 52) [s]"], rows,
-              "Fixed-time bounds for the designed gains. d_max is the disturbance the design "
-              "sized k4 on: the observer's residual Ḋ_max/α2 with the observer, max|D| "
-              "without. T_d uses the splitting constant ρ = 0.5.")
+              "Fixed-time bounds for the designed gains. T1 is given for d = 0 (the ideal "
+              "loop of the experiment below) and for the design d_max, the disturbance the "
+              "design sized k4 on: the observer's residual Ḋ_max/α2 with the observer, "
+              "max|D| without. T_d uses the splitting constant ρ = 0.5.")
     return out
+
+
+#: Why Eq. 55 does not apply to the fractional surface (a proof sketch, not a result).
+THEORY = (
+    "### Why the sliding-phase bound (Eq. 55) does not apply to the fractional surface\n"
+    "On s = 0 the error obeys the integral equation e = −ρ I^{α0} g(e). If e vanished "
+    "identically from some finite T on, then ∫_0^T (t−τ)^{α0−1} g(e(τ)) dτ = 0 for every "
+    "t > T. That function of t is analytic, so every moment of g(e) on [0, T] vanishes, "
+    "which forces g(e) ≡ 0 and e(0) = 0. So for α0 < 1 the tracking error cannot converge "
+    "in finite time, let alone in a fixed time (Shen & Lam, \"Non-existence of finite-time "
+    "stable equilibria in fractional-order nonlinear systems\", Automatica 50 (2014) "
+    "547–551; Muñoz-Vázquez, Martínez-Fuentes and Fernández-Anaya, \"Nonexistence of "
+    "Finite-Time Stable Equilibria in a Class of Nonlinear Integral Equations\", Fractal "
+    "Fract. 7 (2023) 320). The paper's derivation of Eq. 55 differentiates "
+    "V = ½ I^{α0} e² as if it were of integer order; its bound holds neither ρ nor α0; and "
+    "its Lemma 2 (|I^α f| ≤ γ|f|) fails for any f with compact support. What can hold is "
+    "fixed-time *reaching* of the surface (Eq. 62, an integer-order reaching law, under "
+    "k4 > d_max) and practical, band-limited convergence of the tracking error; the "
+    "integer-order reduction α0 → 1, for which Eq. 55's fixed-time sliding phase does "
+    "hold, is shown beside it. The experiment below measures which of these the loop shows.")
 
 
 def build(ctx) -> Section:
     """Build the "bounds" section (reduced grids and searches when ``ctx.quick``)."""
     from ...cases import Case
-    from ...fixed_time import fixed_time_experiment
+    from ...fixed_time import (
+        FLAT_EXPONENT,
+        convergence_claims,
+        fixed_time_experiment,
+        growth_exponent,
+        observer_residual,
+    )
     from ...gains import designed_controllers
     from ...optimize.checks import lyapunov_check, worst_case_search
     from ...optimize.closed_loop import cross_check
@@ -79,63 +108,48 @@ def build(ctx) -> Section:
     sec.text(f"For the designed gains Eq. 55 gives {b_obs.sliding_time:.3g} s, "
              f"{b_obs.sliding_time / b_obs.sliding_time_integer:.2g}× the tight "
              f"integer-order value {b_obs.sliding_time_integer:.3g} s.")
+    sec.text(THEORY)
     ctx.progress("bounds: fixed-time experiment")
     ft = fixed_time_experiment(params=params, quick=quick)
+    ctx.progress("bounds: observer residual in the physical loop")
+    resid = observer_residual(params)
     main = ft.ideal["fosmc-obs"]
     b0 = ft.bounds
     ts, tr = main.settling_time, main.reaching_time
-    fin = np.isfinite(ts)
     sec.figure("bounds_fixed_time", plot_convergence_times(ft),
                "Time to converge against the initial speed error on the ideal loop. Axes "
-               "are log–log; the horizontal lines are the bounds for D = 0; open markers "
+               "are log–log; the horizontal lines are the bounds for d = 0; open markers "
                "are runs that had not converged by the end of the horizon.")
-    e0 = main.initial_errors
-    worst_ts = float(np.nanmax(ts)) if fin.any() else math.nan
-    worst_tr = float(np.nanmax(tr))
-    ratio_reach = b0.reaching_time / worst_tr if worst_tr > 0 else math.inf
-    ratio_total = b0.total_time / worst_ts if worst_ts > 0 else math.inf
-    grow = ts[fin][-1] / ts[fin][len(ts[fin]) // 2] if fin.sum() > 2 else math.nan
-    tr_fin = tr[np.isfinite(tr)]
-    # "saturates": the longest time is within 50 % of the time at the median initial error
-    reach_saturates = (tr_fin.size > 2
-                       and tr_fin[-1] <= 1.5 * max(tr_fin[len(tr_fin) // 2], 1e-12))
+    worst_ts = float(np.nanmax(ts)) if np.isfinite(ts).any() else math.nan
+    worst_tr = float(np.nanmax(tr)) if np.isfinite(tr).any() else math.nan
     integer = ft.ideal.get("integer-order")
-    int_ts = (integer.settling_time[np.isfinite(integer.settling_time)]
-              if integer is not None else np.array([]))
-    int_worst = float(int_ts.max()) if int_ts.size else math.nan
-    int_flat = int_ts.size > 2 and int_ts[-1] <= 1.5 * max(int_ts[len(int_ts) // 2], 1e-12)
-    lines = [
-        f"- **Reaching** (|s| ≤ {ft.settings['band']:g} m/s). Over "
-        f"e(0) = {e0[0]:g} … {e0[-1]:g} m/s the reaching time "
-        + (f"saturates at {worst_tr:.3g} s. That is fixed-time behaviour."
-           if reach_saturates else
-           f"still grows, to {worst_tr:.3g} s over this range.")
-        + " The bound T1 = "
-        f"{b0.reaching_time:.3g} s is {ratio_reach:.0f}× larger than the longest measured "
-        f"time. Almost all of T1 is √2/k4 (the k3 part is 2^{{3/4}}/k3 = "
-        f"{2 ** 0.75 / b0.gains['k3']:.2g} s): Lemma 3 lets the V^{{1/2}} term alone "
-        "carry V from 1 to 0, that is |s| from √2 down, with sgn only. In the loop the "
-        f"k3 = {b0.gains['k3']:.4g} term has already brought |s| far below 1 before the sgn "
-        "term matters.",
-        f"- **Tracking error** (|e| ≤ band). With the fractional surface (α0 = "
-        f"{b0.gains['alpha0']:g}) the settling time "
-        + (f"does *not* saturate: it grows from {np.nanmin(ts):.3g} s"
-           + (" (initial errors already inside the band count 0 s)"
-              if np.nanmin(ts) == 0 else "") + f" to {worst_ts:.3g} s, "
-           f"by ×{grow:.2g} over the upper half of the range. The memory of I^{{α0}} keeps "
-           "the large g(e) of the first milliseconds, so e decays along a slow tail."
-           if grow > 1.5 else f"levels off at {worst_ts:.3g} s.")
-        + (f" The integer-order surface (α0 = 0.999) {'saturates' if int_flat else 'grows'}"
-           f" (at most {int_worst:.3g} s)." if int_worst == int_worst else "")
-        + (f" All the times stay below T1 + T = {b0.total_time:.3g} s, which is "
-           f"{ratio_total:.0f}× the longest." if fin.all() else
-           f" {int((~fin).sum())} run(s) had not settled by the end of the horizon; the "
-           f"others stay below T1 + T = {b0.total_time:.3g} s."),
-        "- **Contrast laws.** Without the fixed-time terms (finite-time) and with the linear "
-        "PI surface, the time keeps growing with e(0): about linearly while reaching with "
-        "sgn alone, and like ln e(0) on a linear surface.",
-    ]
-    sec.text("### Fixed-time experiment: ideal loop\n" + "\n".join(lines))
+    wb = ft.within_bound()
+    rows = []
+    for i, e in enumerate(main.initial_errors):
+        rows.append([e, ts[i], tr[i], bool(wb[i])]
+                    + ([integer.settling_time[i]] if integer is not None else []))
+    sec.table("bounds_fixed_time_points",
+              ["e(0) [m/s]", "settling time [s]", "reaching time [s]",
+               "within T1 + T (d = 0)"]
+              + (["settling time, α0 = 0.999 [s]"] if integer is not None else []), rows,
+              f"The ideal loop's points (h = {ft.settings['h']:g} s, band "
+              f"{ft.settings['band']:g} m/s). The run lasted {ft.horizon:.3g} s: it stops "
+              "once every point has settled (inside the band for good and for at least "
+              f"max({ft.settings['min_dwell']:g} s, {ft.settings['dwell_fraction']:g}·t)), "
+              f"and lasts at least the bound T1 + T = {ft.bound:.3g} s when one has not. "
+              "An empty settling time is a point that did not settle: a violation.",
+              float_format="{:.4g}")
+    ge = ft.growth_exponents()
+    sec.text("### Fixed-time experiment: what holds\n" + convergence_claims(ft, resid))
+    sec.table("bounds_observer_residual",
+              ["case", "peak |D̂ − D| [m/s²]", "RMS |D̂ − D| [m/s²]", "k4 [m/s²]",
+               "peak < k4"],
+              [[case, v["peak"], v["rms"], resid["k4"], v["peak"] < resid["k4"]]
+               for case, v in resid["cases"].items()],
+              f"The observer's residual in the physical loop (FOSMC + FASMO, designed gains, "
+              f"the paper's cases, 1 ms), after the first {resid['skip']:g} s. It is the d "
+              "of the reaching law ṡ = −k3|s|^{1/2}s − k4 sgn(s) + d, so k4 > d_max needs "
+              "peak < k4.", float_format="{:.3g}")
     fo = ft.observer["fasmo"]
     sec.figure("bounds_observer", plot_observer_times(ft),
                "Observer settling time against the initial estimation error, with T_d.")
@@ -145,21 +159,24 @@ def build(ctx) -> Section:
         f"{fo.initial_errors[-1]:g} m/s², and the linear observer's grows like ln d0. "
         f"T_d = {b0.observer_time:.3g} s is "
         f"{b0.observer_time / max(np.nanmax(fo.settling_time), 1e-9):.0f}× larger. "
-        + _observer_constants_text(b0.observer_constants))
+        + _observer_constants_text(b0))
     sec.figure("bounds_physical", plot_physical_times(ft),
                "Settling time after a speed step at brake release in the physical plant.")
     phys_lines = []
     for name, cv in ft.physical.items():
+        p_phys = growth_exponent(cv.initial_errors, cv.settling_time, decades=10.0)
+        verdict = ("undecided (a step did not settle)" if not math.isfinite(p_phys) else
+                   "levels off" if p_phys < FLAT_EXPONENT else "grows with the step")
         phys_lines.append(f"- {name}: " + ", ".join(
             f"{e:.3g} m/s → {_fmt(t)}" for e, t in zip(cv.initial_errors, cv.settling_time,
                                                       strict=True))
+            + f"; the settling time {verdict}"
+            + (f" (p = {p_phys:.2g} over the whole range)" if math.isfinite(p_phys) else "")
             + f"; final band {np.nanmax(cv.final_error):.2g} m/s.")
     sec.text(
         "### Physical plant\nThe physical plant is sampled at 1 ms, its torque saturates "
-        "and its ropes are elastic. The bounds do not cover it. Saturation bounds the "
-        "acceleration, so the time grows with the step again. The sampled loop converges "
-        "only to a band of about k4·h, plus the rope oscillation the step excites "
-        f"(band used {ft.settings['physical_band']:g} m/s).\n" + "\n".join(phys_lines))
+        "and its ropes are elastic. The bounds do not cover it (they assume none of the "
+        f"three). Band used {ft.settings['physical_band']:g} m/s.\n" + "\n".join(phys_lines))
 
     # cross-check
     ctx.progress("bounds: CasADi cross-check")
@@ -232,6 +249,15 @@ def build(ctx) -> Section:
         "ideal_bound_d0": b0.total_time,
         "ideal_max_reaching_time": worst_tr,
         "ideal_max_settling_time": worst_ts,
+        "ideal_horizon": ft.horizon,
+        "ideal_all_within_bound": bool(wb.all()),
+        "settling_growth_exponent": ge["fosmc-obs"]["settling"],
+        "reaching_growth_exponent": ge["fosmc-obs"]["reaching"],
+        "integer_order_settling_growth_exponent": (
+            ge["integer-order"]["settling"] if "integer-order" in ge else None),
+        "reaching_time_bound_d0": b0.reaching_time,
+        "observer_residual_peak": resid["peak"],
+        "observer_residual_premise_holds": resid["premise_holds"],
         "observer_max_settling_time": float(np.nanmax(fo.settling_time)),
         "cross_check_passed": all(c.passed for c in ccs.values()),
         "lyapunov": ly,
@@ -239,20 +265,32 @@ def build(ctx) -> Section:
     }
     sec.metrics = metrics
     sec.settings = dict(ft.settings, lyapunov_starts=starts, quick=quick)
-    ctx.cache["bounds"] = {"fixed_time": ft, "metrics": metrics}
+    ctx.cache["bounds"] = {"fixed_time": ft, "metrics": metrics, "residual": resid}
     return sec
 
 
-def _observer_constants_text(L: dict) -> str:
-    """What the observer constants L1..L3 of Eq. 43 say about T_d (computed)."""
-    capped = [k for k in ("L1", "L2", "L3") if abs(L.get(k, 0.0) - 1.0) < 1e-12]
+def _observer_constants_text(b) -> str:
+    """What L1..L3 of Eq. 43 and Θ̃ say about T_d, computed from the gains of ``b``."""
+    g, L = b.gains, b.observer_constants
+    raw = {"L1": (2.0 ** ((g["observer_phi2"] + 1) / 2) * g["observer_beta2"],
+                  "2^{(ϕ2+1)/2}·β2"),
+           "L2": (2.0 ** ((g["observer_varphi2"] + 1) / 2) * g["observer_gamma2"],
+                  "2^{(φ2+1)/2}·γ2"),
+           "L3": (2.0 * g["observer_alpha2"], "2·α2")}
+    parts = [f"{k} = min{{{expr} = {v:.3g}, 1}} = {L[k]:.3g}" for k, (v, expr) in raw.items()]
+    capped = [k for k, (v, _) in raw.items() if v >= 1.0]
+    text = "The observer constants: " + "; ".join(parts) + ". "
     if len(capped) == 3:
-        return ("The designed gains make L1 = L2 = L3 = 1: the min{·, 1} of Eq. 43, which "
-                "comes from the adaptive Θ̃ terms, caps the bound, so it cannot shrink with "
-                "larger gains.")
-    return ("The observer constants are " + ", ".join(f"{k} = {L[k]:.3g}" for k in
-                                                      ("L1", "L2", "L3", "L4") if k in L)
-            + ".")
+        text += ("All three saturate at 1, so T_d depends only on the exponents ϕ2, φ2 and "
+                 "the splitting constant ρ, not on the gains: larger gains cannot shrink it. ")
+    elif capped:
+        text += (f"{', '.join(capped)} saturate at 1: those gains no longer enter T_d. ")
+    else:
+        text += "None saturates: T_d shrinks with larger gains. "
+    text += ("The adaptive gain's error Θ̃ = Θ − Θ̂ enters Eq. 44 as the residual ξ, so "
+             "Lemma 3 only brings V to a residual set (ζ < 1): the observer's convergence "
+             "is practical, not exact.")
+    return text
 
 
 def _lyapunov_text(checks: list[dict]) -> str:
@@ -271,6 +309,9 @@ def _lyapunov_text(checks: list[dict]) -> str:
         exact_premise = r.get("point", {}).get("premise_holds_exact", r["premise_holds"])
         if r["holds"] is False and not exact_premise:
             text += "; the premise fails at that worst point too"
+        if r["kind"] == "sliding" and r["holds"] is False:
+            text += (" — the paper's sliding inequality fails on the fractional surface, "
+                     "as the argument above predicts")
         if r["n_solved"] < r["n_starts"]:
             text += (f"; IPOPT converged from {r['n_solved']}/{r['n_starts']} starts, so this "
                      "is the best point found, not a proven maximum")
