@@ -675,7 +675,7 @@ def fixed_time_experiment(*, initial_errors=None, h: float | None = None,
                           observer_errors=None, physical_errors=None,
                           physical_duration: float = 2.0, physical_band: float = 0.05,
                           params: ElevatorParams | None = None, laws: dict | None = None,
-                          quick: bool = False) -> FixedTimeResult:
+                          quick: bool = False, progress=None) -> FixedTimeResult:
     """Run the whole fixed-time experiment (module docstring).
 
     The ideal loop runs until every point has settled (:data:`MIN_DWELL`), and for at least
@@ -711,6 +711,8 @@ def fixed_time_experiment(*, initial_errors=None, h: float | None = None,
         reduction (``"fosmc-obs"``, ``"integer-order"`` of :data:`DEFAULT_LAWS`).
     quick : bool
         Fewer points and a coarser ``h`` (the defaults above; explicit values win).
+    progress : callable, optional
+        ``progress(message)``, called once every input has been validated, before the runs.
 
     Returns
     -------
@@ -762,6 +764,9 @@ def fixed_time_experiment(*, initial_errors=None, h: float | None = None,
     horizon = bound if duration is None else max(float(duration), bound)
     if horizon / h > 5e7:
         raise ValueError(f"duration / h = {horizon / h:.3g} samples; at most 5e7")
+    if progress is not None:
+        progress(f"fixed-time experiment: ideal loop ({e0.size} points up to {e0.max():g} m/s, "
+                 f"h = {h:g} s, at most {horizon:.3g} s), observer, physical plant")
     ideal = ideal_convergence(e0, laws=laws, h=h, duration=horizon, band=band, params=p,
                               until_settled=True)
     obs = observer_convergence(d0, h=h, duration=1.0, band=band, params=p)

@@ -239,9 +239,8 @@ def run_fixed_time(args: argparse.Namespace) -> int:
         if not args.plot.parent.is_dir():
             raise ValueError(f"--plot {args.plot}: folder {args.plot.parent} does not exist")
     e0 = None if args.points is None else np.logspace(-3, 3, args.points)
-    progress("fixed-time experiment: ideal loop, observer, physical plant")
     res = fixed_time_experiment(initial_errors=e0, h=args.h, duration=args.duration,
-                                band=args.band, quick=args.quick)
+                                band=args.band, quick=args.quick, progress=progress)
     if res.settings["horizon_extended"]:
         progress(f"--duration {args.duration:g} s is shorter than the bound T1 + T = "
                  f"{res.bound:.4g} s it checks: extended to it")
