@@ -11,7 +11,23 @@ Ideal loop (the bounds' own setting)
     acceleration the loop applies — is the same, while the limit is effectively ×1000.
     Initial errors ``e(0) = v_ref − v(0)`` span decades; the *reaching time* is when ``|s|``
     enters ``band`` for good, the *settling time* when ``|e|`` does.
-Contrast laws
+Deciding every point
+    A point has settled once it has stayed in its band for ``max(MIN_DWELL,
+    DWELL_FRACTION · t)``. :func:`fixed_time_experiment` runs until every point has settled,
+    and for at least the bound it checks (``T1 + T``) when one has not: a point is NaN
+    (JSON ``null``) only if it did not settle within a horizon as long as the bound, and it
+    then counts as a violation. The growth exponent ``p`` of ``time ≈ c · e0^p`` over the
+    top two decades (:func:`growth_exponent`) tells fixed-time behaviour (``p → 0``) from
+    growth.
+What holds (spec §8)
+    Reaching the surface is an integer-order law, fixed-time under ``k4 > d_max`` (Eq. 62).
+    On ``s = 0`` the error obeys ``e = −ρ I^{α0} g(e)``, and for ``α0 < 1`` it cannot
+    vanish in finite time (Shen & Lam, Automatica 50 (2014) 547–551; Muñoz-Vázquez,
+    Martínez-Fuentes and Fernández-Anaya, Fractal Fract. 7 (2023) 320): Eq. 55 does not
+    apply, and the tracking error converges only practically, into a band. The
+    integer-order reduction ``α0 → 1`` (``"integer-order"``) has the fixed-time sliding
+    phase. :func:`convergence_claims` states what the results show, sentence by sentence.
+Contrast laws (:data:`DEFAULT_LAWS`; the experiment runs the first two by default)
     ``"finite-time"``: the same FOSMC without its fixed-time terms (``k2, k3 → 1e-9``): the
     reaching time grows like ``s0/k4`` and the sliding time like ``e0^{1−α1}``.
     ``"integer-order"``: the same gains with ``α0 = 0.999`` (the surface the proof of Eq. 55

@@ -132,6 +132,8 @@ def run_bounds(args: argparse.Namespace) -> int:
     og = c.observer.gains if c.observer is not None else None
     b = settling_bounds(c, d_max, og, splitting=args.splitting)
     out = b.to_dict()
+    b_zero = settling_bounds(c, 0.0, og, splitting=args.splitting)
+    out["reaching_time_bound_d0"] = b_zero.reaching_time
     out["controller"] = args.controller
     out["theta"] = theta
     interrupted = False
@@ -168,9 +170,13 @@ def run_bounds(args: argparse.Namespace) -> int:
         print_json(out)
         return _interrupted(out) if interrupted else 0
     print(f"Fixed-time bounds of {args.controller} (d_max = {d_max:.4g} m/s^2)")
-    print(f"  reaching  T1  <= {b.reaching_time:10.4g} s   (Eq. 62)")
+    print(f"  reaching  T1  <= {b.reaching_time:10.4g} s   (Eq. 62 with d_max = {d_max:.4g} "
+          f"m/s^2; with d = 0: {b_zero.reaching_time:.4g} s)")
+    a0 = b.gains["alpha0"]
     print(f"  sliding   T   <= {b.sliding_time:10.4g} s   (Eq. 55; tight integer-order "
-          f"{b.sliding_time_integer:.4g} s)")
+          f"{b.sliding_time_integer:.4g} s)"
+          + (f"; proved for alpha0 -> 1 only, not for this alpha0 = {a0:g} (spec 8)"
+             if a0 < 1 else ""))
     if b.observer_time is not None:
         c_ = b.observer_constants
         print(f"  observer  T_d <= {b.observer_time:10.4g} s   (Eq. 52; L1..L4 = "

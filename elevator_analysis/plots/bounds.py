@@ -49,11 +49,12 @@ def plot_convergence_times(result):
     Returns
     -------
     Figure
-        Log–log axes; the bounds ``T1`` and ``T1 + T`` as horizontal lines; points that did
-        not settle within the horizon are drawn at the horizon with open markers.
+        Log–log axes; the bounds ``T1`` and ``T1 + T`` (d = 0) as horizontal lines; points
+        that did not settle within the horizon (the grey line: the length of the run) are
+        drawn at the horizon with open markers.
     """
     fig, ax = new_figure(figsize=(8.0, 4.8))
-    horizon = result.settings["duration"]
+    horizon = result.settings.get("horizon", result.settings["duration"])
     for label, curve in result.ideal.items():
         color, marker, text = _LAW_STYLE.get(label, ("tab:blue", "o", label))
         y, out = _times(curve, "settling_time", horizon)
@@ -66,8 +67,8 @@ def plot_convergence_times(result):
             ax.plot(curve.initial_errors, yr, ls="--", marker=".", color=color,
                     label="FOSMC + Obs: |s| ≤ band (reaching)")
     b = result.bounds
-    _hline(ax, b.reaching_time, f"bound T1 = {b.reaching_time:.3g} s", ":")
-    _hline(ax, b.total_time, f"bound T1 + T = {b.total_time:.3g} s", "--")
+    _hline(ax, b.reaching_time, f"bound T1 = {b.reaching_time:.3g} s (d = 0)", ":")
+    _hline(ax, b.total_time, f"bound T1 + T = {b.total_time:.3g} s (d = 0)", "--")
     ax.axhline(horizon, color="0.6", lw=0.8)
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -83,7 +84,7 @@ def plot_convergence_times(result):
 def plot_observer_times(result):
     """FASMO settling time against the initial estimation error, with ``T_d``."""
     fig, ax = new_figure(figsize=(7.0, 4.2))
-    horizon = min(result.settings["duration"], 1.0)
+    horizon = result.settings.get("observer_duration", min(result.settings["duration"], 1.0))
     styles = {"fasmo": ("tab:red", "o", "FASMO (designed gains)"),
               "linear": ("tab:gray", "^", "linear observer (β2, γ2 → 0)")}
     for label, curve in result.observer.items():
