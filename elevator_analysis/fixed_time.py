@@ -798,7 +798,8 @@ def fixed_time_experiment(*, initial_errors=None, h: float | None = None,
          "physical_h": 1e-3, "physical_band": physical_band,
          "physical_duration": physical_duration, "observer_duration": 1.0,
          "quick": quick, "ideal_design": "J, H / 1000 (unsaturated equivalent)",
-         "design_d_max": dd["d_max"], "laws": list(laws)})
+         "design_d_max": dd["d_max"], "laws": list(laws),
+         "law_overrides": {k: dict(v[1]) for k, v in laws.items()}})
 
 
 #: A growth exponent below this counts as "levels off": over the two decades of the fit the
@@ -813,6 +814,13 @@ def _levels_off(p: float) -> bool | None:
 def _g(x: float, digits: int = 2) -> str:
     """A number to ``digits`` significant digits (``nan`` for a missing one)."""
     return "nan" if not math.isfinite(x) else f"{x:.{digits}g}"
+
+
+def _law_alpha0(result: FixedTimeResult, label: str) -> str:
+    """α0 of a law of the experiment (its override, else the designed one)."""
+    laws = result.settings.get("law_overrides", {})
+    a0 = laws.get(label, {}).get("surface_order", result.bounds.gains["alpha0"])
+    return f"{float(a0):g}"
 
 
 def convergence_claims(result: FixedTimeResult, residual: dict | None = None) -> str:
@@ -889,7 +897,8 @@ def convergence_claims(result: FixedTimeResult, residual: dict | None = None) ->
         p_i = ge["integer-order"]["settling"]
         flat_i = _levels_off(p_i)
         lines.append(
-            "- **The integer-order reduction** (α0 = 0.999, the surface Eq. 55 is proved "
+            f"- **The integer-order reduction** (α0 = {_law_alpha0(result, 'integer-order')}"
+            ", the surface Eq. 55 is proved "
             "for): its settling time "
             + {True: "levels off", False: "keeps growing", None: "is undecided"}[flat_i]
             + f" (p = {_g(p_i)}) at no more than "

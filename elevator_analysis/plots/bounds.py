@@ -13,13 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..fixed_time import DEFAULT_LAWS as _DEFAULT_LAWS
 from . import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
 
 __all__ = ["plot_convergence_times", "plot_observer_times", "plot_physical_times"]
 
 _LAW_STYLE = {
     "fosmc-obs": ("tab:red", "o", "FOSMC + Obs (paper law, α0 = 0.8)"),
-    "integer-order": ("tab:purple", "s", "same gains, α0 = 0.999"),
+    "integer-order": ("tab:purple", "s", "same gains, α0 = "
+                      f"{_DEFAULT_LAWS['integer-order'][1]['surface_order']:g}"),
     "finite-time": ("tab:gray", "^", "finite-time (k2, k3 → 0)"),
     "pismc": ("tab:green", "v", "linear PI surface (PISMC, boundary layer)"),
 }

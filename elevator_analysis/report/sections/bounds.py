@@ -135,7 +135,9 @@ def build(ctx) -> Section:
     sec.table("bounds_fixed_time_points",
               ["e(0) [m/s]", "settling time [s]", "reaching time [s]",
                "within T1 + T (d = 0)"]
-              + (["settling time, α0 = 0.999 [s]"] if integer is not None else []), rows,
+              + ([f"settling time, integer-order reduction α0 = "
+                  f"{ft.settings['law_overrides']['integer-order']['surface_order']:g} [s]"]
+                 if integer is not None else []), rows,
               f"The ideal loop's points (h = {ft.settings['h']:g} s, band "
               f"{ft.settings['band']:g} m/s). The run lasted {ft.horizon:.3g} s: it stops "
               "once every point has settled (inside the band for good and for at least "
