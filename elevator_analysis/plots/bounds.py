@@ -71,6 +71,10 @@ def plot_convergence_times(result):
     b = result.bounds
     _hline(ax, b.reaching_time, f"bound T1 = {b.reaching_time:.3g} s (d = 0)", ":")
     _hline(ax, b.total_time, f"bound T1 + T = {b.total_time:.3g} s (d = 0)", "--")
+    bd = getattr(result, "design_bounds", None)
+    if bd is not None:
+        _hline(ax, bd.reaching_time, f"bound T1 = {bd.reaching_time:.3g} s (design d_max = "
+               f"{bd.d_max:.3g} m/s²)", "-.")
     ax.axhline(horizon, color="0.6", lw=0.8)
     ax.set_xscale("log")
     ax.set_yscale("log")
