@@ -197,6 +197,25 @@ def test_default_run_decides_six_decades_up_to_1000(default):
     assert ge["integer-order"]["settling"] < FLAT_EXPONENT < ge["fosmc-obs"]["settling"]
 
 
+@pytest.mark.slow
+def test_growth_exponent_is_converged_in_h(default):
+    # a second run of the top two decades at half the default h: the sampled reaching law is
+    # near its stability limit at 1000 m/s (1.5 h k3 sqrt(e0) = 1.9 of 2 at h = 1e-4), so the
+    # top point moves by ~20 %, but the exponent must move by less than 0.05 and the verdict
+    # (grows: p > FLAT_EXPONENT) must not change
+    from elevator_analysis.fixed_time import ideal_convergence
+
+    res, _ = default
+    main = res.ideal["fosmc-obs"]
+    top = main.initial_errors[main.initial_errors >= main.initial_errors.max() / 100]
+    half = ideal_convergence(top, laws={"fosmc-obs": ("fosmc-obs", {})},
+                             h=res.settings["h"] / 2, duration=res.bound,
+                             band=res.settings["band"], until_settled=True)["fosmc-obs"]
+    p_h, p_half = main.growth_exponent(), half.growth_exponent()
+    assert abs(p_h - p_half) < 0.05
+    assert p_half > FLAT_EXPONENT
+
+
 def _numbers(text: str):
     import re
 
