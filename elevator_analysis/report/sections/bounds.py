@@ -122,8 +122,9 @@ def build(ctx) -> Section:
     ts, tr = main.settling_time, main.reaching_time
     sec.figure("bounds_fixed_time", plot_convergence_times(ft),
                "Time to converge against the initial speed error on the ideal loop. Axes "
-               "are log–log; the horizontal lines are the bounds for d = 0; open markers "
-               "are runs that had not converged by the end of the horizon.")
+               "are log–log; the horizontal lines are T1 and T1 + T for d = 0 (the ideal "
+               "loop's) and T1 for the design d_max; open markers are runs that had not "
+               "converged by the end of the run (grey line).")
     worst_ts = float(np.nanmax(ts)) if np.isfinite(ts).any() else math.nan
     worst_tr = float(np.nanmax(tr)) if np.isfinite(tr).any() else math.nan
     integer = ft.ideal.get("integer-order")
