@@ -662,6 +662,8 @@ class FixedTimeResult:
         return plot_convergence_times(self)
 
 
+#: α0 of the integer-order reduction in the quick experiment (its kernel builds fast).
+QUICK_INTEGER_ORDER = 0.99
 #: Largest number of initial errors of one experiment (sizes are checked before running).
 MAX_POINTS = 200
 #: The ideal-loop sample period is at most this [s] (the bounds are for the continuous loop).
@@ -724,7 +726,8 @@ def fixed_time_experiment(*, initial_errors=None, h: float | None = None,
     params : ElevatorParams, optional
     laws : dict, optional
         See :func:`ideal_convergence`; default the paper law and its integer-order
-        reduction (``"fosmc-obs"``, ``"integer-order"`` of :data:`DEFAULT_LAWS`).
+        reduction (``"fosmc-obs"``, ``"integer-order"`` of :data:`DEFAULT_LAWS`, α0 = 0.999;
+        quick: α0 = :data:`QUICK_INTEGER_ORDER`).
     quick : bool
         Fewer points and a coarser ``h`` (the defaults above; explicit values win).
     progress : callable, optional
@@ -758,6 +761,9 @@ def fixed_time_experiment(*, initial_errors=None, h: float | None = None,
         pe = np.logspace(-1, 0.7, 6) if physical_errors is None else physical_errors
     if laws is None:
         laws = {k: DEFAULT_LAWS[k] for k in ("fosmc-obs", "integer-order")}
+        if quick:
+            # the SOE kernel of order -0.999 takes ~10 s to build, -0.99 a fraction of it
+            laws["integer-order"] = ("fosmc-obs", {"surface_order": QUICK_INTEGER_ORDER})
     if "fosmc-obs" not in laws:
         raise ValueError("laws must include 'fosmc-obs', the law whose bound is checked")
     e0, d0, pe = (np.asarray(x, dtype=float) for x in (e0, d0, pe))
@@ -898,7 +904,7 @@ def convergence_claims(result: FixedTimeResult, residual: dict | None = None) ->
         flat_i = _levels_off(p_i)
         lines.append(
             f"- **The integer-order reduction** (α0 = {_law_alpha0(result, 'integer-order')}"
-            ", the surface Eq. 55 is proved "
+            ", near the limit α0 → 1 that Eq. 55 is proved "
             "for): its settling time "
             + {True: "levels off", False: "keeps growing", None: "is undecided"}[flat_i]
             + f" (p = {_g(p_i)}) at no more than "

@@ -13,15 +13,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..fixed_time import DEFAULT_LAWS as _DEFAULT_LAWS
 from . import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
 
 __all__ = ["plot_convergence_times", "plot_observer_times", "plot_physical_times"]
 
 _LAW_STYLE = {
     "fosmc-obs": ("tab:red", "o", "FOSMC + Obs (paper law, α0 = 0.8)"),
-    "integer-order": ("tab:purple", "s", "same gains, α0 = "
-                      f"{_DEFAULT_LAWS['integer-order'][1]['surface_order']:g}"),
+    "integer-order": ("tab:purple", "s", "same gains, α0 = {a0:g}"),
     "finite-time": ("tab:gray", "^", "finite-time (k2, k3 → 0)"),
     "pismc": ("tab:green", "v", "linear PI surface (PISMC, boundary layer)"),
 }
@@ -59,6 +57,9 @@ def plot_convergence_times(result):
     horizon = result.settings.get("horizon", result.settings["duration"])
     for label, curve in result.ideal.items():
         color, marker, text = _LAW_STYLE.get(label, ("tab:blue", "o", label))
+        a0 = result.settings.get("law_overrides", {}).get(label, {}).get(
+            "surface_order", result.bounds.gains["alpha0"])
+        text = text.replace("{a0:g}", f"{a0:g}")
         y, out = _times(curve, "settling_time", horizon)
         ax.plot(curve.initial_errors, y, marker=marker, color=color, label=text + ": |e| ≤ band")
         if out.any():
