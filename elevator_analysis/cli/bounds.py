@@ -32,8 +32,8 @@ __all__ = ["register", "run_bounds", "run_fixed_time", "MAX_LYAPUNOV_STARTS", "T
 #: Upper limit of ``--lyapunov-starts`` (each start is one IPOPT solve of a few seconds;
 #: 8 inequalities × 200 starts is already well over an hour).
 MAX_LYAPUNOV_STARTS = 200
-#: Upper limit of ``--theta`` [m/s³]: 350× the design's |dD/dt| bound (28.8 m/s³); far above
-#: it the observer margin's terms overflow and come back NaN.
+#: Upper limit of ``--theta`` [m/s³]: 350× the design's |dD/dt| bound (28.8 m/s³). At the
+#: limit every Lyapunov margin is finite; at 1e308 the observer margins were NaN (issue 16).
 THETA_MAX = 1e4
 #: Upper limit of ``--points`` of ``fixed-time``.
 MAX_POINTS = 200
