@@ -42,13 +42,13 @@ from .controllers import CONTROLLER_NAMES, PI, SpeedController
 from .errors import SimulationDivergedError
 from .params import ElevatorParams
 from .plant import DEFAULT_GRID_STEP, SampledPlant
-from .sim_result import LOOP_SIGNALS, BatchResult, SimulationResult
+from .sim_result import LOOP_SIGNALS, BatchResult, ComparisonResult, SimulationResult
 
 __all__ = [
     "Case", "Disturbance", "Noise", "paper_cases", "load_cases",
     "simulate", "simulate_batch", "compare", "ControllerGroup", "comparison_rows",
     "reductions", "Block",
-    "SimulationResult", "BatchResult", "ROPE_STRETCH_BOUND", "CHECK_EVERY",
+    "SimulationResult", "BatchResult", "ComparisonResult", "ROPE_STRETCH_BOUND", "CHECK_EVERY",
 ]
 
 assert K.LOGGED == LOOP_SIGNALS, "the loop's log slots must be sim_result.SIGNALS' loop signals"
@@ -596,7 +596,7 @@ def simulate(case: Case, controller, **kwargs) -> SimulationResult:
 def compare(cases: Mapping | Sequence[Case] | None = None,
             names: Sequence[str] = CONTROLLER_NAMES, *,
             controllers: Mapping[str, object] | None = None, **kwargs
-            ) -> dict[tuple, SimulationResult]:
+            ) -> ComparisonResult:
     """Run every case with every controller in **one** time loop.
 
     Parameters
@@ -613,8 +613,9 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
 
     Returns
     -------
-    dict
-        ``{(case_key, controller_name): SimulationResult}`` in case-major order.
+    ComparisonResult
+        A ``dict`` ``{(case_key, controller_name): SimulationResult}`` in case-major order,
+        with ``.plot()``, ``.to_pandas()`` and ``.to_csv()``.
 
     Examples
     --------
@@ -638,7 +639,7 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
     n = len(case_list)
     group = ControllerGroup([(controllers[name], n) for name in names])
     batch = simulate_batch(case_list * len(names), group, **kwargs)
-    out = {}
+    out = ComparisonResult()
     for ci, key in enumerate(keys):
         for ni, name in enumerate(names):
             out[(key, name)] = batch[ni * n + ci]

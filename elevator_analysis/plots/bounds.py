@@ -19,7 +19,7 @@ __all__ = ["plot_convergence_times", "plot_observer_times", "plot_physical_times
 
 _LAW_STYLE = {
     "fosmc-obs": ("tab:red", "o", "FOSMC + Obs (paper law, α0 = 0.8)"),
-    "integer-order": ("tab:purple", "s", "same gains, α0 = 0.999"),
+    "integer-order": ("tab:purple", "s", "same gains, α0 = {a0:g}"),
     "finite-time": ("tab:gray", "^", "finite-time (k2, k3 → 0)"),
     "pismc": ("tab:green", "v", "linear PI surface (PISMC, boundary layer)"),
 }
@@ -49,13 +49,17 @@ def plot_convergence_times(result):
     Returns
     -------
     Figure
-        Log–log axes; the bounds ``T1`` and ``T1 + T`` as horizontal lines; points that did
-        not settle within the horizon are drawn at the horizon with open markers.
+        Log–log axes; the bounds ``T1`` and ``T1 + T`` (d = 0) as horizontal lines; points
+        that did not settle within the horizon (the grey line: the length of the run) are
+        drawn at the horizon with open markers.
     """
     fig, ax = new_figure(figsize=(8.0, 4.8))
-    horizon = result.settings["duration"]
+    horizon = result.settings.get("horizon", result.settings["duration"])
     for label, curve in result.ideal.items():
         color, marker, text = _LAW_STYLE.get(label, ("tab:blue", "o", label))
+        a0 = result.settings.get("law_overrides", {}).get(label, {}).get(
+            "surface_order", result.bounds.gains["alpha0"])
+        text = text.replace("{a0:g}", f"{a0:g}")
         y, out = _times(curve, "settling_time", horizon)
         ax.plot(curve.initial_errors, y, marker=marker, color=color, label=text + ": |e| ≤ band")
         if out.any():
@@ -66,8 +70,12 @@ def plot_convergence_times(result):
             ax.plot(curve.initial_errors, yr, ls="--", marker=".", color=color,
                     label="FOSMC + Obs: |s| ≤ band (reaching)")
     b = result.bounds
-    _hline(ax, b.reaching_time, f"bound T1 = {b.reaching_time:.3g} s", ":")
-    _hline(ax, b.total_time, f"bound T1 + T = {b.total_time:.3g} s", "--")
+    _hline(ax, b.reaching_time, f"bound T1 = {b.reaching_time:.3g} s (d = 0)", ":")
+    _hline(ax, b.total_time, f"bound T1 + T = {b.total_time:.3g} s (d = 0)", "--")
+    bd = getattr(result, "design_bounds", None)
+    if bd is not None:
+        _hline(ax, bd.reaching_time, f"bound T1 = {bd.reaching_time:.3g} s (design d_max = "
+               f"{bd.d_max:.3g} m/s²)", "-.")
     ax.axhline(horizon, color="0.6", lw=0.8)
     ax.set_xscale("log")
     ax.set_yscale("log")
@@ -83,7 +91,7 @@ def plot_convergence_times(result):
 def plot_observer_times(result):
     """FASMO settling time against the initial estimation error, with ``T_d``."""
     fig, ax = new_figure(figsize=(7.0, 4.2))
-    horizon = min(result.settings["duration"], 1.0)
+    horizon = result.settings.get("observer_duration", min(result.settings["duration"], 1.0))
     styles = {"fasmo": ("tab:red", "o", "FASMO (designed gains)"),
               "linear": ("tab:gray", "^", "linear observer (β2, γ2 → 0)")}
     for label, curve in result.observer.items():

@@ -1,6 +1,9 @@
-"""Report section "comparison": FOSMC + observer against FOSMC and PISMC (paper §5.2).
+"""Report section "comparison": the fair comparison, then the paper's setup (paper §5.2).
 
-Contents: the equivalents of the paper's Figs. 3–10 (per case: speed tracking, tracking
+It leads with the fair comparison (:mod:`.fair`): every controller tuned to its best by one
+rule, compared as Pareto fronts at equal effort, from the fronts shipped with the package
+(no tuning is rerun). Then the paper's setup (sign switching, designed gains). Its contents:
+the equivalents of the paper's Figs. 3–10 (per case: speed tracking, tracking
 errors, torques; MAE/RMSE bars), the table of MAE/RMSE of all 4 × 5 runs, our reductions
 next to the paper's (:data:`~elevator_analysis.cases.PAPER_REDUCTIONS`, reference data of the
 paper; everything else is computed here) with a discussion of why they differ, the
@@ -83,7 +86,8 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
         "### Why our reductions differ from the paper's",
         f"Our FOSMC + observer reduces the rim-speed MAE by {min(ours_mae):.1f}–"
         f"{max(ours_mae):.1f} % against the two benchmarks; the paper reports "
-        f"{min(paper_mae):.1f}–{max(paper_mae):.1f} %. {ranking}, as in the paper; the size "
+        f"{min(paper_mae):.1f}–{max(paper_mae):.1f} %. {ranking}"
+        f"{', as in the paper' if len(best) == len(cases) else ', unlike the paper'}; the size "
         "differs, and it is not meant to match:",
         "- **Different plant.** The paper publishes no plant values; ours is "
         + ("the spec's illustrative 1600 kg, 2.5 m/s elevator" if params is None
@@ -175,16 +179,17 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
                  if by[(c, "fosmc-obs")]["car_rmse"] > min(by[(c, o)]["car_rmse"]
                                                            for o in OTHERS if (c, o) in by)]
     tv_cut = [sgn[k]["torque_variation"] / by[k]["torque_variation"] for k in by]
+    from ...pareto import paper_setup_sentence
+
+    # the ranking is generated from the rows (it may flip); only the mechanism is typed
     sec.text(
         f"With the boundary layer the torque total variation falls by {min(tv_cut):.0f}–"
-        f"{max(tv_cut):.0f}×, and FOSMC + observer still has the smallest rim-speed error: "
-        f"it reduces the MAE by {min(mae):.1f}–{max(mae):.1f} % and the RMSE by "
-        f"{min(rms):.1f}–{max(rms):.1f} % against the benchmarks, closer to the paper's "
-        "range than the sign-switching comparison. "
-        + (f"On the **car** speed, however, it is not the best in case(s) {car_worse}: the "
+        f"{max(tv_cut):.0f}×. " + paper_setup_sentence(bl_rows, "With it") + " "
+        f"The reductions by FOSMC + observer against the benchmarks are {min(mae):.1f}–"
+        f"{max(mae):.1f} % on the MAE and {min(rms):.1f}–{max(rms):.1f} % on the RMSE. "
+        + (f"On the **car** speed another controller is better in case(s) {car_worse}: the "
            "observer cancels the rope reactions at the sheave quickly, which holds the rim "
-           "speed but does not damp the car on its rope." if car_worse else
-           "It also has the smallest car-speed RMSE in every case."))
+           "speed but does not damp the car on its rope." if car_worse else ""))
     ctx.cache.setdefault("comparison", {})["boundary_layer_rows"] = bl_rows
     return {"errors": bl_rows, "reductions": bl_red}
 
@@ -248,7 +253,11 @@ def build(ctx) -> Section:
     """
     t0 = time.perf_counter()
     h = 2e-3 if ctx.quick else 1e-3
-    sec = Section(SECTION_ID, "FOSMC + observer against FOSMC and PISMC (paper §5.2)")
+    sec = Section(SECTION_ID, "Comparison of the controllers: at equal effort, then the "
+                              "paper's setup (§5.2)")
+    from .fair import add_fair_comparison
+
+    fair = add_fair_comparison(ctx, sec)
     cases = paper_cases(h=h, params=ctx.params)
     ctx.progress(f"comparison: 4 cases x {len(NAMES)} controllers at h = {h * 1e3:g} ms (one loop)")
     from ...gains import designed_controllers
@@ -262,6 +271,7 @@ def build(ctx) -> Section:
                     "cases": {k: c.to_dict() for k, c in cases.items()},
                     "plant": "physical coupled plant, exact ZOH, stiffness following the car"}
     sec.text(
+        "### The paper's setup: sign switching, designed gains\n"
         "The paper's four cases (spec §7: empty car and 325 kg on the comfort profile, "
         "325 kg and 1300 kg on the fast profile), each run with FOSMC + FASMO observer, "
         "FOSMC alone and PISMC, all twelve in one batched simulation of the physical "
@@ -334,6 +344,7 @@ def build(ctx) -> Section:
         "max_rmse_fosmc_obs": float(np.max([r.metrics["rmse"] for r in obs.values()])),
         "boundary_layer": boundary_layer,
         "user_cases": user_rows,
+        "fair": fair,
         "seconds": round(time.perf_counter() - t0, 2),
     }
     return sec
