@@ -27,6 +27,7 @@ Examples
 
 from __future__ import annotations
 
+import os
 import time as _time
 import warnings
 from collections.abc import Callable, Mapping, Sequence
@@ -502,6 +503,9 @@ def _deprecated_backend(backend) -> None:
         warnings.warn("backend= is deprecated and ignored: the laws always run compiled by "
                       "numba (NUMBA_DISABLE_JIT=1 runs them as Python)", DeprecationWarning,
                       stacklevel=3)
+    elif os.environ.get("ELEVATOR_ANALYSIS_BACKEND"):
+        warnings.warn("ELEVATOR_ANALYSIS_BACKEND is deprecated and ignored: the laws always "
+                      "run compiled by numba", DeprecationWarning, stacklevel=3)
 
 
 def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "raise",

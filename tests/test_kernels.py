@@ -168,6 +168,14 @@ def test_backend_keyword_is_accepted_with_a_deprecation_warning():
         assert np.array_equal(r.torque, ref.torque) and r.backend == "numba"
 
 
+def test_backend_environment_variable_is_ignored_with_a_deprecation_warning(monkeypatch):
+    ref = simulate(case(duration=0.1), controller("pi"), ride=False)
+    monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "numpy")
+    with pytest.warns(DeprecationWarning, match="ELEVATOR_ANALYSIS_BACKEND"):
+        r = simulate(case(duration=0.1), controller("pi"), ride=False)
+    assert np.array_equal(r.torque, ref.torque)
+
+
 def test_cli_backend_flag_is_accepted_with_one_note(capsys, monkeypatch):
     monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "fortran")      # ignored too
     code = main(["simulate", "--case", "1", "--controller", "pismc", "--h", "0.005",
