@@ -232,3 +232,17 @@ def test_a_minimal_user_controller_from_the_readme_runs():
     assert np.isfinite(r.metrics["rmse"]) and np.all(r.d_hat == 0.0)
     alone = simulate(case(650.0), controller("fosmc-obs"), ride=False)
     assert np.array_equal(batch[1].torque, alone.torque)   # the compiled member: same bits
+
+
+def test_a_sweep_after_a_parallel_batch_in_the_same_process_still_runs():
+    # a fork after numba's (GNU OpenMP) thread pool has started aborts the child: the
+    # sweep's local pool then uses forkserver workers (seen as a BrokenProcessPool before)
+    from numba.np.ufunc import parallel
+
+    from elevator_analysis.sweep import SweepSpec, run_sweep
+
+    simulate_batch([case(0.0, 0.1), case(650.0, 0.1)], controller("pi"), ride=False)
+    assert parallel._is_initialized
+    res = run_sweep(4, SweepSpec(controllers=("fosmc-obs",), duration=0.2, h=2e-3,
+                                 chunk_size=2), workers=2)
+    assert len(res.rows) == 4

@@ -1,4 +1,4 @@
-"""Review of the move of the laws to ``_laws.py``: block attributes keep their old semantics.
+"""Block attributes keep their semantics with the laws in compiled kernels (_kernels.py).
 
 Before the move, ``FASMO.d_hat`` / ``FASMO.s`` were fresh arrays at every step and every
 controller's ``last`` held the last sample after a simulation (also the members of a
@@ -33,11 +33,11 @@ def test_observer_estimates_kept_by_the_caller_do_not_change():
 def test_simulate_leaves_the_last_sample_in_controller_last():
     c = Case("x", h=2e-3, duration=0.2)
     ctrl = controller("fosmc-obs")
-    r = simulate(c, ctrl, backend="numpy", ride=False)
+    r = simulate(c, ctrl, ride=False)
     assert ctrl.last["s"][0] == r.s[-1]
     assert ctrl.last["d_hat"][0] == r.d_hat[-1]
     group = ControllerGroup([(controller("pismc"), 1), (controller("fosmc"), 1)])
-    res = simulate_batch([c, c], group, backend="numpy", ride=False)
+    res = simulate_batch([c, c], group, ride=False)
     for i, (member, _) in enumerate(group.parts):
         assert member.last["s"][0] == res[i].s[-1]
         assert group.last["s"][i] == res[i].s[-1]
