@@ -410,7 +410,7 @@ def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequen
     args = {k: (fixed[k] if k in fixed else v) for k, v in per_run.items()}
     ctrl = controller(name, **args)
     batch = simulate_batch(list(cases) * P, ctrl, on_divergence="mark", ride=False,
-                           store_signals=False, backend=backend)
+                           store_signals=False)
     metrics = _batch_metrics(batch)
     return [metrics[p * M:(p + 1) * M] for p in range(P)]
 
