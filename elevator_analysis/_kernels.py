@@ -131,6 +131,31 @@ def records(dtype: np.dtype, n: int) -> np.recarray:
     return np.zeros(n, dtype=dtype).view(np.recarray)
 
 
+class Fields:
+    """Attribute access to the fields of a record array, for filling it from Python:
+    ``Fields(rec).k4 = value`` is ``rec["k4"][:] = value`` (``recarray``'s own attribute
+    access costs several µs per call).
+
+    Examples
+    --------
+    >>> f = Fields(records(DRIVE_DTYPE, 2))
+    >>> f.limit = 8000.0
+    >>> f.limit.tolist()
+    [8000.0, 8000.0]
+    """
+
+    __slots__ = ("_a",)
+
+    def __init__(self, rec: np.ndarray):
+        object.__setattr__(self, "_a", rec.view(np.ndarray))
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        return self._a[name]
+
+    def __setattr__(self, name: str, value) -> None:
+        self._a[name] = value
+
+
 # ---------------------------------------------------------------------------- helpers
 @law
 def power(x, p):

@@ -1,4 +1,4 @@
-r"""Sliding-mode speed controllers: FOSMC (with or without FASMO) and PISMC (spec §6).
+r"""Speed controllers: FOSMC and PISMC (each with or without FASMO) and the PI (spec §6).
 
 Every controller follows the closed-loop block interface: ``reset(batch_size, h)``, then at
 each sample ``t_k = k h`` ``step(t, v_ref, a_ref, v_meas) -> torque`` on (B,) arrays, with
@@ -26,9 +26,18 @@ numbers to the SOE tolerance; a test checks it).
 
 PISMC (project's form, spec §6)
 -------------------------------
-``s = k_p e + k_i ∫e dt`` and ``u = (1/b)[ v̇_ref + a v_s + (k_i/k_p) e + K sgn(s) ]``, which
-gives ``ṡ = −k_p(K sgn(s) + D)``. The paper does not give its PISMC; this conventional form is
-the project's choice (the report says so). ``∫e`` is the backward rectangle sum ``h Σ e_j``.
+``s = k_p e + k_i ∫e dt`` and ``u = (1/b)[ v̇_ref + a v_s + (k_i/k_p) e + K sgn(s) + λ s − D̂ ]``,
+which gives ``ṡ = −k_p(K sgn(s) + λ s + D − D̂)``: ``λ s`` (``reaching_gain``) is the
+continuous reaching term, the counterpart of FOSMC's ``k3|s|^{1/2}s``; ``D̂`` is FASMO's
+estimate for ``"pismc-obs"`` (zero for ``"pismc"``). The paper does not give its PISMC; this
+conventional form is the project's choice (the report says so). ``∫e`` is the backward
+rectangle sum ``h Σ e_j``.
+
+PI (the industrial baseline, issue 12)
+--------------------------------------
+``u = (J_eq/R)(v̇_ref + k_p e + k_i ∫e dt) + T_g(m_w)``: a PI on the rim-speed error with the
+reference-acceleration feed-forward and a gravity pre-torque from the load-weighing signal
+``m_w`` (:class:`PI`), with the same anti-windup as the others and no switching term.
 
 Switching function and chattering
 ---------------------------------
@@ -282,7 +291,8 @@ class SpeedController:
             self.observer.reset(B, h, v0=None)
         self.last = {"s": np.zeros(B), "d_hat": np.zeros(B), "torque_unsat": np.zeros(B)}
         p = self.design
-        c = K.records(K.CONTROLLER_DTYPE, B)
+        rec = K.records(K.CONTROLLER_DTYPE, B)
+        c = K.Fields(rec)
         c.a = p.viscous_friction / p.sheave_inertia
         c.inv_b = 1.0 / p.control_gain
         c.tmax = float(p.torque_limit)
@@ -290,7 +300,7 @@ class SpeedController:
         c.has_observer = self.observer is not None
         c.active = 1.0                              # 1: integrate, 0: frozen (anti-windup)
         ops = self._law_fields(c, B, float(h))
-        self._ctrl = c
+        self._ctrl = rec
         # the two operator slots of each run: rows (state, decay, coef) of the longest one
         rows = max([1] + [coef.shape[0] for _, coef, _ in ops])
         self._ops = np.zeros((B, 2, 3, rows))
@@ -332,7 +342,7 @@ class SpeedController:
 
     def sync_last(self) -> None:
         """Set :attr:`last` (fresh arrays) from the law's state."""
-        c = self._ctrl
+        c = K.Fields(self._ctrl)
         self.last = {"s": np.array(c.s), "d_hat": np.array(c.d_hat),
                      "torque_unsat": np.array(c.u_unsat)}
 
@@ -363,7 +373,7 @@ class SpeedController:
         ctrl, obs, ops, nexp, nrows = self.kernel_records()
         u = np.empty(B)
         K.control_batch(ctrl, obs, ops, nexp, nrows, batch(v_ref), batch(a_ref),
-                        batch(v_meas), np.array(ctrl.u), u)
+                        batch(v_meas), np.array(K.Fields(ctrl).u), u)
         self.sync_last()
         return u
 

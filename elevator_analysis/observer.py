@@ -239,7 +239,8 @@ class FASMO:
         def arr(x):
             return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
 
-        o = K.records(K.OBSERVER_DTYPE, B)
+        rec = K.records(K.OBSERVER_DTYPE, B)
+        o = K.Fields(rec)
         o.c_v, o.c_vp, o.b, o.h = 1.0 / hold, decay / hold, float(b), float(h)
         o.explicit = self.scheme == "explicit"
         o.auxiliary = self.auxiliary
@@ -261,7 +262,7 @@ class FASMO:
         o.known = o.d_hat + v_prev * (decay / hold)
         # h·Θ̂ (+ tiny so that the denominator stays positive)
         o.theta_h = h * np.asarray(g.adaptive_gain_initial) + _TINY
-        self._rec = o
+        self._rec = rec
 
     @property
     def records(self) -> np.recarray:

@@ -448,7 +448,8 @@ class SampledPlant:
         self._last = counts - 2
         self._offset = -self.u0 * self.inv_du
         self.n_tables = n_uniq
-        rec = K.records(K.PLANT_DTYPE, B)
+        self._rec = K.records(K.PLANT_DTYPE, B)
+        rec = K.Fields(self._rec)
         rec.radius = self.radius
         rec.inv_smoothing = self.inv_smoothing
         rec.coulomb = self.coulomb
@@ -461,7 +462,6 @@ class SampledPlant:
         rec.offset = self._offset
         rec.last = self._last
         rec.row0 = self._base
-        self._rec = rec
         self._z = np.zeros((B, 8))
         self._zn = np.zeros((B, 8))
 

@@ -355,18 +355,20 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
 
     limit = np.array([c.params.torque_limit for c in cases])
     drive = K.records(K.DRIVE_DTYPE, B)
-    drive.limit = limit
+    K.Fields(drive).limit = limit
     met = K.records(K.METRICS_DTYPE, B)
-    met.a_nom = [d.viscous_friction / d.sheave_inertia for d in designs]
-    met.b_nom = [d.control_gain for d in designs]
+    m = K.Fields(met)
+    m.a_nom = [d.viscous_friction / d.sheave_inertia for d in designs]
+    m.b_nom = [d.control_gain for d in designs]
     # time at the limit counts against whichever clips first: the drive or the controller
-    met.sat_limit = np.minimum(limit, [d.torque_limit for d in designs])
+    m.sat_limit = np.minimum(limit, [d.torque_limit for d in designs])
     chk = K.records(K.CHECK_DTYPE, B)
-    chk.speed_bound = 3.0 * np.max(np.abs(vref), axis=1)[profile] + 1.0
-    chk.pos_lo = -1.0
-    chk.pos_hi = np.minimum(np.array([c.params.travel for c in cases]) + 1.0, plant.L2s - 0.05)
-    chk.stretch_bound = ROPE_STRETCH_BOUND
-    chk.k = -1
+    ck = K.Fields(chk)
+    ck.speed_bound = 3.0 * np.max(np.abs(vref), axis=1)[profile] + 1.0
+    ck.pos_lo = -1.0
+    ck.pos_hi = np.minimum(np.array([c.params.travel for c in cases]) + 1.0, plant.L2s - 0.05)
+    ck.stretch_bound = ROPE_STRETCH_BOUND
+    ck.k = -1
 
     # log slots: every loop signal when stored (v_meas only with noise), else the car's
     # speed and acceleration for the ride quality, else none
@@ -437,20 +439,21 @@ def _assemble(L: _Loop, controller, on_divergence, ride, store_signals,
     """Step 3: divergence messages, signals, metrics, and the controllers' final state."""
     B = len(L.cases)
     names = [p[0] for p in L.per_run]
-    diverged = L.chk.k >= 0
+    chk = K.Fields(L.chk)
+    diverged = chk.k >= 0
     messages: list[str | None] = [None] * B
     times: list[float | None] = [None] * B
     for r in np.flatnonzero(diverged):
-        k = int(L.chk.k[r])
+        k = int(chk.k[r])
         t = k * L.h
         case = L.cases[r]
         who = (f"run {r} (case {case.name!r}, controller {names[r]!r})" if B > 1 else
                f"case {case.name!r}, controller {names[r]!r}")
-        what = _what(int(L.chk.code[r]), float(L.chk.value[r]), L.chk[r])
+        what = _what(int(chk.code[r]), float(chk.value[r]), L.chk[r])
         messages[r] = f"{who}: {_cause(f'{what} at t = {t:.3f} s', L.h)}"
         times[r] = t
     if on_divergence == "raise" and diverged.any():
-        first = min(np.flatnonzero(diverged), key=lambda r: (L.chk.k[r], r))
+        first = min(np.flatnonzero(diverged), key=lambda r: (chk.k[r], r))
         raise SimulationDivergedError(messages[first], time=times[first])
 
     # the controllers keep the state of their runs (their ``last`` is the last sample)
@@ -474,7 +477,7 @@ def _assemble(L: _Loop, controller, on_divergence, ride, store_signals,
         signals["v_ref"] = L.vref[L.profile].T
         signals["a_ref"] = L.aref[L.profile].T
 
-    m = L.met
+    m = K.Fields(L.met)
     n = np.maximum(m.n, 1)
     with np.errstate(all="ignore"):
         metrics = {
