@@ -47,12 +47,18 @@ __all__ = [
     "cases_from_mapping",
     "DISTURBANCE_KINDS",
     "MAX_SAMPLE_PERIOD",
+    "MAX_SAMPLES",
     "PAPER_CASE_TABLE",
     "PAPER_REDUCTIONS",
 ]
 
 MAX_SAMPLE_PERIOD = 0.01
 """Largest accepted sample period h [s] (10 ms; the paper's speed loop runs at 1 ms)."""
+
+MAX_SAMPLES = 4_000_000
+"""Most sample instants of one case (``floor(duration/h) + 1``): an hour at the paper's 1 ms.
+The simulator records about twenty signals per sample, so this bounds one run's memory near
+1 GB; a finer ``h`` needs a shorter ``duration``. Checked before anything is allocated."""
 
 DISTURBANCE_KINDS = ("none", "step", "pulse", "sine")
 """Shapes of the external torque :class:`Disturbance`."""
@@ -217,8 +223,8 @@ class Case:
     h : float
         Sample period of the speed loop [s], in (0, 0.01].
     duration : float
-        Simulated time [s], in (0, 3600]; samples ``t_k = k h`` for
-        ``k = 0 … floor(duration/h)``.
+        Simulated time [s], in [2 h, 3600]; samples ``t_k = k h`` for
+        ``k = 0 … floor(duration/h)``, at most :data:`MAX_SAMPLES` of them.
     disturbance : Disturbance, optional
         External torque on the sheave (none by default).
     noise : Noise, optional
@@ -259,6 +265,10 @@ class Case:
         if self.duration < 2 * self.h:
             raise ValueError(f"duration must be at least 2 h = {2 * self.h:g} s, "
                              f"got {self.duration!r}")
+        if self.duration / self.h + 1 > MAX_SAMPLES + 1:
+            raise ValueError(f"duration / h = {self.duration / self.h:.4g} samples, more than "
+                             f"the {MAX_SAMPLES} (MAX_SAMPLES) a case may have; use a larger "
+                             f"h (> {self.duration / MAX_SAMPLES:.3g} s) or a shorter duration")
         if not isinstance(self.params, ElevatorParams):
             raise ValueError(f"params must be an ElevatorParams, got {type(self.params).__name__}")
         hi = 1.25 * self.params.rated_load

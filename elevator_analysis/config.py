@@ -103,9 +103,14 @@ def _parse_robustness(table: Any, where: str) -> dict:
         if not ok:
             raise ValueError(f"{where} {key} must be a{'n integer' if kind is int else ' number'}"
                              f", got {value!r}")
-        if key in ("runs", "chunk_size") and value <= 0:
-            raise ValueError(f"{where} {key} must be in [1, inf), got {value!r}")
-        if key in ("tuning_budget", "tuned_runs", "seed") and value < 0:
+        if key in ("runs", "chunk_size", "tuned_runs"):
+            from .sweep import MAX_CHUNK_SIZE, MAX_RUNS
+
+            top = MAX_CHUNK_SIZE if key == "chunk_size" else MAX_RUNS
+            if not (key == "tuned_runs" or value > 0) or value > top or value < 0:
+                low = 0 if key == "tuned_runs" else 1
+                raise ValueError(f"{where} {key} must be in [{low}, {top}], got {value!r}")
+        if key in ("tuning_budget", "seed") and value < 0:
             raise ValueError(f"{where} {key} must be in [0, inf), got {value!r}")
         if key == "h" and not 0 < value <= 0.01:
             raise ValueError(f"{where} h must be in (0, 0.01] s, got {value!r}")
@@ -146,6 +151,11 @@ def read_toml(path: str | Path, what: str = "config") -> dict:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise ValueError(f"{what} file {str(path)!r} not found") from None
+    except IsADirectoryError:
+        raise ValueError(f"{what} file {str(path)!r} is a directory") from None
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"{path}: not UTF-8 text (byte {exc.start}); TOML files are "
+                         "UTF-8") from None
     try:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

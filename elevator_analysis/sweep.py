@@ -44,6 +44,7 @@ import numpy as np
 
 from .backend import warm_up
 from .distributions import Uncertainty, sample_runs
+from .errors import ElevatorAnalysisError
 from .executors import CsvAppender, chunk_runs, open_executor, read_csv_rows, run_chunks
 from .io import atomic_write_text
 from .params import ElevatorParams
@@ -60,7 +61,27 @@ __all__ = [
     "summarize",
     "check_controllers",
     "build_cases",
+    "MAX_RUNS",
+    "MAX_CHUNK_SIZE",
+    "MAX_BATCH_SAMPLES",
+    "SweepInterrupted",
 ]
+
+MAX_RUNS = 1_000_000
+"""Most runs per controller in one sweep: the rows of a sweep are held in memory (about
+1 kB each), so a million runs of three controllers is about 3 GB. Checked before anything
+is allocated."""
+
+MAX_CHUNK_SIZE = 10_000
+"""Most runs per chunk (one batch simulation of ``chunk_size`` loops)."""
+
+MAX_BATCH_SAMPLES = 20_000_000
+"""Most ``chunk_size × samples per run`` of one chunk's batch simulation (the default 100
+runs of 10 s at 1 ms are 1 000 100), which bounds a worker's memory near 1-2 GB."""
+
+
+class SweepInterrupted(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM during a sweep; its message says where the finished chunks are."""
 
 CONTROLLERS = ("fosmc-obs", "fosmc", "pismc")
 """Controller names, in report order."""
@@ -152,17 +173,44 @@ class SweepSpec:
     backend: str | None = None
 
     def __post_init__(self) -> None:
+        from .cases import Case
         from .errors import check_range
 
         object.__setattr__(self, "controllers", check_controllers(self.controllers))
-        if int(self.seed) != self.seed or self.seed < 0:
+        if (isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer)
+                or self.seed < 0):
             raise ValueError(f"seed must be a whole number >= 0, got {self.seed!r}")
         if self.profile not in ("comfort", "fast"):
             raise ValueError(f"profile must be 'comfort' or 'fast', got {self.profile!r}")
+        if not isinstance(self.uncertainty, Uncertainty):
+            raise TypeError(f"uncertainty must be an Uncertainty, got "
+                            f"{type(self.uncertainty).__name__} {self.uncertainty!r:.60}")
+        if not isinstance(self.params, ElevatorParams):
+            raise TypeError(f"params must be an ElevatorParams, got "
+                            f"{type(self.params).__name__}")
+        if not isinstance(self.gains, Mapping) or not all(
+                isinstance(v, Mapping) for v in self.gains.values()):
+            raise TypeError("gains must be a mapping {controller: {gain: value}}, got "
+                            f"{self.gains!r:.60}")
+        for key in ("duration", "h"):
+            if isinstance(getattr(self, key), bool | str):
+                raise ValueError(f"{key} must be a number [s], got {getattr(self, key)!r}")
         check_range("duration", self.duration, "s", 0.0, 3600.0)
         check_range("h", self.h, "s", 0.0, 0.1)
-        if int(self.chunk_size) != self.chunk_size or self.chunk_size <= 0:
-            raise ValueError(f"chunk_size must be a whole number > 0, got {self.chunk_size!r}")
+        # every run is a Case: the sweep accepts exactly the settings a case accepts (h,
+        # duration, their sample count, the profile within the travel), checked here once
+        # on the nominal elevator rather than in the first chunk, after the file was touched
+        case = Case(name="sweep", payload=0.0, profile=self.profile, h=self.h,
+                    duration=self.duration, params=self.params.with_payload(0.0))
+        if (isinstance(self.chunk_size, bool) or int(self.chunk_size) != self.chunk_size
+                or not 0 < self.chunk_size <= MAX_CHUNK_SIZE):
+            raise ValueError(f"chunk_size must be a whole number in [1, {MAX_CHUNK_SIZE}], "
+                             f"got {self.chunk_size!r}")
+        if self.chunk_size * case.n_samples > MAX_BATCH_SAMPLES:
+            raise ValueError(f"chunk_size x samples per run = {self.chunk_size} x "
+                             f"{case.n_samples} is more than {MAX_BATCH_SAMPLES} "
+                             "(MAX_BATCH_SAMPLES) for one batch simulation; use a smaller "
+                             "chunk_size")
         bad = [k for k in self.gains if k not in CONTROLLERS]
         if bad:
             raise ValueError(f"gains given for unknown controller {bad[0]!r}")
@@ -302,12 +350,16 @@ class SweepResult:
         How many rows this call computed (the rest came from a resumed file).
     path : Path or None
         The CSV file, if any.
+    dropped_duplicates : int
+        Repeated ``(controller, run)`` rows found in a resumed file and removed from it.
     """
 
     rows: list[dict]
     spec: SweepSpec
     computed: int = 0
     path: Path | None = None
+    dropped_duplicates: int = 0
+    """Repeated ``(controller, run)`` rows removed from a resumed file."""
 
     def column(self, name: str, controller: str | None = None) -> np.ndarray:
         """One column as an array, optionally for one controller."""
@@ -372,9 +424,31 @@ def _parse_row(row: Mapping[str, str]) -> dict:
 
 
 def load_sweep_csv(path: str | Path) -> list[dict]:
-    """Read the rows of a sweep CSV (numbers parsed, bit-exact floats)."""
+    """Read the rows of a sweep CSV (numbers parsed, bit-exact floats).
+
+    Raises
+    ------
+    ValueError
+        A value that is not a number, naming the file, the line and the column.
+    """
     _, rows = read_csv_rows(path)
-    return [_parse_row(r) for r in rows]
+    out = []
+    for line, r in enumerate(rows, start=2):
+        try:
+            out.append(_parse_row(r))
+        except ValueError:
+            bad = next(k for k, v in r.items() if not _parses(k, v))
+            raise ValueError(f"{path}: line {line}: column {bad!r} holds {r[bad]!r}, not a "
+                             "number; the file is damaged (repair or remove it)") from None
+    return out
+
+
+def _parses(key: str, value: str) -> bool:
+    try:
+        _parse_row({key: value})
+    except ValueError:
+        return False
+    return True
 
 
 def _sort_rows(rows: list[dict]) -> list[dict]:
@@ -420,8 +494,12 @@ def run_sweep(
     out : str or Path, optional
         CSV file receiving each finished chunk (and ``<out>.meta.json``).
     resume : bool
-        Keep the rows already in ``out`` and compute only the missing ones. Without it an
-        existing ``out`` is replaced.
+        Keep the rows already in ``out`` and compute only the missing ones; repeated
+        ``(controller, run)`` rows are removed from the file (counted in
+        ``dropped_duplicates``). Without it an existing ``out`` is replaced only when the new
+        sweep completes: until then the new rows go to ``<out>.partial``, which a later
+        ``resume=True`` continues. ``<out>.lock`` holds an exclusive lock for the whole
+        sweep, so a second sweep on the same ``out`` fails at once.
     retries : int
         Retries of a failed chunk.
     progress : bool or None
@@ -439,19 +517,20 @@ def run_sweep(
     Raises
     ------
     ValueError
-        ``n <= 0``, bad settings, or ``resume`` with settings different from the file's.
+        ``n`` outside ``[1, MAX_RUNS]``, bad settings, or ``resume`` with settings different
+        from the file's (or a damaged meta file, named).
+    TypeError
+        ``runs`` or ``spec`` of the wrong type.
     ElevatorAnalysisError
-        Unreachable scheduler, missing Dask, or a chunk failing after its retries.
+        Unreachable scheduler, missing Dask, a chunk failing after its retries, or ``out``
+        locked by another sweep (naming its PID).
+    SweepInterrupted
+        Ctrl-C (or SIGTERM on the CLI); every finished chunk is in the file.
     """
-    spec = spec or SweepSpec()
-    if isinstance(runs, int | np.integer):
-        if runs <= 0:
-            raise ValueError(f"runs must be > 0, got {runs}")
-        indices = np.arange(int(runs), dtype=np.int64)
-    else:
-        indices = np.unique(np.asarray(list(runs), dtype=np.int64))
-        if indices.size == 0 or indices.min() < 0:
-            raise ValueError("runs must be a non-empty list of indices >= 0")
+    spec = SweepSpec() if spec is None else spec
+    if not isinstance(spec, SweepSpec):
+        raise TypeError(f"spec must be a SweepSpec, got {type(spec).__name__}")
+    indices = _run_indices(runs)
     if resume and out is None:
         raise ValueError("resume needs an output file (out=/--out) to resume from")
     columns = sweep_columns(spec.uncertainty)
@@ -460,13 +539,50 @@ def run_sweep(
     # (or loaded) here once, so that local workers read the cache instead of compiling
     spec = dataclasses.replace(spec, backend=warm_up(spec.backend))
     with contextlib.ExitStack() as stack:
+        if out is not None:
+            # the lock first: a second sweep on the same file fails at once, and an
+            # unwritable folder is found before any computation
+            out = Path(out)
+            if out.is_dir():
+                raise ValueError(f"out: {out} is a directory; give a CSV file name")
+            try:
+                out.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as exc:
+                raise OSError(exc.errno, f"cannot create the folder of {out}: "
+                              f"{exc.strerror}", str(out.parent)) from None
+            stack.enter_context(_results_lock(out))
         if executor is None:
             # open (or connect to) the executor before touching ``out``: an unreachable
             # scheduler must not cost the user an existing results file
             executor = stack.enter_context(open_executor(workers, scheduler,
                                                          timeout=timeout))
         return _run_sweep(indices, spec, executor, out, resume, columns, run_fn, retries,
-                          progress)
+                          progress, lock=False)
+
+
+def _run_indices(runs) -> np.ndarray:
+    """Run indices from ``runs`` (a count or indices), checked before any allocation."""
+    if isinstance(runs, bool | np.bool_) or isinstance(runs, float | str | bytes):
+        raise TypeError(f"runs must be a whole number in [1, {MAX_RUNS}] or a sequence of run "
+                        f"indices, got {type(runs).__name__} {runs!r}")
+    if isinstance(runs, int | np.integer):
+        if not 0 < runs <= MAX_RUNS:
+            raise ValueError(f"runs must be > 0 and <= {MAX_RUNS} (MAX_RUNS), got {runs}")
+        return np.arange(int(runs), dtype=np.int64)
+    try:
+        items = list(runs)
+    except TypeError:
+        raise TypeError(f"runs must be a whole number or a sequence of run indices, got "
+                        f"{type(runs).__name__}") from None
+    if len(items) > MAX_RUNS:
+        raise ValueError(f"runs: at most {MAX_RUNS} indices, got {len(items)}")
+    if any(isinstance(i, bool | np.bool_) or not isinstance(i, int | np.integer)
+           for i in items):
+        raise TypeError("runs must be whole-number run indices")
+    indices = np.unique(np.asarray(items, dtype=np.int64))
+    if indices.size == 0 or indices.min() < 0:
+        raise ValueError("runs must be a non-empty list of indices >= 0")
+    return indices
 
 
 def check_support(spec: SweepSpec) -> None:
@@ -494,50 +610,156 @@ def check_support(spec: SweepSpec) -> None:
                                  f"[{lo:g}, {hi:g}]), outside the elevator: {exc}") from None
 
 
-def _run_sweep(indices, spec, executor, out, resume, columns, run_fn, retries, progress):
+def _read_meta(mp: Path) -> dict:
+    """The settings recorded in a meta file; a damaged one is a ``ValueError`` naming it."""
+    try:
+        old = json.loads(mp.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ValueError(f"--resume: {mp} is not valid JSON ({exc}); remove it and drop "
+                         "--resume, or use another --out") from None
+    if not isinstance(old, dict):
+        raise ValueError(f"--resume: {mp} holds a JSON {type(old).__name__}, not the settings "
+                         "object a sweep writes; remove it and drop --resume, or use another "
+                         "--out")
+    return old
+
+
+def _partial_path(out: Path) -> Path:
+    """Where a sweep that replaces an existing ``out`` writes until it completes."""
+    return out.with_name(out.name + ".partial")
+
+
+def _lock_path(out: Path) -> Path:
+    return out.with_name(out.name + ".lock")
+
+
+@contextlib.contextmanager
+def _results_lock(out: Path):
+    """Hold an exclusive ``flock`` on ``<out>.lock`` for the whole sweep.
+
+    A second sweep on the same file fails at once, naming the file and the PID written into
+    the lock by its holder. The lock file is left in place (unlinking it would let a third
+    sweep lock a fresh file while the second still holds the old one).
+    """
+    import fcntl
+    import os
+
+    path = _lock_path(out)
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot create the lock file of {out}: {exc.strerror}",
+                      str(path)) from None
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
+            raise ElevatorAnalysisError(
+                f"{out} is in use by another sweep (PID {holder}); wait for it to finish or "
+                "choose another --out") from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        yield
+    finally:
+        os.close(fd)                 # releases the lock
+
+
+def _run_sweep(indices, spec, executor, out, resume, columns, run_fn, retries, progress,
+               lock=True):
     kept: list[dict] = []
     writer = None
-    if out is not None:
-        out = Path(out)
-        meta = json.dumps(spec.to_dict(), indent=1, sort_keys=True)
-        if resume and out.exists() and out.stat().st_size > 0:
-            mp = _meta_path(out)
-            if not mp.exists():
-                raise ValueError(f"--resume: {mp} is missing, so the settings of {out} "
-                                 "cannot be checked; use another --out or drop --resume")
-            old = json.loads(mp.read_text())
-            old.setdefault("backend", "numpy")     # files from before backends were numpy
-            if old != json.loads(meta):
-                raise ValueError(f"--resume: {out} was written with different settings "
-                                 f"(see {mp}); use another --out or drop --resume")
-            writer = CsvAppender(out, columns)   # checks the header, drops a partial line
-            kept = _unique_rows(load_sweep_csv(out))
-        else:
-            out.parent.mkdir(parents=True, exist_ok=True)
-            out.unlink(missing_ok=True)
-            writer = CsvAppender(out, columns)
-        atomic_write_text(_meta_path(out), meta + "\n")
-    done = {(r["controller"], r["run"]) for r in kept}
-    wanted = set(indices.tolist())
-    kept = [r for r in kept if r["run"] in wanted and r["controller"] in spec.controllers]
-    tasks = []
-    for name in spec.controllers:
-        missing = [i for i in indices.tolist() if (name, i) not in done]
-        for chunk in chunk_runs(missing, spec.chunk_size):
-            tasks.append((spec, name, chunk))
-    new_rows: list[dict] = []
+    target = None                    # the file being appended to (``out`` or its partial)
+    dropped = 0
+    with contextlib.ExitStack() as stack:
+        if out is not None:
+            out = Path(out)
+            if lock:
+                stack.enter_context(_results_lock(out))
+            meta = json.dumps(spec.to_dict(), indent=1, sort_keys=True)
+            partial = _partial_path(out)
+            if resume:
+                # an interrupted replacement of ``out`` is continued first, else ``out``
+                target = (partial if partial.exists() and partial.stat().st_size > 0
+                          else out)
+            else:
+                target = partial if out.exists() and out.stat().st_size > 0 else out
+            if resume and target.exists() and target.stat().st_size > 0:
+                mp = _meta_path(target)
+                if not mp.exists():
+                    raise ValueError(f"--resume: {mp} is missing, so the settings of {target} "
+                                     "cannot be checked; use another --out or drop --resume")
+                old = _read_meta(mp)
+                old.setdefault("backend", "numpy")     # files from before backends were numpy
+                if old != json.loads(meta):
+                    raise ValueError(f"--resume: {target} was written with different settings"
+                                     f" (see {mp}); use another --out or drop --resume")
+                writer = CsvAppender(target, columns)   # checks the header, drops a partial line
+                rows = load_sweep_csv(target)
+                kept = _unique_rows(rows)
+                dropped = len(rows) - len(kept)
+                if dropped:
+                    # rewrite the file without the repeats (atomically), so that they are
+                    # gone for good and not dropped again on every resume
+                    _rewrite_csv(target, columns, _sort_rows(kept))
+            else:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                partial.unlink(missing_ok=True)
+                _meta_path(partial).unlink(missing_ok=True)
+                if target == out:
+                    out.unlink(missing_ok=True)
+                writer = CsvAppender(target, columns)
+            atomic_write_text(_meta_path(target), meta + "\n")
+        done = {(r["controller"], r["run"]) for r in kept}
+        wanted = set(indices.tolist())
+        kept = [r for r in kept if r["run"] in wanted and r["controller"] in spec.controllers]
+        tasks = []
+        for name in spec.controllers:
+            missing = [i for i in indices.tolist() if (name, i) not in done]
+            for chunk in chunk_runs(missing, spec.chunk_size):
+                tasks.append((spec, name, chunk))
+        new_rows: list[dict] = []
 
-    def on_result(_i: int, rows: list[dict]) -> None:
-        if writer is not None:
-            writer.append(rows)
-        new_rows.extend(rows)
+        def on_result(_i: int, rows: list[dict]) -> None:
+            if writer is not None:
+                writer.append(rows)
+            new_rows.extend(rows)
 
-    sizes = [len(t[2]) for t in tasks]
-    if tasks:
-        run_chunks(run_fn, tasks, executor, on_result, retries=retries, progress=progress,
-                   sizes=sizes)
+        sizes = [len(t[2]) for t in tasks]
+        if tasks:
+            try:
+                run_chunks(run_fn, tasks, executor, on_result, retries=retries,
+                           progress=progress, sizes=sizes)
+            except KeyboardInterrupt as exc:
+                if target is None or isinstance(exc, SweepInterrupted):
+                    raise
+                where = (f"{target} (a --resume continues it; {out} is unchanged until it "
+                         "completes)" if target != out else f"{out} (--resume continues it)")
+                raise SweepInterrupted(f"{len(new_rows)} new rows kept in {where}") from None
+        if target is not None and target != out:
+            # the replacement is complete: results first, then their settings (a kill in
+            # between leaves new rows with old settings, which --resume refuses)
+            import os
+
+            os.replace(target, out)
+            os.replace(_meta_path(target), _meta_path(out))
     rows = _sort_rows(kept + [dict(r) for r in new_rows])
-    return SweepResult(rows=rows, spec=spec, computed=len(new_rows), path=out)
+    return SweepResult(rows=rows, spec=spec, computed=len(new_rows), path=out,
+                       dropped_duplicates=dropped)
+
+
+def _rewrite_csv(path: Path, columns: Sequence[str], rows: list[dict]) -> None:
+    import csv
+    import io
+
+    from .executors import format_value
+
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(columns)
+    for r in rows:
+        w.writerow([format_value(r[c]) for c in columns])
+    atomic_write_text(path, buf.getvalue())
 
 
 def _unique_rows(rows: list[dict]) -> list[dict]:

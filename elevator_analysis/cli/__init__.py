@@ -7,7 +7,9 @@ no analysis logic of its own: it calls the library.
 
 Every error a user can provoke (``ValueError``, :class:`~elevator_analysis.errors.
 ElevatorAnalysisError`, a missing file, a bad argument) is printed as one line on stderr and
-the process exits with status 2; Ctrl-C exits with status 130.
+the process exits with status 2; Ctrl-C exits with status 130 and SIGTERM, handled the same
+way (finished work kept, one line), with status 143. A closed stdout pipe (``| head``) ends
+the command quietly with status 141.
 """
 
 from __future__ import annotations
@@ -90,7 +92,8 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        Exit status: 0 on success, 2 on a user error, 130 on Ctrl-C.
+        Exit status: 0 on success, 2 on a user error, 130 on Ctrl-C, 143 on SIGTERM, 141
+        when stdout's reader has gone (a closed pipe).
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -99,15 +102,62 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     prog = "elevator-analysis"
     try:
-        with _backend(getattr(args, "backend", None)):
+        with _terminate_as_interrupt(), _backend(getattr(args, "backend", None)):
             return int(args.func(args) or 0)
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        terminated = isinstance(exc, Terminated) or isinstance(exc.__context__, Terminated)
+        what = "terminated (SIGTERM)" if terminated else "interrupted"
+        detail = " ".join(str(exc).split())
+        if detail and not isinstance(exc, Terminated):
+            what += f"; {detail}"
+        print(f"{prog}: {what}", file=sys.stderr)
+        return 143 if terminated else 130
+    except BrokenPipeError:
+        _quiet_closed_stdout()
+        return 141
     except (ValueError, ElevatorAnalysisError, CliError, OSError) as exc:
         msg = " ".join(str(exc).split()) or type(exc).__name__
         print(f"{prog}: error: {msg}", file=sys.stderr)
         return 2
+    finally:
+        try:
+            sys.stdout.flush()
+        except BrokenPipeError:       # ``| head`` closed the pipe: end quietly
+            _quiet_closed_stdout()
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that it unwinds like Ctrl-C (exit 143)."""
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """Handle SIGTERM like Ctrl-C while a command runs: finished work is kept, one line is
+    printed and the exit status is 143. Restored afterwards (``main`` may run in-process)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise Terminated()
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+def _quiet_closed_stdout() -> None:
+    """Point stdout at /dev/null after its reader went away, so that the interpreter's own
+    flush at exit does not print a second BrokenPipeError."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

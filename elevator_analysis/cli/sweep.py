@@ -133,6 +133,9 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
                     resume=args.resume, retries=args.retries, timeout=args.timeout,
                     progress=not args.quiet)
     summary = res.summary()
+    if res.dropped_duplicates:
+        progress(f"--resume: dropped {res.dropped_duplicates} duplicate (controller, run) "
+                 f"row(s) from {args.out}")
     if not args.quiet:
         progress(f"{res.computed} rows computed, {len(res.rows) - res.computed} kept; "
                  f"written to {args.out}")
