@@ -58,7 +58,56 @@ __all__ = [
     "CsvAppender",
     "read_csv_rows",
     "format_value",
+    "die_with_parent",
 ]
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """Make this (worker) process end when the process ``parent_pid`` ends.
+
+    A pool initializer: on Linux the kernel sends ``SIGKILL`` to this process when its
+    parent dies (``prctl(PR_SET_PDEATHSIG)``), so workers never outlive a killed sweep or
+    report (re-parented to PID 1, holding its stdout open). Elsewhere a daemon thread polls
+    the parent every 0.5 s. If the parent is already gone, this process exits at once.
+
+    Notes
+    -----
+    Linux ties the signal to the *thread* that started the worker; the pools here start
+    their workers from the main thread, which lives as long as the process.
+
+    Examples
+    --------
+    >>> import concurrent.futures as cf, os
+    >>> with cf.ProcessPoolExecutor(1, initializer=die_with_parent,
+    ...                             initargs=(os.getpid(),)) as ex:     # doctest: +SKIP
+    ...     ex.submit(abs, -1).result()
+    1
+    """
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            pr_set_pdeathsig = 1
+            libc.prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):   # pragma: no cover - no prctl: poll instead
+            _watch_parent(parent_pid)
+    else:                                    # pragma: no cover - not Linux
+        _watch_parent(parent_pid)
+    if os.getppid() != parent_pid:           # the parent died before the signal was armed
+        os._exit(1)
+
+
+def _watch_parent(parent_pid: int) -> None:
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
 
 
 class ChunkFailedError(ElevatorAnalysisError, RuntimeError):
@@ -99,6 +148,8 @@ class SerialExecutor(cf.Executor):
 class RestartingProcessPool(cf.Executor):
     """A :class:`~concurrent.futures.ProcessPoolExecutor` that replaces itself when broken.
 
+    Its workers die with this process (:func:`die_with_parent`).
+
     If a worker process dies (killed, out of memory, a crash in native code) the pool is
     *broken*: its pending futures fail with ``BrokenProcessPool`` and it refuses new work.
     :func:`run_chunks` then retries those chunks; this wrapper's :meth:`submit` starts a
@@ -112,8 +163,13 @@ class RestartingProcessPool(cf.Executor):
 
     def __init__(self, max_workers: int):
         self.max_workers = int(max_workers)
-        self._pool = cf.ProcessPoolExecutor(max_workers=self.max_workers)
+        self._pool = self._new_pool()
         self.restarts = 0
+
+    def _new_pool(self) -> cf.ProcessPoolExecutor:
+        # workers die with this process (a SIGKILLed sweep leaves no worker behind)
+        return cf.ProcessPoolExecutor(max_workers=self.max_workers,
+                                      initializer=die_with_parent, initargs=(os.getpid(),))
 
     def submit(self, fn, /, *args, **kwargs) -> cf.Future:  # noqa: D102
         from concurrent.futures.process import BrokenProcessPool
@@ -122,7 +178,7 @@ class RestartingProcessPool(cf.Executor):
             return self._pool.submit(fn, *args, **kwargs)
         except BrokenProcessPool:
             self._pool.shutdown(wait=False, cancel_futures=True)
-            self._pool = cf.ProcessPoolExecutor(max_workers=self.max_workers)
+            self._pool = self._new_pool()
             self.restarts += 1
             return self._pool.submit(fn, *args, **kwargs)
 

@@ -10,6 +10,9 @@ import contextlib
 import functools
 import json
 import os
+import signal
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -168,3 +171,141 @@ def test_item16_bad_csv_value_names_the_file_line_and_column(tmp_path):
     out.write_text("".join(lines))
     with pytest.raises(ValueError, match=r"s\.csv: line 4: column 'rmse' holds 'oops'"):
         run_sweep(4, SPEC, run_fn=fake_run, workers=1, out=out, resume=True)
+
+
+# ============================================================ item 1: atomic report
+def _snapshot(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def _fake_old_report(folder: Path) -> dict[str, bytes]:
+    """An earlier report, by hand: the pages plus a figure and a table no new run makes."""
+    (folder / "figures").mkdir(parents=True)
+    (folder / "tables").mkdir()
+    (folder / "index.html").write_text("<html>old run</html>")
+    (folder / "report.md").write_text("# old run\n")
+    (folder / "metrics.json").write_text('{"meta": {"run": "old"}}')
+    (folder / "figures" / "stale_bode.png").write_bytes(b"old png")
+    (folder / "tables" / "stale.csv").write_text("a,b\n1,2\n")
+    return _snapshot(folder)
+
+
+def _stages(folder: Path) -> list[Path]:
+    return list(folder.parent.glob(f".{folder.name}.building-*"))
+
+
+def _start_report(out: Path, *extra: str) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "elevator_analysis", "report", "--quick", "--out", str(out),
+           *extra]
+    return subprocess.Popen(cmd, cwd=out.parent, env=_env(), start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_figures_in_stage(proc: subprocess.Popen, out: Path, timeout: float = 120) -> bool:
+    """Wait until the running report has written figures into its staging folder (the
+    moment that used to mix two runs); False if it finished first."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if any(list((s / "figures").glob("*.png")) for s in _stages(out)):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_item1_and_4_interrupted_report_leaves_the_old_one_whole_and_no_stage(tmp_path, sig):
+    out = tmp_path / "R"
+    before = _fake_old_report(out)
+    proc = _start_report(out, "--section", "model", "--section", "profiles")
+    try:
+        started = _wait_for_figures_in_stage(proc, out)
+        if started:
+            os.killpg(proc.pid, sig) if sig == signal.SIGINT else os.kill(proc.pid, sig)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    if not started:
+        pytest.skip("the report finished before it could be interrupted")
+    assert proc.returncode == (130 if sig == signal.SIGINT else 143), err
+    assert _snapshot(out) == before                       # the old report, untouched
+    assert _stages(out) == []                             # nothing left behind
+    last = [x for x in err.splitlines() if x.strip()][-1]
+    assert last.startswith("elevator-analysis: ") and "Traceback" not in err
+    assert ("terminated" if sig == signal.SIGTERM else "interrupted") in last
+
+
+def test_item1_and_4_sigkilled_report_keeps_the_old_one_and_leaves_no_process(tmp_path,
+                                                                              capsys):
+    out = tmp_path / "R"
+    before = _fake_old_report(out)
+    proc = _start_report(out, "--section", "model", "--section", "profiles")
+    try:
+        started = _wait_for_figures_in_stage(proc, out)
+        kids = _descendants(proc.pid)
+        if started:
+            os.kill(proc.pid, signal.SIGKILL)
+        proc.communicate(timeout=60)
+        deadline = time.monotonic() + 5                   # item 4: no survivor within 5 s
+        while time.monotonic() < deadline and any(_alive(k) for k in kids):
+            time.sleep(0.1)
+        survivors = [k for k in kids if _alive(k)]
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    if not started:
+        pytest.skip("the report finished before it could be killed")
+    assert kids, "the report had no worker processes to check"
+    assert survivors == []
+    assert _snapshot(out) == before
+    # a later run replaces the old report as a whole: no stale files, no leftover stage
+    assert main(["report", "--quick", "--section", "model", "--section", "model",
+                 "--out", str(out)]) == 0
+    capsys.readouterr()
+    files = _snapshot(out)
+    assert "figures/stale_bode.png" not in files and "tables/stale.csv" not in files
+    assert b"old run" not in files["index.html"]
+    assert json.loads(files["metrics.json"])["model"]          # the new section is there
+    assert _stages(out) == []
+
+
+@pytest.mark.parametrize("setup, match", [
+    ("file", "is a file"), ("foreign", "holds no report"), ("cwd", "working directory")])
+def test_item1_report_refuses_a_folder_it_must_not_replace(tmp_path, capsys, monkeypatch,
+                                                           setup, match):
+    out = tmp_path / "R"
+    if setup == "file":
+        out.write_text("not a folder")
+    elif setup == "foreign":
+        out.mkdir()
+        (out / "thesis.tex").write_text("precious")
+    else:
+        out.mkdir()
+        monkeypatch.chdir(out)
+        out = Path(".")
+    t0 = time.perf_counter()
+    line = _one_line_error(capsys, ["report", "--quick", "--section", "model", "--out",
+                                    str(out)])
+    assert match in line
+    assert time.perf_counter() - t0 < 30   # refused before the computation (loose bound)
+    if setup == "foreign":
+        assert (tmp_path / "R" / "thesis.tex").read_text() == "precious"
+
+
+def test_item16_unwritable_report_folder_is_refused_before_the_computation(tmp_path, capsys):
+    blocker = tmp_path / "plain_file"
+    blocker.write_text("x")                   # a folder that cannot be created (even as root)
+    t0 = time.perf_counter()
+    line = _one_line_error(capsys, ["report", "--quick", "--out", str(blocker / "R")])
+    assert "plain_file" in line and ".building" not in line
+    assert time.perf_counter() - t0 < 30      # before the ~15 s computation (loose bound)
+    if os.geteuid() != 0:
+        parent = tmp_path / "ro"
+        parent.mkdir()
+        parent.chmod(0o500)
+        try:
+            line = _one_line_error(capsys, ["report", "--quick", "--out", str(parent / "R")])
+            assert "not writable" in line and ".building" not in line
+        finally:
+            parent.chmod(0o700)

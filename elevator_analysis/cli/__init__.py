@@ -101,21 +101,26 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     prog = "elevator-analysis"
+    signals: list[int] = []
     try:
-        with _terminate_as_interrupt(), _backend(getattr(args, "backend", None)):
+        with _signals_as_interrupt(signals), _backend(getattr(args, "backend", None)):
             return int(args.func(args) or 0)
-    except KeyboardInterrupt as exc:
-        terminated = isinstance(exc, Terminated) or isinstance(exc.__context__, Terminated)
-        what = "terminated (SIGTERM)" if terminated else "interrupted"
-        detail = " ".join(str(exc).split())
-        if detail and not isinstance(exc, Terminated):
-            what += f"; {detail}"
-        print(f"{prog}: {what}", file=sys.stderr)
-        return 143 if terminated else 130
     except BrokenPipeError:
         _quiet_closed_stdout()
         return 141
-    except (ValueError, ElevatorAnalysisError, CliError, OSError) as exc:
+    except (KeyboardInterrupt, ValueError, ElevatorAnalysisError, CliError, OSError) as exc:
+        if isinstance(exc, KeyboardInterrupt) or signals:
+            # an interrupt that a native solver turned into its own failure (CasADi reports
+            # a KeyboardInterrupt as an IPOPT error) is still the interrupt
+            import signal
+
+            terminated = signal.SIGTERM in signals
+            what = "terminated (SIGTERM)" if terminated else "interrupted"
+            detail = " ".join(str(exc).split())
+            if detail and isinstance(exc, KeyboardInterrupt):
+                what += f"; {detail}"
+            print(f"{prog}: {what}", file=sys.stderr)
+            return 143 if terminated else 130
         msg = " ".join(str(exc).split()) or type(exc).__name__
         print(f"{prog}: error: {msg}", file=sys.stderr)
         return 2
@@ -131,9 +136,11 @@ class Terminated(KeyboardInterrupt):
 
 
 @contextlib.contextmanager
-def _terminate_as_interrupt():
-    """Handle SIGTERM like Ctrl-C while a command runs: finished work is kept, one line is
-    printed and the exit status is 143. Restored afterwards (``main`` may run in-process)."""
+def _signals_as_interrupt(received: list[int]):
+    """While a command runs, SIGINT and SIGTERM raise ``KeyboardInterrupt`` (SIGTERM as
+    :class:`Terminated`) and are recorded in ``received``: finished work is kept, one line
+    is printed, the exit status is 130 or 143. Restored afterwards (``main`` may run
+    in-process)."""
     import signal
     import threading
 
@@ -141,14 +148,23 @@ def _terminate_as_interrupt():
         yield
         return
 
-    def handler(signum, frame):
-        raise Terminated()
+    def on_int(signum, frame):
+        received.append(signum)
+        raise KeyboardInterrupt
 
-    old = signal.signal(signal.SIGTERM, handler)
+    def on_term(signum, frame):
+        received.append(signum)
+        raise Terminated
+
+    old = {}
+    for sig, handler in ((signal.SIGINT, on_int), (signal.SIGTERM, on_term)):
+        if signal.getsignal(sig) is not signal.SIG_IGN:     # keep nohup's and ``&``'s ignore
+            old[sig] = signal.signal(sig, handler)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
 
 
 def _quiet_closed_stdout() -> None:

@@ -15,7 +15,10 @@ Examples
 from __future__ import annotations
 
 import datetime as _dt
+import os
+import shutil
 import subprocess
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -141,7 +144,10 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     Parameters
     ----------
     out : str or Path
-        Output directory (created if needed).
+        Output directory: new, empty, or an earlier report, which is replaced **as a
+        whole** when the new report is complete (it is built in a sibling staging folder,
+        ``.<name>.building-<pid>-*``, removed if the build fails or is interrupted). Any
+        other non-empty folder is refused.
     quick : bool
         Reduced report.
     params : ElevatorParams, optional
@@ -149,7 +155,7 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     config : dict, optional
         Parsed configuration (see :mod:`elevator_analysis.config`).
     sections : list of str, optional
-        Section ids to build (all by default), see
+        Section ids to build (all by default; a repeated id is built once), see
         :data:`elevator_analysis.report.sections.SECTION_IDS`.
     progress : callable, optional
         Called with one message per section.
@@ -157,23 +163,60 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     Returns
     -------
     dict
-        Paths written: ``html``, ``markdown``, ``metrics``, ``figures``, ``tables``.
+        Paths written: ``html``, ``markdown``, ``metrics`` (under ``out``), ``figures``,
+        ``tables`` (relative to ``out``).
+
+    Raises
+    ------
+    ValueError
+        An unknown section, or ``out`` a file, the working directory, or a non-empty
+        folder that holds no report.
+    TypeError
+        ``params`` not an :class:`ElevatorParams` (or ``config`` not a dict).
+    OSError
+        ``out``'s folder not writable (checked before any computation).
     """
     import matplotlib
 
     matplotlib.use("Agg")
     from .sections import available_sections
 
+    if params is not None and not isinstance(params, ElevatorParams):
+        raise TypeError(f"params must be an ElevatorParams or None, got "
+                        f"{type(params).__name__}")
+    if config is not None and not isinstance(config, dict):
+        raise TypeError(f"config must be a dict (see load_config) or None, got "
+                        f"{type(config).__name__}")
+    if sections is not None and (isinstance(sections, str) or not all(
+            isinstance(s, str) for s in sections)):
+        raise TypeError(f"sections must be a list of section ids, got {sections!r}")
     progress = progress or (lambda message: None)
     ctx = ReportContext(params=params or ElevatorParams(), quick=quick, config=config or {},
                         progress=progress)
     builders = available_sections()
-    wanted = list(builders) if sections is None else sections
+    # a repeated section is built once (``--section model --section model``)
+    wanted = list(builders) if sections is None else list(dict.fromkeys(sections))
     unknown = [s for s in wanted if s not in builders]
     if unknown:
         raise ValueError(f"unknown report section(s) {unknown}; choose from {list(builders)}")
+    if not wanted:
+        raise ValueError(f"no report section given; choose from {list(builders)}")
+    out = Path(out)
+    final = _check_target(out)
+    stage = _staging_dir(final, out)
+    try:
+        paths = _build_into(stage, wanted, builders, ctx, quick, progress)
+        _swap_in(stage, final)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    return dict(paths, html=str(out / "index.html"), markdown=str(out / "report.md"),
+                metrics=str(out / "metrics.json"))
+
+
+def _build_into(stage: Path, wanted, builders, ctx, quick, progress) -> dict:
     built, timings = [], {}
-    writer = FigureWriter(Path(out), workers=2)
+    writer = FigureWriter(stage, workers=2)
     try:
         for i, sid in enumerate(wanted, 1):
             progress(f"[{i}/{len(wanted)}] {sid} ...")
@@ -190,6 +233,114 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
         built.append(_reproducibility_section(info, timings, quick))
         meta = dict(info, quick=quick, params=ctx.params.to_dict())
         progress("writing figures and pages ...")
-        return write_outputs(Path(out), TITLE, built, meta, writer=writer)
+        return write_outputs(stage, TITLE, built, meta, writer=writer)
     finally:
         writer.close()
+
+
+# ------------------------------------------------------------ all or nothing
+_REPORT_FILES = ("metrics.json", "index.html", "report.md")
+_STAGE_TAG = ".building-"
+
+
+def _check_target(out: Path) -> Path:
+    """The resolved report directory, checked before any computation.
+
+    A report replaces ``out`` as a whole, so ``out`` must be new, empty, or an earlier
+    report (it holds ``metrics.json``, ``index.html`` or ``report.md``): any other folder is
+    refused rather than deleted. Its parent must be writable.
+    """
+    final = out.resolve()
+    if final.exists() and not final.is_dir():
+        raise ValueError(f"report folder {out} is a file; give a folder")
+    cwd = Path.cwd().resolve()
+    if final == cwd or final in cwd.parents or final.parent == final:
+        raise ValueError(f"report folder {out} is the working directory or holds it; a "
+                         "report replaces its folder as a whole, so give a sub-folder such "
+                         "as reports/")
+    if final.is_dir():
+        entries = list(final.iterdir())
+        if entries and not any((final / f).is_file() for f in _REPORT_FILES):
+            raise ValueError(f"report folder {out} is not empty and holds no report "
+                             f"({', '.join(_REPORT_FILES)}); a report replaces its folder as "
+                             "a whole, so choose a new or empty folder")
+    parent = final.parent
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot create the folder of the report {out}: "
+                                 f"{exc.strerror}", str(parent)) from None
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise PermissionError(f"cannot write the report {out}: its folder {parent} is not "
+                              "writable")
+    return final
+
+
+def _staging_dir(final: Path, out: Path) -> Path:
+    """A new sibling of ``final`` the report is built in (``.<name>.building-<pid>-*``);
+    leftovers of builds whose process is gone (a SIGKILL) are removed first."""
+    prefix = f".{final.name}{_STAGE_TAG}"
+    for old in final.parent.glob(prefix + "*"):
+        pid = old.name[len(prefix):].split("-", 1)[0]
+        if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
+            shutil.rmtree(old, ignore_errors=True)
+    try:
+        stage = Path(tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}-", dir=final.parent))
+    except OSError as exc:
+        raise OSError(exc.errno, f"cannot write the report {out}: {exc.strerror}",
+                      str(final.parent)) from None
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(stage, 0o777 & ~umask)     # mkdtemp makes it 0700; a report is a plain folder
+    return stage
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _rename_exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically (Linux ``renameat2(RENAME_EXCHANGE)``); False if unsupported."""
+    import ctypes
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    renameat2.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                          ctypes.c_uint]
+    if renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange) == 0:
+        return True
+    return False          # e.g. EINVAL on a file system without exchange: fall back
+
+
+def _swap_in(stage: Path, final: Path) -> None:
+    """Put the finished report ``stage`` at ``final``, removing any earlier report there.
+
+    With an earlier report the two folders are exchanged in one step where the system
+    allows it, so ``final`` is at every instant either the whole old or the whole new
+    report; elsewhere the old one is moved aside first (a kill in between leaves the new
+    report in its staging folder and the old one aside, both whole).
+    """
+    if not final.exists():
+        os.rename(stage, final)
+        return
+    if _rename_exchange(stage, final):
+        shutil.rmtree(stage, ignore_errors=True)          # now the old report
+        return
+    aside = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=final.parent))
+    os.rename(final, aside / "report")
+    os.rename(stage, final)
+    shutil.rmtree(aside, ignore_errors=True)
+

@@ -50,6 +50,57 @@ def write_figure(fig, out_dir: Path, name: str) -> list[str]:
     return paths
 
 
+def _main_module_is_guarded() -> bool:
+    """Whether ``spawn`` workers may re-import the main module without re-running this call.
+
+    A ``spawn`` worker imports the main script again (as ``__mp_main__``); a script that
+    calls :func:`~elevator_analysis.report.build_report` at top level, outside an
+    ``if __name__ == "__main__":`` block, would run the report again in every worker. The
+    main module's own frame on the current stack tells where the script is: if its current
+    line is inside such a block (or there is no main script: an interactive session,
+    ``python -c``), workers are safe.
+    """
+    import ast
+    import sys
+
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if main is None or not path:
+        return True                       # nothing for a worker to re-run
+    spec_name = getattr(getattr(main, "__spec__", None), "name", None) or ""
+    if spec_name == "__main__" or spec_name.endswith(".__main__"):
+        return True                       # ``python -m package``: spawn does not re-run it
+    frame = sys._getframe(1)
+    while frame is not None and not (frame.f_globals is vars(main)
+                                     and frame.f_code.co_name == "<module>"):
+        frame = frame.f_back
+    if frame is None:
+        return True                       # the script's top level has finished
+    try:
+        with open(path, encoding="utf-8") as fh:
+            tree = ast.parse(fh.read(), path)
+    except (OSError, SyntaxError, UnicodeDecodeError, ValueError):
+        return False
+    line = frame.f_lineno
+    for node in tree.body:
+        if isinstance(node, ast.If) and _is_main_guard(node.test) and \
+                node.lineno <= line <= (node.end_lineno or node.lineno):
+            return True
+    return False
+
+
+def _is_main_guard(test: object) -> bool:
+    import ast
+
+    if not (isinstance(test, ast.Compare) and len(test.ops) == 1
+            and isinstance(test.ops[0], ast.Eq)):
+        return False
+    sides = [test.left, test.comparators[0]]
+    names = [s for s in sides if isinstance(s, ast.Name) and s.id == "__name__"]
+    consts = [s for s in sides if isinstance(s, ast.Constant) and s.value == "__main__"]
+    return bool(names and consts)
+
+
 def _save_pickled(blob: bytes, out_dir: str, name: str) -> list[str]:
     """Worker side of :class:`FigureWriter`: unpickle a figure and write it."""
     import pickle
@@ -65,7 +116,10 @@ class FigureWriter:
 
     Rendering PNG and SVG takes most of a quick report's time, and it is independent of
     the analysis, so figures are pickled and saved by a small process pool as soon as their
-    section is built. If no pool can be started, figures are written in this process.
+    section is built. The workers die with this process
+    (:func:`~elevator_analysis.executors.die_with_parent`). If no pool can be started, or if
+    the script running this has no ``if __name__ == "__main__":`` guard around the call
+    (a ``spawn`` worker would re-run the whole script), figures are written in this process.
 
     Parameters
     ----------
@@ -81,12 +135,17 @@ class FigureWriter:
         """Figure name -> relative PNG path, for every figure submitted."""
         self._futures: list = []
         self._pool = None
-        if workers > 0:
+        if workers > 0 and _main_module_is_guarded():
             try:
                 import multiprocessing as mp
+                import os
                 from concurrent.futures import ProcessPoolExecutor
 
-                self._pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"))
+                from ..executors import die_with_parent
+
+                self._pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"),
+                                                 initializer=die_with_parent,
+                                                 initargs=(os.getpid(),))
             except (OSError, ValueError, ImportError):  # pragma: no cover - restricted hosts
                 self._pool = None
 
