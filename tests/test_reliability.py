@@ -13,6 +13,7 @@ import os
 import signal
 import subprocess
 import sys
+import textwrap
 import time
 from pathlib import Path
 
@@ -309,3 +310,95 @@ def test_item16_unwritable_report_folder_is_refused_before_the_computation(tmp_p
             assert "not writable" in line and ".building" not in line
         finally:
             parent.chmod(0o700)
+
+
+# ============================================================ item 4: sweep workers
+def _start_sweep(out: Path, *extra: str) -> subprocess.Popen:
+    cmd = [sys.executable, "-m", "elevator_analysis", "sweep", "--runs", "400",
+           "--chunk-size", "10", "--workers", "2", "--controller", "pismc", "--duration", "2",
+           "--h", "0.002", "--out", str(out), "--quiet", *extra]
+    return subprocess.Popen(cmd, env=_env(), start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+def _wait_for_rows(proc, out: Path, timeout: float = 120) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline and proc.poll() is None:
+        if out.exists() and sum(1 for _ in out.open()) > 1:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_item4_sigkilled_sweep_leaves_no_worker_within_5_s(tmp_path):
+    out = tmp_path / "s.csv"
+    proc = _start_sweep(out)
+    try:
+        started = _wait_for_rows(proc, out)
+        kids = _descendants(proc.pid)
+        if started:
+            os.kill(proc.pid, signal.SIGKILL)            # the parent only, as the OOM killer
+        proc.communicate(timeout=60)
+        deadline = time.monotonic() + 5
+        while time.monotonic() < deadline and any(_alive(k) for k in kids):
+            time.sleep(0.1)
+        survivors = [k for k in kids if _alive(k)]
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    if not started:
+        pytest.skip("the sweep finished before it could be killed")
+    assert len(kids) >= 2, "expected the two worker processes"
+    assert survivors == []
+
+
+def test_item4_sigterm_keeps_finished_chunks_one_line_exit_143(tmp_path):
+    out = tmp_path / "s.csv"
+    proc = _start_sweep(out)
+    try:
+        started = _wait_for_rows(proc, out)
+        kids = _descendants(proc.pid)
+        if started:
+            os.kill(proc.pid, signal.SIGTERM)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    if not started:
+        pytest.skip("the sweep finished before it could be terminated")
+    assert proc.returncode == 143
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert len(lines) == 1 and "terminated" in lines[0] and "--resume" in lines[0], err
+    rows = load_sweep_csv(out)
+    assert rows and len(rows) % 10 == 0                  # whole chunks, kept
+    assert not any(_alive(k) for k in kids)
+
+
+# ============================================================ item 8: no main guard
+def test_item8_build_report_in_a_script_without_a_main_guard_works_as_written(tmp_path):
+    script = tmp_path / "make_report.py"
+    marker = tmp_path / "runs.txt"
+    script.write_text(textwrap.dedent(f"""
+        import elevator_analysis as ea
+        with open({str(marker)!r}, "a") as fh:
+            fh.write("ran\\n")
+        paths = ea.build_report({str(tmp_path / "R")!r}, quick=True, sections=["model"])
+        print(paths["html"])
+    """))
+    res = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=_env(),
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert marker.read_text() == "ran\n"                 # the script ran once, not per worker
+    assert (tmp_path / "R" / "index.html").is_file()
+    assert list((tmp_path / "R" / "figures").glob("*.svg"))
+
+
+def test_item8_guard_detection():
+    import ast
+
+    from elevator_analysis.report.render import _is_main_guard
+
+    assert _is_main_guard(ast.parse('__name__ == "__main__"', mode="eval").body)
+    assert _is_main_guard(ast.parse("'__main__' == __name__", mode="eval").body)
+    assert not _is_main_guard(ast.parse('__name__ != "__main__"', mode="eval").body)
+    assert not _is_main_guard(ast.parse("True", mode="eval").body)
