@@ -351,13 +351,50 @@ def _dask_client(scheduler: str, workers: int | None, timeout: float):
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                processes=True, dashboard_address=None)
         return Client(cluster), cluster
-    try:
-        client = Client(scheduler, timeout=f"{timeout}s")
-    except (OSError, TimeoutError) as exc:
-        raise ElevatorAnalysisError(
-            f"cannot reach the Dask scheduler at {scheduler} within {timeout:g} s "
-            f"({type(exc).__name__})") from None
-    return client, None
+    return _connect_within(Client, scheduler, timeout), None
+
+
+def _connect_within(client_cls, scheduler: str, timeout: float):
+    """``client_cls(scheduler)`` with the *whole* attempt bounded by ``timeout`` seconds.
+
+    Dask's own ``timeout`` covers the TCP connection, not a peer that accepts it and then
+    speaks another protocol (an HTTP server, a proxy), which can hang or fail deep inside
+    the handshake. The attempt runs in a daemon thread; past the deadline it is abandoned
+    (and a client it makes later is closed), and any failure is one
+    :class:`ElevatorAnalysisError`.
+    """
+    box: dict = {}
+    lock = threading.Lock()
+
+    def attempt() -> None:
+        try:
+            # Dask's own limit a little inside ours, so that its reason can be reported
+            client = client_cls(scheduler, timeout=f"{0.8 * timeout}s")
+        except BaseException as exc:  # noqa: BLE001 - reported in the calling thread
+            box["error"] = exc
+            return
+        with lock:
+            if box.get("abandoned"):
+                with contextlib.suppress(Exception):
+                    client.close()
+                return
+            box["client"] = client
+
+    thread = threading.Thread(target=attempt, name="dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout)
+    with lock:
+        if "client" in box:
+            return box["client"]
+        box["abandoned"] = True
+    exc = box.get("error")
+    if exc is None:
+        why = "no answer a Dask scheduler would give"
+    else:
+        why = " ".join(f"{type(exc).__name__}: {exc}".split())[:200]
+    raise ElevatorAnalysisError(
+        f"cannot reach the Dask scheduler at {scheduler} within {timeout:g} s ({why}); "
+        "check the address (tcp://host:8786) or raise --timeout")
 
 
 @contextlib.contextmanager

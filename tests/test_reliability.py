@@ -402,3 +402,28 @@ def test_item8_guard_detection():
     assert _is_main_guard(ast.parse("'__main__' == __name__", mode="eval").body)
     assert not _is_main_guard(ast.parse('__name__ != "__main__"', mode="eval").body)
     assert not _is_main_guard(ast.parse("True", mode="eval").body)
+
+
+# ============================================================ item 6: not a Dask scheduler
+def test_item6_a_server_that_is_not_dask_is_one_line_within_the_timeout(capsys, tmp_path):
+    pytest.importorskip("dask.distributed")
+    import http.server
+    import threading
+
+    srv = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.BaseHTTPRequestHandler)
+    threading.Thread(target=srv.serve_forever, daemon=True).start()
+    argv = ["sweep", "--runs", "4", "--scheduler", f"tcp://127.0.0.1:{srv.server_address[1]}",
+            "--timeout", "1", "--out", str(tmp_path / "d.csv"), "--quiet"]
+    result: dict = {}
+    t = threading.Thread(target=lambda: result.update(code=main(argv)), daemon=True)
+    try:
+        t.start()
+        t.join(60)            # it used to hang for minutes; 60 s is far beyond 1 s + start-up
+    finally:
+        srv.shutdown()
+    assert not t.is_alive(), "the connection attempt ignored --timeout"
+    err = capsys.readouterr().err
+    lines = [x for x in err.splitlines() if x.strip() and "HTTP" not in x and '" 400' not in x]
+    assert result["code"] == 2 and "Traceback" not in err
+    assert len(lines) == 1 and "Dask scheduler" in lines[0], err
+    assert not (tmp_path / "d.csv").exists()
