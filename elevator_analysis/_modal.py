@@ -164,7 +164,11 @@ def modal_table(params: ElevatorParams | None = None, car_position: float = 0.0,
     >>> [m.name for m in modes]
     ['rigid body', 'friction', 'car-side rope', 'counterweight-side rope']
     """
-    params = params or ElevatorParams()
+    if params is None:
+        params = ElevatorParams()
+    elif not isinstance(params, ElevatorParams):
+        raise TypeError(f"params must be an ElevatorParams or None, got "
+                        f"{type(params).__name__}")
     sys = linear_model(params, car_position, model)
     with np.errstate(invalid="ignore", divide="ignore"):   # ζ = 0/0 at the rigid-body pole
         wn, zeta, poles = control.damp(sys, doprint=False)

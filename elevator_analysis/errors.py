@@ -102,6 +102,8 @@ def check_range(
     if low is None:
         lo_b = "("
     rng = f"{lo_b}{lo_s}, {hi_s}{hi_b}"
+    if isinstance(value, bool) or type(value).__name__ == "bool_":
+        raise ValueError(f"{name} must be a number in {rng} {unit}, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):

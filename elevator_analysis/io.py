@@ -8,7 +8,61 @@ import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
-__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_path"]
+__all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_path", "check_output_file",
+           "check_output_dir"]
+
+
+def _nearest_existing(path: Path) -> Path:
+    p = path
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def check_output_dir(path: str | os.PathLike, what: str = "output folder") -> Path:
+    """Check, before any computation, that files can be written into the folder ``path``.
+
+    The folder need not exist yet; its nearest existing ancestor must be a writable folder.
+
+    Raises
+    ------
+    OSError
+        Naming ``what`` and the path: a file in the way, or a folder not writable.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> check_output_dir(tempfile.mkdtemp()).is_dir()
+    True
+    """
+    target = Path(path)
+    base = _nearest_existing(target)
+    if not base.is_dir():
+        raise NotADirectoryError(f"{what} {target}: {base} is a file, not a folder")
+    if not os.access(base, os.W_OK | os.X_OK):
+        raise PermissionError(f"{what} {target}: the folder {base} is not writable")
+    return base
+
+
+def check_output_file(path: str | os.PathLike, what: str = "output file") -> Path:
+    """Check, before any computation, that the file ``path`` can be written.
+
+    Raises
+    ------
+    OSError
+        ``path`` is a folder, or its folder cannot be created or written (named).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> check_output_file(pathlib.Path(tempfile.mkdtemp()) / "new" / "a.csv").name
+    'a.csv'
+    """
+    target = Path(path)
+    if target.is_dir():
+        raise IsADirectoryError(f"{what} {target} is a folder; give a file name")
+    check_output_dir(target.parent, f"{what} {target}: folder")
+    return target
 
 
 @contextlib.contextmanager
@@ -29,8 +83,13 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     'hello'
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix,
+                                   dir=target.parent)
+    except OSError as exc:
+        # name the file asked for, not the temporary one (``.a.txt.8ns1e7_l``)
+        raise type(exc)(exc.errno, f"cannot write {target}: {exc.strerror}") from None
     os.close(fd)
     tmp_path = Path(tmp)
     # mkstemp creates the file 0600; give the result the permissions a plain open() would.
@@ -39,7 +98,10 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
     os.chmod(tmp_path, 0o666 & ~umask)
     try:
         yield tmp_path
-        os.replace(tmp_path, target)
+        try:
+            os.replace(tmp_path, target)
+        except OSError as exc:
+            raise type(exc)(exc.errno, f"cannot write {target}: {exc.strerror}") from None
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             tmp_path.unlink()
@@ -47,12 +109,21 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> Path:
-    """Write ``data`` to ``path`` atomically and return the path."""
+    """Write ``data`` to ``path`` atomically and return the path.
+
+    Raises
+    ------
+    OSError
+        Naming ``path`` (never the temporary file), e.g. a full disk.
+    """
     with atomic_path(path) as tmp:
-        with open(tmp, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
+        try:
+            with open(tmp, "wb") as fh:
+                fh.write(data)
+                fh.flush()
+                os.fsync(fh.fileno())
+        except OSError as exc:
+            raise type(exc)(exc.errno, f"cannot write {path}: {exc.strerror}") from None
     return Path(path)
 
 

@@ -159,6 +159,12 @@ class Profile:
             v, a = v + a * w + 0.5 * jj * w * w, a + jj * w
         bp = np.concatenate([[0.0], np.cumsum(d)])
         motion = float(bp[-1])
+        if t_end is not None:
+            t_end = check_range("t_end", t_end, "s", 0.0, None)
+            # 1e-9 relative: an end "at arrival" computed elsewhere may differ by round-off
+            if t_end < motion * (1 - 1e-9):
+                raise ValueError(f"t_end must be at least the trip's duration {motion:.6g} s "
+                                 f"(the run cannot end before the car arrives), got {t_end:g}")
         if t_end is not None and t_end > motion * (1 + 1e-12):
             bp = np.append(bp, float(t_end))
             rows.append([v, 0.0, 0.0])
@@ -257,7 +263,12 @@ class Profile:
             ``jerk`` [m/s³].
         """
         h = check_range("h", h, "s", 0.0, None)
-        t_stop = self.t_end if t_end is None else float(t_end)
+        t_stop = self.t_end if t_end is None else check_range("t_end", t_end, "s", 0.0, None,
+                                                              low_inclusive=True)
+        if t_stop / h > MAX_PROFILE_SAMPLES:
+            raise ValueError(f"sampling {t_stop:g} s at h = {h:g} s gives {t_stop / h:.3g} "
+                             f"samples, more than {MAX_PROFILE_SAMPLES} (MAX_PROFILE_SAMPLES); "
+                             f"use h >= {t_stop / MAX_PROFILE_SAMPLES:.3g} s")
         t = np.arange(int(round(t_stop / h)) + 1) * h
         return {"t": t, "position": self.position(t), "velocity": self.velocity(t),
                 "acceleration": self.acceleration(t), "jerk": self.jerk(t)}
@@ -372,11 +383,21 @@ def paper_profile(name: str = "comfort") -> Profile:
 
 
 # ===================================================================== S-curves
+LIMIT_RANGES = {"distance": ("m", 0.0, 1e4, False), "v_max": ("m/s", 1e-3, 50.0, True),
+                "a_max": ("m/s²", 1e-3, 50.0, True), "j_max": ("m/s³", 1e-3, 500.0, True)}
+"""Accepted trip and limits, ``{name: (unit, low, high, low included)}``: a travel up to
+10 km and limits from 1e-3 to 50 m/s, 50 m/s² and 500 m/s³, far beyond any elevator
+(about 20 m/s, 1.5 m/s² for comfort). Extremes such as ``j_max = 1e300`` or
+``a_max = 1e-300`` overflow or divide by zero in the closed form and in IPOPT's scaling."""
+
+MAX_PROFILE_SAMPLES = 10_000_000
+"""Most samples :meth:`Profile.sample` returns (five arrays of 80 MB each)."""
+
+
 def _check_limits(distance, v_max, a_max, j_max):
-    return (check_range("distance", distance, "m", 0.0, None),
-            check_range("v_max", v_max, "m/s", 0.0, None),
-            check_range("a_max", a_max, "m/s²", 0.0, None),
-            check_range("j_max", j_max, "m/s³", 0.0, None))
+    values = {"distance": distance, "v_max": v_max, "a_max": a_max, "j_max": j_max}
+    return tuple(check_range(k, v, LIMIT_RANGES[k][0], LIMIT_RANGES[k][1], LIMIT_RANGES[k][2],
+                             low_inclusive=LIMIT_RANGES[k][3]) for k, v in values.items())
 
 
 def _scurve_times(D: float, V: float, A: float, J: float):
@@ -423,9 +444,10 @@ def min_time(distance: float, v_max: float, a_max: float, j_max: float) -> float
     Parameters
     ----------
     distance : float
-        Travel [m], in (0, inf).
+        Travel [m], in (0, 1e4].
     v_max, a_max, j_max : float
-        Limits [m/s], [m/s²], [m/s³], each in (0, inf).
+        Limits [m/s], [m/s²], [m/s³], in [1e-3, 50], [1e-3, 50], [1e-3, 500]
+        (:data:`LIMIT_RANGES`).
 
     Examples
     --------
@@ -452,9 +474,10 @@ def scurve(distance: float, v_max: float, a_max: float, j_max: float, *,
     Parameters
     ----------
     distance : float
-        Travel [m], in (0, inf).
+        Travel [m], in (0, 1e4].
     v_max, a_max, j_max : float
-        Speed [m/s], acceleration [m/s²] and jerk [m/s³] limits, each in (0, inf).
+        Speed [m/s], acceleration [m/s²] and jerk [m/s³] limits, in [1e-3, 50],
+        [1e-3, 50] and [1e-3, 500] (:data:`LIMIT_RANGES`).
     t_end : float, optional
         End of the run [s] (a rest segment is appended); defaults to the arrival time.
 

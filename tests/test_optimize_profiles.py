@@ -78,11 +78,14 @@ def test_problem_is_built_once():
 
 
 @pytest.mark.parametrize("kw,msg", [
-    ({"distance": -1.0}, r"distance must be in \(0, inf\) m"),
-    ({"distance": 0.0}, r"distance must be in \(0, inf\) m"),
-    ({"a_max": 0.0}, r"a_max must be in \(0, inf\) m/s²"),
-    ({"v_max": math.nan}, r"v_max must be in \(0, inf\) m/s"),
-    ({"j_max": math.inf}, r"j_max must be in \(0, inf\) m/s³"),
+    ({"distance": -1.0}, r"distance must be in \(0, 10000\] m"),
+    ({"distance": 0.0}, r"distance must be in \(0, 10000\] m"),
+    ({"a_max": 0.0}, r"a_max must be in \[0.001, 50\] m/s²"),
+    ({"v_max": math.nan}, r"v_max must be in \[0.001, 50\] m/s"),
+    ({"j_max": math.inf}, r"j_max must be in \[0.001, 500\] m/s³"),
+    ({"j_max": 1e300}, r"j_max must be in \[0.001, 500\] m/s³"),      # issue 16 item 10
+    ({"a_max": 1e-300}, r"a_max must be in \[0.001, 50\] m/s²"),
+    ({"t_end": 1.0}, r"t_end must be at least the minimum trip time"),  # issue 16 item 15
 ])
 def test_optimal_profile_bad_input(kw, msg):
     args = {"distance": 10.0, "v_max": 2.5, "a_max": 1.5, "j_max": 1.0, **kw}

@@ -230,7 +230,8 @@ def test_scurve_bad_input(arg, index, bad):
     args = [10.0, 2.5, 1.2, 1.0]
     args[index] = bad
     unit = ["m", "m/s", "m/s²", "m/s³"][index]
-    with pytest.raises(ValueError, match=rf"{arg} must be in \(0, inf\) {unit}"):
+    # the ranges of profiles.LIMIT_RANGES, e.g. "v_max must be in [0.001, 50] m/s"
+    with pytest.raises(ValueError, match=rf"{arg} must be in [\(\[][0-9.e-]+, [0-9.e+]+\] {unit}"):
         scurve(*args)
     with pytest.raises(ValueError, match=arg):
         min_time(*args)

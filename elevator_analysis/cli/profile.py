@@ -54,11 +54,19 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io import atomic_write_text
+    from ..io import atomic_write_text, check_output_file
     from ..optimize.profiles import optimal_profile
-    from ..profiles import min_time
+    from ..profiles import MAX_PROFILE_SAMPLES, min_time
 
     closed = min_time(args.distance, args.v_max, args.a_max, args.j_max)
+    # the flexible trip is a little longer than the rigid one: the check is repeated when
+    # the profile is sampled; this one refuses before the (longer) solve
+    if (closed + (2.0 if args.flexible else 0.0)) / args.h > MAX_PROFILE_SAMPLES:
+        raise ValueError(f"--h {args.h:g} s samples the {closed:.4g} s trip "
+                         f"{closed / args.h:.3g} times, more than {MAX_PROFILE_SAMPLES}; use "
+                         f"--h >= {closed / MAX_PROFILE_SAMPLES:.3g}")
+    if args.csv:
+        check_output_file(args.csv, "--csv")
     out: dict = {}
     car = None
     if args.flexible:

@@ -104,9 +104,12 @@ def _select_case(args):
 def run_simulate(args: argparse.Namespace) -> int:
     """Run ``simulate``; returns the exit code (errors are raised as ``ValueError``)."""
     from ..controllers import controller
+    from ..io import check_output_file
     from ..simulator import simulate
 
     case = _select_case(args)
+    if args.csv:
+        check_output_file(args.csv, "--csv")       # before the run, not after it
     ctrl = controller(args.controller)
     progress(f"simulating {case.name} ({case.payload:g} kg, {case.profile.name}, "
              f"h = {case.h * 1e3:g} ms, {case.duration:g} s) with {args.controller} ...")
@@ -129,9 +132,12 @@ def run_simulate(args: argparse.Namespace) -> int:
 def run_compare(args: argparse.Namespace) -> int:
     """Run ``compare``; returns the exit code."""
     from ..cases import paper_cases
+    from ..io import check_output_dir
     from ..simulator import compare, comparison_rows, reductions
 
     cases = paper_cases(h=args.h) if args.h is not None else paper_cases()
+    if args.csv_dir:
+        check_output_dir(args.csv_dir, "--csv-dir")
     progress(f"simulating 4 cases x 3 controllers at h = {cases[1].h * 1e3:g} ms ...")
     res = compare(cases)
     rows = comparison_rows(res)

@@ -114,9 +114,11 @@ def _fmt(x: float) -> str:
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:
     from ..distributions import Uncertainty
+    from ..io import check_output_file
     from ..sweep import SweepSpec, check_controllers, run_sweep
 
     controllers = check_controllers(args.controllers)
+    check_output_file(args.out, "--out")
     uncertainty = Uncertainty().with_overrides(_parse_dists(args.dist))
     gains = {}
     if args.gains:
@@ -156,10 +158,12 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
 
 
 def run_tune_cmd(args: argparse.Namespace) -> int:
+    from ..io import check_output_file
     from ..sweep import check_controllers
     from ..tuning import save_tuned_gains, tune
 
     controllers = check_controllers(args.controllers)
+    check_output_file(args.out, "--out")             # before the tuning, not after it
     results = {}
     for name in controllers:
         if not args.quiet:

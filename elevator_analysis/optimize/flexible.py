@@ -353,6 +353,11 @@ def car_response(profile: Profile, params: ElevatorParams | None = None, *,
     params = params or ElevatorParams()
     h = check_range("h", h, "s", 0.0, 0.01)
     T = profile.duration
+    from ..profiles import MAX_PROFILE_SAMPLES
+
+    if (T + float(dwell)) / h > MAX_PROFILE_SAMPLES:
+        raise ValueError(f"h = {h:g} s samples the {T + float(dwell):.4g} s response more than "
+                         f"{MAX_PROFILE_SAMPLES} times (MAX_PROFILE_SAMPLES); use a larger h")
     n = int(round((T + float(dwell)) / h))
     t = np.arange(n + 1) * h
     th = np.arange(2 * n + 1) * (h / 2)

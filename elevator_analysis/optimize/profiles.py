@@ -250,15 +250,17 @@ def optimal_profile(distance: float, v_max: float = 2.5, a_max: float = 1.5,
     Parameters
     ----------
     distance : float
-        Travel [m], in (0, inf).
+        Travel [m], in (0, 1e4].
     v_max : float
-        Speed limit [m/s], in (0, inf).
+        Speed limit [m/s], in [1e-3, 50].
     a_max : float
-        Acceleration limit [m/s²] (1.5 m/s² is the passenger comfort limit, spec §3).
+        Acceleration limit [m/s²], in [1e-3, 50] (1.5 m/s² is the passenger comfort limit,
+        spec §3).
     j_max : float
-        Jerk limit [m/s³].
+        Jerk limit [m/s³], in [1e-3, 500] (see
+        :data:`elevator_analysis.profiles.LIMIT_RANGES`).
     t_end : float, optional
-        End of the run [s] (a rest segment is appended).
+        End of the run [s], at least the trip's duration (a rest segment is appended).
     verbose : bool
         Print IPOPT's log.
     flexible : bool
@@ -294,6 +296,15 @@ def optimal_profile(distance: float, v_max: float = 2.5, a_max: float = 1.5,
         return replace(res.profile, info=dict(res.profile.info, **res.to_dict()))
     if params is not None or flexible_options:
         raise ValueError("params and flexible options need flexible=True")
+    from ..profiles import _check_limits
+
+    _check_limits(distance, v_max, a_max, j_max)
+    if t_end is not None:
+        shortest = min_time(distance, v_max, a_max, j_max)
+        # refused before the solve: a run cannot end before the car can arrive
+        if check_range("t_end", t_end, "s", 0.0, None) < shortest * (1 - 1e-9):
+            raise ValueError(f"t_end must be at least the minimum trip time {shortest:.6g} s "
+                             f"for these limits, got {t_end!r}")
     return MinimumTimeProblem.cached(verbose).solve(distance, v_max, a_max, j_max, t_end=t_end)
 
 
