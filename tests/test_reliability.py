@@ -427,3 +427,271 @@ def test_item6_a_server_that_is_not_dask_is_one_line_within_the_timeout(capsys, 
     assert result["code"] == 2 and "Traceback" not in err
     assert len(lines) == 1 and "Dask scheduler" in lines[0], err
     assert not (tmp_path / "d.csv").exists()
+
+
+# ============================================================ the table of bad inputs
+# Every row: a command line a user might type, that must end with exit status 2, exactly
+# one line on stderr and no traceback, before any long computation. ``{name}`` is one of the
+# files prepared by ``bad_files``.
+BAD_INPUTS = [
+    # top level
+    ["no-such-command"], ["--no-such-flag"],
+    # modal
+    ["modal", "--payload", "-1"], ["modal", "--payload", "abc"], ["modal", "--payload", "5000"],
+    ["modal", "--payload", "nan"], ["modal", "--position", "-3"],
+    ["modal", "--position", "1e6"], ["modal", "--position", "inf"], ["modal", "--model", "foo"],
+    # optimize-profile
+    ["optimize-profile", "--distance", "0"], ["optimize-profile", "--distance", "-1"],
+    ["optimize-profile", "--distance", "abc"], ["optimize-profile", "--distance", "1e5"],
+    ["optimize-profile", "--v-max", "0"], ["optimize-profile", "--v-max", "1e3"],
+    ["optimize-profile", "--a-max", "1e-300"], ["optimize-profile", "--j-max", "1e300"],
+    ["optimize-profile", "--j-max", "inf"], ["optimize-profile", "--h", "1e-8"],
+    ["optimize-profile", "--h", "0"], ["optimize-profile", "--residual-tol", "-1"],
+    ["optimize-profile", "--intervals", "0"],
+    ["optimize-profile", "--csv", "{file}/p.csv"], ["optimize-profile", "--csv", "{dir}"],
+    # simulate
+    ["simulate", "--controller", "pismc"], ["simulate", "--case", "9", "--controller", "pismc"],
+    ["simulate", "--case", "abc", "--controller", "pismc"],
+    ["simulate", "--case", "1", "--controller", "foo"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--h", "0.05"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--h", "1e-7"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--h", "-1"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--h", "nan"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--h", "abc"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--payload", "-5"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--payload", "1e6"],
+    ["simulate", "--case", "a", "--controller", "pismc", "--cases", "{missing}"],
+    ["simulate", "--case", "a", "--controller", "pismc", "--cases", "{badutf8}"],
+    ["simulate", "--case", "a", "--controller", "pismc", "--cases", "{badtoml}"],
+    ["simulate", "--case", "nope", "--controller", "pismc", "--cases", "{goodcases}"],
+    ["simulate", "--case", "a", "--controller", "pismc", "--cases", "{dir}"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--csv", "{file}/run.csv"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--csv", "{dir}"],
+    ["simulate", "--case", "1", "--controller", "pismc", "--backend", "fortran"],
+    # compare
+    ["compare", "--h", "0.5"], ["compare", "--h", "0"], ["compare", "--h", "abc"],
+    ["compare", "--h", "1e-9"], ["compare", "--csv-dir", "{file}"],
+    ["compare", "--backend", "fortran"],
+    # bounds and fixed-time (argument checks that hold today; items 5, 11, 12 are others')
+    ["bounds", "--controller", "pismc"], ["bounds", "--d-max", "-1"],
+    ["bounds", "--d-max", "abc"], ["bounds", "--splitting", "0"],
+    ["bounds", "--theta", "-1"], ["bounds", "--lyapunov-starts", "-1"],
+    ["bounds", "--seed", "-1"], ["fixed-time", "--h", "0"], ["fixed-time", "--h", "abc"],
+    ["fixed-time", "--duration", "-1"], ["fixed-time", "--band", "0"],
+    ["fixed-time", "--points", "0"], ["fixed-time", "--points", "abc"],
+    # sweep
+    ["sweep"], ["sweep", "--runs", "0"], ["sweep", "--runs", "-1"], ["sweep", "--runs", "abc"],
+    ["sweep", "--runs", "1e12"], ["sweep", "--runs", "1000000000000"],
+    ["sweep", "--runs", "4", "--controller", "foo"], ["sweep", "--runs", "4", "--seed", "-1"],
+    ["sweep", "--runs", "4", "--workers", "0"], ["sweep", "--runs", "4", "--chunk-size", "0"],
+    ["sweep", "--runs", "4", "--chunk-size", "100000"],
+    ["sweep", "--runs", "4", "--retries", "-1"], ["sweep", "--runs", "4", "--timeout", "0"],
+    ["sweep", "--runs", "4", "--dist", "payload"], ["sweep", "--runs", "4", "--dist", "=x"],
+    ["sweep", "--runs", "4", "--dist", "payload=uniform(5)"],
+    ["sweep", "--runs", "4", "--dist", "payload=weird(1,2)"],
+    ["sweep", "--runs", "4", "--dist", "nothere=uniform(0,1)"],
+    ["sweep", "--runs", "4", "--dist", "payload=uniform(0,1e6)"],
+    ["sweep", "--runs", "4", "--profile", "foo"], ["sweep", "--runs", "4", "--duration", "0"],
+    ["sweep", "--runs", "4", "--duration", "5000"], ["sweep", "--runs", "4", "--h", "0.05"],
+    ["sweep", "--runs", "4", "--h", "1e-9"],
+    ["sweep", "--runs", "4", "--duration", "0.0015", "--h", "0.001"],
+    ["sweep", "--runs", "4", "--gains", "{missing}"],
+    ["sweep", "--runs", "4", "--gains", "{badjson}"],
+    ["sweep", "--runs", "4", "--out", "{nometa}", "--resume"],
+    ["sweep", "--runs", "4", "--out", "{dir}"], ["sweep", "--runs", "4", "--out", "{file}/s.csv"],
+    ["sweep", "--runs", "4", "--workers", "2", "--scheduler", "tcp://127.0.0.1:1"],
+    ["sweep", "--runs", "4", "--backend", "fortran"],
+    # tune
+    ["tune", "--budget", "0"], ["tune", "--budget", "abc"], ["tune", "--controller", "foo"],
+    ["tune", "--seed", "-1"], ["tune", "--out", "{dir}"], ["tune", "--out", "{file}/g.json"],
+    # report
+    ["report", "--section", "foo"], ["report", "--config", "{missing}"],
+    ["report", "--config", "{badutf8}"], ["report", "--config", "{badtoml}"],
+    ["report", "--config", "{unknownkey}"], ["report", "--config", "{hugeruns}"],
+    ["report", "--config", "{badelevator}"], ["report", "--config", "{badsection}"],
+    ["report", "--config", "{badh}"], ["report", "--config", "{dir}"],
+    ["report", "--out", "{file}"], ["report", "--out", "{dir}"], ["report", "--out", "{file}/R"],
+    ["report", "--backend", "fortran"],
+]
+
+
+@pytest.fixture(scope="module")
+def bad_files(tmp_path_factory) -> dict[str, str]:
+    d = tmp_path_factory.mktemp("bad_inputs")
+    files = {
+        "file": "plain.txt", "missing": "missing.toml", "badutf8": "latin1.toml",
+        "badtoml": "broken.toml", "goodcases": "cases.toml", "unknownkey": "unknown.toml",
+        "hugeruns": "huge.toml", "badelevator": "elevator.toml", "badsection": "section.toml",
+        "badh": "h.toml", "badjson": "gains.json", "nometa": "nometa.csv",
+    }
+    paths = {k: d / v for k, v in files.items()}
+    paths["file"].write_text("a plain file")
+    paths["badutf8"].write_bytes('[elevator]\ncar_mass = 1200.0 # "caf\xe9"\n'.encode("latin-1"))
+    paths["badtoml"].write_text("[elevator\ncar_mass = ")
+    paths["goodcases"].write_text('[cases.light]\npayload = 130.0\nprofile = "comfort"\n')
+    paths["unknownkey"].write_text("[elevator]\ncar_weight = 1.0\n")
+    paths["hugeruns"].write_text("[robustness]\nruns = 1000000000000\n")
+    paths["badelevator"].write_text("[elevator]\ncar_mass = -1.0\n")
+    paths["badsection"].write_text('[report]\nsections = ["nope"]\n')
+    paths["badh"].write_text("[robustness]\nh = 0.5\n")
+    paths["badjson"].write_text("{not json")
+    paths["nometa"].write_text("controller,run\nfosmc,0\n")
+    (d / "foreign").mkdir()
+    (d / "foreign" / "thesis.tex").write_text("precious")
+    out = {k: str(v) for k, v in paths.items()}
+    out["dir"] = str(d / "foreign")
+    return out
+
+
+def test_the_table_has_at_least_100_bad_inputs_over_every_command():
+    from elevator_analysis.cli import build_parser
+
+    assert len(BAD_INPUTS) >= 100
+    commands = set(build_parser()._subparsers._group_actions[0].choices)
+    assert commands <= {argv[0] for argv in BAD_INPUTS}
+
+
+@pytest.mark.parametrize("argv", BAD_INPUTS, ids=lambda a: " ".join(a)[:60])
+def test_bad_input_is_exit_2_one_line_no_traceback(argv, bad_files, capsys, monkeypatch,
+                                                  tmp_path):
+    monkeypatch.chdir(tmp_path)                  # default outputs (reports/) go here
+    argv = [a.format(**bad_files) for a in argv]
+    try:
+        code = main(argv)
+    except SystemExit as exc:                    # argparse's own errors
+        code = exc.code
+    err = capsys.readouterr().err
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert code == 2, (argv, err)
+    assert len(lines) == 1, (argv, err)
+    assert "Traceback" not in err and ".building-" not in err
+    assert Path(bad_files["dir"], "thesis.tex").read_text() == "precious"
+
+
+# ============================================================ items 9, 10, 15: API
+def test_item9_sizes_are_refused_before_allocation():
+    from elevator_analysis.cases import MAX_SAMPLES, Case
+    from elevator_analysis.profiles import MAX_PROFILE_SAMPLES, scurve
+    from elevator_analysis.sweep import MAX_RUNS
+
+    with pytest.raises(ValueError, match="MAX_SAMPLES"):
+        Case(h=1e-9)
+    Case(h=1e-3, duration=3600.0)                        # an hour at 1 ms is allowed
+    assert Case(h=1e-3, duration=3600.0).n_samples <= MAX_SAMPLES + 1
+    with pytest.raises(ValueError, match=r"runs must be > 0 and <= 1000000"):
+        run_sweep(MAX_RUNS + 1, SPEC, run_fn=fake_run, workers=1)
+    with pytest.raises(ValueError, match="MAX_PROFILE_SAMPLES"):
+        scurve(13.2, 2.5, 1.5, 1.0).sample(1e-8)
+    assert scurve(13.2, 2.5, 1.5, 1.0).sample(1e-3)["t"].size < MAX_PROFILE_SAMPLES
+    with pytest.raises(ValueError, match="chunk_size"):
+        SweepSpec(chunk_size=10_000, duration=3600.0)    # 1e4 runs x 3.6e6 samples a batch
+
+
+@pytest.mark.parametrize("call, exc, name", [
+    (lambda: __import__("elevator_analysis").ElevatorParams(car_mass=True), ValueError,
+     "car_mass"),
+    (lambda: SweepSpec(params={}), TypeError, "params"),
+    (lambda: SweepSpec(uncertainty="uniform(0, 1)"), TypeError, "uncertainty"),
+    (lambda: SweepSpec(seed=True), ValueError, "seed"),
+    (lambda: SweepSpec(h=True), ValueError, "h"),
+    (lambda: SweepSpec(gains=[1]), TypeError, "gains"),
+    (lambda: run_sweep(True, SPEC, run_fn=fake_run, workers=1), TypeError, "runs"),
+    (lambda: run_sweep(2.5, SPEC, run_fn=fake_run, workers=1), TypeError, "runs"),
+    (lambda: run_sweep("4", SPEC, run_fn=fake_run, workers=1), TypeError, "runs"),
+    (lambda: run_sweep([0, 1.5], SPEC, run_fn=fake_run, workers=1), TypeError, "runs"),
+    (lambda: run_sweep(4, {"seed": 1}, run_fn=fake_run, workers=1), TypeError, "spec"),
+    (lambda: __import__("elevator_analysis").modal_table({}), TypeError, "params"),
+    (lambda: __import__("elevator_analysis").build_report("unused", params={}), TypeError,
+     "params"),
+    (lambda: __import__("elevator_analysis").build_report("unused", sections="model"),
+     TypeError, "sections"),
+])
+def test_item15_loose_api_types_name_the_argument(call, exc, name, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(exc, match=name):
+        call()
+    assert not (tmp_path / "unused").exists()
+
+
+def test_item15_optimal_profile_refuses_an_end_before_arrival():
+    from elevator_analysis.optimize.profiles import optimal_profile
+    from elevator_analysis.profiles import min_time, scurve
+
+    with pytest.raises(ValueError, match="t_end must be at least"):
+        optimal_profile(13.2, t_end=1.0)
+    with pytest.raises(ValueError, match="t_end must be at least"):
+        scurve(13.2, 2.5, 1.5, 1.0, t_end=1.0)
+    T = min_time(13.2, 2.5, 1.5, 1.0)
+    assert scurve(13.2, 2.5, 1.5, 1.0, t_end=T).t_end == pytest.approx(T, rel=1e-12)
+
+
+@pytest.mark.parametrize("kw", [{"j_max": 1e300}, {"a_max": 1e-300}, {"v_max": 1e300},
+                                {"distance": 1e300}])
+def test_item10_extreme_profile_limits_are_range_errors(kw):
+    from elevator_analysis.profiles import min_time, scurve
+
+    args = {"distance": 13.2, "v_max": 2.5, "a_max": 1.5, "j_max": 1.0, **kw}
+    name = next(iter(kw))
+    for fn in (min_time, scurve):
+        with pytest.raises(ValueError, match=rf"{name} must be in"):
+            fn(**args)
+
+
+# ============================================================ item 16: messages
+def test_item16_atomic_write_failure_names_the_file_not_the_temporary(tmp_path):
+    from elevator_analysis.io import atomic_write_text
+
+    blocker = tmp_path / "plain"
+    blocker.write_text("x")
+    with pytest.raises(OSError) as err:
+        atomic_write_text(blocker / "out.txt", "data")
+    assert "out.txt" in str(err.value)
+    assert ".out.txt." not in str(err.value)             # no mkstemp name
+
+
+def test_item16_non_utf8_toml_names_the_file(tmp_path):
+    from elevator_analysis.config import load_config
+
+    p = tmp_path / "latin1.toml"
+    p.write_bytes("[elevator] # caf\xe9\n".encode("latin-1"))
+    with pytest.raises(ValueError, match=r"latin1\.toml: not UTF-8"):
+        load_config(p)
+
+
+def test_item16_closed_pipe_ends_quietly():
+    # ``| head -1``: the reader goes away after one line
+    cmd = (f"{sys.executable} -m elevator_analysis modal --json | head -c 10 >/dev/null; "
+           "echo status=${PIPESTATUS[0]}")
+    res = subprocess.run(["bash", "-c", cmd], env=_env(), capture_output=True, text=True,
+                         timeout=120)
+    assert res.stderr == "", res.stderr
+    assert res.stdout.strip() in ("status=0", "status=141")   # 0 if it all fit in the pipe
+
+
+def test_item16_closed_pipe_with_a_large_output_is_quiet_and_141(tmp_path):
+    script = tmp_path / "big.py"
+    script.write_text(textwrap.dedent("""
+        import sys
+        from elevator_analysis.cli import main
+        import elevator_analysis.cli.model as m
+        real = m.run_modal
+        def run(args):
+            for _ in range(200000):
+                print("x" * 50)
+            return 0
+        m.run_modal = run
+        sys.exit(main(["modal"]))
+    """))
+    res = subprocess.run(["bash", "-c", f"{sys.executable} {script} | head -1 >/dev/null; "
+                                        "echo status=${PIPESTATUS[0]}"],
+                         env=_env(), capture_output=True, text=True, timeout=120)
+    assert res.stderr == "", res.stderr
+    assert res.stdout.strip() == "status=141"
+
+
+def test_item16_repeated_section_is_built_once(tmp_path, capsys):
+    code = main(["report", "--quick", "--section", "model", "--section", "model",
+                 "--out", str(tmp_path / "R")])
+    err = capsys.readouterr().err
+    assert code == 0
+    assert err.count("[1/1] model ...") == 1
