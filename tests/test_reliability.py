@@ -261,9 +261,10 @@ def test_item1_and_4_sigkilled_report_keeps_the_old_one_and_leaves_no_process(tm
     assert survivors == []
     assert _snapshot(out) == before
     # a later run replaces the old report as a whole: no stale files, no leftover stage
+    # (item 16: a repeated --section is built once)
     assert main(["report", "--quick", "--section", "model", "--section", "model",
                  "--out", str(out)]) == 0
-    capsys.readouterr()
+    assert capsys.readouterr().err.count("[1/1] model ...") == 1
     files = _snapshot(out)
     assert "figures/stale_bode.png" not in files and "tables/stale.csv" not in files
     assert b"old run" not in files["index.html"]
@@ -687,11 +688,3 @@ def test_item16_closed_pipe_with_a_large_output_is_quiet_and_141(tmp_path):
                          env=_env(), capture_output=True, text=True, timeout=120)
     assert res.stderr == "", res.stderr
     assert res.stdout.strip() == "status=141"
-
-
-def test_item16_repeated_section_is_built_once(tmp_path, capsys):
-    code = main(["report", "--quick", "--section", "model", "--section", "model",
-                 "--out", str(tmp_path / "R")])
-    err = capsys.readouterr().err
-    assert code == 0
-    assert err.count("[1/1] model ...") == 1

@@ -234,6 +234,9 @@ def _build_into(stage: Path, wanted, builders, ctx, quick, progress) -> dict:
         meta = dict(info, quick=quick, params=ctx.params.to_dict())
         progress("writing figures and pages ...")
         return write_outputs(stage, TITLE, built, meta, writer=writer)
+    except BaseException:
+        writer.terminate()
+        raise
     finally:
         writer.close()
 

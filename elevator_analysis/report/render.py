@@ -176,9 +176,25 @@ class FigureWriter:
             self.close()
 
     def close(self) -> None:
+        """Wait for the figures being written, drop the queued ones, stop the workers."""
         if self._pool is not None:
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+
+    def terminate(self) -> None:
+        """Stop at once (an interrupted or failed report): queued and running figures are
+        dropped, since the staging folder they would go to is removed anyway."""
+        if self._pool is None:
+            return
+        # no public way to end running workers before Python 3.14 (terminate_workers)
+        procs = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for proc in procs:
+            if proc.is_alive():
+                proc.terminate()
+        for proc in procs:
+            proc.join(timeout=5)
+        self._pool = None
 
 
 def _inline_html(text: str) -> str:
