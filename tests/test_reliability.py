@@ -210,6 +210,9 @@ def _wait_for_figures_in_stage(proc: subprocess.Popen, out: Path, timeout: float
     while time.monotonic() < deadline and proc.poll() is None:
         if any(list((s / "figures").glob("*.png")) for s in _stages(out)):
             return True
+        # a report written in place (before issue 16) mixes its figures into ``out`` here
+        if [p for p in (out / "figures").glob("*.png") if p.name != "stale_bode.png"]:
+            return True
         time.sleep(0.05)
     return False
 
