@@ -691,3 +691,19 @@ def test_item16_closed_pipe_with_a_large_output_is_quiet_and_141(tmp_path):
                          env=_env(), capture_output=True, text=True, timeout=120)
     assert res.stderr == "", res.stderr
     assert res.stdout.strip() == "status=141"
+
+
+def test_item16_a_write_failure_inside_the_report_names_the_report_folder(tmp_path,
+                                                                          monkeypatch):
+    import elevator_analysis.report.render as render
+
+    def full_disk(path, text, encoding="utf-8"):
+        raise OSError(28, f"cannot write {path}: No space left on device")
+
+    monkeypatch.setattr(render, "atomic_write_text", full_disk)
+    from elevator_analysis.report import build_report
+
+    with pytest.raises(OSError) as err:
+        build_report(tmp_path / "R", quick=True, sections=["model"])
+    assert str(tmp_path / "R") in str(err.value) and ".building-" not in str(err.value)
+    assert not (tmp_path / "R").exists() and _stages(tmp_path / "R") == []

@@ -207,6 +207,11 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     try:
         paths = _build_into(stage, wanted, builders, ctx, quick, progress)
         _swap_in(stage, final)
+    except OSError as exc:
+        shutil.rmtree(stage, ignore_errors=True)
+        # say where the user asked for the report, not the staging folder (a full disk)
+        msg = str(exc.strerror if exc.errno is not None and exc.strerror else exc)
+        raise type(exc)(exc.errno, msg.replace(str(stage), str(out))) from None
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
