@@ -224,9 +224,14 @@ def test_item1_and_4_interrupted_report_leaves_the_old_one_whole_and_no_stage(tm
     proc = _start_report(out, "--section", "model", "--section", "profiles")
     try:
         started = _wait_for_figures_in_stage(proc, out)
+        kids = _descendants(proc.pid)
         if started:
             os.killpg(proc.pid, sig) if sig == signal.SIGINT else os.kill(proc.pid, sig)
         _, err = proc.communicate(timeout=120)
+        deadline = time.monotonic() + 5                   # item 4: no survivor within 5 s
+        while time.monotonic() < deadline and any(_alive(k) for k in kids):
+            time.sleep(0.1)
+        survivors = [k for k in kids if _alive(k)]
     finally:
         with contextlib.suppress(ProcessLookupError):
             os.killpg(proc.pid, signal.SIGKILL)
@@ -235,6 +240,7 @@ def test_item1_and_4_interrupted_report_leaves_the_old_one_whole_and_no_stage(tm
     assert proc.returncode == (130 if sig == signal.SIGINT else 143), err
     assert _snapshot(out) == before                       # the old report, untouched
     assert _stages(out) == []                             # nothing left behind
+    assert survivors == []
     last = [x for x in err.splitlines() if x.strip()][-1]
     assert last.startswith("elevator-analysis: ") and "Traceback" not in err
     assert ("terminated" if sig == signal.SIGTERM else "interrupted") in last
