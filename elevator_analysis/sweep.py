@@ -13,7 +13,10 @@ cluster with ``scheduler=``); see :mod:`elevator_analysis.executors` for retries
 bar and the crash-safe CSV. With ``out=`` every finished chunk is appended to a CSV file (one
 row per controller and run, with a ``run`` column); ``resume=True`` reads that file and
 computes only the missing ``(controller, run)`` pairs. A side file ``<out>.meta.json`` records
-the sweep settings, and resuming with different settings is refused.
+the sweep settings, and resuming with different settings is refused. Every setting is checked
+(as a :class:`~elevator_analysis.cases.Case` would check it) before the file is touched; a
+sweep replacing an existing file writes ``<out>.partial`` and swaps it in only when complete;
+``<out>.lock`` holds an exclusive lock, so two sweeps never write the same file.
 
 Divergent runs are kept and marked (``diverged = 1``, ``on_divergence="mark"``); the failure
 rate is their fraction. Statistics of the metrics are over the runs that did not diverge.

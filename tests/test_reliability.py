@@ -420,7 +420,11 @@ def test_item6_a_server_that_is_not_dask_is_one_line_within_the_timeout(capsys, 
     import http.server
     import threading
 
-    srv = http.server.ThreadingHTTPServer(("127.0.0.1", 0), http.server.BaseHTTPRequestHandler)
+    class Quiet(http.server.BaseHTTPRequestHandler):
+        def log_message(self, *args) -> None:      # the server's log is not the CLI's
+            pass
+
+    srv = http.server.ThreadingHTTPServer(("127.0.0.1", 0), Quiet)
     threading.Thread(target=srv.serve_forever, daemon=True).start()
     argv = ["sweep", "--runs", "4", "--scheduler", f"tcp://127.0.0.1:{srv.server_address[1]}",
             "--timeout", "1", "--out", str(tmp_path / "d.csv"), "--quiet"]
@@ -433,7 +437,7 @@ def test_item6_a_server_that_is_not_dask_is_one_line_within_the_timeout(capsys, 
         srv.shutdown()
     assert not t.is_alive(), "the connection attempt ignored --timeout"
     err = capsys.readouterr().err
-    lines = [x for x in err.splitlines() if x.strip() and "HTTP" not in x and '" 400' not in x]
+    lines = [x for x in err.splitlines() if x.strip()]
     assert result["code"] == 2 and "Traceback" not in err
     assert len(lines) == 1 and "Dask scheduler" in lines[0], err
     assert not (tmp_path / "d.csv").exists()
