@@ -58,7 +58,60 @@ __all__ = [
     "CsvAppender",
     "read_csv_rows",
     "format_value",
+    "die_with_parent",
 ]
+
+
+def die_with_parent(parent_pid: int | None) -> None:
+    """Make this (worker) process end when the process ``parent_pid`` ends.
+
+    A pool initializer: on Linux the kernel sends ``SIGKILL`` to this process when its
+    parent dies (``prctl(PR_SET_PDEATHSIG)``), so workers never outlive a killed sweep or
+    report (re-parented to PID 1, holding its stdout open). Elsewhere a daemon thread polls
+    the parent every 0.5 s. If the parent is already gone, this process exits at once.
+    ``parent_pid=None`` takes this process's parent as it is now: a ``forkserver`` worker's
+    parent is the fork server, which itself ends when the process that started it ends.
+
+    Notes
+    -----
+    Linux ties the signal to the *thread* that started the worker; the pools here start
+    their workers from the main thread, which lives as long as the process.
+
+    Examples
+    --------
+    >>> import concurrent.futures as cf, os
+    >>> with cf.ProcessPoolExecutor(1, initializer=die_with_parent,
+    ...                             initargs=(os.getpid(),)) as ex:     # doctest: +SKIP
+    ...     ex.submit(abs, -1).result()
+    1
+    """
+    if parent_pid is None:                   # a fork server's worker: die with the server
+        parent_pid = os.getppid()
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            pr_set_pdeathsig = 1
+            libc.prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):   # pragma: no cover - no prctl: poll instead
+            _watch_parent(parent_pid)
+    else:                                    # pragma: no cover - not Linux
+        _watch_parent(parent_pid)
+    if os.getppid() != parent_pid:           # the parent died before the signal was armed
+        os._exit(1)
+
+
+def _watch_parent(parent_pid: int) -> None:
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
 
 
 class ChunkFailedError(ElevatorAnalysisError, RuntimeError):
@@ -105,15 +158,21 @@ def _process_pool(workers: int) -> cf.ProcessPoolExecutor:
         started = bool(getattr(parallel, "_is_initialized", False))
     except ImportError:  # pragma: no cover - numba is a dependency
         started = False
+    # workers die with this process (a SIGKILLed sweep leaves no worker behind)
     if not started:
-        return cf.ProcessPoolExecutor(max_workers=workers)
+        return cf.ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent,
+                                      initargs=(os.getpid(),))
     import multiprocessing as mp
 
-    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("forkserver"))
+    # forkserver workers are the fork server's children; it ends when this process does
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("forkserver"),
+                                  initializer=die_with_parent, initargs=(None,))
 
 
 class RestartingProcessPool(cf.Executor):
     """A :class:`~concurrent.futures.ProcessPoolExecutor` that replaces itself when broken.
+
+    Its workers die with this process (:func:`die_with_parent`).
 
     If a worker process dies (killed, out of memory, a crash in native code) the pool is
     *broken*: its pending futures fail with ``BrokenProcessPool`` and it refuses new work.
@@ -130,6 +189,11 @@ class RestartingProcessPool(cf.Executor):
         self.max_workers = int(max_workers)
         self._pool = _process_pool(self.max_workers)
         self.restarts = 0
+
+    def _new_pool(self) -> cf.ProcessPoolExecutor:
+        # workers die with this process (a SIGKILLed sweep leaves no worker behind)
+        return cf.ProcessPoolExecutor(max_workers=self.max_workers,
+                                      initializer=die_with_parent, initargs=(os.getpid(),))
 
     def submit(self, fn, /, *args, **kwargs) -> cf.Future:  # noqa: D102
         from concurrent.futures.process import BrokenProcessPool
@@ -311,13 +375,50 @@ def _dask_client(scheduler: str, workers: int | None, timeout: float):
         cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
                                processes=True, dashboard_address=None)
         return Client(cluster), cluster
-    try:
-        client = Client(scheduler, timeout=f"{timeout}s")
-    except (OSError, TimeoutError) as exc:
-        raise ElevatorAnalysisError(
-            f"cannot reach the Dask scheduler at {scheduler} within {timeout:g} s "
-            f"({type(exc).__name__})") from None
-    return client, None
+    return _connect_within(Client, scheduler, timeout), None
+
+
+def _connect_within(client_cls, scheduler: str, timeout: float):
+    """``client_cls(scheduler)`` with the *whole* attempt bounded by ``timeout`` seconds.
+
+    Dask's own ``timeout`` covers the TCP connection, not a peer that accepts it and then
+    speaks another protocol (an HTTP server, a proxy), which can hang or fail deep inside
+    the handshake. The attempt runs in a daemon thread; past the deadline it is abandoned
+    (and a client it makes later is closed), and any failure is one
+    :class:`ElevatorAnalysisError`.
+    """
+    box: dict = {}
+    lock = threading.Lock()
+
+    def attempt() -> None:
+        try:
+            # Dask's own limit a little inside ours, so that its reason can be reported
+            client = client_cls(scheduler, timeout=f"{0.8 * timeout}s")
+        except BaseException as exc:  # noqa: BLE001 - reported in the calling thread
+            box["error"] = exc
+            return
+        with lock:
+            if box.get("abandoned"):
+                with contextlib.suppress(Exception):
+                    client.close()
+                return
+            box["client"] = client
+
+    thread = threading.Thread(target=attempt, name="dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout)
+    with lock:
+        if "client" in box:
+            return box["client"]
+        box["abandoned"] = True
+    exc = box.get("error")
+    if exc is None:
+        why = "no answer a Dask scheduler would give"
+    else:
+        why = " ".join(f"{type(exc).__name__}: {exc}".split())[:200]
+    raise ElevatorAnalysisError(
+        f"cannot reach the Dask scheduler at {scheduler} within {timeout:g} s ({why}); "
+        "check the address (tcp://host:8786) or raise --timeout")
 
 
 @contextlib.contextmanager

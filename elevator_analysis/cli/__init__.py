@@ -7,13 +7,17 @@ no analysis logic of its own: it calls the library.
 
 Every error a user can provoke (``ValueError``, :class:`~elevator_analysis.errors.
 ElevatorAnalysisError`, a missing file, a bad argument) is printed as one line on stderr and
-the process exits with status 2; Ctrl-C exits with status 130.
+the process exits with status 2; Ctrl-C exits with status 130 and SIGTERM, handled the same
+way (finished work kept, one line), with status 143. A closed stdout pipe (``| head``) ends
+the command quietly with status 141.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import sys
 
 from ..errors import ElevatorAnalysisError
@@ -74,7 +78,8 @@ def main(argv: list[str] | None = None) -> int:
     Returns
     -------
     int
-        Exit status: 0 on success, 2 on a user error, 130 on Ctrl-C.
+        Exit status: 0 on success, 2 on a user error, 130 on Ctrl-C, 143 on SIGTERM, 141
+        when stdout's reader has gone (a closed pipe).
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -82,16 +87,80 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     prog = "elevator-analysis"
+    signals: list[int] = []
     try:
         _backend_note(getattr(args, "backend", None))
-        return int(args.func(args) or 0)
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted", file=sys.stderr)
-        return 130
-    except (ValueError, ElevatorAnalysisError, CliError, OSError) as exc:
+        with _signals_as_interrupt(signals):
+            return int(args.func(args) or 0)
+    except BrokenPipeError:
+        _quiet_closed_stdout()
+        return 141
+    except (KeyboardInterrupt, ValueError, ElevatorAnalysisError, CliError, OSError) as exc:
+        if isinstance(exc, KeyboardInterrupt) or signals:
+            # an interrupt that a native solver turned into its own failure (CasADi reports
+            # a KeyboardInterrupt as an IPOPT error) is still the interrupt
+            import signal
+
+            terminated = signal.SIGTERM in signals
+            what = "terminated (SIGTERM)" if terminated else "interrupted"
+            detail = " ".join(str(exc).split())
+            if detail and isinstance(exc, KeyboardInterrupt):
+                what += f"; {detail}"
+            print(f"{prog}: {what}", file=sys.stderr)
+            return 143 if terminated else 130
         msg = " ".join(str(exc).split()) or type(exc).__name__
         print(f"{prog}: error: {msg}", file=sys.stderr)
         return 2
+    finally:
+        try:
+            sys.stdout.flush()
+        except BrokenPipeError:       # ``| head`` closed the pipe: end quietly
+            _quiet_closed_stdout()
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that it unwinds like Ctrl-C (exit 143)."""
+
+
+@contextlib.contextmanager
+def _signals_as_interrupt(received: list[int]):
+    """While a command runs, SIGINT and SIGTERM raise ``KeyboardInterrupt`` (SIGTERM as
+    :class:`Terminated`) and are recorded in ``received``: finished work is kept, one line
+    is printed, the exit status is 130 or 143. Restored afterwards (``main`` may run
+    in-process)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def on_int(signum, frame):
+        received.append(signum)
+        raise KeyboardInterrupt
+
+    def on_term(signum, frame):
+        received.append(signum)
+        raise Terminated
+
+    old = {}
+    for sig, handler in ((signal.SIGINT, on_int), (signal.SIGTERM, on_term)):
+        if signal.getsignal(sig) is not signal.SIG_IGN:     # keep nohup's and ``&``'s ignore
+            old[sig] = signal.signal(sig, handler)
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+
+
+def _quiet_closed_stdout() -> None:
+    """Point stdout at /dev/null after its reader went away, so that the interpreter's own
+    flush at exit does not print a second BrokenPipeError."""
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
 
 
 if __name__ == "__main__":  # pragma: no cover

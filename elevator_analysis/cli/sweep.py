@@ -131,6 +131,7 @@ def _fmt(x: float) -> str:
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:
     from ..distributions import Uncertainty
+    from ..io import check_output_file
     from ..sweep import SweepSpec, check_controllers, run_sweep
 
     if args.plot is not None:
@@ -138,6 +139,7 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
 
         figure_format(args.plot)        # a bad extension fails before the sweep runs
     controllers = check_controllers(args.controllers)
+    check_output_file(args.out, "--out")
     uncertainty = Uncertainty().with_overrides(_parse_dists(args.dist))
     gains = {}
     if args.gains:
@@ -154,6 +156,9 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
                     resume=args.resume, retries=args.retries, timeout=args.timeout,
                     progress=not args.quiet)
     summary = res.summary()
+    if res.dropped_duplicates:
+        progress(f"--resume: dropped {res.dropped_duplicates} duplicate (controller, run) "
+                 f"row(s) from {args.out}")
     if not args.quiet:
         progress(f"{res.computed} rows computed, {len(res.rows) - res.computed} kept; "
                  f"written to {args.out}")
@@ -219,6 +224,7 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
 
 
 def run_tune_cmd(args: argparse.Namespace) -> int:
+    from ..io import check_output_file
     from ..sweep import check_controllers
     from ..tuning import save_tuned_gains, tune
 
@@ -229,6 +235,7 @@ def run_tune_cmd(args: argparse.Namespace) -> int:
     args.budget = 60 if args.budget is None else args.budget
     args.out = args.out or "reports/tuned_gains.json"
     controllers = check_controllers(args.controllers)
+    check_output_file(args.out, "--out")             # before the tuning, not after it
     results = {}
     for name in controllers:
         if not args.quiet:
