@@ -20,10 +20,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from elevator_analysis.cases import Case  # noqa: E402
-from elevator_analysis.controllers import controller  # noqa: E402
-from elevator_analysis.optimize.checks import lyapunov_check, worst_case_search  # noqa: E402
-from elevator_analysis.simulator import simulate  # noqa: E402
+from elevator_analysis.controllers.factory import controller  # noqa: E402
+from elevator_analysis.simulation.cases import Case  # noqa: E402
+from elevator_analysis.simulation.simulator import simulate  # noqa: E402
+from elevator_analysis.verification.checks import lyapunov_check, worst_case_search  # noqa: E402
 
 
 def _time(fn, repeat: int = 1) -> float:

@@ -24,9 +24,9 @@ sys.path.insert(0, str(ROOT))
 
 BASELINE = """
 import time
-from elevator_analysis.cases import Case
-from elevator_analysis.controllers import controller
-from elevator_analysis.simulator import simulate
+from elevator_analysis.simulation.cases import Case
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.simulation.simulator import simulate
 simulate(Case("b", h=1e-3, duration=1.0), controller("fosmc-obs"), ride=False)   # warm-up
 best = 1e9
 for _ in range(3):

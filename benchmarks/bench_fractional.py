@@ -1,4 +1,4 @@
-"""Cost and accuracy of the fractional operators (``elevator_analysis.fractional``).
+"""Cost and accuracy of the fractional operators (``elevator_analysis.fractional.operators``).
 
 Run ``python benchmarks/bench_fractional.py`` (3-6 minutes on 2 busy cores) for a table,
 ``--json`` for machine-readable output, ``--quick`` for N = 10^4 only.
@@ -37,8 +37,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from scipy.signal import fftconvolve  # noqa: E402
 from scipy.special import gamma as gamma_fn  # noqa: E402
 
-from elevator_analysis._fractional_kernels import gl_weights  # noqa: E402
-from elevator_analysis.fractional import (  # noqa: E402
+from elevator_analysis.fractional._offline import gl_weights  # noqa: E402
+from elevator_analysis.fractional.operators import (  # noqa: E402
     FractionalOperator,
     derivative,
     integral,

@@ -28,13 +28,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from elevator_analysis.optimize.flexible import (  # noqa: E402
+from elevator_analysis.profiles.flexible import (  # noqa: E402
     FlexibleProblem,
     car_response,
     optimal_flexible_profile,
 )
-from elevator_analysis.optimize.profiles import MinimumTimeProblem, optimal_profile  # noqa: E402
-from elevator_analysis.profiles import min_time, scurve  # noqa: E402
+from elevator_analysis.profiles.optimal import MinimumTimeProblem, optimal_profile  # noqa: E402
+from elevator_analysis.profiles.reference import min_time, scurve  # noqa: E402
 
 TRIPS = [
     (13.2075, 2.5, 1.2, 1.0), (18.98, 4.0, 1.5, 1.3), (13.2075, 2.5, 1.5, 1.0),
@@ -71,7 +71,7 @@ def bench_rigid(repeat: int = 3) -> dict:
 
 def bench_flexible(n: int = 150) -> dict:
     key = ("flexible", n, False)
-    from elevator_analysis.optimize.profiles import _CACHE
+    from elevator_analysis.profiles.optimal import _CACHE
 
     _CACHE.pop(key, None)
     t0 = time.perf_counter()

@@ -46,17 +46,17 @@ sys.path.insert(0, str(ROOT))
 
 import control  # noqa: E402
 
-from elevator_analysis.cases import Case, paper_cases  # noqa: E402
-from elevator_analysis.controllers import controller  # noqa: E402
-from elevator_analysis.plant import zoh_matrices  # noqa: E402
-from elevator_analysis.simulator import compare, simulate, simulate_batch  # noqa: E402
+from elevator_analysis.controllers.factory import controller  # noqa: E402
+from elevator_analysis.model.plant import zoh_matrices  # noqa: E402
+from elevator_analysis.simulation.cases import Case, paper_cases  # noqa: E402
+from elevator_analysis.simulation.simulator import compare, simulate, simulate_batch  # noqa: E402
 
 _COLD = """import time, sys
 t0 = time.time()
 sys.path.insert(0, {root!r})
-from elevator_analysis.cases import paper_cases
-from elevator_analysis.controllers import controller
-from elevator_analysis.simulator import simulate, simulate_batch
+from elevator_analysis.simulation.cases import paper_cases
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.simulation.simulator import simulate, simulate_batch
 simulate(paper_cases(duration=1.0)[1], controller("fosmc-obs"), ride=False)
 t1 = time.time()
 simulate_batch([paper_cases(duration=1.0)[k] for k in (1, 2)], controller("fosmc-obs"),
@@ -201,7 +201,7 @@ def main(argv=None) -> int:
     t_c, _ = _best(lambda: compare(paper_cases(), ride=False), R)
     out["compare_4x5_s"] = round(t_c, 3)
 
-    from elevator_analysis.sweep import SweepSpec, run_sweep
+    from elevator_analysis.robustness.sweep import SweepSpec, run_sweep
     spec = SweepSpec(controllers=("fosmc-obs",), seed=1)
     with tempfile.TemporaryDirectory() as d:
         t_s, _ = _best(lambda: run_sweep(B, spec, out=Path(d) / f"s{time.time_ns()}.csv",

@@ -19,10 +19,10 @@ import time
 
 
 def main(argv: list[str] | None = None) -> int:
-    from elevator_analysis.controllers import controller
-    from elevator_analysis.distributions import sample_runs
-    from elevator_analysis.simulator import simulate
-    from elevator_analysis.sweep import SweepSpec, build_cases, run_sweep
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.robustness.distributions import sample_runs
+    from elevator_analysis.robustness.sweep import SweepSpec, build_cases, run_sweep
+    from elevator_analysis.simulation.simulator import simulate
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=1000)

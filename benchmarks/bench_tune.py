@@ -31,7 +31,7 @@ import time
 
 
 def _bare_generation(name: str, population: int, h: float, duration: float) -> float:
-    from elevator_analysis import pareto
+    import elevator_analysis.robustness.pareto as pareto
 
     sp = pareto.search_space(name)
     train = pareto.training_cases(h, duration)
@@ -43,9 +43,9 @@ def _bare_generation(name: str, population: int, h: float, duration: float) -> f
 
 
 def _report_times() -> dict:
+    import elevator_analysis.report.sections.comparison as comparison
     from elevator_analysis.report import ReportContext
     from elevator_analysis.report.document import Section
-    from elevator_analysis.report.sections import comparison
     from elevator_analysis.report.sections.fair import add_fair_comparison
 
     ctx = ReportContext()
@@ -66,7 +66,7 @@ def _report_times() -> dict:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from elevator_analysis import pareto
+    import elevator_analysis.robustness.pareto as pareto
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--budget", type=int, default=pareto.DEFAULT_BUDGET)

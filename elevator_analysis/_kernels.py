@@ -107,7 +107,7 @@ METRICS_DTYPE = np.dtype([
     ("final_e", np.float64), ("max_u", np.float64), ("tv", np.float64),
     ("u_prev", np.float64), ("n_sat", np.float64), ("sum_sq_d", np.float64),
 ], align=True)
-"""Running sums of one run (:data:`~elevator_analysis._sim_metrics.METRIC_NAMES`)."""
+"""Running sums of one run (:data:`~elevator_analysis.simulation._metrics.METRIC_NAMES`)."""
 
 CHECK_DTYPE = np.dtype([
     ("speed_bound", np.float64), ("pos_lo", np.float64), ("pos_hi", np.float64),
@@ -123,7 +123,7 @@ CAUSES = ("", "d_hat", "torque", "speed_nonfinite", "speed", "state", "stretch",
 LOGGED = ("v_sheave", "v_meas", "v_car", "x_car", "a_car", "a_sheave", "torque", "d_hat",
           "d_true", "s")
 """The signals the loop logs, in the order of its log slots (they must be the ``"loop"``
-signals of :data:`elevator_analysis.sim_result.SIGNALS`, in order; a test checks it)."""
+signals of :data:`elevator_analysis.simulation.results.SIGNALS`, in order; a test checks it)."""
 
 
 def records(dtype: np.dtype, n: int) -> np.recarray:
@@ -354,7 +354,7 @@ def measure(p, z, noise):
 @law
 def plant_step(p, z, zn, table, dtable, torque, external):
     """Hold ``torque`` and ``external`` [N·m] over one sample: exact ZOH on the interpolated
-    stiffness grid (:class:`~elevator_analysis.plant.SampledPlant`).
+    stiffness grid (:class:`~elevator_analysis.model.plant.SampledPlant`).
 
     The load ``T_g0 + T_g1·x_car + T_c tanh(θ̇/ω_s) + T_ext`` is held at its sample value.
     Afterwards ``z[6]`` and ``z[7]`` hold the car and rim accelerations at the sample instant.

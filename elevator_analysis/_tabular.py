@@ -6,7 +6,7 @@ metric dicts, rows), so this module lists no signal or metric names of its own. 
 ``DataFrame.attrs["units"]`` (``{column: unit}``); column names are the bare names, so a
 frame equals the one pandas reads back from the matching ``to_csv()`` text.
 
-CSV cells are written by :func:`elevator_analysis.executors.format_value`: floats at full
+CSV cells are written by :func:`elevator_analysis.robustness.executors.format_value`: floats at full
 precision (``repr``), booleans as ``1``/``0``, so they read back bit-exactly
 (``pandas.read_csv`` parses floats exactly by default since pandas 3; with pandas 2 pass
 ``float_precision="round_trip"``).
@@ -27,8 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from .executors import format_value
-from .io import atomic_write_text
+from elevator_analysis.io import atomic_write_text, format_value
 
 __all__ = ["PANDAS_HINT", "require_pandas", "rows_csv", "rows_frame", "signals_csv",
            "signals_frame"]

@@ -2,7 +2,7 @@
 
 The laws of every block and the time loop are written once, as scalar numba code, in
 :mod:`elevator_analysis._kernels`; there is no numpy copy any more. This module stays so
-that scripts keep working: ``backend=`` (in :func:`~elevator_analysis.simulator.simulate`
+that scripts keep working: ``backend=`` (in :func:`~elevator_analysis.simulation.simulator.simulate`
 and friends), the CLI's ``--backend`` and the environment variable
 ``ELEVATOR_ANALYSIS_BACKEND`` are accepted and ignored, with a deprecation note. For
 debugging or coverage, ``NUMBA_DISABLE_JIT=1`` runs the same source as plain Python.
@@ -85,9 +85,9 @@ def warm_up(backend: str | None = None) -> str:
     >>> warm_up()
     'numba'
     """
-    from .cases import Case
-    from .controllers import controller
-    from .simulator import simulate
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.simulation.cases import Case
+    from elevator_analysis.simulation.simulator import simulate
 
     simulate(Case("warm-up", h=1e-3, duration=0.01), controller("fosmc-obs"), ride=False)
     return "numba"

@@ -11,7 +11,7 @@ A configuration file has up to three tables, all optional::
     quick = false         # reduced report
     sections = ["model", "profiles", "comparison"]
 
-    [cases.light]         # user-defined cases, see elevator_analysis.cases
+    [cases.light]         # user-defined cases, see elevator_analysis.simulation.cases
     payload = 130.0
     profile = "comfort"
 
@@ -38,11 +38,15 @@ from __future__ import annotations
 import dataclasses
 import tomllib
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from .params import ElevatorParams
+from elevator_analysis.model.params import ElevatorParams
 
-__all__ = ["load_config", "parse_config", "TOP_LEVEL_KEYS"]
+if TYPE_CHECKING:
+    from elevator_analysis.simulation.cases import Case
+
+__all__ = ["load_config", "parse_config", "load_cases", "read_toml", "TOP_LEVEL_KEYS",
+           "SECTION_IDS"]
 
 TOP_LEVEL_KEYS = ("elevator", "report", "cases", "robustness")
 _REPORT_KEYS = {"quick": bool, "sections": list}
@@ -81,8 +85,6 @@ def _parse_report(table: Any, where: str) -> dict:
                              f"got {value!r}")
         out[key] = value
     if "sections" in out:
-        from .report.sections import SECTION_IDS
-
         bad = [s for s in out["sections"] if s not in SECTION_IDS]
         if bad:
             raise ValueError(f"{where} sections: unknown section(s) {bad}; "
@@ -104,7 +106,7 @@ def _parse_robustness(table: Any, where: str) -> dict:
             raise ValueError(f"{where} {key} must be a{'n integer' if kind is int else ' number'}"
                              f", got {value!r}")
         if key in ("runs", "chunk_size", "tuned_runs"):
-            from .sweep import MAX_CHUNK_SIZE, MAX_RUNS
+            from elevator_analysis.robustness.sweep import MAX_CHUNK_SIZE, MAX_RUNS
 
             top = MAX_CHUNK_SIZE if key == "chunk_size" else MAX_RUNS
             if not (key == "tuned_runs" or value > 0) or value > top or value < 0:
@@ -136,7 +138,7 @@ def parse_config(data: dict, source: str = "<config>") -> dict:
     report = _parse_report(data.get("report", {}), f"{source}: [report]")
     cases = None
     if "cases" in data:
-        from .cases import cases_from_mapping
+        from elevator_analysis.simulation.cases import cases_from_mapping
 
         cases = cases_from_mapping(data["cases"], params=params, source=f"{source}: [cases]")
     robustness = _parse_robustness(data.get("robustness", {}), f"{source}: [robustness]")
@@ -171,3 +173,32 @@ def load_config(path: str | Path) -> dict:
         For a missing file, invalid TOML, or an invalid key or value (named in the message).
     """
     return parse_config(read_toml(path, "config"), source=str(path))
+
+
+SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness"]
+
+
+def load_cases(path: str | Path) -> dict[str, Case]:
+    """Read user-defined cases from a TOML file.
+
+    The file has ``[cases.NAME]`` tables (see :func:`cases_from_mapping`) and optionally an
+    ``[elevator]`` table of :class:`~elevator_analysis.model.params.ElevatorParams` fields. An
+    example ships as ``elevator_analysis/data/example_cases.toml``.
+
+    Raises
+    ------
+    ValueError
+        For a missing file, invalid TOML, no ``[cases]`` table, or a bad key or value (named
+        in the message).
+
+    Examples
+    --------
+    >>> from importlib.resources import files
+    >>> cases = load_cases(files("elevator_analysis") / "data" / "example_cases.toml")
+    >>> list(cases)
+    ['light-comfort', 'full-fast', 'gusty', 'short-hop']
+    """
+    data = read_toml(path, "cases")
+    if "cases" not in data:
+        raise ValueError(f"{path}: no [cases] table")
+    return parse_config(data, source=str(path))["cases"]

@@ -1,6 +1,7 @@
 """Fixed-time study: convergence time against the initial error, bounds, checks (thin caller).
 
-Runs :func:`elevator_analysis.fixed_time.fixed_time_experiment`, the CasADi cross-check and
+Runs :func:`elevator_analysis.verification.fixed_time.fixed_time_experiment`, the CasADi
+cross-check and
 the Lyapunov checks, and writes the figures (PNG) and a JSON summary into a directory.
 
 Usage
@@ -21,18 +22,18 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from elevator_analysis.cases import Case  # noqa: E402
 from elevator_analysis.cli._common import to_jsonable  # noqa: E402
-from elevator_analysis.controllers import controller  # noqa: E402
-from elevator_analysis.fixed_time import fixed_time_experiment  # noqa: E402
+from elevator_analysis.controllers.factory import controller  # noqa: E402
 from elevator_analysis.io import atomic_path, atomic_write_text  # noqa: E402
-from elevator_analysis.optimize.checks import lyapunov_checks  # noqa: E402
-from elevator_analysis.optimize.closed_loop import cross_check  # noqa: E402
 from elevator_analysis.plots.bounds import (  # noqa: E402
     plot_convergence_times,
     plot_observer_times,
     plot_physical_times,
 )
+from elevator_analysis.simulation.cases import Case  # noqa: E402
+from elevator_analysis.verification.checks import lyapunov_checks  # noqa: E402
+from elevator_analysis.verification.closed_loop import cross_check  # noqa: E402
+from elevator_analysis.verification.fixed_time import fixed_time_experiment  # noqa: E402
 
 
 def main(argv=None) -> int:

@@ -1,6 +1,6 @@
 """Gain-design study: the one procedure behind the three controllers' default gains.
 
-A thin caller of :mod:`elevator_analysis.gains`. It prints and writes
+A thin caller of :mod:`elevator_analysis.controllers.gains`. It prints and writes
 
 * the lowest rope anti-resonance and the common bandwidth ``ω_c`` derived from it;
 * the physical disturbance bound per paper case (gravity, friction, rope reactions);
@@ -30,16 +30,17 @@ from pathlib import Path
 
 import numpy as np
 
-from elevator_analysis.controllers import CONTROLLER_NAMES, controller
-from elevator_analysis.gains import (
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.controllers.gains import (
     design_gains,
     disturbance_bound,
     gains_table,
     rope_anti_resonance,
     save_gains,
 )
+from elevator_analysis.controllers.speed import CONTROLLER_NAMES
 from elevator_analysis.io import atomic_write_text
-from elevator_analysis.params import ElevatorParams
+from elevator_analysis.model.params import ElevatorParams
 
 
 def _csv(rows: list[dict]) -> str:
@@ -65,8 +66,8 @@ def step_cost(name: str, batch: int, steps: int = 2000) -> float:
 
 def disturbance_check() -> list[dict]:
     """max |d_true| and max |d̂ − d_true| in the paper cases, per controller (simulator)."""
-    from elevator_analysis.cases import paper_cases
-    from elevator_analysis.simulator import compare
+    from elevator_analysis.simulation.cases import paper_cases
+    from elevator_analysis.simulation.simulator import compare
 
     rows = []
     for (case, name), res in compare(paper_cases(), ride=False).items():

@@ -1,6 +1,6 @@
 """Model analysis study: modes, Bode comparison, pole-zero map and rope-resonance map.
 
-A thin caller of :mod:`elevator_analysis.analysis`; writes figures (PNG) and CSV tables into
+A thin caller of :mod:`elevator_analysis.model.analysis`; writes figures (PNG) and CSV tables into
 an output directory.
 
 Usage
@@ -23,15 +23,15 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from elevator_analysis.analysis import (  # noqa: E402
+from elevator_analysis.io import atomic_path, atomic_write_text  # noqa: E402
+from elevator_analysis.model.analysis import (  # noqa: E402
     bandwidth_limit,
     frequency_comparison,
     modal_table,
     resonance_pair,
     rope_resonance_map,
 )
-from elevator_analysis.io import atomic_path, atomic_write_text  # noqa: E402
-from elevator_analysis.params import ElevatorParams  # noqa: E402
+from elevator_analysis.model.params import ElevatorParams  # noqa: E402
 from elevator_analysis.plots.model import (  # noqa: E402
     plot_bode_comparison,
     plot_pole_zero_map,

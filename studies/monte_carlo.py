@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 
 from elevator_analysis.cli._common import print_json
-from elevator_analysis.sweep import SweepSpec, run_sweep
+from elevator_analysis.robustness.sweep import SweepSpec, run_sweep
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,6 +1,7 @@
 """The paper's comparison (§5.2): 4 cases × 3 controllers, CSVs, figures, JSON (thin caller).
 
-Runs :func:`elevator_analysis.simulator.compare` on :func:`elevator_analysis.cases.paper_cases`
+Runs :func:`elevator_analysis.simulation.simulator.compare` on
+:func:`elevator_analysis.simulation.cases.paper_cases`
 (one batched time loop) and writes, into a directory:
 
 * ``case{N}_{controller}.csv``: the signals of every run (``t, v_ref, v_sheave, v_car, a_car,
@@ -27,7 +28,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from elevator_analysis.cases import paper_cases  # noqa: E402
 from elevator_analysis.cli._common import to_jsonable  # noqa: E402
 from elevator_analysis.io import atomic_path, atomic_write_text  # noqa: E402
 from elevator_analysis.plots.simulation import (  # noqa: E402
@@ -37,7 +37,8 @@ from elevator_analysis.plots.simulation import (  # noqa: E402
     plot_error_bars,
     plot_reductions,
 )
-from elevator_analysis.simulator import compare, comparison_rows, reductions  # noqa: E402
+from elevator_analysis.simulation.cases import paper_cases  # noqa: E402
+from elevator_analysis.simulation.simulator import compare, comparison_rows, reductions  # noqa: E402
 
 
 def _save(fig, path: Path) -> None:

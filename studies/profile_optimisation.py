@@ -17,10 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from elevator_analysis.io import atomic_path
-from elevator_analysis.optimize.flexible import car_response, optimal_flexible_profile
-from elevator_analysis.optimize.profiles import min_jerk_profile, optimal_profile, pareto_front
 from elevator_analysis.plots.profiles import plot_flexible_comparison, plot_pareto, plot_profiles
-from elevator_analysis.profiles import paper_profile, ride_quality
+from elevator_analysis.profiles.flexible import car_response, optimal_flexible_profile
+from elevator_analysis.profiles.optimal import min_jerk_profile, optimal_profile, pareto_front
+from elevator_analysis.profiles.reference import paper_profile, ride_quality
 
 
 def main(argv=None) -> int:

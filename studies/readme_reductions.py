@@ -18,10 +18,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from elevator_analysis.cases import PAPER_REDUCTIONS, paper_cases  # noqa: E402
-from elevator_analysis.controllers import controller  # noqa: E402
+from elevator_analysis.controllers.factory import controller  # noqa: E402
 from elevator_analysis.io import atomic_write_text  # noqa: E402
-from elevator_analysis.simulator import compare, reductions  # noqa: E402
+from elevator_analysis.simulation.cases import PAPER_REDUCTIONS, paper_cases  # noqa: E402
+from elevator_analysis.simulation.simulator import compare, reductions  # noqa: E402
 
 NAMES = ("fosmc-obs", "fosmc", "pismc")
 COLUMNS = [("mae", "fosmc"), ("mae", "pismc"), ("rmse", "fosmc"), ("rmse", "pismc")]

@@ -5,7 +5,8 @@ Usage::
     python studies/tuning.py [--budget 60] [--seed 0] [--out reports/tuned_gains.json]
 
 Every controller gets the same optimiser, objective and budget (see
-:mod:`elevator_analysis.tuning`). Equivalent to ``elevator-analysis tune --controller all``.
+:mod:`elevator_analysis.robustness.tuning`). Equivalent to ``elevator-analysis tune --controller
+all``.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from __future__ import annotations
 import argparse
 
 from elevator_analysis.cli._common import print_json
-from elevator_analysis.tuning import save_tuned_gains, tune
+from elevator_analysis.robustness.tuning import save_tuned_gains, tune
 
 
 def main(argv: list[str] | None = None) -> int:

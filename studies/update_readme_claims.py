@@ -1,6 +1,6 @@
 """Regenerate the README's fixed-time paragraph (between the ``fixed-time-claims`` markers).
 
-The paragraph is :func:`elevator_analysis.fixed_time.convergence_claims` of the default
+The paragraph is :func:`elevator_analysis.verification.fixed_time.convergence_claims` of the default
 experiment and the measured observer residual; ``tests/test_fixed_time.py`` checks it.
 
 Usage
@@ -17,12 +17,12 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from elevator_analysis.fixed_time import (  # noqa: E402
+from elevator_analysis.io import atomic_write_text  # noqa: E402
+from elevator_analysis.verification.fixed_time import (  # noqa: E402
     convergence_claims,
     fixed_time_experiment,
     observer_residual,
 )
-from elevator_analysis.io import atomic_write_text  # noqa: E402
 
 START, END = "<!-- fixed-time-claims:start -->", "<!-- fixed-time-claims:end -->"
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from elevator_analysis.analysis import (
+from elevator_analysis.model.analysis import (
     CAR_ROPE,
     COUNTERWEIGHT_ROPE,
     FRICTION,
@@ -20,8 +20,8 @@ from elevator_analysis.analysis import (
     resonance_pair,
     rope_resonance_map,
 )
-from elevator_analysis.params import ElevatorParams
-from elevator_analysis.plant import coupled_model
+from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.model.plant import coupled_model
 
 TWO_PI = 2 * math.pi
 

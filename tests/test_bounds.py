@@ -1,4 +1,4 @@
-"""Tests of the fixed-time bound formulas (elevator_analysis.bounds).
+"""Tests of the fixed-time bound formulas (elevator_analysis.verification.bounds).
 
 References are hand-computed values of the closed-form expressions (spec §8) and a direct
 numerical integration of the comparison ODE ``V̇ = −aV^p − bV^q`` (an independent method).
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from elevator_analysis.bounds import (
+from elevator_analysis.verification.bounds import (
     SettlingBounds,
     lemma3_time,
     observer_constants,
@@ -80,7 +80,7 @@ def test_observer_form_bounds_ode_with_linear_term():
     p, q = (phi2 + 1) / 2, (varphi2 + 1) / 2
     f = lambda v: 1.0 / (a * v ** p + b * v ** q + c * v)  # noqa: E731
     exact = quad(f, 0, 1)[0] + quad(f, 1, np.inf)[0]
-    from elevator_analysis.bounds import _form
+    from elevator_analysis.verification.bounds import _form
     bound = _form(a, b, c, phi2, varphi2)
     assert exact <= bound + 1e-9
     # above 1 and below 1 separately the formula is the exact time of the split ODEs
@@ -142,7 +142,7 @@ def test_failed_observer_premises():
 
 # ------------------------------------------------------------------ simulated convergence
 def test_settle_time_helper():
-    from elevator_analysis.fixed_time import settle_time
+    from elevator_analysis.verification.fixed_time import settle_time
 
     t = np.arange(6.0)
     x = np.array([[3.0, 0.0], [2.0, 0.0], [0.5, 0.0], [2.0, 0.0], [0.1, 0.0], [0.1, 2.0]])
@@ -154,8 +154,8 @@ def test_ideal_loop_converges_within_the_bounds():
     # The ideal (nominal, unsaturated) loop with the library's FOSMC + FASMO at h = 0.2 ms:
     # the bounds are for the continuous loop; the sampled loop's band is ~k4 h = 1.7e-4 m/s,
     # well inside the 1e-3 m/s convergence band, so the measured times must not exceed them.
-    from elevator_analysis.controllers import controller
-    from elevator_analysis.fixed_time import ideal_convergence
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.verification.fixed_time import ideal_convergence
 
     e0 = np.array([1e-2, 1.0, 10.0])
     b = settling_bounds(controller("fosmc-obs"), 0.0)        # D = 0 in the ideal loop
@@ -170,10 +170,10 @@ def test_ideal_loop_converges_within_the_bounds():
 
 
 def test_observer_converges_within_its_bound_and_beats_linear():
-    from elevator_analysis.fixed_time import observer_convergence
+    from elevator_analysis.verification.fixed_time import observer_convergence
 
     out = observer_convergence([1.0, 100.0], h=1e-3, duration=0.5, band=1e-2)
-    from elevator_analysis.gains import default_gains
+    from elevator_analysis.controllers.gains import default_gains
     og = default_gains()["fosmc-obs"]["observer"]
     Td = settling_bounds(GAINS, 0.0, og).observer_time
     assert np.all(out["fasmo"].settling_time <= Td)
@@ -185,8 +185,8 @@ def test_observer_converges_within_its_bound_and_beats_linear():
 
 
 def test_design_disturbance_matches_the_gain_design():
-    from elevator_analysis.bounds import design_disturbance
-    from elevator_analysis.controllers import controller
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.verification.bounds import design_disturbance
 
     # the designed k4 is 1.2 x the disturbance it faces (gains.py step 3), to 4 digits
     for name in ("fosmc-obs", "fosmc"):
@@ -251,7 +251,7 @@ def test_cli_bad_arguments_exit_2(capsys, argv):
 def test_settle_time_needs_a_dwell_inside_the_band():
     # a signal inside the band only for its last samples has not settled (was reported as
     # settling at the horizon)
-    from elevator_analysis.fixed_time import settle_time
+    from elevator_analysis.verification.fixed_time import settle_time
 
     t = np.linspace(0.0, 10.0, 101)
     x = np.ones_like(t)
@@ -266,7 +266,7 @@ def test_total_time_bounds_the_reduced_motion_for_small_rho():
     # it gives 8 s, while the reduced motion e' = -rho g(e) from e0 -> inf takes pi/rho s.
     import math
 
-    from elevator_analysis.bounds import settling_bounds
+    from elevator_analysis.verification.bounds import settling_bounds
 
     gains = {"k1": 1.0, "k2": 1.0, "k3": 10.0, "k4": 2.0, "alpha0": 0.8, "alpha1": 0.5,
              "alpha2": 1.5, "rho": 0.2}

@@ -8,15 +8,15 @@ from importlib.resources import files
 import numpy as np
 import pytest
 
-from elevator_analysis.cases import (
+from elevator_analysis.config import load_cases
+from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.simulation.cases import (
     Case,
     Disturbance,
     Noise,
     cases_from_mapping,
-    load_cases,
     paper_cases,
 )
-from elevator_analysis.params import ElevatorParams
 
 
 def test_paper_cases_match_spec_section_7():
@@ -158,7 +158,7 @@ def test_cases_from_mapping_defaults():
       "duration": 40.0}, "more than the elevator's travel of 60 m"),
 ])
 def test_case_rejects_wrong_types_and_trips_beyond_the_travel(kw, fragment):
-    from elevator_analysis.cases import Case
+    from elevator_analysis.simulation.cases import Case
 
     with pytest.raises(ValueError, match=fragment):
         Case(**kw)

@@ -13,10 +13,11 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from elevator_analysis.cases import Case
-from elevator_analysis.controllers import controller
-from elevator_analysis.optimize.checks import lyapunov_check, worst_case_search
-from elevator_analysis.optimize.closed_loop import (
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.simulation.cases import Case
+from elevator_analysis.verification.checks import lyapunov_check, worst_case_search
+from elevator_analysis.verification.closed_loop import (
     PARAMETER_NAMES,
     LoopSettings,
     _soe_weights,
@@ -25,7 +26,6 @@ from elevator_analysis.optimize.closed_loop import (
     soe_kernel_nodes,
     symbolic_loop,
 )
-from elevator_analysis.params import ElevatorParams
 
 
 @pytest.mark.parametrize("alpha", [0.3, 0.5, 0.8])

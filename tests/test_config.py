@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from elevator_analysis.config import load_config, parse_config
-from elevator_analysis.params import ElevatorParams
+from elevator_analysis.model.params import ElevatorParams
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -98,7 +98,7 @@ def test_robustness_table_is_passed_through():
 
 
 def test_paper_cases_on_a_smaller_elevator_carry_its_rated_load():
-    from elevator_analysis.cases import paper_cases
+    from elevator_analysis.simulation.cases import paper_cases
 
     small = ElevatorParams(car_mass=800.0, rated_load=1000.0, counterweight_mass=1300.0)
     cases = paper_cases(params=small)
@@ -108,9 +108,9 @@ def test_paper_cases_on_a_smaller_elevator_carry_its_rated_load():
 
 
 def test_designed_controllers_follow_the_configured_elevator():
-    from elevator_analysis.controllers import controller
-    from elevator_analysis.distributions import Uncertainty
-    from elevator_analysis.gains import design_gains, designed_controllers
+    from elevator_analysis.controllers.factory import controller, designed_controllers
+    from elevator_analysis.controllers.gains import design_gains
+    from elevator_analysis.robustness.distributions import Uncertainty
 
     nominal = designed_controllers(ElevatorParams().with_payload(325.0))
     for name, c in nominal.items():

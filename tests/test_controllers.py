@@ -11,18 +11,18 @@ import math
 import numpy as np
 import pytest
 
-from elevator_analysis.controllers import (
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.controllers.observer import FASMO, ObserverGains
+from elevator_analysis.controllers.speed import (
     CONTROLLER_NAMES,
     FOSMC,
     PI,
     PISMC,
     FOSMCGains,
     PISMCGains,
-    controller,
 )
-from elevator_analysis.fractional import FractionalOperator
-from elevator_analysis.observer import FASMO, ObserverGains
-from elevator_analysis.params import ElevatorParams
+from elevator_analysis.fractional.operators import FractionalOperator
+from elevator_analysis.model.params import ElevatorParams
 
 P = ElevatorParams()
 A = P.viscous_friction / P.sheave_inertia
@@ -343,7 +343,7 @@ def test_huge_switching_gain_at_zero_sliding_variable_is_finite(name):
 
 @pytest.mark.parametrize("bad", ["38", True, [True, False]])
 def test_gains_reject_strings_and_booleans(bad):
-    from elevator_analysis.controllers import FOSMCGains
+    from elevator_analysis.controllers.speed import FOSMCGains
 
     with pytest.raises(ValueError, match="switching_gain"):
         FOSMCGains(switching_gain=bad)

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from elevator_analysis.fixed_time import (
+from elevator_analysis.verification.fixed_time import (
     FLAT_EXPONENT,
     convergence_claims,
     fixed_time_experiment,
@@ -178,7 +178,7 @@ def test_cli_fixed_time_json_contract(capsys):
 @pytest.fixture(scope="module")
 def default():
     """The default experiment (what ``fixed-time`` runs) and the measured observer residual."""
-    from elevator_analysis.fixed_time import observer_residual
+    from elevator_analysis.verification.fixed_time import observer_residual
 
     return fixed_time_experiment(), observer_residual()
 
@@ -203,7 +203,7 @@ def test_growth_exponent_is_converged_in_h(default):
     # near its stability limit at 1000 m/s (1.5 h k3 sqrt(e0) = 1.9 of 2 at h = 1e-4), so the
     # top point moves by ~20 %, but the exponent must move by less than 0.05 and the verdict
     # (grows: p > FLAT_EXPONENT) must not change
-    from elevator_analysis.fixed_time import ideal_convergence
+    from elevator_analysis.verification.fixed_time import ideal_convergence
 
     res, _ = default
     main = res.ideal["fosmc-obs"]
@@ -322,7 +322,7 @@ def test_bounds_ctrl_c_stops_the_multistart_keeps_what_finished_and_exits_130():
 
 # ------------------------------------------------------------------- issue 16 item 13
 def test_fractional_operator_refuses_orders_it_is_not_accurate_for():
-    from elevator_analysis.fractional import FractionalOperator
+    from elevator_analysis.fractional.operators import FractionalOperator
 
     with pytest.raises(ValueError, match=r"order must be in \[-2, 1\] -, got -50"):
         FractionalOperator(-50, 1e-3)

@@ -1,4 +1,4 @@
-"""Tests of elevator_analysis.fractional against analytic results and independent methods.
+"""Tests of elevator_analysis.fractional.operators against analytic results and independent methods.
 
 References nobody tuned: closed forms for powers and exponentials (Gamma and Mittag-Leffler
 functions), the semigroup law, direct (non-FFT) convolution, measured convergence orders.
@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 from scipy.special import gamma as Gamma
 
-from elevator_analysis._fractional_kernels import (
+from elevator_analysis.fractional._offline import (
     cq_starting_weights,
     cq_weights,
     gl_weights,
     soe_kernel,
 )
-from elevator_analysis.fractional import (
+from elevator_analysis.fractional.operators import (
     OFFLINE_METHODS,
     FractionalOperator,
     derivative,
@@ -361,7 +361,7 @@ def test_oustaloup_accuracy_in_band(gamma):
     # Oustaloup, band [1e-2, 1e3] rad/s, N = 7, checked one decade inside each edge.
     # Measured: <= 0.05 dB and <= 4.3 deg (the phase ripple near the edges sets the limit);
     # bounds 0.1 dB / 5 deg leave a factor ~1.2-2 for nothing but platform round-off.
-    from elevator_analysis.fractional import oustaloup, oustaloup_accuracy
+    from elevator_analysis.fractional.operators import oustaloup, oustaloup_accuracy
 
     acc = oustaloup_accuracy(oustaloup(gamma, 1e-2, 1e3, 7), gamma, 1e-2, 1e3)
     assert (acc.w_low, acc.w_high) == pytest.approx((1e-1, 1e2))
@@ -375,7 +375,7 @@ def test_oustaloup_accuracy_in_band(gamma):
 def test_oustaloup_edges_are_worse_than_inside():
     # Why the 1-decade margin is recommended: over the whole design band the phase error is
     # several times larger than one decade inside it (measured 27 deg vs 3.1 deg here).
-    from elevator_analysis.fractional import oustaloup, oustaloup_accuracy
+    from elevator_analysis.fractional.operators import oustaloup, oustaloup_accuracy
 
     g = oustaloup(0.6, 1e-2, 1e2, 6)
     inner = oustaloup_accuracy(g, 0.6, 1e-2, 1e2, margin_decades=1.0)
@@ -389,7 +389,11 @@ def test_refined_oustaloup(gamma):
     # Order N + 2; in band (1-decade margin) measured <= 0.70 dB / 3.8 deg for N = 5, bounds
     # 1.2 dB / 5 deg; over the whole band it beats the plain filter in phase (measured 20.7
     # vs 23.3 deg at gamma = 0.5).
-    from elevator_analysis.fractional import oustaloup, oustaloup_accuracy, refined_oustaloup
+    from elevator_analysis.fractional.operators import (
+        oustaloup,
+        oustaloup_accuracy,
+        refined_oustaloup,
+    )
 
     g = refined_oustaloup(gamma, 1e-2, 1e3, 5)
     assert g.poles().size == 7
@@ -405,7 +409,7 @@ def test_refined_oustaloup(gamma):
 def test_oustaloup_state_space_matches_transfer_function(refined, gamma):
     # Modal realisation: diagonal A with the real poles; its frequency response equals the
     # zero/pole form to 1e-10 relative (residues from products, no polynomial: round-off).
-    from elevator_analysis.fractional import (
+    from elevator_analysis.fractional.operators import (
         oustaloup,
         oustaloup_state_space,
         refined_oustaloup,
@@ -445,7 +449,7 @@ def test_oustaloup_state_space_matches_transfer_function(refined, gamma):
     ],
 )
 def test_oustaloup_bad_input(call, match):
-    import elevator_analysis.fractional as f
+    import elevator_analysis.fractional.operators as f
 
     with pytest.raises(ValueError, match=match):
         call(f)

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from elevator_analysis.controllers import FOSMCGains, PIGains, PISMCGains, controller
-from elevator_analysis.gains import (
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.controllers.gains import (
     PAPER_CASE_LIMITS,
     default_gains,
     design_gains,
@@ -21,8 +21,9 @@ from elevator_analysis.gains import (
     rope_anti_resonance,
     save_gains,
 )
-from elevator_analysis.observer import ObserverGains
-from elevator_analysis.params import GRAVITY, ElevatorParams
+from elevator_analysis.controllers.observer import ObserverGains
+from elevator_analysis.controllers.speed import FOSMCGains, PIGains, PISMCGains
+from elevator_analysis.model.params import GRAVITY, ElevatorParams
 
 P = ElevatorParams()
 
@@ -177,7 +178,7 @@ def test_gains_table_rows():
 def test_design_gains_rejects_non_positive_disturbance_bounds():
     import pytest
 
-    from elevator_analysis.gains import design_gains
+    from elevator_analysis.controllers.gains import design_gains
 
     for kw in ({"d_max": 0.0}, {"d_rate_max": 0.0}, {"d_max": float("nan")}):
         with pytest.raises(ValueError, match="d_"):
@@ -186,7 +187,7 @@ def test_design_gains_rejects_non_positive_disturbance_bounds():
 
 def test_observer_switching_gain_never_exceeds_the_benchmarks():
     # a very slow design makes the observer residual large; it is capped at d_max
-    from elevator_analysis.gains import design_gains
+    from elevator_analysis.controllers.gains import design_gains
 
     gs = design_gains(bandwidth_hz=0.01)
     assert gs["fosmc-obs"]["gains"].switching_gain <= gs["fosmc"]["gains"].switching_gain

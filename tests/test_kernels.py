@@ -17,15 +17,16 @@ import numpy as np
 import pytest
 from test_simulate import unstable_observer_controller  # tests/ is on sys.path
 
-from elevator_analysis import _kernels
-from elevator_analysis.cases import Case, Disturbance, Noise
+import elevator_analysis._kernels as _kernels
 from elevator_analysis.cli import main
-from elevator_analysis.controllers import CONTROLLER_NAMES, controller
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.controllers.observer import FASMO
+from elevator_analysis.controllers.speed import CONTROLLER_NAMES
 from elevator_analysis.errors import SimulationDivergedError
-from elevator_analysis.observer import FASMO
-from elevator_analysis.plant import SampledPlant
-from elevator_analysis.sim_result import LOOP_SIGNALS, SIGNALS
-from elevator_analysis.simulator import ControllerGroup, simulate, simulate_batch
+from elevator_analysis.model.plant import SampledPlant
+from elevator_analysis.simulation.cases import Case, Disturbance, Noise
+from elevator_analysis.simulation.results import LOOP_SIGNALS, SIGNALS
+from elevator_analysis.simulation.simulator import ControllerGroup, simulate, simulate_batch
 
 ROOT = Path(__file__).resolve().parents[1]
 H = 2e-3
@@ -190,9 +191,9 @@ def test_numba_disable_jit_runs_the_same_source_as_python():
     # the same laws interpreted: math's tanh/log/pow against numba's libm calls may differ
     # by an ulp per call; over 100 samples the loop amplifies it at most by its gains
     # (measured 0 here), so 1e-9 relative is round-off, far below any change of a law
-    code = ("import json, sys; from elevator_analysis.cases import Case;"
-            "from elevator_analysis.controllers import controller;"
-            "from elevator_analysis.simulator import simulate;"
+    code = ("import json, sys; from elevator_analysis.simulation.cases import Case;"
+            "from elevator_analysis.controllers.factory import controller;"
+            "from elevator_analysis.simulation.simulator import simulate;"
             "r = simulate(Case('x', payload=325.0, h=2e-3, duration=0.2),"
             " controller('fosmc-obs'), ride=False);"
             "import numba; print(json.dumps([numba.config.DISABLE_JIT, r.torque.tolist()]))")
@@ -239,7 +240,7 @@ def test_a_sweep_after_a_parallel_batch_in_the_same_process_still_runs():
     # sweep's local pool then uses forkserver workers (seen as a BrokenProcessPool before)
     from numba.np.ufunc import parallel
 
-    from elevator_analysis.sweep import SweepSpec, run_sweep
+    from elevator_analysis.robustness.sweep import SweepSpec, run_sweep
 
     simulate_batch([case(0.0, 0.1), case(650.0, 0.1)], controller("pi"), ride=False)
     assert parallel._is_initialized

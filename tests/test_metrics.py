@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from elevator_analysis.metrics import (
+from elevator_analysis.simulation.metrics import (
     mae,
     peak_abs,
     reduction_percent,

@@ -13,8 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from elevator_analysis.observer import FASMO, ObserverGains
-from elevator_analysis.params import ElevatorParams
+from elevator_analysis.controllers.observer import FASMO, ObserverGains
+from elevator_analysis.model.params import ElevatorParams
 
 P = ElevatorParams()
 A = P.viscous_friction / P.sheave_inertia   # H/J [1/s]

@@ -11,19 +11,19 @@ from scipy.integrate import solve_ivp
 
 from elevator_analysis.cli import main
 from elevator_analysis.errors import OptimizationError
-from elevator_analysis.optimize.flexible import (
+from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.model.plant import coupled_state_matrices
+from elevator_analysis.profiles.flexible import (
     car_response,
     optimal_flexible_profile,
 )
-from elevator_analysis.optimize.profiles import (
+from elevator_analysis.profiles.optimal import (
     MinimumTimeProblem,
     min_jerk_profile,
     optimal_profile,
     pareto_front,
 )
-from elevator_analysis.params import ElevatorParams
-from elevator_analysis.plant import coupled_state_matrices
-from elevator_analysis.profiles import min_time, scurve, scurve_regime
+from elevator_analysis.profiles.reference import min_time, scurve, scurve_regime
 
 CASES = [
     (13.2075, 2.5, 1.2, 1.0),   # comfort limits: regime (i)
@@ -254,8 +254,8 @@ def test_minimum_time_never_returns_a_profile_that_breaks_its_request():
     # Now the answer is checked after every solve: it meets the request to 1e-6 relative
     # (the check's own tolerance) or the call raises with IPOPT's status.
     from elevator_analysis.errors import OptimizationError
-    from elevator_analysis.optimize.profiles import optimal_profile
-    from elevator_analysis.profiles import min_time
+    from elevator_analysis.profiles.optimal import optimal_profile
+    from elevator_analysis.profiles.reference import min_time
 
     rng = np.random.default_rng(7)
     trips = [(9627.344304142081, 0.0554353678047134, 5.83419463423186, 0.20311074494636658)]

@@ -5,8 +5,8 @@ import math
 
 import pytest
 
-from elevator_analysis.params import GRAVITY, PASSENGER_MASS, ElevatorParams
-from elevator_analysis.plant import coupled_model, paper_model
+from elevator_analysis.model.params import GRAVITY, PASSENGER_MASS, ElevatorParams
+from elevator_analysis.model.plant import coupled_model, paper_model
 
 # ---------------------------------------------------------------- defaults / derived
 

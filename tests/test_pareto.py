@@ -11,9 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from elevator_analysis import pareto
-from elevator_analysis.controllers import CONTROLLER_NAMES, controller
-from elevator_analysis.pareto import (
+import elevator_analysis.robustness.pareto as pareto
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.robustness.pareto import (
     BOUNDARY_LAYER_RANGE,
     SEARCH_FACTOR,
     SEARCH_SPACE,
@@ -209,7 +210,7 @@ def test_front_file_without_that_controller(tmp_path):
 
 
 def test_neither_gains_nor_front_file_and_old_gains_files(tmp_path):
-    from elevator_analysis.gains import default_gains, save_gains
+    from elevator_analysis.controllers.gains import default_gains, save_gains
 
     bad = tmp_path / "bad.json"
     bad.write_text(json.dumps({"foo": {"bar": 1}}))
@@ -334,7 +335,7 @@ def test_every_shipped_point_reproduces_from_its_gains():
 
 
 def test_paper_setup_sentence_flips_with_the_numbers():
-    from elevator_analysis.pareto import paper_setup_sentence
+    from elevator_analysis.robustness.pareto import paper_setup_sentence
 
     def rows(obs_rmse):
         return [{"case": c, "controller": n, "mae": v, "rmse": v, "car_rmse": v}
@@ -350,7 +351,7 @@ def test_paper_setup_sentence_flips_with_the_numbers():
 
 
 def test_fair_comparison_text_is_generated_and_flips():
-    from elevator_analysis.pareto import fair_comparison_markdown
+    from elevator_analysis.robustness.pareto import fair_comparison_markdown
 
     a_wins = fair_comparison_markdown(_two([1e5, 1e6], [1e-3, 5e-4], [1e5, 1e6], [2e-3, 1e-3]))
     b_wins = fair_comparison_markdown(_two([1e5, 1e6], [2e-3, 1e-3], [1e5, 1e6], [1e-3, 5e-4]))

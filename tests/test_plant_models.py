@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from elevator_analysis.params import GRAVITY, ElevatorParams
-from elevator_analysis.plant import (
+from elevator_analysis.model.params import GRAVITY, ElevatorParams
+from elevator_analysis.model.plant import (
     OUTPUT_NAMES,
     STATE_NAMES,
     coupled_model,

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from elevator_analysis.params import GRAVITY, ElevatorParams
-from elevator_analysis.plant import (
+from elevator_analysis.model.params import GRAVITY, ElevatorParams
+from elevator_analysis.model.plant import (
     SampledPlant,
     _continuous,
     _expm_stacked,

@@ -1,4 +1,4 @@
-"""Tests of elevator_analysis.profiles: literal paper profiles, S-curves, ride quality."""
+"""Tests of elevator_analysis.profiles.reference: literal paper profiles, S-curves, ride quality."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.optimize import linprog
 
-from elevator_analysis.profiles import (
+from elevator_analysis.profiles.reference import (
     Profile,
     RideQuality,
     min_time,
@@ -314,7 +314,7 @@ def test_residual_vibration_of_a_rigid_profile_is_nil_by_default():
     # A rigid profile does not vibrate after arrival. The default arrival must be when the
     # car stops, not the last sample above the speed threshold (0.14 s earlier on a 1 m/s³
     # ramp), which measured the ramp itself (0.04 m/s²).
-    from elevator_analysis.profiles import paper_profile, ride_quality
+    from elevator_analysis.profiles.reference import paper_profile, ride_quality
 
     s = paper_profile("comfort").sample(1e-3)
     rq = ride_quality(s["t"], s["acceleration"], s["velocity"])
@@ -324,7 +324,7 @@ def test_residual_vibration_of_a_rigid_profile_is_nil_by_default():
 
 def test_limits_of_a_cubic_velocity_segment_are_exact():
     # v = t² − t³/2 on [0, 2]: v' = 0 at t = 4/3 gives v = 16/27; |a| and |j| peak at t = 2
-    from elevator_analysis.profiles import Profile
+    from elevator_analysis.profiles.reference import Profile
 
     lim = Profile([0.0, 2.0], [[0.0, 0.0, 1.0, -0.5]]).limits()
     assert abs(lim["max_velocity"] - 16 / 27) < 1e-12

@@ -37,9 +37,9 @@ def _readme_table():
 
 @pytest.mark.slow
 def test_reduction_table_matches_the_simulator():
-    from elevator_analysis.cases import PAPER_REDUCTIONS, paper_cases
-    from elevator_analysis.controllers import controller
-    from elevator_analysis.simulator import compare, reductions
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.simulation.cases import PAPER_REDUCTIONS, paper_cases
+    from elevator_analysis.simulation.simulator import compare, reductions
 
     names = ("fosmc-obs", "fosmc", "pismc")
     cases = paper_cases()
@@ -68,10 +68,10 @@ def _block(text: str, marker: str) -> str:
 
 
 def _paper_setup_block() -> str:
-    from elevator_analysis.cases import paper_cases
-    from elevator_analysis.controllers import controller
-    from elevator_analysis.pareto import paper_setup_sentence
-    from elevator_analysis.simulator import compare, comparison_rows
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.robustness.pareto import paper_setup_sentence
+    from elevator_analysis.simulation.cases import paper_cases
+    from elevator_analysis.simulation.simulator import compare, comparison_rows
 
     names = ("fosmc-obs", "fosmc", "pismc")
     cases = paper_cases()
@@ -85,7 +85,7 @@ def _paper_setup_block() -> str:
 
 
 def _generated_blocks(slow: bool = True) -> dict[str, str]:
-    from elevator_analysis.pareto import (
+    from elevator_analysis.robustness.pareto import (
         fair_comparison_markdown,
         search_space_markdown,
         shipped_fronts,

@@ -22,7 +22,7 @@ from test_sweep import fake_run, interrupting_run
 
 from elevator_analysis.cli import main
 from elevator_analysis.errors import ElevatorAnalysisError
-from elevator_analysis.sweep import SweepSpec, load_sweep_csv, run_sweep
+from elevator_analysis.robustness.sweep import CONTROLLERS, SweepSpec, load_sweep_csv, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = SweepSpec(chunk_size=4, seed=3)
@@ -81,7 +81,7 @@ def test_item2_bad_settings_leave_the_old_results_untouched(tmp_path, capsys, ex
 
 
 def test_item2_sweep_and_case_accept_the_same_h():
-    from elevator_analysis.cases import MAX_SAMPLE_PERIOD, Case
+    from elevator_analysis.simulation.cases import MAX_SAMPLE_PERIOD, Case
 
     with pytest.raises(ValueError, match="h must be in"):
         Case(h=0.05)
@@ -105,7 +105,7 @@ def test_item2_replacing_a_sweep_keeps_the_old_file_until_the_new_one_completes(
     assert len(load_sweep_csv(out.with_name("s.csv.partial"))) == 8   # 2 chunks of 4 kept
     # --resume continues the replacement, then swaps it in
     res = run_sweep(8, other, run_fn=fake_run, workers=1, out=out, resume=True)
-    assert res.computed == 24 - 8
+    assert res.computed == 8 * len(CONTROLLERS) - 8
     assert not out.with_name("s.csv.partial").exists()
     assert load_sweep_csv(out) == run_sweep(8, other, run_fn=fake_run, workers=1).rows
     assert json.loads(out.with_name("s.csv.meta.json").read_text())["seed"] == 4
@@ -139,7 +139,7 @@ def test_item3_and_14_resume_drops_duplicate_rows_and_says_how_many(tmp_path, ca
     out.write_text("".join(lines + lines[1:6]))           # 5 rows written twice
     res = run_sweep(8, SPEC, run_fn=fake_run, workers=1, out=out, resume=True)
     assert res.dropped_duplicates == 5 and res.computed == 0
-    assert len(load_sweep_csv(out)) == 24                 # gone from the file for good
+    assert len(load_sweep_csv(out)) == 8 * len(CONTROLLERS)   # gone from the file for good
     again = run_sweep(8, SPEC, run_fn=fake_run, workers=1, out=out, resume=True)
     assert again.dropped_duplicates == 0
     # and on the command line, in one progress line
@@ -584,9 +584,9 @@ def test_bad_input_is_exit_2_one_line_no_traceback(argv, bad_files, capsys, monk
 
 # ============================================================ items 9, 10, 15: API
 def test_item9_sizes_are_refused_before_allocation():
-    from elevator_analysis.cases import MAX_SAMPLES, Case
-    from elevator_analysis.profiles import MAX_PROFILE_SAMPLES, scurve
-    from elevator_analysis.sweep import MAX_RUNS
+    from elevator_analysis.profiles.reference import MAX_PROFILE_SAMPLES, scurve
+    from elevator_analysis.robustness.sweep import MAX_RUNS
+    from elevator_analysis.simulation.cases import MAX_SAMPLES, Case
 
     with pytest.raises(ValueError, match="MAX_SAMPLES"):
         Case(h=1e-9)
@@ -628,8 +628,8 @@ def test_item15_loose_api_types_name_the_argument(call, exc, name, tmp_path, mon
 
 
 def test_item15_optimal_profile_refuses_an_end_before_arrival():
-    from elevator_analysis.optimize.profiles import optimal_profile
-    from elevator_analysis.profiles import min_time, scurve
+    from elevator_analysis.profiles.optimal import optimal_profile
+    from elevator_analysis.profiles.reference import min_time, scurve
 
     with pytest.raises(ValueError, match="t_end must be at least"):
         optimal_profile(13.2, t_end=1.0)
@@ -642,7 +642,7 @@ def test_item15_optimal_profile_refuses_an_end_before_arrival():
 @pytest.mark.parametrize("kw", [{"j_max": 1e300}, {"a_max": 1e-300}, {"v_max": 1e300},
                                 {"distance": 1e300}])
 def test_item10_extreme_profile_limits_are_range_errors(kw):
-    from elevator_analysis.profiles import min_time, scurve
+    from elevator_analysis.profiles.reference import min_time, scurve
 
     args = {"distance": 13.2, "v_max": 2.5, "a_max": 1.5, "j_max": 1.0, **kw}
     name = next(iter(kw))

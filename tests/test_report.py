@@ -122,10 +122,10 @@ def test_report_cli_with_config_builds_selected_section(capsys, tmp_path):
 
 
 def test_comparison_section_runs_configured_cases_and_the_boundary_layer_variant():
-    from elevator_analysis.cases import cases_from_mapping
     from elevator_analysis.report import ReportContext
     from elevator_analysis.report.document import Table
     from elevator_analysis.report.sections.comparison import build
+    from elevator_analysis.simulation.cases import cases_from_mapping
 
     cases = cases_from_mapping({"hop": {"payload": 100.0, "duration": 3.0, "h": 0.002,
                                         "profile": {"distance": 2.0, "v_max": 1.0,

@@ -13,14 +13,21 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from elevator_analysis.cases import paper_cases
 from elevator_analysis.cli import main
-from elevator_analysis.controllers import controller
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.plots import CONTROLLER_LABELS
 from elevator_analysis.plots.simulation import MAX_POINTS, envelope, plot_case
-from elevator_analysis.profiles import SAMPLE_UNITS, paper_profile, scurve
-from elevator_analysis.sim_result import CSV_COLUMNS, METRIC_UNITS, UNITS, ComparisonResult
-from elevator_analysis.simulator import compare, simulate_batch
-from elevator_analysis.sweep import METRIC_COLUMN_UNITS, SweepSpec, load_sweep_csv, run_sweep
+from elevator_analysis.profiles.reference import SAMPLE_UNITS, paper_profile, scurve
+from elevator_analysis.robustness.sweep import (
+    METRIC_COLUMN_UNITS,
+    SweepSpec,
+    load_sweep_csv,
+    run_sweep,
+)
+from elevator_analysis.simulation.cases import paper_cases
+from elevator_analysis.simulation.results import CSV_COLUMNS, METRIC_UNITS, UNITS, ComparisonResult
+from elevator_analysis.simulation.simulator import compare, simulate_batch
 
 pd = pytest.importorskip("pandas")
 
@@ -110,9 +117,9 @@ def test_plot_of_a_run_without_signals_says_so():
 def test_a_diverged_run_plots_and_says_when():
     """A run marked diverged is NaN from its divergence on; its figure still draws (the
     signals are long enough to be reduced to their envelope) and its title says when."""
-    from elevator_analysis.controllers import FOSMC
-    from elevator_analysis.observer import FASMO, ObserverGains
-    from elevator_analysis.simulator import ControllerGroup
+    from elevator_analysis.controllers.observer import FASMO, ObserverGains
+    from elevator_analysis.controllers.speed import FOSMC
+    from elevator_analysis.simulation.simulator import ControllerGroup
 
     case = dataclasses.replace(paper_cases()[1], h=2e-3, duration=6.0)
     assert case.n_samples > MAX_POINTS
@@ -164,7 +171,7 @@ def test_comparison_plot_one_case_is_the_report_figure(comparison):
     for a, b in zip(fig.axes, ref.axes, strict=True):
         assert [ln.get_label() for ln in a.get_lines()] == [ln.get_label() for ln in b.get_lines()]
     labels = [ln.get_label() for ln in fig.axes[2].get_lines()]
-    assert sorted(labels) == ["FOSMC", "FOSMC + Obs", "PISMC"]
+    assert sorted(labels) == sorted(CONTROLLER_LABELS[n] for n in CONTROLLER_NAMES)
     assert labels[-1] == "FOSMC + Obs"          # the observer-based controller on top
 
 

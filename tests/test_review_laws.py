@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from elevator_analysis.cases import Case
-from elevator_analysis.controllers import controller
-from elevator_analysis.observer import FASMO
-from elevator_analysis.simulator import ControllerGroup, simulate, simulate_batch
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.controllers.observer import FASMO
+from elevator_analysis.simulation.cases import Case
+from elevator_analysis.simulation.simulator import ControllerGroup, simulate, simulate_batch
 
 
 def test_observer_estimates_kept_by_the_caller_do_not_change():

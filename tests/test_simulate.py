@@ -10,11 +10,16 @@ import json
 import numpy as np
 import pytest
 
-from elevator_analysis.cases import Case, Disturbance, Noise, paper_cases
 from elevator_analysis.errors import SimulationDivergedError
-from elevator_analysis.params import ElevatorParams
-from elevator_analysis.sim_result import CSV_COLUMNS
-from elevator_analysis.simulator import ControllerGroup, compare, simulate, simulate_batch
+from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.simulation.cases import Case, Disturbance, Noise, paper_cases
+from elevator_analysis.simulation.results import CSV_COLUMNS
+from elevator_analysis.simulation.simulator import (
+    ControllerGroup,
+    compare,
+    simulate,
+    simulate_batch,
+)
 
 
 class StandInPI:
@@ -59,8 +64,9 @@ def _same_metrics(a, b):
 
 def unstable_observer_controller():
     """FOSMC + FASMO with the explicit Euler observer and an absurd β2: D̂ blows up."""
-    from elevator_analysis.controllers import FOSMC, controller
-    from elevator_analysis.observer import FASMO, ObserverGains
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.controllers.observer import FASMO, ObserverGains
+    from elevator_analysis.controllers.speed import FOSMC
 
     return FOSMC(controller("fosmc-obs").gains,
                  observer=FASMO(ObserverGains(estimate_high_gain=1e6), scheme="explicit"))
@@ -127,7 +133,7 @@ def test_batch_equals_single_runs_bit_for_bit():
 
 
 def test_batch_equals_single_runs_with_the_real_controllers():
-    from elevator_analysis.controllers import controller
+    from elevator_analysis.controllers.factory import controller
 
     cases = [short_case(0.0), short_case(1300.0)]
     for name in ("fosmc-obs", "pismc"):
@@ -201,7 +207,7 @@ def test_divergence_raises_with_time_and_cause():
 
 
 def test_divergence_in_a_batch_names_the_run_and_mark_mode_counts_it():
-    from elevator_analysis.controllers import controller
+    from elevator_analysis.controllers.factory import controller
 
     cases = [short_case(0.0), short_case(325.0)]
     group = ControllerGroup([(controller("pismc"), 1), (unstable_observer_controller(), 1)])
@@ -221,7 +227,7 @@ def test_divergence_in_a_batch_names_the_run_and_mark_mode_counts_it():
 
 # ------------------------------------------------------------------ comparison
 def test_compare_runs_all_pairs_in_one_loop_like_separate_runs():
-    from elevator_analysis.controllers import controller
+    from elevator_analysis.controllers.factory import controller
 
     cases = {1: short_case(0.0, duration=2.0), 4: short_case(1300.0, duration=2.0)}
     res = compare(cases, ride=False)
@@ -341,10 +347,10 @@ def test_metrics_only_mode_gives_the_same_metrics():
 def test_saturated_fraction_counts_the_controllers_own_limit():
     # the controller clips at its design limit (2500 N·m) below the drive's 8000 N·m; the
     # time spent at that limit must show
-    from elevator_analysis.cases import paper_cases
-    from elevator_analysis.controllers import controller
-    from elevator_analysis.params import ElevatorParams
-    from elevator_analysis.simulator import simulate
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.simulation.cases import paper_cases
+    from elevator_analysis.simulation.simulator import simulate
 
     case = paper_cases(h=2e-3, duration=3.0)[4]
     res = simulate(case, controller("pismc", design=ElevatorParams(torque_limit=2500.0)))
@@ -355,8 +361,8 @@ def test_saturated_fraction_counts_the_controllers_own_limit():
 def test_controller_group_reports_unsaturated_torque():
     import numpy as np
 
-    from elevator_analysis.controllers import controller
-    from elevator_analysis.simulator import ControllerGroup
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.simulation.simulator import ControllerGroup
 
     group = ControllerGroup([(controller("fosmc"), 1), (controller("pismc"), 1)])
     group.reset(2, 1e-3)

@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from elevator_analysis.distributions import Uncertainty, parse_distribution, sample_runs
 from elevator_analysis.errors import ElevatorAnalysisError
-from elevator_analysis.executors import (
+from elevator_analysis.robustness.distributions import Uncertainty, parse_distribution, sample_runs
+from elevator_analysis.robustness.executors import (
     ChunkFailedError,
     CsvAppender,
     SerialExecutor,
@@ -23,7 +23,7 @@ from elevator_analysis.executors import (
     read_csv_rows,
     run_chunks,
 )
-from elevator_analysis.sweep import (
+from elevator_analysis.robustness.sweep import (
     SweepSpec,
     _result_rows,
     load_sweep_csv,

@@ -89,8 +89,8 @@ def test_unreachable_scheduler_leaves_an_existing_results_file_alone(tmp_path):
 def test_distribution_outside_the_elevator_fails_before_any_run():
     import pytest
 
-    from elevator_analysis.distributions import Uncertainty
-    from elevator_analysis.sweep import SweepSpec, check_support
+    from elevator_analysis.robustness.distributions import Uncertainty
+    from elevator_analysis.robustness.sweep import SweepSpec, check_support
 
     spec = SweepSpec(uncertainty=Uncertainty().with_overrides({"payload": "uniform(0, 3000)"}))
     with pytest.raises(ValueError, match="payload reaches 3000"):
@@ -98,7 +98,7 @@ def test_distribution_outside_the_elevator_fails_before_any_run():
 
 
 def test_uncertainty_round_trips_at_full_precision():
-    from elevator_analysis.distributions import Uncertainty
+    from elevator_analysis.robustness.distributions import Uncertainty
 
     u = Uncertainty().with_overrides({"payload": "uniform(0, 1600.0001)"})
     assert Uncertainty().with_overrides(u.to_dict()) == u
@@ -107,7 +107,7 @@ def test_uncertainty_round_trips_at_full_precision():
 def test_damaged_csv_row_names_the_file_and_line(tmp_path):
     import pytest
 
-    from elevator_analysis.executors import read_csv_rows
+    from elevator_analysis.robustness.executors import read_csv_rows
 
     p = tmp_path / "s.csv"
     p.write_text("run,rmse\n0,0.1\n1\n2,0.3\n")

@@ -19,8 +19,8 @@ pytest.importorskip("dask.distributed")
 sys.path.insert(0, str(Path(__file__).parent))
 import test_sweep as stand_in  # noqa: E402  (stand-in run functions)
 
-from elevator_analysis.executors import open_executor  # noqa: E402
-from elevator_analysis.sweep import SweepSpec, load_sweep_csv, run_sweep  # noqa: E402
+from elevator_analysis.robustness.executors import open_executor  # noqa: E402
+from elevator_analysis.robustness.sweep import SweepSpec, load_sweep_csv, run_sweep  # noqa: E402
 
 SPEC = SweepSpec(chunk_size=4, seed=11, controllers=("fosmc-obs", "fosmc", "pismc"))
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+import elevator_analysis.report.sections.robustness as robustness
 from elevator_analysis.report import ReportContext
 from elevator_analysis.report.document import FigureBlock, Table
-from elevator_analysis.report.sections import robustness
 
 
 def test_quick_section_names_and_metrics():

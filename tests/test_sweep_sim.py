@@ -15,14 +15,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from elevator_analysis.sweep import (
+from elevator_analysis.robustness.sweep import (
     CONTROLLERS,
     SweepSpec,
     evaluate_chunk,
     load_sweep_csv,
     run_sweep,
 )
-from elevator_analysis.tuning import evaluate_gains, training_cases
+from elevator_analysis.robustness.tuning import evaluate_gains, training_cases
 
 SPEC = SweepSpec(duration=1.5, h=2e-3, seed=5, chunk_size=3)
 METRICS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",

@@ -8,8 +8,8 @@ import math
 
 import pytest
 
-from elevator_analysis.controllers import controller
-from elevator_analysis.tuning import (
+from elevator_analysis.controllers.factory import controller
+from elevator_analysis.robustness.tuning import (
     POPULATION,
     TUNABLE_GAINS,
     heldout_cases,

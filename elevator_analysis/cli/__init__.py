@@ -20,7 +20,7 @@ import importlib
 import os
 import sys
 
-from ..errors import ElevatorAnalysisError
+from elevator_analysis.errors import ElevatorAnalysisError
 
 __all__ = ["main", "build_parser", "CliError"]
 
@@ -41,7 +41,7 @@ class _OneLineParser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the top-level parser with every available command group."""
-    from .. import __version__
+    from elevator_analysis import __version__
 
     parser = _OneLineParser(
         prog="elevator-analysis",

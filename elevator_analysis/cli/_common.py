@@ -7,29 +7,10 @@ import json
 import math
 import sys
 
-import numpy as np
+from elevator_analysis.io import to_jsonable  # noqa: F401 - re-exported
 
 __all__ = ["print_json", "to_jsonable", "positive_float", "positive_int", "nonnegative_float",
            "nonnegative_int", "progress"]
-
-
-def to_jsonable(obj):
-    """Convert numpy scalars/arrays and dataclasses into JSON-serialisable objects."""
-    import dataclasses
-
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return to_jsonable(dataclasses.asdict(obj))
-    if isinstance(obj, dict):
-        return {str(k): to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return to_jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return to_jsonable(obj.item())
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 def print_json(obj) -> None:

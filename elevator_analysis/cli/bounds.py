@@ -19,7 +19,7 @@ import signal
 from contextlib import contextmanager
 from pathlib import Path
 
-from ._common import (
+from elevator_analysis.cli._common import (
     nonnegative_float,
     nonnegative_int,
     positive_float,
@@ -120,8 +120,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run_bounds(args: argparse.Namespace) -> int:
     """Run ``bounds``; returns the exit code (errors are raised as ``ValueError``)."""
-    from ..bounds import design_disturbance, settling_bounds
-    from ..controllers import controller
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.verification.bounds import design_disturbance, settling_bounds
 
     if not 0.0 < args.splitting < 1.0:
         raise ValueError(f"--splitting must be in (0, 1), got {args.splitting:g}")
@@ -138,14 +138,14 @@ def run_bounds(args: argparse.Namespace) -> int:
     out["theta"] = theta
     interrupted = False
     if args.lyapunov_starts > 0:
-        from ..optimize.checks import lyapunov_check
+        from elevator_analysis.verification.checks import lyapunov_check
 
         progress(f"Lyapunov check: {args.lyapunov_starts} IPOPT starts per inequality")
         checks = []
         kinds = ["reaching", "sliding-integer", "sliding"]
         if og is not None:
             kinds.insert(1, "observer")
-        from ..gains import default_gains
+        from elevator_analysis.controllers.gains import default_gains
         og_any = og if og is not None else default_gains()["fosmc-obs"]["observer"]
         todo = [(kind, constrained) for kind in kinds for constrained in
                 ((True, False) if kind in ("reaching", "observer") else (True,))]
@@ -231,7 +231,7 @@ def run_fixed_time(args: argparse.Namespace) -> int:
     """Run ``fixed-time``; returns the exit code."""
     import numpy as np
 
-    from ..fixed_time import fixed_time_experiment
+    from elevator_analysis.verification.fixed_time import fixed_time_experiment
 
     explicit = [f"--{k}" for k in ("h", "duration", "band", "points")
                 if getattr(args, k) is not None]
@@ -251,7 +251,7 @@ def run_fixed_time(args: argparse.Namespace) -> int:
         progress(f"--duration {args.duration:g} s is shorter than the bound T1 + T = "
                  f"{res.bound:.4g} s it checks: extended to it")
     if args.plot is not None:
-        from ..io import atomic_path
+        from elevator_analysis.io import atomic_path
 
         fig = res.plot()
         with atomic_path(args.plot) as tmp:
@@ -260,7 +260,7 @@ def run_fixed_time(args: argparse.Namespace) -> int:
     if args.json:
         print_json(d)
         return 0
-    from ..fixed_time import convergence_claims
+    from elevator_analysis.verification.fixed_time import convergence_claims
 
     print(f"Ideal loop: bound T1 + T = {res.bound:.4g} s with d = 0 (T1 = "
           f"{res.bounds.reaching_time:.4g} s; with the design d_max = "

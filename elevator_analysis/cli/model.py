@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 import math
 
-from ._common import nonnegative_float, print_json
+from elevator_analysis.cli._common import nonnegative_float, print_json
 
 __all__ = ["register", "run_modal"]
 
@@ -40,8 +40,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run_modal(args: argparse.Namespace) -> int:
     """Run ``modal``; returns the exit code (errors are raised as ``ValueError``)."""
-    from ..analysis import modal_table
-    from ..params import ElevatorParams
+    from elevator_analysis.model.analysis import modal_table
+    from elevator_analysis.model.params import ElevatorParams
 
     params = ElevatorParams().with_payload(args.payload)
     modes = modal_table(params, args.position, model=args.model)

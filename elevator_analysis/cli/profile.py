@@ -12,7 +12,7 @@ import argparse
 import csv
 import io
 
-from ._common import positive_float, positive_int, print_json
+from elevator_analysis.cli._common import positive_float, positive_int, print_json
 
 __all__ = ["register", "run"]
 
@@ -54,9 +54,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..io import atomic_write_text, check_output_file
-    from ..optimize.profiles import optimal_profile
-    from ..profiles import MAX_PROFILE_SAMPLES, min_time
+    from elevator_analysis.io import atomic_write_text, check_output_file
+    from elevator_analysis.profiles.optimal import optimal_profile
+    from elevator_analysis.profiles.reference import MAX_PROFILE_SAMPLES, min_time
 
     closed = min_time(args.distance, args.v_max, args.a_max, args.j_max)
     # the flexible trip is a little longer than the rigid one: the check is repeated when
@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     out: dict = {}
     car = None
     if args.flexible:
-        from ..optimize.flexible import car_response, optimal_flexible_profile
+        from elevator_analysis.profiles.flexible import car_response, optimal_flexible_profile
 
         res = optimal_flexible_profile(args.distance, args.v_max, args.a_max, args.j_max,
                                        residual_tol=args.residual_tol, n=args.intervals)

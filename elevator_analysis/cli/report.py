@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from ._common import add_backend_argument, progress
+from elevator_analysis.cli._common import add_backend_argument, progress
 
 __all__ = ["register"]
 
@@ -26,11 +26,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..report import build_report
+    from elevator_analysis.report import build_report
 
     params, config, quick, sections = None, None, args.quick, args.sections
     if args.config:
-        from ..config import load_config
+        from elevator_analysis.config import load_config
 
         config = load_config(args.config)
         params = config["params"]

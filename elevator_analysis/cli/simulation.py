@@ -19,8 +19,8 @@ import argparse
 import dataclasses
 import math
 
-from ..controllers import CONTROLLER_NAMES
-from ._common import add_backend_argument, print_json, progress
+from elevator_analysis.cli._common import add_backend_argument, print_json, progress
+from elevator_analysis.controllers.speed import CONTROLLER_NAMES
 
 __all__ = ["register", "run_simulate", "run_compare"]
 
@@ -86,7 +86,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _select_case(args):
-    from ..cases import load_cases, paper_cases
+    from elevator_analysis.config import load_cases
+    from elevator_analysis.simulation.cases import paper_cases
 
     if args.cases:
         cases = load_cases(args.cases)
@@ -115,14 +116,14 @@ def _select_case(args):
 def _check_plot(path) -> None:
     """Refuse a ``--plot`` file that is neither .png nor .svg before any work."""
     if path is not None:
-        from ..plots import figure_format
+        from elevator_analysis.plots import figure_format
 
         figure_format(path)
 
 
 def _write_plot(result, path) -> None:
     if path is not None:
-        from ..plots import save_figure
+        from elevator_analysis.plots import save_figure
 
         save_figure(result.plot(), path)
         progress(f"figure written to {path}")
@@ -130,9 +131,9 @@ def _write_plot(result, path) -> None:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Run ``simulate``; returns the exit code (errors are raised as ``ValueError``)."""
-    from ..controllers import controller
-    from ..io import check_output_file
-    from ..simulator import simulate
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.io import check_output_file
+    from elevator_analysis.simulation.simulator import simulate
 
     _check_plot(args.plot)
     case = _select_case(args)
@@ -150,7 +151,7 @@ def run_simulate(args: argparse.Namespace) -> int:
         print_json({"case": case.to_dict(), "controller": res.controller, "gains": res.gains,
                     "metrics": res.metrics, "backend": res.backend})
         return 0
-    from ..sim_result import METRIC_UNITS
+    from elevator_analysis.simulation.results import METRIC_UNITS
 
     print(f"{case.name}, {res.controller} ({res.backend} backend)")
     for key, value in res.metrics.items():
@@ -160,9 +161,9 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 def run_compare(args: argparse.Namespace) -> int:
     """Run ``compare``; returns the exit code."""
-    from ..cases import paper_cases
-    from ..io import check_output_dir
-    from ..simulator import compare, comparison_rows, reductions
+    from elevator_analysis.io import check_output_dir
+    from elevator_analysis.simulation.cases import paper_cases
+    from elevator_analysis.simulation.simulator import compare, comparison_rows, reductions
 
     _check_plot(args.plot)
     cases = paper_cases(h=args.h) if args.h is not None else paper_cases()

@@ -26,7 +26,7 @@ import argparse
 import math
 import sys
 
-from ._common import (
+from elevator_analysis.cli._common import (
     add_backend_argument,
     nonnegative_int,
     positive_float,
@@ -130,12 +130,12 @@ def _fmt(x: float) -> str:
 
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:
-    from ..distributions import Uncertainty
-    from ..io import check_output_file
-    from ..sweep import SweepSpec, check_controllers, run_sweep
+    from elevator_analysis.io import check_output_file
+    from elevator_analysis.robustness.distributions import Uncertainty
+    from elevator_analysis.robustness.sweep import SweepSpec, check_controllers, run_sweep
 
     if args.plot is not None:
-        from ..plots import figure_format
+        from elevator_analysis.plots import figure_format
 
         figure_format(args.plot)        # a bad extension fails before the sweep runs
     controllers = check_controllers(args.controllers)
@@ -143,7 +143,7 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     uncertainty = Uncertainty().with_overrides(_parse_dists(args.dist))
     gains = {}
     if args.gains:
-        from ..tuning import load_tuned_gains
+        from elevator_analysis.robustness.tuning import load_tuned_gains
 
         gains = {k: v for k, v in load_tuned_gains(args.gains).items() if k in controllers}
     spec = SweepSpec(controllers=controllers, seed=args.seed, uncertainty=uncertainty,
@@ -163,7 +163,7 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
         progress(f"{res.computed} rows computed, {len(res.rows) - res.computed} kept; "
                  f"written to {args.out}")
     if args.plot is not None:
-        from ..plots import save_figure
+        from elevator_analysis.plots import save_figure
 
         save_figure(res.plot(), args.plot)
         if not args.quiet:
@@ -186,7 +186,7 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
 
 def run_pareto_cmd(args: argparse.Namespace) -> int:
     """``tune --pareto``: fronts of every controller, saved (atomically) and summarised."""
-    from ..pareto import (
+    from elevator_analysis.robustness.pareto import (
         DEFAULT_BUDGET,
         POPULATION,
         SEARCH_SPACE,
@@ -224,9 +224,9 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
 
 
 def run_tune_cmd(args: argparse.Namespace) -> int:
-    from ..io import check_output_file
-    from ..sweep import check_controllers
-    from ..tuning import save_tuned_gains, tune
+    from elevator_analysis.io import check_output_file
+    from elevator_analysis.robustness.sweep import check_controllers
+    from elevator_analysis.robustness.tuning import save_tuned_gains, tune
 
     if args.pareto:
         return run_pareto_cmd(args)

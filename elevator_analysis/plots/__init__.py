@@ -93,7 +93,7 @@ def save_figure(fig: Figure, path, *, dpi: int = 110) -> Path:
     >>> out.read_text()[:5]
     '<?xml'
     """
-    from ..io import atomic_path
+    from elevator_analysis.io import atomic_path
 
     fmt = figure_format(path)
     with atomic_path(path) as tmp:

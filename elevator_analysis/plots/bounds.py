@@ -1,10 +1,10 @@
-"""Figures of the fixed-time experiment (:mod:`elevator_analysis.fixed_time`).
+"""Figures of the fixed-time experiment (:mod:`elevator_analysis.verification.fixed_time`).
 
 Every function returns a :class:`matplotlib.figure.Figure` (no pyplot).
 
 Examples
 --------
->>> from elevator_analysis.fixed_time import fixed_time_experiment
+>>> from elevator_analysis.verification.fixed_time import fixed_time_experiment
 >>> res = fixed_time_experiment(quick=True)          # doctest: +SKIP
 >>> fig = plot_convergence_times(res)                # doctest: +SKIP
 """
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
 
 __all__ = ["plot_convergence_times", "plot_observer_times", "plot_physical_times"]
 

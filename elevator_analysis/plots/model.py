@@ -1,12 +1,12 @@
 """Figures of the elevator model: Bode comparison, pole-zero maps, rope-resonance map.
 
-Each function takes the data computed by :mod:`elevator_analysis.analysis` (or computes it
-from an :class:`~elevator_analysis.params.ElevatorParams`) and returns a
+Each function takes the data computed by :mod:`elevator_analysis.model.analysis` (or computes it
+from an :class:`~elevator_analysis.model.params.ElevatorParams`) and returns a
 :class:`matplotlib.figure.Figure`, drawn without pyplot.
 
 Examples
 --------
->>> from elevator_analysis.analysis import rope_resonance_map
+>>> from elevator_analysis.model.analysis import rope_resonance_map
 >>> fig = plot_rope_resonance_map(rope_resonance_map(positions=[0, 30, 60], payloads=[0]))
 >>> type(fig).__name__
 'Figure'
@@ -19,15 +19,15 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import NullLocator
 from numpy.typing import ArrayLike
 
-from ..analysis import (
+from elevator_analysis.model.analysis import (
     TRANSFER_PATHS,
     FrequencyComparison,
     RopeResonanceMap,
     frequency_comparison,
     pole_zero_data,
 )
-from ..params import ElevatorParams
-from . import new_figure
+from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.plots import new_figure
 
 __all__ = ["plot_bode_comparison", "plot_pole_zero_map", "plot_rope_resonance_map"]
 
@@ -109,9 +109,9 @@ def plot_pole_zero_map(params: ElevatorParams | None = None, payloads: ArrayLike
     car_position : float
         Car position [m].
     path : str
-        Key of :data:`~elevator_analysis.analysis.TRANSFER_PATHS`.
+        Key of :data:`~elevator_analysis.model.analysis.TRANSFER_PATHS`.
     rows : list of dict, optional
-        Precomputed :func:`~elevator_analysis.analysis.pole_zero_data`.
+        Precomputed :func:`~elevator_analysis.model.analysis.pole_zero_data`.
 
     Returns
     -------
@@ -169,7 +169,7 @@ def plot_rope_resonance_map(data: RopeResonanceMap) -> Figure:
     Parameters
     ----------
     data : RopeResonanceMap
-        From :func:`~elevator_analysis.analysis.rope_resonance_map`.
+        From :func:`~elevator_analysis.model.analysis.rope_resonance_map`.
 
     Returns
     -------
@@ -177,7 +177,7 @@ def plot_rope_resonance_map(data: RopeResonanceMap) -> Figure:
 
     Examples
     --------
-    >>> from elevator_analysis.analysis import rope_resonance_map
+    >>> from elevator_analysis.model.analysis import rope_resonance_map
     >>> len(plot_rope_resonance_map(rope_resonance_map(payloads=[0.0])).axes)
     3
     """

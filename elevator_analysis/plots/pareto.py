@@ -1,4 +1,4 @@
-"""Figure of the Pareto fronts of ``tune --pareto`` (:mod:`elevator_analysis.pareto`).
+"""Figure of the Pareto fronts of ``tune --pareto`` (:mod:`elevator_analysis.robustness.pareto`).
 
 Examples
 --------
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from . import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
 
 __all__ = ["plot_fronts"]
 

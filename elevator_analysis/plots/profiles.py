@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from . import new_figure
+from elevator_analysis.plots import new_figure
 
 __all__ = ["QUANTITIES", "plot_profiles", "plot_flexible_comparison", "plot_pareto"]
 
@@ -47,7 +47,7 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
 
     Examples
     --------
-    >>> from elevator_analysis.profiles import paper_profile
+    >>> from elevator_analysis.profiles.reference import paper_profile
     >>> fig = plot_profiles([paper_profile("comfort"), paper_profile("fast")])
     >>> len(fig.axes)
     2
@@ -87,7 +87,7 @@ def plot_flexible_comparison(rigid_response: dict, flexible_response: dict, *,
     Parameters
     ----------
     rigid_response, flexible_response : dict
-        Outputs of :func:`elevator_analysis.optimize.flexible.car_response`.
+        Outputs of :func:`elevator_analysis.profiles.flexible.car_response`.
     a_limit : float
         Comfort limit [m/s²], drawn as dashed lines.
     rigid_duration, flexible_duration : float

@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from . import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
 
 __all__ = ["METRIC_LABELS", "box_plots", "ecdf_plot", "sensitivity_plot", "tuning_plot",
            "before_after_ecdf"]
@@ -131,7 +131,7 @@ def tuning_plot(results: Mapping[str, object]):
     Parameters
     ----------
     results : mapping of str to TuningResult
-        From :func:`elevator_analysis.tuning.tune`.
+        From :func:`elevator_analysis.robustness.tuning.tune`.
     """
     names = list(results)
     fig, axes = new_figure(1, 2, figsize=(9.0, 3.8), squeeze=False)

@@ -1,12 +1,12 @@
 """Figures of closed-loop simulations: the equivalents of the paper's Figs. 3–10.
 
-Every function takes :class:`~elevator_analysis.sim_result.SimulationResult` objects (or
-rows of :func:`~elevator_analysis.simulator.comparison_rows`) and returns a
+Every function takes :class:`~elevator_analysis.simulation.results.SimulationResult` objects (or
+rows of :func:`~elevator_analysis.simulation.simulator.comparison_rows`) and returns a
 :class:`matplotlib.figure.Figure` without touching pyplot.
 
 Examples
 --------
->>> from elevator_analysis.simulator import compare, paper_cases
+>>> from elevator_analysis.simulation.simulator import compare, paper_cases
 >>> res = compare({1: paper_cases(h=5e-3, duration=2.0)[1]}, ride=False)
 >>> fig = plot_case(res, 1)
 >>> len(fig.axes)
@@ -19,7 +19,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from . import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
 
 __all__ = ["plot_runs", "PANELS", "plot_case", "plot_cases", "plot_error_bars",
            "plot_reductions", "plot_disturbance_estimate", "plot_car_vs_sheave", "envelope"]
@@ -167,7 +167,7 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
 
     Examples
     --------
-    >>> from elevator_analysis.simulator import compare, paper_cases
+    >>> from elevator_analysis.simulation.simulator import compare, paper_cases
     >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ride=False)
     >>> fig = plot_runs({name: r for (_, name), r in res.items()}, ["speed", "torque"])
     >>> [ax.get_ylabel() for ax in fig.axes]
@@ -203,7 +203,7 @@ def plot_case(results: Mapping[tuple, object], case, *, title: str | None = None
     ----------
     results : mapping
         ``{(case, controller): SimulationResult}`` as returned by
-        :func:`~elevator_analysis.simulator.compare`.
+        :func:`~elevator_analysis.simulation.simulator.compare`.
     case
         The case key to plot.
     title : str, optional
@@ -231,7 +231,7 @@ def plot_cases(results: Mapping[tuple, object], cases: Sequence | None = None,
     ----------
     results : mapping
         ``{(case, controller): SimulationResult}`` as returned by
-        :func:`~elevator_analysis.simulator.compare`.
+        :func:`~elevator_analysis.simulation.simulator.compare`.
     cases : sequence, optional
         Case keys, in column order (default: all, in the order of ``results``).
     panels : sequence of str
@@ -267,7 +267,7 @@ def plot_error_bars(rows: Sequence[Mapping], *, car: bool = False):
     Parameters
     ----------
     rows : sequence of dict
-        Rows of :func:`~elevator_analysis.simulator.comparison_rows`.
+        Rows of :func:`~elevator_analysis.simulation.simulator.comparison_rows`.
     car : bool
         Plot the car-speed errors instead of the rim-speed errors.
     """
@@ -298,7 +298,7 @@ def plot_reductions(reduction_rows: Sequence[Mapping]):
     Parameters
     ----------
     reduction_rows : sequence of dict
-        Rows of :func:`~elevator_analysis.simulator.reductions`.
+        Rows of :func:`~elevator_analysis.simulation.simulator.reductions`.
     """
     labels = [f"{r['case']}\n{r['metric'].upper()} vs\n{_label(r['versus'])}"
               for r in reduction_rows]

@@ -25,9 +25,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ..params import ElevatorParams
-from .document import FigureBlock, Section, Table, Text
-from .render import FigureWriter, write_outputs
+from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.report.document import FigureBlock, Section, Table, Text
+from elevator_analysis.report.render import FigureWriter, write_outputs
 
 __all__ = ["ReportContext", "build_report", "environment_info", "Section", "Text", "Table",
            "FigureBlock"]
@@ -98,7 +98,7 @@ def environment_info() -> dict[str, str]:
     import numpy
     import scipy
 
-    from .. import __version__
+    from elevator_analysis import __version__
 
     backend = f"numba {numba.__version__}"
     return {
@@ -175,7 +175,7 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     import matplotlib
 
     matplotlib.use("Agg")
-    from .sections import available_sections
+    from elevator_analysis.report.sections import available_sections
 
     if params is not None and not isinstance(params, ElevatorParams):
         raise TypeError(f"params must be an ElevatorParams or None, got "

@@ -11,9 +11,8 @@ import json
 import re
 from pathlib import Path
 
-from ..cli._common import to_jsonable
-from ..io import atomic_path, atomic_write_text
-from .document import FigureBlock, Section, Table, Text
+from elevator_analysis.io import atomic_path, atomic_write_text, to_jsonable
+from elevator_analysis.report.document import FigureBlock, Section, Table, Text
 
 __all__ = ["write_figure", "FigureWriter", "render_html", "render_markdown", "write_outputs"]
 
@@ -117,7 +116,8 @@ class FigureWriter:
     Rendering PNG and SVG takes most of a quick report's time, and it is independent of
     the analysis, so figures are pickled and saved by a small process pool as soon as their
     section is built. The workers die with this process
-    (:func:`~elevator_analysis.executors.die_with_parent`). If no pool can be started, or if
+    (:func:`~elevator_analysis.robustness.executors.die_with_parent`). If no pool can be started,
+    or if
     the script running this has no ``if __name__ == "__main__":`` guard around the call
     (a ``spawn`` worker would re-run the whole script), figures are written in this process.
 
@@ -141,7 +141,7 @@ class FigureWriter:
                 import os
                 from concurrent.futures import ProcessPoolExecutor
 
-                from ..executors import die_with_parent
+                from elevator_analysis.robustness.executors import die_with_parent
 
                 self._pool = ProcessPoolExecutor(workers, mp_context=mp.get_context("spawn"),
                                                  initializer=die_with_parent,

@@ -8,9 +8,9 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable
 
-__all__ = ["SECTION_IDS", "available_sections"]
+from elevator_analysis.config import SECTION_IDS
 
-SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness"]
+__all__ = ["SECTION_IDS", "available_sections"]
 
 
 def available_sections() -> dict[str, Callable]:

@@ -5,12 +5,13 @@ rule, compared as Pareto fronts at equal effort, from the fronts shipped with th
 (no tuning is rerun). Then the paper's setup (sign switching, designed gains). Its contents:
 the equivalents of the paper's Figs. 3–10 (per case: speed tracking, tracking
 errors, torques; MAE/RMSE bars), the table of MAE/RMSE of all 4 × 5 runs, our reductions
-next to the paper's (:data:`~elevator_analysis.cases.PAPER_REDUCTIONS`, reference data of the
+next to the paper's (:data:`~elevator_analysis.simulation.cases.PAPER_REDUCTIONS`, reference data
+of the
 paper; everything else is computed here) with a discussion of why they differ, the
 observer's estimate against the true disturbance, car speed against sheave speed, and the
 gains of all five controllers.
 
-All twelve runs are one batched time loop (:func:`~elevator_analysis.simulator.compare`).
+All twelve runs are one batched time loop (:func:`~elevator_analysis.simulation.simulator.compare`).
 The results are cached in ``ctx.cache["comparison"]`` (``results``, ``rows``,
 ``reductions``, ``h``) for the bounds and robustness sections.
 
@@ -24,18 +25,18 @@ import time
 
 import numpy as np
 
-from ...cases import PAPER_REDUCTIONS, paper_cases
-from ...controllers import CONTROLLER_NAMES
-from ...params import ElevatorParams
-from ...plots.simulation import (
+from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.plots.simulation import (
     plot_car_vs_sheave,
     plot_case,
     plot_disturbance_estimate,
     plot_error_bars,
     plot_reductions,
 )
-from ...simulator import compare, comparison_rows, reductions
-from ..document import Section
+from elevator_analysis.report.document import Section
+from elevator_analysis.simulation.cases import PAPER_REDUCTIONS, paper_cases
+from elevator_analysis.simulation.simulator import compare, comparison_rows, reductions
 
 __all__ = ["build", "SECTION_ID"]
 
@@ -47,7 +48,7 @@ OTHERS = tuple(n for n in NAMES if n != "fosmc-obs")
 
 def _gain_rows(params: ElevatorParams):
     """Rows of the gains table: the stored defaults, or the gains designed for ``params``."""
-    from ...gains import designed_gain_set, gains_table
+    from elevator_analysis.controllers.gains import designed_gain_set, gains_table
 
     table = gains_table(designed_gain_set(params))
     return [[r["controller"], r["block"], r["name"], r["symbol"], r["value"], r["unit"]]
@@ -131,7 +132,7 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
     band the sampling leaves anyway) shows what remains of the observer's advantage once no
     controller is penalised for chattering.
     """
-    from ...gains import designed_controllers
+    from elevator_analysis.controllers.factory import designed_controllers
 
     # the PI has no switching function: it runs as it is
     designed = designed_controllers(ctx.params)
@@ -179,7 +180,7 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
                  if by[(c, "fosmc-obs")]["car_rmse"] > min(by[(c, o)]["car_rmse"]
                                                            for o in OTHERS if (c, o) in by)]
     tv_cut = [sgn[k]["torque_variation"] / by[k]["torque_variation"] for k in by]
-    from ...pareto import paper_setup_sentence
+    from elevator_analysis.robustness.pareto import paper_setup_sentence
 
     # the ranking is generated from the rows (it may flip); only the mechanism is typed
     sec.text(
@@ -198,7 +199,7 @@ def _bandwidth_note(ctx) -> str:
     """The controllers' common bandwidth set against the model section's advice."""
     import math
 
-    from ...gains import BANDWIDTH_FRACTION, rope_anti_resonance
+    from elevator_analysis.controllers.gains import BANDWIDTH_FRACTION, rope_anti_resonance
 
     f_ar = rope_anti_resonance(ctx.params) / (2 * math.pi)
     text = (f"All five controllers share the design bandwidth f_c = "
@@ -222,7 +223,7 @@ def _user_cases(ctx, sec: Section) -> list[dict]:
     groups: dict = {}
     for key, case in user.items():  # one batched loop per (h, duration)
         groups.setdefault((case.h, case.duration), {})[key] = case
-    from ...gains import designed_controllers
+    from elevator_analysis.controllers.factory import designed_controllers
 
     rows = []
     for group in groups.values():
@@ -255,12 +256,12 @@ def build(ctx) -> Section:
     h = 2e-3 if ctx.quick else 1e-3
     sec = Section(SECTION_ID, "Comparison of the controllers: at equal effort, then the "
                               "paper's setup (§5.2)")
-    from .fair import add_fair_comparison
+    from elevator_analysis.report.sections.fair import add_fair_comparison
 
     fair = add_fair_comparison(ctx, sec)
     cases = paper_cases(h=h, params=ctx.params)
     ctx.progress(f"comparison: 4 cases x {len(NAMES)} controllers at h = {h * 1e3:g} ms (one loop)")
-    from ...gains import designed_controllers
+    from elevator_analysis.controllers.factory import designed_controllers
 
     results = compare(cases, controllers=designed_controllers(ctx.params))
     rows = comparison_rows(results)

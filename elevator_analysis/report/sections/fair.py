@@ -1,10 +1,11 @@
 """The fair comparison that leads the report's "comparison" section (issue 12).
 
-Every controller tuned to its best by the same rule (:mod:`elevator_analysis.pareto`),
+Every controller tuned to its best by the same rule (:mod:`elevator_analysis.robustness.pareto`),
 compared as Pareto fronts of held-out rim-speed RMSE against torque total variation: the
 search-space table, the best point of each within a few torque-variation budgets, the
 hypervolumes, the share of each front dominated by each other, and the log-log figure. It
-reads the fronts shipped with the package (:func:`elevator_analysis.pareto.shipped_fronts`)
+reads the fronts shipped with the package
+(:func:`elevator_analysis.robustness.pareto.shipped_fronts`)
 and never reruns the tuning, so it costs well under a second. Every sentence that says who
 wins is generated from those numbers.
 """
@@ -13,7 +14,8 @@ from __future__ import annotations
 
 import math
 
-from ...pareto import (
+from elevator_analysis.plots.pareto import plot_fronts
+from elevator_analysis.robustness.pareto import (
     SEARCH_FACTOR,
     dominance_sentence,
     dominance_shares,
@@ -25,7 +27,6 @@ from ...pareto import (
     search_space_table,
     shipped_fronts,
 )
-from ...plots.pareto import plot_fronts
 
 __all__ = ["add_fair_comparison"]
 
@@ -46,7 +47,7 @@ def add_fair_comparison(ctx, sec) -> dict:
         ``{"budgets", "equal_effort", "hypervolume", "reference_point", "dominance",
         "settings"}``.
     """
-    from ...params import ElevatorParams
+    from elevator_analysis.model.params import ElevatorParams
 
     fronts = shipped_fronts()
     st = fronts.get("settings", {})
@@ -70,7 +71,8 @@ def add_fair_comparison(ctx, sec) -> dict:
               [[r["controller"], r["gain"], r["symbol"], r["unit"],
                 "" if not math.isfinite(r["designed"]) else r["designed"], r["range"]]
                for r in search_space_table()],
-              "The search space, one rule for every controller (elevator_analysis.pareto)."
+              "The search space, one rule for every controller"
+              " (elevator_analysis.robustness.pareto)."
               + (f" Skipped by the code that made the fronts: {'; '.join(skipped)}."
                  if skipped else ""))
     budgets = effort_budgets(fronts)

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...analysis import (
+from elevator_analysis.model.analysis import (
     CAR_ROPE,
     COUNTERWEIGHT_ROPE,
     bandwidth_limit,
@@ -26,9 +26,13 @@ from ...analysis import (
     pole_zero_data,
     rope_resonance_map,
 )
-from ...params import GRAVITY
-from ...plots.model import plot_bode_comparison, plot_pole_zero_map, plot_rope_resonance_map
-from ..document import Section
+from elevator_analysis.model.params import GRAVITY
+from elevator_analysis.plots.model import (
+    plot_bode_comparison,
+    plot_pole_zero_map,
+    plot_rope_resonance_map,
+)
+from elevator_analysis.report.document import Section
 
 __all__ = ["build"]
 

@@ -22,11 +22,11 @@ import time
 
 import numpy as np
 
-from ...optimize.flexible import car_response, optimal_flexible_profile
-from ...optimize.profiles import min_jerk_profile, optimal_profile, pareto_front
-from ...plots.profiles import plot_flexible_comparison, plot_pareto, plot_profiles
-from ...profiles import min_time, paper_profile, ride_quality
-from ..document import Section
+from elevator_analysis.plots.profiles import plot_flexible_comparison, plot_pareto, plot_profiles
+from elevator_analysis.profiles.flexible import car_response, optimal_flexible_profile
+from elevator_analysis.profiles.optimal import min_jerk_profile, optimal_profile, pareto_front
+from elevator_analysis.profiles.reference import min_time, paper_profile, ride_quality
+from elevator_analysis.report.document import Section
 
 __all__ = ["build"]
 
@@ -136,7 +136,7 @@ def build(ctx) -> Section:
     sec.text(
         "**Minimum-time profiles.** For the same travel, IPOPT solves the minimum-time "
         "rest-to-rest problem (an NLP over the seven phase durations of a jerk-limited move, "
-        "integrated exactly; see `elevator_analysis.optimize.profiles`); the closed form "
+        "integrated exactly; see `elevator_analysis.profiles.optimal`); the closed form "
         "of `profiles.min_time` agrees to "
         f"{max(metrics['relative_error_comfort'], metrics['relative_error_fast']):.1e} "
         f"(relative), each solve taking at most {metrics['rigid_solve_time_max'] * 1e3:.0f} "

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from ..document import Section
+from elevator_analysis.report.document import Section
 
 __all__ = ["build", "FULL", "QUICK"]
 
@@ -40,8 +40,8 @@ def _settings(ctx) -> dict:
 
 
 def _monte_carlo(ctx, st: dict, runs: int, gains=None):
-    from ...distributions import Uncertainty
-    from ...sweep import SweepSpec, run_sweep
+    from elevator_analysis.robustness.distributions import Uncertainty
+    from elevator_analysis.robustness.sweep import SweepSpec, run_sweep
 
     spec = SweepSpec(seed=st["seed"], h=st["h"], duration=st["duration"],
                      chunk_size=st["chunk_size"], params=ctx.params, gains=gains or {},
@@ -70,8 +70,13 @@ def _summary_columns() -> list[str]:
 
 def build(ctx) -> Section:
     """Build the robustness section (see the module docstring for its budget)."""
-    from ...distributions import Uncertainty
-    from ...plots.robustness import box_plots, ecdf_plot, sensitivity_plot, tuning_plot
+    from elevator_analysis.plots.robustness import (
+        box_plots,
+        ecdf_plot,
+        sensitivity_plot,
+        tuning_plot,
+    )
+    from elevator_analysis.robustness.distributions import Uncertainty
 
     st = _settings(ctx)
     sec = Section("robustness", "Robustness: Monte Carlo and fair tuning", settings=dict(st))
@@ -121,7 +126,7 @@ def build(ctx) -> Section:
 
 
 def _tuning(ctx, sec: Section, st: dict, tuning_plot) -> dict:
-    from ...tuning import POPULATION, tune
+    from elevator_analysis.robustness.tuning import POPULATION, tune
 
     ctx.progress(f"robustness: tuning, budget {st['tuning_budget']} per controller")
     results = {}
@@ -182,7 +187,7 @@ def _tuning(ctx, sec: Section, st: dict, tuning_plot) -> dict:
 
 
 def _tuned_monte_carlo(ctx, sec: Section, st: dict, default) -> dict:
-    from ...plots.robustness import before_after_ecdf
+    from elevator_analysis.plots.robustness import before_after_ecdf
 
     results = ctx.cache["robustness_tuning"]
     gains = {name: r.gains for name, r in results.items()}

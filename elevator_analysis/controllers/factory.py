@@ -1,0 +1,168 @@
+"""The controller factory: a controller by name, with designed, given or Pareto-front gains.
+
+:func:`controller` builds one of the five controllers; :func:`designed_controllers` builds
+them with the gains the one design procedure (:mod:`.gains`) gives for a configured elevator.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from elevator_analysis.controllers.fronts import gains_from_front_argument
+from elevator_analysis.controllers.gains import default_gains, designed_gain_set, load_gains
+from elevator_analysis.controllers.observer import FASMO, ObserverGains
+from elevator_analysis.controllers.speed import (
+    CONTROLLER_NAMES,
+    FOSMC,
+    GAINS_CLASSES,
+    OBSERVER_NAMES,
+    PI,
+    PISMC,
+    SpeedController,
+)
+from elevator_analysis.model.params import ElevatorParams
+
+__all__ = ["controller", "designed_controllers"]
+
+
+# ---------------------------------------------------------------------- factory
+def _split_overrides(name: str, overrides: Mapping[str, Any], classes) -> list[dict]:
+    parts: list[dict] = [{} for _ in classes]
+    for key, value in overrides.items():
+        for i, cls in enumerate(classes):
+            if key in cls.field_names():
+                parts[i][key] = value
+                break
+        else:
+            valid = [n for cls in classes for n in cls.field_names()]
+            raise ValueError(f"unknown override {key!r} for controller {name!r}; "
+                             f"valid: {valid + ['gains', 'observer_gains', 'design']}")
+    return parts
+
+
+def _coerce(value, cls, what: str, base):
+    """``None`` → ``base``; a mapping → ``base`` with those fields replaced; else as given."""
+    if value is None:
+        return base
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, Mapping):
+        cls.from_dict(value)  # checks the keys (and values) against the class
+        return base.replace(**dict(value))
+    raise ValueError(f"{what} must be {cls.__name__}, a mapping or a gains file path, "
+                     f"got {type(value).__name__}")
+
+
+def controller(name: str, *, gains=None, observer_gains=None,
+               design: ElevatorParams | None = None, point: int | None = None,
+               max_torque_variation: float | None = None, **overrides) -> SpeedController:
+    """Build a controller by name with the project's designed gains.
+
+    Parameters
+    ----------
+    name : {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
+        FOSMC with the FASMO observer, FOSMC alone (paper benchmark 1), PISMC (benchmark 2),
+        PISMC with the FASMO observer (the ablation), the industrial PI baseline.
+    gains : FOSMCGains, PISMCGains, PIGains, mapping or path, optional
+        The controller's gains (a mapping of field names, missing ones taking the designed
+        defaults), or a gains file (JSON/TOML,
+        :func:`elevator_analysis.controllers.gains.load_gains`)
+        whose ``name`` entry is used (with its observer gains for ``"fosmc-obs"`` and
+        ``"pismc-obs"``), or a Pareto-front file of ``elevator-analysis tune --pareto``
+        (:mod:`elevator_analysis.robustness.pareto`) with ``point`` or ``max_torque_variation``.
+    point : int, optional
+        With a front file: the index of the front point to load.
+    max_torque_variation : float, optional
+        With a front file: load the point with the lowest held-out rim-speed RMSE whose
+        held-out torque variation is at most this [N·m].
+    observer_gains : ObserverGains or mapping, optional
+        Observer gains for ``"fosmc-obs"`` and ``"pismc-obs"``.
+    design : ElevatorParams, optional
+        Nominal elevator used by the law (nominal by default). The defaults are the gains
+        designed for the nominal elevator.
+    **overrides
+        Individual gain fields, e.g. ``switching_gain=30.0`` or
+        ``estimate_linear_gain=50.0`` (names are unique across the controller and observer
+        gains); floats or (B,) arrays.
+
+    Returns
+    -------
+    SpeedController
+
+    Raises
+    ------
+    ValueError
+        Unknown name (listing the valid ones), unknown override, or invalid gains.
+
+    Examples
+    --------
+    >>> controller("fosmc").name
+    'fosmc'
+    >>> controller("pismc", switching_gain=30.0).gains.switching_gain
+    30.0
+    >>> controller("lqr")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown controller 'lqr'; valid names: ['fosmc-obs', 'fosmc', 'pismc', ...]
+    """
+    if name not in CONTROLLER_NAMES:
+        raise ValueError(f"unknown controller {name!r}; valid names: {list(CONTROLLER_NAMES)}")
+    base = default_gains()[name]
+    ctrl_cls = GAINS_CLASSES[name]
+    has_observer = name in OBSERVER_NAMES
+    if point is not None or max_torque_variation is not None or (
+            isinstance(gains, (str, os.PathLike)) and os.fspath(gains).lower().endswith(".json")):
+        front = gains_from_front_argument(name, gains, point, max_torque_variation)
+        if front is not None:
+            gains, overrides = None, {**front, **overrides}
+    if isinstance(gains, (str, os.PathLike)):
+        entry = load_gains(gains).get(name)
+        if entry is None:
+            raise ValueError(f"gains file {os.fspath(gains)!r} has no entry {name!r}")
+        gains = entry["gains"]
+        if observer_gains is None:
+            observer_gains = entry.get("observer")
+    if not has_observer and observer_gains is not None:
+        raise ValueError(f"observer_gains only apply to {list(OBSERVER_NAMES)}, not {name!r}")
+    classes = (ctrl_cls, ObserverGains) if has_observer else (ctrl_cls,)
+    parts = _split_overrides(name, overrides, classes)
+    g = _coerce(gains, ctrl_cls, "gains", base["gains"])
+    if parts[0]:
+        g = g.replace(**parts[0])
+    obs = None
+    if has_observer:
+        og = _coerce(observer_gains, ObserverGains, "observer_gains", base["observer"])
+        if parts[1]:
+            og = og.replace(**parts[1])
+        obs = FASMO(og, design=design)
+    if name == "pi":
+        return PI(g, design=design)
+    if name.startswith("pismc"):
+        return PISMC(g, design=design, observer=obs)
+    return FOSMC(g, observer=obs, design=design)
+
+
+def designed_controllers(params: ElevatorParams | None = None,
+                         names: Sequence[str] = CONTROLLER_NAMES,
+                         **overrides) -> dict[str, Any]:
+    """Controllers by name with gains designed for ``params`` by :func:`design_gains`.
+
+    For the nominal elevator (any payload) these are exactly ``controller(name)`` with the
+    stored defaults; for another elevator the same procedure designs new gains, and the
+    controllers use that elevator as their nominal model (``design``).
+
+    Examples
+    --------
+    >>> ctrls = designed_controllers(ElevatorParams(sheave_inertia=30.0))
+    >>> ctrls["pismc"].design.sheave_inertia
+    30.0
+    """
+    params = dataclasses.replace(params or ElevatorParams(), payload=0.0)
+    if params == ElevatorParams():
+        return {n: controller(n, **overrides) for n in names}
+    gs = designed_gain_set(params)
+    return {n: controller(n, gains=gs[n]["gains"], observer_gains=gs[n].get("observer"),
+                          design=params, **overrides) for n in names}

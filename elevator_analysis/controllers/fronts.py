@@ -1,0 +1,185 @@
+"""Pareto-front files: the fronts of `elevator-analysis tune --pareto`, and the gains of one point.
+
+A front file holds, for each controller, its front points with their gains and metrics (the
+JSON contract of ``tune --pareto``). The fronts shipped with the package are
+:func:`shipped_fronts`. The tuning that makes them is :mod:`elevator_analysis.robustness.pareto`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from elevator_analysis.controllers.gains import gains_from_dict
+
+__all__ = ["is_front_file", "load_fronts", "shipped_fronts", "shipped_fronts_path", "front_point",
+           "front_gains", "gains_from_front_argument", "best_within"]
+
+
+def is_front_file(data: Any) -> bool:
+    """Whether parsed JSON ``data`` has the structure of a fronts file."""
+    return (isinstance(data, Mapping) and isinstance(data.get("controllers"), Mapping)
+            and all(isinstance(v, Mapping) and isinstance(v.get("front"), list)
+                    for v in data["controllers"].values()))
+
+
+def load_fronts(path: str | os.PathLike) -> dict[str, Any]:
+    """Read a fronts file.
+
+    Raises
+    ------
+    ValueError
+        Not JSON, or not a fronts file (the message names the file).
+    """
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except ValueError as exc:
+        raise ValueError(f"{path}: not valid JSON: {exc}") from None
+    if not is_front_file(data):
+        raise ValueError(f"{path}: not a Pareto-front file (expected {{'controllers': "
+                         "{NAME: {'front': [...]}}, 'settings': {...}})")
+    return data
+
+
+def shipped_fronts_path() -> Path:
+    """Path of the fronts shipped with the package (``data/fronts.json``)."""
+    return Path(__file__).parent.parent / "data" / "fronts.json"
+
+
+def shipped_fronts() -> dict[str, Any]:
+    """The Pareto fronts shipped as package data, in the JSON-contract structure.
+
+    Computed by ``settings["command"]`` at ``settings["revision"]``; recompute with
+    ``elevator-analysis tune --pareto --out elevator_analysis/data/fronts.json``.
+
+    Examples
+    --------
+    >>> fr = shipped_fronts()
+    >>> sorted(fr) == ["controllers", "settings"] and fr["settings"]["budget"] >= 1000
+    True
+    """
+    return load_fronts(shipped_fronts_path())
+
+
+def front_point(fronts: Mapping[str, Any], name: str, *, point: int | None = None,
+                max_torque_variation: float | None = None) -> dict[str, Any]:
+    """One point of controller ``name``'s front: number ``point``, or the one with the lowest
+    held-out rim RMSE whose held-out torque variation is at most ``max_torque_variation``
+    [N·m].
+
+    Raises
+    ------
+    ValueError
+        No front for ``name``, neither or both selectors, a bad ``point``, or no point
+        within ``max_torque_variation``.
+    """
+    ctrls = fronts.get("controllers", {})
+    if name not in ctrls:
+        raise ValueError(f"the front file has no front for {name!r}; it has {sorted(ctrls)}")
+    front = ctrls[name]["front"]
+    if (point is None) == (max_torque_variation is None):
+        raise ValueError("give exactly one of point (a front index) or max_torque_variation "
+                         "[N·m] to pick a point of a front file")
+    if point is not None:
+        if isinstance(point, bool) or int(point) != point or not 0 <= point < len(front):
+            raise ValueError(f"point must be a whole number in [0, {len(front) - 1}] for "
+                             f"{name!r} ({len(front)} front points), got {point!r}")
+        return front[int(point)]
+    tv = float(max_torque_variation)
+    if not (math.isfinite(tv) and tv > 0):
+        raise ValueError(f"max_torque_variation must be in (0, inf) N·m, got "
+                         f"{max_torque_variation!r}")
+    best = best_within(front, tv)
+    if best is None:
+        least = min((p["held_out_torque_variation"] for p in front), default=math.nan)
+        raise ValueError(f"no point of the {name!r} front has a held-out torque variation "
+                         f"within {tv:.4g} N·m; the smallest is {least:.4g} N·m")
+    return best
+
+
+def front_gains(path: str | os.PathLike, name: str, *, point: int | None = None,
+                max_torque_variation: float | None = None) -> dict[str, float]:
+    """The gains of one front point of a fronts file (see :func:`front_point`).
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers.factory import controller
+    >>> g = front_gains(shipped_fronts_path(), "pismc", max_torque_variation=1e6)
+    >>> controller("pismc", gains=shipped_fronts_path(), max_torque_variation=1e6
+    ...            ).gains.integral_gain == g["integral_gain"]
+    True
+    """
+    p = front_point(load_fronts(path), name, point=point,
+                    max_torque_variation=max_torque_variation)
+    return dict(p["gains"])
+
+
+# ----------------------------------------------------------------- equal effort
+def _held(front: Sequence[Mapping]) -> np.ndarray:
+    pts = [(p["held_out_rmse"], p["held_out_torque_variation"]) for p in front
+           if not p.get("held_out_diverged") and p["held_out_rmse"] is not None]
+    return np.array(pts, dtype=float).reshape(-1, 2)
+
+
+def gains_from_front_argument(name: str, gains, point, max_torque_variation
+                              ) -> dict[str, float] | None:
+    """What :func:`~elevator_analysis.controllers.speed.controller` loads from ``gains=FILE``:
+    the gains of the chosen front point if ``FILE`` is a front file, ``None`` if it is a
+    gains file (and no point was asked for).
+
+    Raises
+    ------
+    ValueError
+        ``point``/``max_torque_variation`` without a front file, or a file that is neither a
+        gains file nor a front file, or a bad choice of point (:func:`front_point`).
+    """
+    asked = point is not None or max_torque_variation is not None
+    if isinstance(gains, (str, os.PathLike)) and Path(gains).suffix.lower() == ".toml":
+        if asked:
+            raise ValueError(f"{os.fspath(gains)} is a TOML gains file, not a Pareto-front "
+                             "file: point and max_torque_variation apply to front files only")
+        return None
+    if not isinstance(gains, (str, os.PathLike)):
+        if asked:
+            raise ValueError("point and max_torque_variation pick a point of a Pareto-front "
+                             "file: give gains=FILE (from 'elevator-analysis tune --pareto')")
+        return None
+    path = Path(gains)
+    try:
+        data = json.loads(path.read_text())
+    except ValueError as exc:
+        raise ValueError(f"{path}: not valid JSON: {exc}") from None
+    if is_front_file(data):
+        if not asked:
+            raise ValueError(f"{path} is a Pareto-front file: give point=K (0 to "
+                             f"{len(data['controllers'].get(name, {}).get('front', [])) - 1}) "
+                             "or max_torque_variation=TV [N·m] to pick one of its points")
+        return dict(front_point(data, name, point=point,
+                                max_torque_variation=max_torque_variation)["gains"])
+    try:
+        gains_from_dict(data)
+        is_gains = isinstance(data, Mapping)
+    except ValueError:
+        is_gains = False
+    if not is_gains:
+        raise ValueError(f"{path} is neither a gains file ({{controller: {{'gains': ...}}}}) "
+                         "nor a Pareto-front file ({'controllers': {NAME: {'front': [...]}}})")
+    if asked:
+        raise ValueError(f"{path} is a gains file, not a Pareto-front file: point and "
+                         "max_torque_variation apply to front files only")
+    return None
+
+
+def best_within(front: Sequence[Mapping], budget: float) -> dict | None:
+    """The point with the lowest held-out rim RMSE among those whose held-out torque
+    variation is ≤ ``budget`` [N·m]; ``None`` if there is none."""
+    ok = [p for p in front if not p.get("held_out_diverged")
+          and p["held_out_rmse"] is not None and p["held_out_torque_variation"] <= budget]
+    return min(ok, key=lambda p: p["held_out_rmse"]) if ok else None

@@ -1,0 +1,328 @@
+r"""Fixed-time adaptive sliding-mode disturbance observer, FASMO (spec §5, paper Eq. 31–34).
+
+The observer runs on the nominal rim-speed model of spec §4,
+
+.. math:: \dot v = -\frac{H}{J} v + b\,u + D, \qquad b = R/J,
+
+and uses **measured signals only**: the sampled rim speed ``v_k`` [m/s] and the torque
+``u_{k-1}`` [N·m] actually applied (held) over the last sample interval. With
+``e_o = η − v`` the continuous-time law is
+
+* ``η̇ = −(H/J) v + b u − β1 sig^{ϕ1}(e_o) − γ1 sig^{φ1}(e_o) − α1 e_o + D̂``        (32)
+* ``s_o = ė_o + β1 sig^{ϕ1}(e_o) + γ1 sig^{φ1}(e_o) + α1 e_o``                        (33)
+* ``D̂̇ = −β2 sig^{ϕ2}(s_o) − γ2 sig^{φ2}(s_o) − α2 s_o − Θ̂ sgn(s_o)``               (33)
+* ``Θ̂̇ = ϑ |s_o|``, ``Θ̂(0) ≥ 0``                                                      (34)
+
+with ``sig^a(x) = sgn(x)|x|^a``, ``ϕ > 1`` and ``0 < φ < 1``.
+
+The adaptive gain (34) only grows. With measurement noise ``|s_o|`` never settles at zero, so
+``Θ̂`` keeps rising (measured: to 98 m/s³ in 10 s with 1 mm/s speed noise, against 0.3
+without); the law is the paper's, reproduced as written.
+
+How it is sampled
+-----------------
+Substituting (32) into (33) gives ``s_o = D̂ − (v̇ + (H/J) v − b u) = D̂ − D`` *identically*:
+the ``β1, γ1, α1`` terms cancel, so ``e_o`` never influences ``D̂``. The sampled observer keeps
+that identity exactly. Over ``[t_{k-1}, t_k]`` the nominal model with the held torque and a
+constant disturbance is integrated exactly (zero-order hold), which inverts to the
+*measured disturbance*
+
+.. math:: D^m_k = \frac{v_k - e^{-a h} v_{k-1}}{(1 - e^{-a h})/a} - b\,u_{k-1},
+          \qquad a = H/J,
+
+the interval mean of ``D`` (exact for a constant ``D`` on the nominal plant, at any ``h``).
+This is ``ė_o`` taken from the difference of the measured speed between samples (never the
+simulator's true acceleration); then ``s_k = D̂_{k-1} − D^m_k``.
+
+**Semi-implicit update (the stability fix).** With ``s`` the estimation error the estimate
+obeys ``ṡ = −F(s) − Ḋ`` where ``F(s) = sgn(s)(β2|s|^{ϕ2} + γ2|s|^{φ2} + α2|s| + Θ̂)``. An
+explicit Euler step ``s⁺ = s − hF(s)`` is unstable once
+``h F'(s) = h(ϕ2 β2|s|^{ϕ2−1} + α2) > 2`` — exactly what a large ``s`` such as the brake-release
+jump of ``D`` to the gravity imbalance produces — and chatters at ``±h(γ2|s|^{φ2} + Θ̂)``
+near zero because the low-power and sign terms have infinite gain there. The update used here
+freezes the *gain* ``F(s)/s`` at the start of the step and treats ``s⁺`` implicitly:
+
+.. math:: s^+ = \frac{s}{1 + h\,F(s)/s}
+          = s \frac{|s|}{|s|(1 + h α_2) + h(β_2|s|^{ϕ_2} + γ_2|s|^{φ_2} + Θ̂)},
+          \qquad \hat D_k = \hat D_{k-1} + (s^+ - s).
+
+The factor lies in ``(0, 1]`` for every ``s``, gain and ``h``: the error shrinks monotonically
+and never changes sign within a step (no numerical chattering), and for small ``hF/s`` it is
+Euler's step to first order. Then ``Θ̂_k = Θ̂_{k-1} + h ϑ |s_k|`` (explicit; it only grows).
+``scheme="explicit"`` gives the plain Euler step for comparison. With the default gains at
+h = 1 ms the explicit step is locally unstable at the empty-car brake release
+(``hF'(s) ≈ 2.4`` at ``|s| = 21`` m/s²): it overshoots by 20 % and then chatters; it diverges at
+h = 2 ms, or at 1 ms once ``|s| > 35.6`` m/s² (``|1 − hF(s)/s| > 1``). The semi-implicit step
+is monotone in all of these (tests/test_observer.py).
+
+The auxiliary state ``e_o`` (hence ``η = e_o + v``) is propagated only when
+``auxiliary=True`` (diagnostics; it costs about a third more), with the same frozen-gain
+semi-implicit step ``e_k = (e_{k-1} + h s_k)/(1 + h G_1(e_{k-1}))``,
+``G_1(e) = α1 + β1|e|^{ϕ1−1} + γ1|e|^{φ1−1}``, so that (33) holds at every sample with the
+difference quotient: ``s_k = (e_k − e_{k-1})/h + G_1(e_{k-1}) e_k``.
+
+Units: ``D``, ``D̂`` and ``s_o`` in m/s², ``Θ̂`` in m/s³, ``e_o`` in m/s.
+
+The update is written once, as ``observer_step`` in :mod:`elevator_analysis._kernels`
+(scalar numba code over one run's record); :meth:`FASMO.step` and the simulator's compiled
+loop both call it on the records this class keeps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+import elevator_analysis._kernels as K
+from elevator_analysis.controllers._gainbase import GainsBase, gain
+from elevator_analysis.model.params import ElevatorParams
+
+__all__ = ["ObserverGains", "FASMO"]
+
+_TINY = 1e-300  # keeps the semi-implicit denominator positive when s = 0 and Θ̂ = 0
+
+
+@dataclass(frozen=True, eq=False)
+class ObserverGains(GainsBase):
+    """Gains of the FASMO observer (paper Eq. 32–34), each a float or a (B,) array.
+
+    Attributes
+    ----------
+    error_high_gain : float
+        ``β1`` [s⁻¹·(m/s)^(1−ϕ1)], > 0: high-power gain of the auxiliary error loop (32).
+    error_low_gain : float
+        ``γ1`` [s⁻¹·(m/s)^(1−φ1)], > 0: low-power gain of the auxiliary error loop.
+    error_linear_gain : float
+        ``α1`` [s⁻¹], > 0: linear gain of the auxiliary error loop.
+    error_high_exponent : float
+        ``ϕ1`` [-], > 1.
+    error_low_exponent : float
+        ``φ1`` [-], in (0, 1).
+    estimate_high_gain : float
+        ``β2`` [s⁻¹·(m/s²)^(1−ϕ2)], > 0: high-power gain of the estimate update (33).
+    estimate_low_gain : float
+        ``γ2`` [s⁻¹·(m/s²)^(1−φ2)], > 0: low-power gain of the estimate update.
+    estimate_linear_gain : float
+        ``α2`` [s⁻¹], > 0: linear gain (the observer bandwidth for small errors).
+    estimate_high_exponent : float
+        ``ϕ2`` [-], > 1.
+    estimate_low_exponent : float
+        ``φ2`` [-], in (0, 1).
+    adaptation_rate : float
+        ``ϑ`` [s⁻¹], > 0: rate of the adaptive switching gain, ``Θ̂̇ = ϑ|s_o|`` (34).
+    adaptive_gain_initial : float
+        ``Θ̂(0)`` [m/s³], ≥ 0.
+
+    The defaults are the project's designed gains for the nominal elevator
+    (:func:`elevator_analysis.controllers.gains.design_gains`; the β1, γ1, α1 loop only shapes the
+    diagnostic ``e_o``).
+
+    Examples
+    --------
+    >>> g = ObserverGains()
+    >>> g.estimate_high_exponent > 1 > g.estimate_low_exponent
+    True
+    >>> ObserverGains(estimate_low_exponent=1.2)
+    Traceback (most recent call last):
+    ...
+    ValueError: estimate_low_exponent (φ2) must be in (0, 1) -, got 1.2
+    """
+
+    error_high_gain: float = gain(55.12, "β1", "s^-1·(m/s)^(1-ϕ1)", 0.0, None)
+    error_low_gain: float = gain(10.72, "γ1", "s^-1·(m/s)^(1-φ1)", 0.0, None)
+    error_linear_gain: float = gain(39.86, "α1", "s^-1", 0.0, None)
+    error_high_exponent: float = gain(2.0, "ϕ1", "-", 1.0, None)
+    error_low_exponent: float = gain(0.5, "φ1", "-", 0.0, 1.0)
+    estimate_high_gain: float = gain(55.12, "β2", "s^-1·(m/s²)^(1-ϕ2)", 0.0, None)
+    estimate_low_gain: float = gain(10.72, "γ2", "s^-1·(m/s²)^(1-φ2)", 0.0, None)
+    estimate_linear_gain: float = gain(39.86, "α2", "s^-1", 0.0, None)
+    estimate_high_exponent: float = gain(2.0, "ϕ2", "-", 1.0, None)
+    estimate_low_exponent: float = gain(0.5, "φ2", "-", 0.0, 1.0)
+    adaptation_rate: float = gain(7.972, "ϑ", "s^-1", 0.0, None)
+    adaptive_gain_initial: float = gain(0.0, "Θ̂(0)", "m/s³", 0.0, None, low_inclusive=True)
+
+
+class FASMO:
+    """Fixed-time adaptive sliding-mode disturbance observer (spec §5), batched over (B,).
+
+    Parameters
+    ----------
+    gains : ObserverGains, optional
+        Observer gains (scalars or (B,) arrays); defaults to :class:`ObserverGains`.
+    design : ElevatorParams, optional
+        Nominal elevator giving ``a = H/J`` [1/s] and ``b = R/J`` [m/s² per N·m]; never the
+        true plant's values. Nominal by default.
+    scheme : {"semi-implicit", "explicit"}
+        Discretisation of the estimate update (module docstring). ``"explicit"`` is the plain
+        Euler step, offered only for comparison: it is locally unstable where
+        ``hF'(s) > 2`` and diverges where ``|1 − hF(s)/s| > 1``.
+    auxiliary : bool
+        Also propagate the auxiliary error ``e_o`` of Eq. (32) (diagnostics only; it never
+        changes ``D̂``).
+
+    Attributes
+    ----------
+    d_hat : ndarray (B,)
+        Current estimate ``D̂`` [m/s²].
+    s : ndarray (B,)
+        Sliding variable ``s_o = D̂_{k-1} − D^m_k`` of the last step [m/s²] (the estimation
+        error before the update).
+    d_meas : ndarray (B,)
+        The measured disturbance ``D^m_k`` over the last interval [m/s²] (property).
+    adaptive_gain : ndarray (B,)
+        ``Θ̂`` [m/s³].
+    error : ndarray (B,) or None
+        ``e_o`` [m/s] when ``auxiliary``.
+
+    Examples
+    --------
+    A constant disturbance of 2 m/s² on the nominal plant (held torque 100 N·m, h = 1 ms):
+
+    >>> import numpy as np
+    >>> p = ElevatorParams()
+    >>> obs = FASMO(design=p)
+    >>> obs.reset(1, 1e-3, v0=np.zeros(1))
+    >>> a, b, h = p.viscous_friction / p.sheave_inertia, p.control_gain, 1e-3
+    >>> v = np.zeros(1)
+    >>> for _ in range(200):
+    ...     v = np.exp(-a * h) * v + (1 - np.exp(-a * h)) / a * (b * 100.0 + 2.0)
+    ...     d_hat = obs.step(v, np.full(1, 100.0))
+    >>> round(float(d_hat[0]), 9)
+    2.0
+    """
+
+    def __init__(self, gains: ObserverGains | None = None, design: ElevatorParams | None = None,
+                 *, scheme: str = "semi-implicit", auxiliary: bool = False):
+        if gains is None:
+            gains = ObserverGains()
+        if not isinstance(gains, ObserverGains):
+            raise ValueError(f"gains must be ObserverGains, got {type(gains).__name__}")
+        if scheme not in ("semi-implicit", "explicit"):
+            raise ValueError(f"scheme must be 'semi-implicit' or 'explicit', got {scheme!r}")
+        self.gains = gains
+        self.design = design if design is not None else ElevatorParams()
+        self.scheme = scheme
+        self.auxiliary = bool(auxiliary)
+        self.batch_size = 0
+        self.h = float("nan")
+
+    # ------------------------------------------------------------------ lifecycle
+    def reset(self, batch_size: int, h: float, v0=None) -> None:
+        """Start a new batch of ``batch_size`` runs sampled every ``h`` [s].
+
+        Parameters
+        ----------
+        batch_size : int
+            Number of independent runs ``B`` (≥ 1).
+        h : float
+            Sample period [s], > 0.
+        v0 : array_like (B,) or float, optional
+            Rim speed [m/s] at the sample before the first :meth:`step`. If ``None`` the
+            first step only records its measurement and returns ``D̂ = 0`` (there is no
+            previous interval yet).
+        """
+        B = int(batch_size)
+        if B < 1 or B != batch_size:
+            raise ValueError(f"batch_size must be a whole number >= 1, got {batch_size!r}")
+        if not (h > 0.0 and math.isfinite(h)):
+            raise ValueError(f"h must be in (0, inf) s, got {h!r}")
+        self.gains.check_batch(B)
+        g, p = self.gains, self.design
+        self.batch_size, self.h = B, float(h)
+        a = p.viscous_friction / p.sheave_inertia
+        b = p.control_gain
+        decay = math.exp(-a * h)
+        hold = -math.expm1(-a * h) / a if a > 0 else h       # ∫_0^h e^{-aτ} dτ
+
+        def arr(x):
+            return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
+
+        rec = K.records(K.OBSERVER_DTYPE, B)
+        o = K.Fields(rec)
+        o.c_v, o.c_vp, o.b, o.h = 1.0 / hold, decay / hold, float(b), float(h)
+        o.explicit = self.scheme == "explicit"
+        o.auxiliary = self.auxiliary
+        o.first = v0 is None
+        o.lin = 1.0 + h * g.estimate_linear_gain
+        o.ha = h * g.estimate_linear_gain
+        o.hb = h * g.estimate_high_gain
+        o.hg = h * g.estimate_low_gain
+        o.ph = g.estimate_high_exponent
+        o.pl = g.estimate_low_exponent
+        o.h2rate = h * h * g.adaptation_rate
+        o.a_lin = g.error_linear_gain
+        o.a_hb = g.error_high_gain
+        o.a_hg = g.error_low_gain
+        o.a_ph = np.asarray(g.error_high_exponent) - 1.0
+        o.a_pl = np.asarray(g.error_low_exponent) - 1.0
+        v_prev = np.zeros(B) if v0 is None else arr(v0)
+        # s = D̂ − D^m = D̂ − v/hold + (decay/hold) v_prev + b u_prev
+        o.known = o.d_hat + v_prev * (decay / hold)
+        # h·Θ̂ (+ tiny so that the denominator stays positive)
+        o.theta_h = h * np.asarray(g.adaptive_gain_initial) + _TINY
+        self._rec = rec
+
+    @property
+    def records(self) -> np.recarray:
+        """The per-run records (:data:`._kernels.OBSERVER_DTYPE`) that
+        :func:`._kernels.observer_step` updates (after :meth:`reset`)."""
+        return self._rec
+
+    @property
+    def d_hat(self) -> np.ndarray:
+        """Current estimate ``D̂`` [m/s²], shape (B,) (a copy: the state is updated in place,
+        so a kept value must not change at the next step). Assigning sets the estimate."""
+        return np.array(self._rec.d_hat)
+
+    @d_hat.setter
+    def d_hat(self, value) -> None:
+        self._rec.d_hat = value
+
+    @property
+    def s(self) -> np.ndarray:
+        """``s_o = D̂_{k-1} − D^m_k`` of the last step [m/s²] (a copy, like :attr:`d_hat`)."""
+        return np.array(self._rec.s)
+
+    @property
+    def error(self) -> np.ndarray | None:
+        """Auxiliary error ``e_o`` [m/s] when ``auxiliary``, else None."""
+        return np.array(self._rec.error) if self.auxiliary else None
+
+    @property
+    def adaptive_gain(self) -> np.ndarray:
+        """Adaptive switching gain ``Θ̂`` [m/s³], shape (B,)."""
+        return (self._rec.theta_h - _TINY) / self.h
+
+    # ------------------------------------------------------------------ one sample
+    def step(self, v_meas, u_prev) -> np.ndarray:
+        """Update with the newest measured rim speed and the torque held since the last sample.
+
+        Parameters
+        ----------
+        v_meas : ndarray (B,)
+            Measured rim speed ``v_k`` [m/s].
+        u_prev : ndarray (B,)
+            Torque ``u_{k-1}`` [N·m] applied (after saturation) over ``[t_{k-1}, t_k]``.
+
+        Returns
+        -------
+        ndarray (B,)
+            The estimate ``D̂_k`` [m/s²] (a new array at every step).
+        """
+        B = self.batch_size
+        v = np.broadcast_to(np.asarray(v_meas, dtype=float), (B,))
+        u = np.broadcast_to(np.asarray(u_prev, dtype=float), (B,))
+        out = np.empty(B)
+        K.observer_batch(self._rec, np.ascontiguousarray(v), np.ascontiguousarray(u), out)
+        return out
+
+    @property
+    def d_meas(self) -> np.ndarray:
+        """Measured disturbance ``D^m_k = D̂_{k-1} − s_k`` over the last interval [m/s²]."""
+        o = self._rec
+        return o.d_hat - o.corr - o.s
+
+    def __repr__(self) -> str:
+        return f"FASMO(scheme={self.scheme!r}, batch_size={self.batch_size}, h={self.h:g})"

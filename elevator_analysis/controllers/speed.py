@@ -1,0 +1,552 @@
+r"""Speed controllers: FOSMC and PISMC (each with or without FASMO) and the PI (spec §6).
+
+Every controller follows the closed-loop block interface: ``reset(batch_size, h)``, then at
+each sample ``t_k = k h`` ``step(t, v_ref, a_ref, v_meas) -> torque`` on (B,) arrays, with
+``last = {"s", "d_hat", "torque_unsat"}`` afterwards. The law uses the **nominal** rim-speed
+model of spec §4 built from ``design`` (an :class:`~elevator_analysis.model.params.ElevatorParams`),
+never the true plant:
+
+.. math:: \dot v_s = -a\,v_s + b\,T_e + D, \qquad a = H/J,\ b = R/J .
+
+FOSMC (paper Eq. 53, 57–59)
+---------------------------
+``e = v_ref − v_s``, ``g(e) = k1 sig^{α1}(e) + k2 sig^{α2}(e)``, ``s = e + ρ I^{α0} g(e)`` and
+
+``u = (1/b)[ v̇_ref + a v_s + ρ D^{1−α0} g(e) + k3 |s|^{1/2} s + k4 sgn(s) − D̂ ]``
+
+so that on the nominal model ``ṡ = −k3|s|^{1/2}s − k4 sgn(s) + (D̂ − D)``. Without an observer
+``D̂ = 0`` and ``k4`` must dominate ``|D|``. ``I^{α0}`` is the streaming Grünwald–Letnikov
+operator of :mod:`elevator_analysis.fractional.operators` (``FractionalOperator(-α0, h, "soe")``).
+``D^{1−α0} g`` is taken as the backward difference of that same output,
+``(I_k − I_{k−1})/h``: for GL weights this *is* the GL derivative of order ``1−α0``
+(``(1−z)^{1−α0} = (1−z)(1−z)^{−α0}``), so the sampled surface obeys
+``s_k − s_{k−1} = e_k − e_{k−1} + h ρ D^{1−α0}g_k`` exactly and one SOE state is saved.
+``derivative="operator"`` uses a second ``FractionalOperator(1−α0, h)`` instead (the same
+numbers to the SOE tolerance; a test checks it).
+
+PISMC (project's form, spec §6)
+-------------------------------
+``s = k_p e + k_i ∫e dt`` and ``u = (1/b)[ v̇_ref + a v_s + (k_i/k_p) e + K sgn(s) + λ s − D̂ ]``,
+which gives ``ṡ = −k_p(K sgn(s) + λ s + D − D̂)``: ``λ s`` (``reaching_gain``) is the
+continuous reaching term, the counterpart of FOSMC's ``k3|s|^{1/2}s``; ``D̂`` is FASMO's
+estimate for ``"pismc-obs"`` (zero for ``"pismc"``). The paper does not give its PISMC; this
+conventional form is the project's choice (the report says so). ``∫e`` is the backward
+rectangle sum ``h Σ e_j``.
+
+PI (the industrial baseline, issue 12)
+--------------------------------------
+``u = (J_eq/R)(v̇_ref + k_p e + k_i ∫e dt) + T_g(m_w)``: a PI on the rim-speed error with the
+reference-acceleration feed-forward and a gravity pre-torque from the load-weighing signal
+``m_w`` (:class:`PI`), with the same anti-windup as the others and no switching term.
+
+Switching function and chattering
+---------------------------------
+The switch is ``sgn(s)`` — the paper's law — by default (``boundary_layer = 0``). At 1 ms
+sampling a large switching gain then chatters: the torque jumps by about ``2 k4/b`` between
+samples (that is what ``torque_variation`` measures, and the reason the observer lets
+``k4`` be small). ``boundary_layer = φ > 0`` [m/s, the unit of ``s``] replaces ``sgn(s)`` by
+``sat(s/φ)``; ``φ ≈ k4 h`` (the width of the sampled sliding band) removes the switching
+without changing the law outside the band. It is an option, not the default, so the
+comparison is of the paper's laws. Implementation: ``s / max(|s|, φ)`` (exactly ``sgn`` for
+``φ = 0``, and 0 at ``s = 0``). Measured on the four paper cases (coupled plant, 1 ms, designed
+gains): with ``sgn`` the rim-speed MAE of FOSMC and PISMC is about 0.02 m/s — the sampled
+sliding band ``≈ k4 h/2`` — against 5e-4 m/s for FOSMC + FASMO; with ``φ = k4 h`` the torque
+variation of all three drops by 100–7000× and their MAEs to about 1e-4 (FOSMC + FASMO) and
+4e-4–1.1e-3 m/s (the other two).
+
+Brake release
+-------------
+No controller pre-torques (as in the paper): at the first sample the sheave feels the gravity
+imbalance, ``D = −b T_g`` (+21.2 m/s² for the empty car). FOSMC without observer and PISMC
+hold it because their switching gain exceeds the bound ``d_max`` of every paper case
+(:func:`elevator_analysis.controllers.gains.disturbance_bound`); FOSMC + FASMO relies on the
+observer's
+fixed-time convergence (tens of ms) with its small ``k4``.
+
+Saturation and anti-windup
+--------------------------
+The torque is clipped to ``±design.torque_limit``. Both integrals use *conditional
+integration*: when the previous sample was saturated and the error has the sign that pushes
+further into saturation (``(u_unsat − u)·e > 0``), the integrand of this sample is frozen at
+zero — ``e`` for PISMC's ``∫e``, ``g(e)`` for FOSMC's ``I^{α0} g(e)`` (the fractional
+integral then keeps its fading memory but stops accumulating). The one-sample lag avoids an
+algebraic loop through the fractional operator.
+
+A limit of this scheme: it does not undo the integral built up *before* saturation. After a
+long overload (a disturbance above the drive's capacity, e.g. −100 m/s² for 1 s against the
+nominal 83 m/s² capacity) PISMC's surface ``k_p e + k_i ∫e`` reaches zero with a large
+opposite error (−3.7 m/s overshoot, 1 s to recover, measured), while both FOSMC laws
+recover within 0.2 s. The paper's cases never saturate.
+
+Every law is written once, as scalar numba code over one run's record, in
+:mod:`elevator_analysis._kernels` (``control_step``); ``step()`` here and the simulator's
+compiled loop call that same function on the records each controller keeps.
+
+Gains are frozen dataclasses (:class:`FOSMCGains`, :class:`PISMCGains`,
+:class:`~elevator_analysis.controllers.observer.ObserverGains`) whose fields may be floats or (B,)
+arrays;
+their defaults come from :func:`elevator_analysis.controllers.gains.design_gains`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+import elevator_analysis._kernels as K
+from elevator_analysis.controllers._gainbase import GainsBase, gain
+from elevator_analysis.controllers.observer import FASMO
+from elevator_analysis.fractional.operators import FractionalOperator
+from elevator_analysis.model.params import GRAVITY, ElevatorParams
+
+__all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "FOSMC", "PISMC", "PI",
+            "CONTROLLER_NAMES"]
+
+CONTROLLER_NAMES = ("fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi")
+"""Names accepted by :func:`controller`."""
+
+OBSERVER_NAMES = ("fosmc-obs", "pismc-obs")
+"""The names of the controllers with the FASMO observer."""
+
+# floor of |s| in k/max(|s|, φ): small enough never to matter, large enough that k/_TINY
+# stays finite for any gain below 1e100 (so k·s/max(|s|, φ) is 0, not inf·0, at s = 0)
+_TINY = 1e-200
+
+
+@dataclass(frozen=True, eq=False)
+class FOSMCGains(GainsBase):
+    """Gains of the fractional-order sliding-mode controller (paper Eq. 53, 57–59).
+
+    Attributes
+    ----------
+    surface_weight : float
+        ``ρ`` [-], > 0: weight of the fractional integral in the surface (the units of
+        ``ρ I^{α0} g``, m/s, sit in ``k1`` and ``k2``).
+    surface_order : float
+        ``α0`` [-], in (0, 1): order of the Riemann–Liouville integral (scalar only).
+    low_power_gain : float
+        ``k1`` [(m/s)^(1−α1)·s^(−α0)], > 0.
+    low_power_exponent : float
+        ``α1`` [-], in (0, 1).
+    high_power_gain : float
+        ``k2`` [(m/s)^(1−α2)·s^(−α0)], > 0.
+    high_power_exponent : float
+        ``α2`` [-], > 1.
+    reaching_gain : float
+        ``k3`` [(m/s)^(−1/2)·s⁻¹], > 0: gain of ``|s|^{1/2} s`` in the reaching law.
+    switching_gain : float
+        ``k4`` [m/s²], > 0: gain of ``sgn(s)``; must exceed the disturbance it faces.
+    boundary_layer : float
+        ``φ`` [m/s], ≥ 0: ``sgn(s)`` → ``sat(s/φ)``; 0 (default) is the paper's ``sgn``.
+
+    Examples
+    --------
+    >>> FOSMCGains().surface_order
+    0.8
+    >>> FOSMCGains(high_power_exponent=0.9)
+    Traceback (most recent call last):
+    ...
+    ValueError: high_power_exponent (α2) must be in (1, inf) -, got 0.9
+    """
+
+    surface_weight: float = gain(1.0, "ρ", "-", 0.0, None)
+    surface_order: float = gain(0.8, "α0", "-", 0.0, 1.0)
+    low_power_gain: float = gain(0.2632, "k1", "(m/s)^(1-α1)·s^-α0", 0.0, None)
+    low_power_exponent: float = gain(0.5, "α1", "-", 0.0, 1.0)
+    high_power_gain: float = gain(26.32, "k2", "(m/s)^(1-α2)·s^-α0", 0.0, None)
+    high_power_exponent: float = gain(1.5, "α2", "-", 1.0, None)
+    reaching_gain: float = gain(398.6, "k3", "(m/s)^-1/2·s^-1", 0.0, None)
+    switching_gain: float = gain(38.11, "k4", "m/s²", 0.0, None)
+    boundary_layer: float = gain(0.0, "φ", "m/s", 0.0, None, low_inclusive=True)
+
+    def _check_relations(self) -> None:
+        if isinstance(self.surface_order, np.ndarray):
+            raise ValueError("surface_order (α0) must be a scalar: the fractional operator "
+                             "has one order for the whole batch")
+
+
+@dataclass(frozen=True, eq=False)
+class PISMCGains(GainsBase):
+    """Gains of the PI sliding-mode controller (project's form, spec §6).
+
+    Attributes
+    ----------
+    proportional_gain : float
+        ``k_p`` [-], > 0: weight of ``e`` in ``s = k_p e + k_i ∫e dt``.
+    integral_gain : float
+        ``k_i`` [s⁻¹], > 0. On the surface ``ė = −(k_i/k_p) e``.
+    switching_gain : float
+        ``K`` [m/s²], > 0: gain of ``sgn(s)``; must exceed ``|D|`` (without observer).
+    boundary_layer : float
+        ``φ`` [m/s], ≥ 0: ``sgn(s)`` → ``sat(s/φ)``; 0 (default) is pure ``sgn``.
+    reaching_gain : float
+        ``λ`` [s⁻¹], ≥ 0: gain of the continuous reaching term ``λ s`` (the counterpart of
+        FOSMC's ``k3|s|^{1/2}s``); on the nominal model ``ṡ = −k_p(K sat(s/φ) + λ s + D − D̂)``.
+
+    Examples
+    --------
+    >>> PISMCGains(integral_gain=-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: integral_gain (k_i) must be in (0, inf) s^-1, got -1.0
+    """
+
+    proportional_gain: float = gain(1.0, "k_p", "-", 0.0, None)
+    integral_gain: float = gain(7.972, "k_i", "s^-1", 0.0, None)
+    switching_gain: float = gain(38.11, "K", "m/s²", 0.0, None)
+    boundary_layer: float = gain(0.0, "φ", "m/s", 0.0, None, low_inclusive=True)
+    reaching_gain: float = gain(39.86, "λ", "s^-1", 0.0, None, low_inclusive=True)
+
+
+@dataclass(frozen=True, eq=False)
+class PIGains(GainsBase):
+    """Gains of the industrial PI speed controller (issue 12).
+
+    The law is ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(weighed payload)`` on the
+    rim-speed error ``e``, with conditional-integration anti-windup.
+
+    Attributes
+    ----------
+    proportional_gain : float
+        ``k_p`` [s⁻¹], > 0: the speed loop's bandwidth on the design model.
+    integral_gain : float
+        ``k_i`` [s⁻²], ≥ 0.
+
+    Examples
+    --------
+    >>> PIGains(proportional_gain=10.0).proportional_gain
+    10.0
+    >>> PIGains(integral_gain=-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: integral_gain (k_i) must be in [0, inf) s^-2, got -1.0
+    """
+
+    proportional_gain: float = gain(39.86, "k_p", "s^-1", 0.0, None)
+    integral_gain: float = gain(317.8, "k_i", "s^-2", 0.0, None, low_inclusive=True)
+
+
+GAINS_CLASSES = {"fosmc-obs": FOSMCGains, "fosmc": FOSMCGains, "pismc": PISMCGains,
+                 "pismc-obs": PISMCGains, "pi": PIGains}
+"""The gains class of each controller name."""
+
+
+def _as_batch(x, B: int) -> np.ndarray:
+    return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
+
+
+class SpeedController:
+    """Common face of the speed controllers (closed-loop block interface).
+
+    Attributes
+    ----------
+    name : str
+        One of :data:`CONTROLLER_NAMES`.
+    gains : FOSMCGains or PISMCGains
+        The law's gains.
+    design : ElevatorParams
+        Nominal model used by the law (``J``, ``H``, ``R``, ``torque_limit``).
+    observer : FASMO or None
+        Disturbance observer (FOSMC + FASMO only).
+    last : dict of ndarray
+        After each :meth:`step`: ``"s"`` sliding variable [m/s], ``"d_hat"`` observer estimate
+        [m/s²] (zeros without observer), ``"torque_unsat"`` torque before saturation [N·m].
+        New arrays at every step (the zeros of a controller without observer are one shared
+        array): read or copy them, don't modify them.
+    """
+
+    name: str = ""
+
+    def __init__(self, gains: GainsBase, design: ElevatorParams | None,
+                 observer: FASMO | None = None):
+        self.gains = gains
+        if observer is not None and not isinstance(observer, FASMO):
+            raise ValueError(f"observer must be a FASMO or None, got {type(observer).__name__}")
+        if design is None:
+            design = observer.design if observer is not None else ElevatorParams()
+        if not isinstance(design, ElevatorParams):
+            raise ValueError(f"design must be ElevatorParams, got {type(design).__name__}")
+        if observer is not None and observer.design != design:
+            raise ValueError("the observer's design must be the controller's design (one "
+                             "nominal model); build both with the same ElevatorParams")
+        self.design = design
+        self.observer = observer
+        self.batch_size = 0
+        self.h = float("nan")
+        self.last: dict[str, np.ndarray] = {}
+
+    def reset(self, batch_size: int, h: float) -> None:
+        """Start ``batch_size`` independent loops sampled every ``h`` [s] (brake release)."""
+        B = int(batch_size)
+        if B < 1 or B != batch_size:
+            raise ValueError(f"batch_size must be a whole number >= 1, got {batch_size!r}")
+        if not (h > 0.0 and math.isfinite(h)):
+            raise ValueError(f"h must be in (0, inf) s, got {h!r}")
+        self.gains.check_batch(B)
+        self.batch_size, self.h = B, float(h)
+        if self.observer is not None:
+            self.observer.reset(B, h, v0=None)
+        self.last = {"s": np.zeros(B), "d_hat": np.zeros(B), "torque_unsat": np.zeros(B)}
+        p = self.design
+        rec = K.records(K.CONTROLLER_DTYPE, B)
+        c = K.Fields(rec)
+        c.a = p.viscous_friction / p.sheave_inertia
+        c.inv_b = 1.0 / p.control_gain
+        c.tmax = float(p.torque_limit)
+        c.h, c.inv_h = float(h), 1.0 / h
+        c.has_observer = self.observer is not None
+        c.active = 1.0                              # 1: integrate, 0: frozen (anti-windup)
+        ops = self._law_fields(c, B, float(h))
+        self._ctrl = rec
+        # the two operator slots of each run: rows (state, decay, coef) of the longest one
+        rows = max([1] + [coef.shape[0] for _, coef, _ in ops])
+        self._ops = np.zeros((B, 2, 3, rows))
+        self._nexp = np.zeros((B, 2), dtype=np.int64)
+        self._nrows = np.zeros((B, 2), dtype=np.int64)
+        for j, (decay, coef, m) in enumerate(ops):
+            self._ops[:, j, 1, :decay.shape[0]] = decay
+            self._ops[:, j, 2, :coef.shape[0]] = coef
+            self._nexp[:, j] = m
+            self._nrows[:, j] = coef.shape[0]
+
+    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:  # pragma: no cover
+        raise NotImplementedError
+
+    def _observer_records(self) -> np.recarray:
+        if self.observer is not None:
+            return self.observer.records
+        return K.records(K.OBSERVER_DTYPE, self.batch_size)
+
+    def kernel_records(self) -> tuple:
+        """``(controller, observer, operators, n_exp, rows)``: the per-run records and arrays
+        that :func:`._kernels.control_step` updates (after :meth:`reset`).
+
+        ``controller`` and ``observer`` are ``recarray`` (B,) of
+        :data:`._kernels.CONTROLLER_DTYPE` and :data:`._kernels.OBSERVER_DTYPE` (zeros
+        without observer); ``operators`` (B, 2, 3, rows) the state, decay and weights of the
+        fractional operators; ``n_exp`` and ``rows`` (B, 2) their sizes.
+        """
+        return self._ctrl, self._observer_records(), self._ops, self._nexp, self._nrows
+
+    def load_records(self, ctrl, obs, ops) -> None:
+        """Take back the state of this controller's runs from a batch's records (the
+        simulator runs them in its own arrays); sets :attr:`last`."""
+        self._ctrl[:] = ctrl
+        if self.observer is not None:
+            self.observer.records[:] = obs
+        self._ops[...] = ops[:, :, :, :self._ops.shape[3]]
+        self.sync_last()
+
+    def sync_last(self) -> None:
+        """Set :attr:`last` (fresh arrays) from the law's state."""
+        c = K.Fields(self._ctrl)
+        self.last = {"s": np.array(c.s), "d_hat": np.array(c.d_hat),
+                     "torque_unsat": np.array(c.u_unsat)}
+
+    def step(self, t: float, v_ref, a_ref, v_meas) -> np.ndarray:
+        """One sample of the law.
+
+        Parameters
+        ----------
+        t : float
+            Sample time [s] (unused by the laws; the fractional operators count samples).
+        v_ref, a_ref : ndarray (B,) or float
+            Reference rim speed [m/s] and acceleration [m/s²] at ``t``.
+        v_meas : ndarray (B,)
+            Measured rim speed [m/s].
+
+        Returns
+        -------
+        ndarray (B,)
+            Saturated torque ``u_k`` [N·m] to hold over ``[t_k, t_{k+1}]`` (a new array). The
+            observer (if any) is fed this controller's own last torque (the simulator feeds
+            it the torque the drive applied).
+        """
+        B = self.batch_size
+
+        def batch(x):
+            return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
+
+        ctrl, obs, ops, nexp, nrows = self.kernel_records()
+        u = np.empty(B)
+        K.control_batch(ctrl, obs, ops, nexp, nrows, batch(v_ref), batch(a_ref),
+                        batch(v_meas), np.array(K.Fields(ctrl).u), u)
+        self.sync_last()
+        return u
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"name", "gains", "observer"}`` (observer gains or ``None``).
+
+        ``controller(d["name"], gains=d["gains"], observer_gains=d["observer"])`` rebuilds it.
+        """
+        return {"name": self.name, "gains": self.gains.to_dict(),
+                "observer": None if self.observer is None else self.observer.gains.to_dict()}
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}(name={self.name!r}, gains={self.gains!r})"
+
+
+class FOSMC(SpeedController):
+    """Fractional-order fixed-time sliding-mode speed controller (spec §6).
+
+    Parameters
+    ----------
+    gains : FOSMCGains, optional
+        Controller gains; defaults to :class:`FOSMCGains` (the designed gains *with* observer
+        would be too small a ``k4`` without one: use :func:`controller` for the named sets).
+    observer : FASMO or None
+        Disturbance observer whose ``D̂`` is compensated; ``None`` is the paper's benchmark 1.
+    design : ElevatorParams, optional
+        Nominal elevator of the law; by default the observer's design, else nominal. It must
+        equal the observer's design.
+    derivative : {"difference", "operator"}
+        How ``D^{1−α0} g`` is computed (module docstring).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from elevator_analysis.controllers.factory import controller
+    >>> c = controller("fosmc-obs")
+    >>> c.reset(2, 1e-3)
+    >>> u = c.step(0.0, np.zeros(2), np.zeros(2), np.zeros(2))
+    >>> u.shape, sorted(c.last)
+    ((2,), ['d_hat', 's', 'torque_unsat'])
+    """
+
+    def __init__(self, gains: FOSMCGains | None = None, observer: FASMO | None = None,
+                 design: ElevatorParams | None = None, *, derivative: str = "difference"):
+        gains = FOSMCGains() if gains is None else gains
+        if not isinstance(gains, FOSMCGains):
+            raise ValueError(f"gains must be FOSMCGains, got {type(gains).__name__}")
+        if derivative not in ("difference", "operator"):
+            raise ValueError(f"derivative must be 'difference' or 'operator', got {derivative!r}")
+        super().__init__(gains, design, observer)
+        self.derivative = derivative
+        self.name = "fosmc" if observer is None else "fosmc-obs"
+
+    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
+        g = self.gains
+        a0 = g.surface_order
+        ops = [FractionalOperator(-a0, h, "soe", check_finite=False).kernel_arrays()]
+        if self.derivative == "operator":
+            ops.append(FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
+                       .kernel_arrays())
+        c.kind = K.FOSMC
+        c.operator_derivative = self.derivative == "operator"
+        c.k1 = np.multiply(g.surface_weight, g.low_power_gain)      # ρ folded in
+        c.k2 = np.multiply(g.surface_weight, g.high_power_gain)
+        c.p1 = g.low_power_exponent
+        c.p2 = g.high_power_exponent
+        c.k3 = g.reaching_gain
+        c.k4 = g.switching_gain
+        c.phi = np.maximum(g.boundary_layer, _TINY)
+        return ops
+
+
+class PISMC(SpeedController):
+    """PI sliding-mode speed controller (project's conventional form, spec §6).
+
+    Parameters
+    ----------
+    gains : PISMCGains, optional
+        Controller gains; defaults to :class:`PISMCGains`.
+    design : ElevatorParams, optional
+        Nominal elevator of the law (nominal by default; the observer's when it has one).
+    observer : FASMO or None
+        Disturbance observer whose ``D̂`` is compensated (``−D̂/b``): ``"pismc-obs"``, the
+        ablation that separates the observer's contribution from the fractional surface's.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from elevator_analysis.controllers.factory import controller
+    >>> c = controller("pismc")
+    >>> c.reset(1, 1e-3)
+    >>> float(c.step(0.0, np.ones(1), np.zeros(1), np.zeros(1))[0]) > 0
+    True
+    >>> controller("pismc-obs").observer is not None
+    True
+    """
+
+    def __init__(self, gains: PISMCGains | None = None, design: ElevatorParams | None = None,
+                 observer: FASMO | None = None):
+        gains = PISMCGains() if gains is None else gains
+        if not isinstance(gains, PISMCGains):
+            raise ValueError(f"gains must be PISMCGains, got {type(gains).__name__}")
+        super().__init__(gains, design, observer)
+        self.name = "pismc" if observer is None else "pismc-obs"
+
+    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
+        g = self.gains
+        c.kind = K.PISMC
+        c.k1 = g.proportional_gain
+        c.k2 = g.integral_gain
+        c.k3 = np.divide(g.integral_gain, g.proportional_gain)
+        c.k4 = g.switching_gain
+        c.phi = np.maximum(g.boundary_layer, _TINY)
+        c.lam = g.reaching_gain
+        return []
+
+
+class PI(SpeedController):
+    """Industrial PI speed controller: the baseline a real elevator drive ships (issue 12).
+
+    ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(m_w)`` on the rim-speed error
+    ``e = v_ref − v``: a PI loop, the reference-acceleration feed-forward ``J_eq a_ref/R``
+    and a gravity pre-torque from the load-weighing signal, with conditional-integration
+    anti-windup like the sliding-mode laws. ``J_eq = J + R²(m_car + m_load + m_w)`` is the
+    whole inertia reflected to the sheave on the **design** model. The load-weighing signal
+    ``m_w`` is, for now, each run's true payload (``weighed_payload``, set by the simulator
+    from the case; issue 15 adds the weighing error); the gravity pre-torque is
+    ``(m_car,empty + m_w − m_cwt) g R`` on the design model.
+
+    Parameters
+    ----------
+    gains : PIGains, optional
+        Controller gains; defaults to :class:`PIGains`.
+    design : ElevatorParams, optional
+        Nominal elevator of the law (nominal by default).
+
+    Attributes
+    ----------
+    weighed_payload : ndarray (B,) or float
+        Load-weighing signal [kg] used by the next :meth:`reset` (default: the design's
+        payload; :func:`~elevator_analysis.simulation.simulator.simulate_batch` sets each case's).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from elevator_analysis.controllers.factory import controller
+    >>> c = controller("pi")
+    >>> c.reset(1, 1e-3)
+    >>> u = c.step(0.0, np.zeros(1), np.zeros(1), np.zeros(1))   # at rest: the pre-torque
+    >>> bool(np.isclose(u[0], c.design.gravity_torque))
+    True
+    """
+
+    name = "pi"
+
+    def __init__(self, gains: PIGains | None = None, design: ElevatorParams | None = None):
+        gains = PIGains() if gains is None else gains
+        if not isinstance(gains, PIGains):
+            raise ValueError(f"gains must be PIGains, got {type(gains).__name__}")
+        super().__init__(gains, design, None)
+        self.weighed_payload = None
+
+    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
+        g, p = self.gains, self.design
+        m_w = p.payload if self.weighed_payload is None else self.weighed_payload
+        m_w = np.broadcast_to(np.asarray(m_w, dtype=float), (B,))
+        R = p.sheave_radius
+        reflected = p.car_total_mass - p.payload + p.counterweight_mass
+        c.kind = K.PI
+        c.k1 = g.proportional_gain
+        c.k2 = g.integral_gain
+        c.inertia_ff = (p.sheave_inertia + R * R * (reflected + m_w)) / R
+        c.pre_torque = (p.car_total_mass - p.payload + m_w - p.counterweight_mass) * GRAVITY * R
+        return []
+
+

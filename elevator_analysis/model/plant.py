@@ -1,0 +1,534 @@
+"""Linear models of the rope-elastic traction elevator (spec §1).
+
+State ``x = [x1, ẋ1, x2, ẋ2, θ, θ̇]``:
+
+* ``x1`` counterweight displacement along its rope, positive downward [m];
+* ``x2`` car displacement, positive upward [m];
+* ``θ`` sheave angle, positive when the car is hoisted [rad] (the paper's ``x3``).
+
+Rope stretches from the static stretch are ``δ1 = Rθ − x1`` and ``δ2 = Rθ − x2``, and
+
+* (1) ``m_w ẍ1 = k1 δ1 + c1 δ̇1``
+* (2) ``m_car ẍ2 = k2 δ2 + c2 δ̇2``
+* (3) ``J θ̈ = −H θ̇ + T_e − T_d``
+
+with ``T_d = R(k1 δ1 + c1 δ̇1) + R(k2 δ2 + c2 δ̇2) + T_load`` in the physical plant and
+``T_load = T_g + T_f + T_ext`` (gravity imbalance, Coulomb friction, external torque).
+
+Two linear models are offered, both :class:`control.StateSpace` with named signals:
+
+``paper_model``
+    Eq. (1)–(3) as the paper writes them: the sheave row is ``[0 … 0 −H/J]``, uncoupled from
+    the ropes, with inputs ``[T_e, T_d]``. The controller and observer are designed on it.
+``coupled_model``
+    The physical plant linearised: the rope reactions act on the sheave; inputs
+    ``[T_e, T_load]``. It has a rigid-body eigenvalue at 0.
+
+:func:`coupled_state_matrices` is the single place where the coupled dynamics are written; it
+broadcasts over arrays of parameters so that the batch simulator uses the same law.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+import elevator_analysis._kernels as K
+from elevator_analysis.model.params import ElevatorParams
+
+if TYPE_CHECKING:
+    import control
+
+__all__ = [
+    "STATE_NAMES",
+    "OUTPUT_NAMES",
+    "coupled_state_matrices",
+    "coupled_model",
+    "paper_model",
+    "zoh_matrices",
+    "SampledPlant",
+    "DEFAULT_GRID_STEP",
+]
+
+STATE_NAMES = ["x_cwt", "v_cwt", "x_car", "v_car", "theta", "omega"]
+"""State names: counterweight position/velocity [m, m/s], car position/velocity [m, m/s],
+sheave angle [rad] and sheave speed [rad/s]."""
+
+OUTPUT_NAMES = ["v_sheave", "v_car", "a_car", "F_car_rope", "F_cwt_rope", "x_car"]
+"""Output names: rim speed ``Rθ̇`` [m/s], car speed [m/s], car acceleration [m/s²], dynamic
+tension of the car rope ``k2 δ2 + c2 δ̇2`` [N], dynamic tension of the counterweight rope
+``−(k1 δ1 + c1 δ̇1)`` [N] (tension above static), car position [m]."""
+
+
+def coupled_state_matrices(
+    counterweight_mass,
+    car_mass,
+    sheave_inertia,
+    viscous_friction,
+    sheave_radius,
+    k_cwt,
+    k_car,
+    c_cwt,
+    c_car,
+    *,
+    sheave_coupled: bool = True,
+):
+    """State and input matrices of the elevator, broadcast over parameter arrays.
+
+    Parameters
+    ----------
+    counterweight_mass, car_mass : float or array
+        ``m_w`` and ``m_car`` (car plus payload) [kg].
+    sheave_inertia : float or array
+        ``J`` [kg·m²].
+    viscous_friction : float or array
+        ``H`` [N·m·s/rad].
+    sheave_radius : float or array
+        ``R`` [m].
+    k_cwt, k_car : float or array
+        Rope stiffness ``k1`` (counterweight side) and ``k2`` (car side) [N/m].
+    c_cwt, c_car : float or array
+        Rope damping ``c1``, ``c2`` [N·s/m].
+    sheave_coupled : bool
+        ``True`` for the physical plant (rope reactions act on the sheave); ``False`` for the
+        paper's model whose sheave row is ``[0 … 0 −H/J]``.
+
+    Returns
+    -------
+    A : ndarray, shape (..., 6, 6)
+    B : ndarray, shape (..., 6, 2)
+        Columns: drive torque ``T_e`` and the load torque (``T_load`` or ``T_d``) [N·m], both
+        entering the sheave row with ``+1/J`` and ``−1/J``.
+
+    Examples
+    --------
+    >>> A, B = coupled_state_matrices(1800, 1000, 25, 8, 0.26, 7.6e6, 5.8e5, 1.3e4, 990)
+    >>> A.shape, B.shape
+    ((6, 6), (6, 2))
+    """
+    mw, mc, J, H, R, k1, k2, c1, c2 = np.broadcast_arrays(
+        *(np.asarray(v, dtype=float) for v in (
+            counterweight_mass, car_mass, sheave_inertia, viscous_friction, sheave_radius,
+            k_cwt, k_car, c_cwt, c_car))
+    )
+    shape = mw.shape
+    A = np.zeros(shape + (6, 6))
+    B = np.zeros(shape + (6, 2))
+    # kinematics
+    A[..., 0, 1] = 1.0
+    A[..., 2, 3] = 1.0
+    A[..., 4, 5] = 1.0
+    # (1) counterweight: m_w ẍ1 = k1 (Rθ − x1) + c1 (Rθ̇ − ẋ1)
+    A[..., 1, 0] = -k1 / mw
+    A[..., 1, 1] = -c1 / mw
+    A[..., 1, 4] = k1 * R / mw
+    A[..., 1, 5] = c1 * R / mw
+    # (2) car: m_car ẍ2 = k2 (Rθ − x2) + c2 (Rθ̇ − ẋ2)
+    A[..., 3, 2] = -k2 / mc
+    A[..., 3, 3] = -c2 / mc
+    A[..., 3, 4] = k2 * R / mc
+    A[..., 3, 5] = c2 * R / mc
+    # (3) sheave: J θ̈ = −H θ̇ + T_e − [R(k1 δ1 + c1 δ̇1) + R(k2 δ2 + c2 δ̇2)] − T_load
+    A[..., 5, 5] = -H / J
+    if sheave_coupled:
+        A[..., 5, 0] = R * k1 / J
+        A[..., 5, 1] = R * c1 / J
+        A[..., 5, 2] = R * k2 / J
+        A[..., 5, 3] = R * c2 / J
+        A[..., 5, 4] = -R * R * (k1 + k2) / J
+        A[..., 5, 5] = -(H + R * R * (c1 + c2)) / J
+    B[..., 5, 0] = 1.0 / J
+    B[..., 5, 1] = -1.0 / J
+    return A, B
+
+
+def _matrices(params: ElevatorParams, car_position: float, sheave_coupled: bool):
+    k1, k2 = params.rope_stiffness(car_position)
+    c1, c2 = params.rope_damping(car_position)
+    return coupled_state_matrices(
+        params.counterweight_mass, params.car_total_mass, params.sheave_inertia,
+        params.viscous_friction, params.sheave_radius, k1, k2, c1, c2,
+        sheave_coupled=sheave_coupled,
+    ), (k1, k2, c1, c2)
+
+
+def _outputs(params: ElevatorParams, A: np.ndarray, B: np.ndarray, ropes) -> tuple:
+    k1, k2, c1, c2 = ropes
+    R = params.sheave_radius
+    C = np.zeros((6, 6))
+    D = np.zeros((6, 2))
+    C[0, 5] = R                                   # rim speed R θ̇
+    C[1, 3] = 1.0                                 # car speed ẋ2
+    C[2, :] = A[3, :]                             # car acceleration ẍ2
+    D[2, :] = B[3, :]
+    C[3, :] = [0.0, 0.0, -k2, -c2, k2 * R, c2 * R]     # k2 δ2 + c2 δ̇2
+    C[4, :] = [k1, c1, 0.0, 0.0, -k1 * R, -c1 * R]     # −(k1 δ1 + c1 δ̇1)
+    C[5, 2] = 1.0                                 # car position
+    return C, D
+
+
+def paper_model(params: ElevatorParams | None = None, car_position: float = 0.0
+                ) -> control.StateSpace:
+    """The paper's nominal model, Eq. (1)–(3), as a :class:`control.StateSpace`.
+
+    The sheave row is ``[0 … 0 −H/J]``: the rope reactions are lumped into the input ``T_d``.
+
+    Parameters
+    ----------
+    params : ElevatorParams, optional
+        Elevator parameters (nominal by default).
+    car_position : float
+        Car position above the bottom landing [m], in [0, travel]; sets the rope stiffness.
+
+    Returns
+    -------
+    control.StateSpace
+        States :data:`STATE_NAMES`, inputs ``["T_e", "T_d"]`` [N·m], outputs
+        :data:`OUTPUT_NAMES`.
+
+    Examples
+    --------
+    >>> sys = paper_model()
+    >>> sys.input_labels
+    ['T_e', 'T_d']
+    """
+    params = params or ElevatorParams()
+    (A, B), ropes = _matrices(params, car_position, sheave_coupled=False)
+    C, D = _outputs(params, A, B, ropes)
+    import control  # lazy: the simulator never needs python-control
+
+    return control.ss(A, B, C, D, states=STATE_NAMES, inputs=["T_e", "T_d"],
+                      outputs=OUTPUT_NAMES, name="paper_model")
+
+
+def coupled_model(params: ElevatorParams | None = None, car_position: float = 0.0
+                  ) -> control.StateSpace:
+    """The physical plant linearised, the rope reactions acting on the sheave.
+
+    Parameters
+    ----------
+    params : ElevatorParams, optional
+        Elevator parameters (nominal by default).
+    car_position : float
+        Car position above the bottom landing [m], in [0, travel]; sets the rope stiffness.
+
+    Returns
+    -------
+    control.StateSpace
+        States :data:`STATE_NAMES`, inputs ``["T_e", "T_load"]`` [N·m] with
+        ``T_load = T_g + T_f + T_ext``, outputs :data:`OUTPUT_NAMES`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> sys = coupled_model()
+    >>> bool(np.min(np.abs(sys.poles())) < 1e-9)   # rigid-body eigenvalue at 0
+    True
+    """
+    params = params or ElevatorParams()
+    (A, B), ropes = _matrices(params, car_position, sheave_coupled=True)
+    C, D = _outputs(params, A, B, ropes)
+    import control  # lazy: the simulator never needs python-control
+
+    return control.ss(A, B, C, D, states=STATE_NAMES, inputs=["T_e", "T_load"],
+                      outputs=OUTPUT_NAMES, name="coupled_model")
+
+
+# ============================================================================ sampled plant
+# Owned by the simulator. The exact ZOH discretisation of the physical coupled plant, with the
+# rope stiffness following the car, tabulated over the car positions a run visits.
+
+DEFAULT_GRID_STEP = 0.02
+"""Default spacing of the stiffness grid in ``u = ln(L1/L2)`` [-] (see :class:`SampledPlant`)."""
+
+
+def _rope_lengths_from_u(u, L1s, L2s):
+    """Car position [m] where ``ln(L1/L2) = u`` with ``L1 = L1s + p`` and ``L2 = L2s - p``."""
+    r = np.exp(u)
+    return (r * L2s - L1s) / (1.0 + r)
+
+
+def _continuous(params: ElevatorParams, car_position):
+    """Coupled ``A``, ``B`` [..., 6, 6/2] of the physical plant at car position(s) [m].
+
+    Both rope lengths follow the car position (``L1 = L1_start + p``, ``L2 = L2_start - p``);
+    no range check, so that the grid may extend slightly beyond the hoistway.
+    """
+    p = np.asarray(car_position, dtype=float)
+    EA = params.rope_axial_stiffness
+    k1 = EA / (params.counterweight_rope_length_start + p)
+    k2 = EA / (params.car_rope_length_start - p)
+    tau = params.rope_retardation_time
+    return coupled_state_matrices(
+        params.counterweight_mass, params.car_total_mass, params.sheave_inertia,
+        params.viscous_friction, params.sheave_radius, k1, k2, tau * k1, tau * k2)
+
+
+def _expm_stacked(M: np.ndarray) -> np.ndarray:
+    """Matrix exponential of a stack of small matrices (..., n, n).
+
+    Scaling and squaring with a degree-12 Taylor polynomial (Horner form), all in stacked
+    ``matmul``: the scaled 1-norm is at most 1/4, so the truncation error is below
+    ``0.25**13 / 13! ≈ 2e-18`` relative before squaring. It is 10–30× faster than calling
+    :func:`scipy.linalg.expm` on the same stack and agrees with it to round-off (tested).
+    """
+    norm = float(np.max(np.sum(np.abs(M), axis=-2))) if M.size else 0.0
+    s = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
+    X = M / 2.0**s
+    eye = np.broadcast_to(np.eye(M.shape[-1]), M.shape)
+    E = eye + X / 12.0
+    for j in range(11, 0, -1):
+        E = eye + np.matmul(X, E) / j
+    for _ in range(s):
+        E = np.matmul(E, E)
+    return E
+
+
+def zoh_matrices(params: ElevatorParams, h: float, car_position=0.0):
+    """Exact zero-order-hold matrices of the physical plant at fixed car position(s).
+
+    The net sheave torque ``T_e − T_load`` [N·m] is held constant over the sample; since both
+    inputs of :func:`coupled_state_matrices` enter the sheave row as ``±1/J``, one column
+    suffices. ``Φ = e^{A h}`` and ``Γ = ∫_0^h e^{A s} ds b`` come from the matrix exponential
+    of the augmented matrix ``[[A h, b h], [0, 0]]``. Before the exponential the augmented
+    matrix is balanced by the diagonal similarity ``diag(1, h, 1, h, R, R h, R h²/J)``
+    (positions in metres, velocities in metres per sample, the torque in its effect per
+    sample): this is exact algebra and takes the norm from ~80 to ~1.
+
+    Parameters
+    ----------
+    params : ElevatorParams
+        Elevator (payload included).
+    h : float
+        Sample period [s].
+    car_position : float or array
+        Car position(s) above the bottom landing [m] setting the rope lengths.
+
+    Returns
+    -------
+    Phi : ndarray, shape (..., 6, 6)
+    Gamma : ndarray, shape (..., 6)
+        Response to a net torque of 1 N·m held over ``h``.
+
+    Examples
+    --------
+    >>> Phi, Gamma = zoh_matrices(ElevatorParams(), 1e-3)
+    >>> Phi.shape, Gamma.shape
+    ((6, 6), (6,))
+    """
+    A, B = _continuous(params, car_position)
+    if not np.allclose(B[..., 1], -B[..., 0]):  # pragma: no cover - structural invariant
+        raise AssertionError("T_e and T_load must enter with opposite signs")
+    R, J = params.sheave_radius, params.sheave_inertia
+    d = np.array([1.0, h, 1.0, h, R, R * h, R * h * h / J])
+    aug = np.zeros(A.shape[:-2] + (7, 7))
+    aug[..., :6, :6] = A * h
+    aug[..., :6, 6] = B[..., 0] * h
+    E = _expm_stacked(aug * d[:, None] / d[None, :]) / d[:, None] * d[None, :]
+    return E[..., :6, :6], E[..., :6, 6]
+
+
+class SampledPlant:
+    """The physical plant of B runs, advanced by one sample of ``h`` at a time.
+
+    **Model.** Eq. (1)–(3) with the rope reactions acting on the sheave (spec §1), gravity
+    imbalance ``T_g``, Coulomb friction ``T_c tanh(θ̇/ω_s)``, viscous ``H`` and an optional
+    external torque. Rope stiffness follows the car: ``k_i = EA/L_i``, ``c_i = τ_r k_i``.
+
+    **Propagation.** Exact ZOH: over ``[t_k, t_k + h]`` the drive torque ``T_e,k`` and the
+    load torque ``T_load,k = T_g + T_f(θ̇_k) + T_ext(t_k)`` are held at their sample values
+    (the ZOH of the friction is the only approximation of the law besides the stiffness
+    grid, and is first order in ``h``), and ``x ← Φ(p) x + Γ(p) (T_e − T_load)``.
+
+    **Stiffness grid.** ``Φ``, ``Γ`` are precomputed with one stacked ``expm`` per distinct
+    parameter set on a grid uniform in ``u = ln(L1/L2)``, over the car positions the run
+    visits (the reference travel ± 1 m). Uniform steps in ``u`` bound the relative change
+    of *both* stiffnesses per node by ``Δu`` (``du/dp = 1/L1 + 1/L2``), which matters
+    because the counterweight rope starts at 5 m and its stiffness changes fast near the
+    bottom. Between nodes the matrices are interpolated linearly (error ``O(Δu²)``; for the
+    default ``Δu = 0.02`` the relative stiffness error is about ``Δu²/8 = 5e-5``); outside
+    the grid they are extrapolated linearly.
+
+    **One position for both ropes.** The grid variable uses the car position ``x2`` for both
+    rope lengths (``L1 = L1_start + x2``), not the counterweight's own ``x1``. They differ by
+    ``δ2 − δ1``, a few millimetres (the dynamic stretch of the car rope at 1.5 m/s²), which
+    changes ``k1`` by ~1e-3 relative at the bottom landing (5 m rope): a ~1 N·m effect on the
+    sheave against a 8000 N·m drive and far below the uncertainty of ``EA``. Tracking both
+    would need a two-dimensional table.
+
+    **Ropes.** Linear Kelvin–Voigt springs that never go slack (the car rope would slack
+    only if the car accelerated downward faster than ``g``) and never slip on the sheave.
+
+    **Outputs.** The same table row gives, at the sample instant ``t_k`` (after ``T_e,k`` is
+    applied), the car acceleration ``ẍ2`` [m/s²] and the rim acceleration ``R θ̈`` [m/s²]
+    of the continuous plant, interpolated like ``Φ``.
+
+    Parameters
+    ----------
+    params : sequence of ElevatorParams
+        One per run (payload included).
+    h : float
+        Sample period [s].
+    position_range : array of shape (B, 2), optional
+        Car positions [m] each run may visit; the grid covers them plus 1 m on each side.
+        Default: the whole hoistway ``[0, travel]``.
+    grid_step : float
+        Maximal node spacing in ``u = ln(L1/L2)`` [-].
+
+    Attributes
+    ----------
+    z : ndarray, shape (B, 8)
+        Current state ``[x1, ẋ1, x2, ẋ2, θ, θ̇]`` in columns 0–5; column 6 holds the net
+        torque of the last step and columns 6–7 the outputs (car and rim acceleration).
+
+    Examples
+    --------
+    >>> p = ElevatorParams()
+    >>> plant = SampledPlant([p], 1e-3)
+    >>> plant.reset()
+    >>> _ = plant.step(np.array([p.gravity_torque]))   # hold the static balance
+    >>> float(abs(plant.state).max())
+    0.0
+    """
+
+    def __init__(self, params, h: float, position_range=None,
+                 grid_step: float = DEFAULT_GRID_STEP):
+        params = list(params)
+        if not params:
+            raise ValueError("params must hold at least one ElevatorParams")
+        self.h = float(h)
+        self.params = params
+        self.grid_step = float(grid_step)
+        B = self.batch_size = len(params)
+        get = lambda name: np.array([getattr(q, name) for q in params], dtype=float)  # noqa: E731
+        self.radius = get("sheave_radius")
+        self.inertia = get("sheave_inertia")
+        self.gravity_torque = np.array([q.gravity_torque for q in params])
+        self.coulomb = get("coulomb_friction")
+        self.inv_smoothing = 1.0 / get("friction_smoothing_speed")
+        self.L1s = get("counterweight_rope_length_start")
+        self.L2s = get("car_rope_length_start")
+        travel = get("travel")
+        if position_range is None:
+            rng = np.column_stack([np.zeros(B), travel])
+        else:
+            rng = np.asarray(position_range, dtype=float).reshape(B, 2)
+        lo = np.maximum(rng[:, 0] - 1.0, 0.05 - self.L1s)   # keep ropes >= 5 cm long
+        hi = np.minimum(rng[:, 1] + 1.0, self.L2s - 0.05)
+        u_lo = np.log((self.L1s + lo) / (self.L2s - lo))
+        u_hi = np.log((self.L1s + hi) / (self.L2s - hi))
+        # nodes per run from its own range only, so that a run's table does not depend on
+        # the other runs of its batch (batch results equal single runs bit for bit)
+        counts = np.maximum(2, np.ceil((u_hi - u_lo) / self.grid_step).astype(int) + 1)
+        n_nodes = int(counts.max())
+        self.n_nodes = n_nodes
+        # distinct (params, grid) sets share one table
+        keys, index = {}, np.empty(B, dtype=np.intp)
+        for r, q in enumerate(params):
+            key = (q, float(u_lo[r]), float(u_hi[r]))
+            index[r] = keys.setdefault(key, len(keys))
+        uniq = list(keys)
+        n_uniq = len(uniq)
+        tables = np.zeros((n_uniq, n_nodes, 8, 8))
+        diff = np.zeros_like(tables)
+        for j, (q, ulo, uhi) in enumerate(uniq):
+            g = int(max(2, np.ceil((uhi - ulo) / self.grid_step) + 1))
+            u_nodes = np.linspace(ulo, uhi, g)
+            pos = _rope_lengths_from_u(u_nodes, q.counterweight_rope_length_start,
+                                       q.car_rope_length_start)
+            tables[j, :g] = self._node_matrices(q, pos)
+            diff[j, :g - 1] = tables[j, 1:g] - tables[j, :g - 1]
+            diff[j, g - 1] = diff[j, g - 2]
+        self.u0 = u_lo.copy()
+        self.inv_du = (counts - 1) / (u_hi - u_lo)
+        self._table = np.ascontiguousarray(tables.reshape(n_uniq * n_nodes, 64))
+        self._dtable = np.ascontiguousarray(diff.reshape(n_uniq * n_nodes, 64))
+        self._base = index * n_nodes
+        self._last = counts - 2
+        self._offset = -self.u0 * self.inv_du
+        self.n_tables = n_uniq
+        self._rec = K.records(K.PLANT_DTYPE, B)
+        rec = K.Fields(self._rec)
+        rec.radius = self.radius
+        rec.inv_smoothing = self.inv_smoothing
+        rec.coulomb = self.coulomb
+        # T_g0 + T_g1 x_car: affine in the car position (slope 0 for massless ropes)
+        rec.gravity0 = self.gravity_torque
+        rec.gravity1 = 0.0
+        rec.l1s = self.L1s
+        rec.l2s = self.L2s
+        rec.inv_du = self.inv_du
+        rec.offset = self._offset
+        rec.last = self._last
+        rec.row0 = self._base
+        self._z = np.zeros((B, 8))
+        self._zn = np.zeros((B, 8))
+
+    def _node_matrices(self, q: ElevatorParams, pos: np.ndarray) -> np.ndarray:
+        """Table rows ``[[Φ, Γ, 0], [A_car, 0, 0], [R A_sheave, R/J, 0]]`` at positions."""
+        A, _ = _continuous(q, pos)
+        Phi, Gamma = zoh_matrices(q, self.h, pos)
+        M = np.zeros(pos.shape + (8, 8))
+        M[..., :6, :6] = Phi
+        M[..., :6, 6] = Gamma
+        M[..., 6, :6] = A[..., 3, :]
+        M[..., 7, :6] = q.sheave_radius * A[..., 5, :]
+        M[..., 7, 6] = q.sheave_radius / q.sheave_inertia
+        return M
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Rest at brake release: ropes at their static stretch (δ = 0), all speeds zero."""
+        self._z[:] = 0.0
+        self._zn[:] = 0.0
+
+    @property
+    def z(self) -> np.ndarray:
+        """``(B, 8)``: state ``[x1, ẋ1, x2, ẋ2, θ, θ̇]`` in columns 0–5, then the net torque
+        of the last step / the outputs (car and rim acceleration) in columns 6–7."""
+        return self._z
+
+    def kernel_arrays(self) -> tuple:
+        """``(records, z, z_work, table, dtable)`` that :func:`._kernels.plant_step` updates:
+        the per-run records (:data:`._kernels.PLANT_DTYPE`), the state (B, 8), a work array
+        (B, 8), and the node matrices and their differences (rows, 64)."""
+        return self._rec, self._z, self._zn, self._table, self._dtable
+
+    @property
+    def state(self) -> np.ndarray:
+        """Current state ``(B, 6)`` ``[x1, ẋ1, x2, ẋ2, θ, θ̇]`` (a view)."""
+        return self.z[:, :6]
+
+    def load_torque(self, external=None) -> np.ndarray:
+        """``T_load = T_g + T_c tanh(θ̇/ω_s) + T_ext`` [N·m] at the current state (new array)."""
+        w = self.z[:, 5] * self.inv_smoothing
+        out = self.gravity_torque + self.coulomb * np.tanh(w)
+        return out if external is None else out + external
+
+    def step(self, torque, external=None):
+        """Hold ``torque`` [N·m] (B,) over one sample and advance the state.
+
+        Parameters
+        ----------
+        torque : ndarray, shape (B,)
+            Applied drive torque ``T_e,k`` [N·m].
+        external : ndarray, shape (B,), optional
+            External torque ``T_ext(t_k)`` [N·m] (resisting hoisting when positive).
+
+        Returns
+        -------
+        (a_car, a_rim) : views of shape (B,)
+            Car acceleration ``ẍ2`` and rim acceleration ``Rθ̈`` [m/s²] at ``t_k``
+            (valid until the next call).
+        """
+        B = self.batch_size
+
+        def batch(x):
+            return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
+
+        ext = np.zeros(B) if external is None else batch(external)
+        K.plant_batch(self._rec, self._z, self._zn, self._table, self._dtable, batch(torque),
+                      ext)
+        z = self._z
+        return z[:, 6], z[:, 7]

@@ -1,0 +1,574 @@
+"""Running chunks of a sweep on an executor: retries, progress, crash-safe CSV, Dask.
+
+The sweep machinery is independent of what a chunk computes:
+
+- :func:`chunk_runs` groups run indices into chunks aligned on multiples of the chunk size
+  (one batch simulation each);
+- :func:`run_chunks` submits ``fn(*args)`` per chunk to any executor in the
+  :mod:`concurrent.futures` style (``executor.submit(fn, *args) -> Future``), keeps a bounded
+  number in flight, retries a chunk whose task raised (``retries`` times), hands every
+  finished chunk to a callback in the main process and shows a tqdm progress bar on stderr;
+- :class:`CsvAppender` appends the rows of a finished chunk to a CSV file with **one**
+  ``write`` followed by ``flush`` and ``fsync``, under a lock. An interrupted sweep (Ctrl-C,
+  a killed process) therefore keeps every chunk that finished, and the file never holds a
+  half row except if the process is killed inside that single write; :func:`read_csv_rows`
+  drops such a trailing partial line on resume;
+- :func:`open_executor` gives the executor for ``--workers N`` (a process pool that restarts
+  itself if a worker dies, :class:`RestartingProcessPool`, or :class:`SerialExecutor`
+  in-process for one worker), ``--scheduler ADDRESS`` (an existing Dask distributed cluster) or
+  ``--scheduler local`` (a Dask ``LocalCluster`` of processes with one thread each).
+
+Dask is optional (``pip install elevator-analysis[dask]``) and imported only when asked for.
+
+Examples
+--------
+>>> [c.tolist() for c in chunk_runs(range(5), 2)]
+[[0, 1], [2, 3], [4]]
+>>> with open_executor(workers=1) as ex:
+...     out = {}
+...     run_chunks(pow, [(2, 3), (3, 2)], ex, lambda i, r: out.update({i: r}))
+>>> out
+{0: 8, 1: 9}
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import csv
+import io
+import os
+import sys
+import threading
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from elevator_analysis.errors import ElevatorAnalysisError
+from elevator_analysis.io import format_value  # noqa: F401 - re-exported
+
+__all__ = [
+    "SerialExecutor",
+    "RestartingProcessPool",
+    "ChunkFailedError",
+    "chunk_runs",
+    "run_chunks",
+    "open_executor",
+    "CsvAppender",
+    "read_csv_rows",
+    "format_value",
+    "die_with_parent",
+]
+
+
+def die_with_parent(parent_pid: int | None) -> None:
+    """Make this (worker) process end when the process ``parent_pid`` ends.
+
+    A pool initializer: on Linux the kernel sends ``SIGKILL`` to this process when its
+    parent dies (``prctl(PR_SET_PDEATHSIG)``), so workers never outlive a killed sweep or
+    report (re-parented to PID 1, holding its stdout open). Elsewhere a daemon thread polls
+    the parent every 0.5 s. If the parent is already gone, this process exits at once.
+    ``parent_pid=None`` takes this process's parent as it is now: a ``forkserver`` worker's
+    parent is the fork server, which itself ends when the process that started it ends.
+
+    Notes
+    -----
+    Linux ties the signal to the *thread* that started the worker; the pools here start
+    their workers from the main thread, which lives as long as the process.
+
+    Examples
+    --------
+    >>> import concurrent.futures as cf, os
+    >>> with cf.ProcessPoolExecutor(1, initializer=die_with_parent,
+    ...                             initargs=(os.getpid(),)) as ex:     # doctest: +SKIP
+    ...     ex.submit(abs, -1).result()
+    1
+    """
+    if parent_pid is None:                   # a fork server's worker: die with the server
+        parent_pid = os.getppid()
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        try:
+            libc = ctypes.CDLL(None, use_errno=True)
+            pr_set_pdeathsig = 1
+            libc.prctl(pr_set_pdeathsig, int(signal.SIGKILL), 0, 0, 0)
+        except (OSError, AttributeError):   # pragma: no cover - no prctl: poll instead
+            _watch_parent(parent_pid)
+    else:                                    # pragma: no cover - not Linux
+        _watch_parent(parent_pid)
+    if os.getppid() != parent_pid:           # the parent died before the signal was armed
+        os._exit(1)
+
+
+def _watch_parent(parent_pid: int) -> None:
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
+
+
+class ChunkFailedError(ElevatorAnalysisError, RuntimeError):
+    """A chunk kept failing after all its retries.
+
+    Attributes
+    ----------
+    chunk : int
+        Index of the chunk in the task list.
+    attempts : int
+        How many times it was tried.
+    """
+
+    def __init__(self, message: str, chunk: int, attempts: int):
+        super().__init__(message)
+        self.chunk = chunk
+        self.attempts = attempts
+
+
+class SerialExecutor(cf.Executor):
+    """Run each submitted call at once, in this process (``--workers 1``, tests, debugging).
+
+    Examples
+    --------
+    >>> SerialExecutor().submit(divmod, 7, 2).result()
+    (3, 1)
+    """
+
+    def submit(self, fn, /, *args, **kwargs) -> cf.Future:  # noqa: D102
+        fut: cf.Future = cf.Future()
+        try:
+            fut.set_result(fn(*args, **kwargs))
+        except Exception as exc:  # noqa: BLE001 - delivered through the future
+            fut.set_exception(exc)
+        return fut
+
+
+def _process_pool(workers: int) -> cf.ProcessPoolExecutor:
+    """A process pool; forked workers unless this process already started numba's thread
+    pool (a batch of several runs), after which a fork is unsafe with GNU OpenMP: then
+    ``forkserver`` workers, which load the compiled loop from numba's disk cache."""
+    try:
+        from numba.np.ufunc import parallel
+        started = bool(getattr(parallel, "_is_initialized", False))
+    except ImportError:  # pragma: no cover - numba is a dependency
+        started = False
+    # workers die with this process (a SIGKILLed sweep leaves no worker behind)
+    if not started:
+        return cf.ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent,
+                                      initargs=(os.getpid(),))
+    import multiprocessing as mp
+
+    # forkserver workers are the fork server's children; it ends when this process does
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("forkserver"),
+                                  initializer=die_with_parent, initargs=(None,))
+
+
+class RestartingProcessPool(cf.Executor):
+    """A :class:`~concurrent.futures.ProcessPoolExecutor` that replaces itself when broken.
+
+    Its workers die with this process (:func:`die_with_parent`).
+
+    If a worker process dies (killed, out of memory, a crash in native code) the pool is
+    *broken*: its pending futures fail with ``BrokenProcessPool`` and it refuses new work.
+    :func:`run_chunks` then retries those chunks; this wrapper's :meth:`submit` starts a
+    fresh pool for them, so a dead worker costs one retry, not the sweep.
+
+    Parameters
+    ----------
+    max_workers : int
+        Worker processes.
+    """
+
+    def __init__(self, max_workers: int):
+        self.max_workers = int(max_workers)
+        self._pool = _process_pool(self.max_workers)
+        self.restarts = 0
+
+    def _new_pool(self) -> cf.ProcessPoolExecutor:
+        # workers die with this process (a SIGKILLed sweep leaves no worker behind)
+        return cf.ProcessPoolExecutor(max_workers=self.max_workers,
+                                      initializer=die_with_parent, initargs=(os.getpid(),))
+
+    def submit(self, fn, /, *args, **kwargs) -> cf.Future:  # noqa: D102
+        from concurrent.futures.process import BrokenProcessPool
+
+        try:
+            return self._pool.submit(fn, *args, **kwargs)
+        except BrokenProcessPool:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = _process_pool(self.max_workers)
+            self.restarts += 1
+            return self._pool.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:  # noqa: D102
+        self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
+
+    def terminate(self) -> None:
+        """Stop at once: cancel queued work and end the worker processes.
+
+        Used on Ctrl-C or an error, where the results of chunks still running would be
+        thrown away anyway: waiting for them could take a whole chunk's time.
+        """
+        # ProcessPoolExecutor has no public way to end running workers before Python 3.14
+        # (terminate_workers); its ``_processes`` map is the documented-by-source fallback.
+        processes = list(getattr(self._pool, "_processes", {}).values())
+        self._pool.shutdown(wait=False, cancel_futures=True)
+        for proc in processes:
+            if proc.is_alive():
+                proc.terminate()
+        for proc in processes:
+            proc.join(timeout=5)
+
+
+def chunk_runs(runs: Iterable[int], chunk_size: int) -> list[np.ndarray]:
+    """Group run indices into chunks aligned on multiples of ``chunk_size``.
+
+    Run ``i`` belongs to chunk ``i // chunk_size`` whatever other runs are present, so a
+    resumed sweep (only the missing runs) forms exactly the chunks an uninterrupted sweep
+    would have formed for them: every run is simulated in a batch of the same composition,
+    which keeps results bit-identical (metric reductions over a batch sum in an order that
+    depends on its layout, at the 1e-15 level).
+
+    Raises
+    ------
+    ValueError
+        ``chunk_size <= 0``.
+
+    Examples
+    --------
+    >>> [c.tolist() for c in chunk_runs([0, 1, 3, 4, 5], 2)]
+    [[0, 1], [3], [4, 5]]
+    """
+    if int(chunk_size) != chunk_size or chunk_size <= 0:
+        raise ValueError(f"chunk_size must be a whole number > 0, got {chunk_size!r}")
+    idx = np.unique(np.asarray(list(runs), dtype=np.int64))
+    if idx.size == 0:
+        return []
+    keys = idx // int(chunk_size)
+    cuts = np.flatnonzero(np.diff(keys)) + 1
+    return list(np.split(idx, cuts))
+
+
+def _progress_bar(total: int, desc: str, enabled: bool | None):
+    from tqdm.auto import tqdm
+
+    # enabled=None: show the bar only when stderr is a terminal
+    disable = (not sys.stderr.isatty()) if enabled is None else (not enabled)
+    return tqdm(total=total, desc=desc, unit="run", file=sys.stderr, disable=disable,
+                dynamic_ncols=True, leave=True)
+
+
+def run_chunks(
+    fn: Callable[..., Any],
+    tasks: Sequence[tuple],
+    executor: cf.Executor,
+    on_result: Callable[[int, Any], None],
+    *,
+    retries: int = 2,
+    max_in_flight: int | None = None,
+    progress: bool | None = False,
+    sizes: Sequence[int] | None = None,
+    desc: str = "sweep",
+) -> None:
+    """Run ``fn(*task)`` for every task on ``executor``; call ``on_result`` as each finishes.
+
+    Parameters
+    ----------
+    fn : callable
+        Picklable (module-level) function run per chunk.
+    tasks : sequence of tuple
+        Positional arguments of each call.
+    executor : concurrent.futures.Executor-like
+        Anything with ``submit(fn, *args) -> concurrent.futures.Future``
+        (process pool, :class:`SerialExecutor`, a Dask ``Client.get_executor()``).
+    on_result : callable
+        ``on_result(task_index, result)``, called in this process and thread, in order of
+        completion (e.g. to append the chunk's rows to a CSV file).
+    retries : int
+        How many times a task that raised an ``Exception`` is submitted again before
+        :class:`ChunkFailedError` is raised. ``KeyboardInterrupt`` is never retried.
+    max_in_flight : int, optional
+        Tasks submitted ahead of completion (default ``2 × os.cpu_count()``; a
+        :class:`SerialExecutor` always uses 1 so that results are written as they come).
+    progress : bool or None
+        Show a tqdm bar on stderr (``None``: only when stderr is a terminal).
+    sizes : sequence of int, optional
+        Runs per task, to count the bar in runs (default 1 per task).
+    desc : str
+        Label of the progress bar.
+
+    Raises
+    ------
+    ChunkFailedError
+        A task failed ``retries + 1`` times. Tasks still running are cancelled.
+    """
+    if int(retries) != retries or retries < 0:
+        raise ValueError(f"retries must be a whole number >= 0, got {retries!r}")
+    if isinstance(executor, SerialExecutor):
+        window = 1
+    else:
+        window = max(1, int(max_in_flight or 2 * _executor_slots(executor)))
+    sizes = list(sizes) if sizes is not None else [1] * len(tasks)
+    attempts = [0] * len(tasks)
+    todo = list(range(len(tasks)))[::-1]          # pop() from the end: submission order
+    pending: dict[cf.Future, int] = {}
+    bar = _progress_bar(sum(sizes), desc, progress)
+
+    def submit(i: int) -> None:
+        attempts[i] += 1
+        pending[executor.submit(fn, *tasks[i])] = i
+
+    try:
+        while todo or pending:
+            while todo and len(pending) < window:
+                submit(todo.pop())
+            done, _ = cf.wait(list(pending), return_when=cf.FIRST_COMPLETED)
+            for fut in done:
+                i = pending.pop(fut)
+                try:
+                    result = fut.result()
+                except ValueError as exc:    # bad input fails the same way every time
+                    raise ChunkFailedError(f"chunk {i} failed: {exc}", i, attempts[i]) from exc
+                except Exception as exc:  # noqa: BLE001 - a worker failed: retry
+                    if attempts[i] > retries:
+                        raise ChunkFailedError(
+                            f"chunk {i} failed {attempts[i]} times; last error: "
+                            f"{type(exc).__name__}: {exc}", i, attempts[i]) from exc
+                    bar.write(f"chunk {i} failed ({type(exc).__name__}: {exc}); "
+                              f"retry {attempts[i]}/{retries}", file=sys.stderr)
+                    submit(i)
+                    continue
+                on_result(i, result)
+                bar.update(sizes[i])
+    finally:
+        for fut in pending:
+            fut.cancel()
+        bar.close()
+
+
+def _executor_slots(executor) -> int:
+    """Parallel slots of an executor: a Dask cluster's threads, else this machine's cores."""
+    client = getattr(executor, "client", None)
+    nthreads = getattr(client, "nthreads", None)
+    if callable(nthreads):
+        try:
+            return max(1, sum(nthreads().values()))
+        except Exception:  # noqa: BLE001 - fall back to local cores
+            pass
+    return os.cpu_count() or 1
+
+
+# ------------------------------------------------------------------ executors
+def _dask_client(scheduler: str, workers: int | None, timeout: float):
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise ElevatorAnalysisError(
+            "--scheduler needs Dask: pip install 'elevator-analysis[dask]'") from None
+    if scheduler == "local":
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=True, dashboard_address=None)
+        return Client(cluster), cluster
+    return _connect_within(Client, scheduler, timeout), None
+
+
+def _connect_within(client_cls, scheduler: str, timeout: float):
+    """``client_cls(scheduler)`` with the *whole* attempt bounded by ``timeout`` seconds.
+
+    Dask's own ``timeout`` covers the TCP connection, not a peer that accepts it and then
+    speaks another protocol (an HTTP server, a proxy), which can hang or fail deep inside
+    the handshake. The attempt runs in a daemon thread; past the deadline it is abandoned
+    (and a client it makes later is closed), and any failure is one
+    :class:`ElevatorAnalysisError`.
+    """
+    box: dict = {}
+    lock = threading.Lock()
+
+    def attempt() -> None:
+        try:
+            # Dask's own limit a little inside ours, so that its reason can be reported
+            client = client_cls(scheduler, timeout=f"{0.8 * timeout}s")
+        except BaseException as exc:  # noqa: BLE001 - reported in the calling thread
+            box["error"] = exc
+            return
+        with lock:
+            if box.get("abandoned"):
+                with contextlib.suppress(Exception):
+                    client.close()
+                return
+            box["client"] = client
+
+    thread = threading.Thread(target=attempt, name="dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout)
+    with lock:
+        if "client" in box:
+            return box["client"]
+        box["abandoned"] = True
+    exc = box.get("error")
+    if exc is None:
+        why = "no answer a Dask scheduler would give"
+    else:
+        why = " ".join(f"{type(exc).__name__}: {exc}".split())[:200]
+    raise ElevatorAnalysisError(
+        f"cannot reach the Dask scheduler at {scheduler} within {timeout:g} s ({why}); "
+        "check the address (tcp://host:8786) or raise --timeout")
+
+
+@contextlib.contextmanager
+def open_executor(workers: int | None = None, scheduler: str | None = None, *,
+                  timeout: float = 5.0) -> Iterator[cf.Executor]:
+    """Open the executor of a sweep and shut it down afterwards.
+
+    Parameters
+    ----------
+    workers : int, optional
+        Local worker processes (default ``os.cpu_count()``); ``1`` runs in this process.
+        With ``scheduler="local"`` the number of Dask workers.
+    scheduler : str, optional
+        ``None``: local processes. ``"local"``: a new Dask ``LocalCluster`` (processes,
+        ``threads_per_worker=1``). Otherwise the address of a running Dask scheduler, e.g.
+        ``"tcp://10.0.0.5:8786"``.
+    timeout : float
+        Seconds to wait for the scheduler before giving up [s].
+
+    Yields
+    ------
+    concurrent.futures.Executor
+        With a ``submit`` returning :class:`concurrent.futures.Future`. For Dask it is
+        ``Client.get_executor(pure=False)``; the client is available as ``.client``.
+
+    Raises
+    ------
+    ElevatorAnalysisError
+        Dask missing, or the scheduler unreachable within ``timeout``.
+    ValueError
+        ``workers <= 0``.
+    """
+    if workers is not None and (int(workers) != workers or workers <= 0):
+        raise ValueError(f"workers must be a whole number > 0, got {workers!r}")
+    if scheduler is None:
+        n = int(workers or os.cpu_count() or 1)
+        executor = SerialExecutor() if n == 1 else RestartingProcessPool(n)
+        try:
+            yield executor
+        except BaseException:
+            # Ctrl-C or a failed chunk: finished chunks are already written; don't wait
+            # for the running ones only to discard them
+            if isinstance(executor, RestartingProcessPool):
+                executor.terminate()
+            else:
+                executor.shutdown(wait=True, cancel_futures=True)
+            raise
+        executor.shutdown(wait=True, cancel_futures=True)
+        return
+    client, cluster = _dask_client(str(scheduler), workers, float(timeout))
+    try:
+        executor = client.get_executor(pure=False)
+        executor.client = client
+        yield executor
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+class CsvAppender:
+    """Append rows to a CSV file chunk by chunk, crash-safely.
+
+    Each :meth:`append` formats all rows of a chunk into one string and writes it with a
+    single ``write`` followed by ``flush`` and ``os.fsync``, under a lock, so a reader (or a
+    resumed sweep) sees whole chunks. The header is written when the file is new or empty.
+
+    Parameters
+    ----------
+    path : str or Path
+        CSV file (parent directories are created).
+    columns : sequence of str
+        Column names; every appended row is a mapping with these keys.
+
+    Raises
+    ------
+    ValueError
+        The existing file's header differs from ``columns``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "r.csv"
+    >>> w = CsvAppender(p, ["run", "rmse"])
+    >>> w.append([{"run": 0, "rmse": 0.1}, {"run": 1, "rmse": 0.2}])
+    >>> p.read_text()
+    'run,rmse\\n0,0.1\\n1,0.2\\n'
+    """
+
+    def __init__(self, path: str | os.PathLike, columns: Sequence[str]):
+        self.path = Path(path)
+        self.columns = list(columns)
+        self._lock = threading.Lock()
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        if self.path.exists() and self.path.stat().st_size > 0:
+            header, _ = read_csv_rows(self.path, repair=True)
+            if header != self.columns:
+                raise ValueError(f"{self.path} has columns {header}, expected {self.columns}; "
+                                 "use another --out or drop --resume")
+        else:
+            self._write(",".join(self.columns) + "\n")
+
+    def _write(self, text: str) -> None:
+        with self._lock, open(self.path, "a", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+
+    def append(self, rows: Iterable[dict]) -> None:
+        """Append rows (mappings keyed by the columns) with one write and an fsync."""
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        for row in rows:
+            writer.writerow([format_value(row[c]) for c in self.columns])
+        if buf.tell():
+            self._write(buf.getvalue())
+
+
+def read_csv_rows(path: str | os.PathLike, *, repair: bool = False
+                  ) -> tuple[list[str], list[dict[str, str]]]:
+    """Read a sweep CSV: header and rows as dicts of strings.
+
+    A trailing line without its newline (a write cut short by a kill) is ignored, and with
+    ``repair=True`` truncated away so that appending can continue.
+
+    Raises
+    ------
+    FileNotFoundError
+        The file does not exist.
+    """
+    path = Path(path)
+    data = path.read_bytes()
+    if data and not data.endswith(b"\n"):
+        cut = data.rfind(b"\n") + 1
+        data = data[:cut]
+        if repair:
+            with open(path, "r+b") as fh:
+                fh.truncate(cut)
+    reader = csv.reader(io.StringIO(data.decode("utf-8")))
+    try:
+        header = next(reader)
+    except StopIteration:
+        return [], []
+    rows = []
+    for line, r in enumerate(reader, start=2):
+        if not r:
+            continue
+        if len(r) != len(header):
+            raise ValueError(f"{path}: line {line} has {len(r)} fields, the header "
+                             f"{len(header)}; the file is damaged (repair or remove it)")
+        rows.append(dict(zip(header, r, strict=True)))
+    return header, rows

@@ -1,0 +1,549 @@
+"""Results of the sampled-data simulator: :class:`SimulationResult` and :class:`BatchResult`.
+
+A :class:`BatchResult` holds the ``(N, B)`` signal arrays of one batched time loop and the
+``(B,)`` metrics; indexing it gives the :class:`SimulationResult` of one run (column views,
+no copy). See :func:`elevator_analysis.simulation.simulator.simulate_batch`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from elevator_analysis.io import atomic_write_text
+
+__all__ = ["SimulationResult", "BatchResult", "ComparisonResult", "UNITS", "CSV_COLUMNS",
+           "METRIC_UNITS", "SIGNALS", "Signal", "LOOP_SIGNALS"]
+
+class Signal(NamedTuple):
+    """One signal of a result: name, unit and what it is.
+
+    ``source``: ``"time"``, ``"reference"`` (the profile), ``"loop"`` (logged by the time
+    loop, :data:`elevator_analysis._kernels.LOGGED`) or ``"derived"`` (computed from the
+    others by :class:`SimulationResult`).
+    """
+
+    name: str
+    unit: str
+    description: str
+    source: str
+
+
+SIGNALS = (
+    Signal("t", "s", "sample instant t_k = k h", "time"),
+    Signal("v_ref", "m/s", "reference rim speed", "reference"),
+    Signal("a_ref", "m/s²", "reference acceleration", "reference"),
+    Signal("v_sheave", "m/s", "true rim speed R θ̇", "loop"),
+    Signal("v_meas", "m/s", "measured rim speed (with the case's noise)", "loop"),
+    Signal("v_car", "m/s", "car speed", "loop"),
+    Signal("x_car", "m", "car position above the bottom landing", "loop"),
+    Signal("a_car", "m/s²", "car acceleration right after the sample's torque", "loop"),
+    Signal("a_sheave", "m/s²", "rim acceleration right after the sample's torque", "loop"),
+    Signal("torque", "N·m", "torque the drive applied", "loop"),
+    Signal("d_hat", "m/s²", "observer estimate of the lumped disturbance (0 without)", "loop"),
+    Signal("d_true", "m/s²", "true lumped disturbance on the nominal model", "loop"),
+    Signal("s", "m/s", "controller's sliding variable (the PI: its speed error)", "loop"),
+    Signal("error", "m/s", "rim-speed tracking error v_ref − v_sheave", "derived"),
+    Signal("car_error", "m/s", "car-speed tracking error v_ref − v_car", "derived"),
+)
+"""Every signal of a result, in CSV order: the one list from which :data:`UNITS`,
+:data:`CSV_COLUMNS`, the result fields and the loop's logs are made."""
+
+UNITS = {sig.name: sig.unit for sig in SIGNALS}
+"""Unit of every signal of a result (``s`` is in the unit of the controller's surface; for
+the FOSMC and PISMC surfaces of this toolkit that is m/s)."""
+
+CSV_COLUMNS = [sig.name for sig in SIGNALS]
+"""Columns of :meth:`SimulationResult.to_csv`, in order."""
+
+_SIGNALS = tuple(sig.name for sig in SIGNALS if sig.source in ("reference", "loop"))
+LOOP_SIGNALS = tuple(sig.name for sig in SIGNALS if sig.source == "loop")
+"""The signals the time loop logs."""
+
+METRIC_UNITS = {
+    "mae": "m/s", "rmse": "m/s", "car_mae": "m/s", "car_rmse": "m/s",
+    "max_error": "m/s", "final_error": "m/s", "peak_torque": "N·m",
+    "torque_variation": "N·m", "saturated_fraction": "-", "disturbance_rmse": "m/s²",
+    "ride_max_accel": "m/s²", "ride_max_jerk": "m/s³", "ride_a95": "m/s²",
+    "ride_peak_to_peak": "m/s²", "ride_residual_pp": "m/s²",
+}
+"""Unit of every key of ``result.metrics``."""
+
+
+def _jsonable(obj):
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """One closed-loop run: signals with units, settings, metrics.
+
+    Attributes
+    ----------
+    case : Case
+        The case simulated (its ``params`` is the true plant).
+    controller : str
+        Controller name (``"fosmc-obs"``, ``"fosmc"``, ``"pismc"`` or a user's).
+    gains : dict
+        The controller's gains (this run's values where gains vary across a batch).
+    design : ElevatorParams
+        The nominal model the controller was designed on.
+    t, v_ref, a_ref, v_sheave, v_meas, v_car, x_car, a_car, a_sheave, torque, d_hat, d_true, s
+        Signals at the sample instants, see :data:`UNITS`. ``v_meas`` is the (noisy) speed the
+        controller saw; ``a_car``/``a_sheave`` are the true accelerations of the car and the
+        rim right after the torque of that sample is applied; ``d_true`` is the true lumped
+        disturbance ``a_sheave − (−(H/J) v_sheave + (R/J) torque)`` with the *nominal*
+        ``H, J, R``; ``d_hat`` the observer's estimate (zeros without one).
+    metrics : dict
+        See :data:`METRIC_UNITS` (``mae``, ``rmse`` of ``v_ref − v_sheave``; ``car_*`` of
+        ``v_ref − v_car``; torque peak, variation and saturation; ride quality ``ride_*``).
+    diverged : bool
+        True when the run diverged and was marked (``on_divergence="mark"``); its signals
+        are NaN from ``divergence_time`` on and its metrics NaN.
+    divergence : str or None
+        The divergence message.
+    divergence_time : float or None
+        When divergence was detected [s].
+    backend : str or None
+        ``"numba"`` (kept so that JSON keys stay; the laws always run compiled).
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import simulate   # doctest: +SKIP
+    >>> res = simulate(paper_cases()[1], controller("fosmc-obs"))   # doctest: +SKIP
+    >>> res.metrics["rmse"], res.signals["torque"][1]   # doctest: +SKIP
+    (0.0012, 'N·m')
+    """
+
+    case: Any
+    controller: str
+    gains: dict
+    design: Any
+    t: np.ndarray
+    for _name in _SIGNALS:                 # one field per signal of SIGNALS
+        __annotations__[_name] = np.ndarray
+    del _name
+    metrics: dict = field(default_factory=dict)
+    diverged: bool = False
+    divergence: str | None = None
+    divergence_time: float | None = None
+    backend: str | None = None
+
+    @property
+    def params(self):
+        """The true plant's :class:`~elevator_analysis.model.params.ElevatorParams`."""
+        return self.case.params
+
+    @property
+    def error(self) -> np.ndarray:
+        """Rim-speed tracking error ``v_ref − v_sheave`` [m/s]."""
+        return self.v_ref - self.v_sheave
+
+    @property
+    def car_error(self) -> np.ndarray:
+        """Car-speed tracking error ``v_ref − v_car`` [m/s]."""
+        return self.v_ref - self.v_car
+
+    @property
+    def stored(self) -> bool:
+        """Whether the signals were kept (``simulate_batch(..., store_signals=True)``)."""
+        return self.v_sheave is not None
+
+    @property
+    def signals(self) -> dict[str, tuple[np.ndarray, str]]:
+        """``{name: (array, unit)}`` for every column of :data:`CSV_COLUMNS` that was kept."""
+        out = {}
+        for name in CSV_COLUMNS:
+            try:
+                value = getattr(self, name)
+            except TypeError:          # error / car_error of signals not kept
+                continue
+            if value is not None:
+                out[name] = (value, UNITS[name])
+        return out
+
+    @property
+    def settings(self) -> dict:
+        """Case, controller, gains and divergence flags (JSON-friendly)."""
+        return {"case": self.case.to_dict(), "controller": self.controller,
+                "gains": self.gains, "diverged": self.diverged,
+                "divergence": self.divergence, "backend": self.backend}
+
+    def to_dict(self) -> dict:
+        """Metrics, their units and the settings (no signals), JSON-friendly."""
+        return _jsonable({"case": self.case.name, "controller": self.controller,
+                          "metrics": dict(self.metrics),
+                          "metric_units": {k: METRIC_UNITS.get(k, "") for k in self.metrics},
+                          "settings": self.settings, "params": self.params.to_dict()})
+
+    def to_json(self, path=None, indent: int = 2) -> str:
+        """:meth:`to_dict` as JSON text; written atomically to ``path`` when given."""
+        text = json.dumps(self.to_dict(), indent=indent) + "\n"
+        if path is not None:
+            atomic_write_text(path, text)
+        return text
+
+    def to_csv(self, path=None) -> str:
+        """Signals as CSV, one row per sample.
+
+        The header row is exactly :data:`CSV_COLUMNS` (``t, v_ref, a_ref, v_sheave, …``);
+        units are in :data:`UNITS`. Values at full precision (``repr``). Written atomically
+        to ``path`` when given; the text is returned either way.
+
+        Raises
+        ------
+        ValueError
+            If the run was simulated with ``store_signals=False``.
+        """
+        if not self.stored:
+            raise ValueError("the signals of this run were not stored "
+                             "(simulate_batch(..., store_signals=False)); nothing to export")
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(CSV_COLUMNS)
+        cols = np.column_stack([np.asarray(getattr(self, c), dtype=float) for c in CSV_COLUMNS])
+        for row in cols.tolist():
+            w.writerow([repr(v) for v in row])
+        text = buf.getvalue()
+        if path is not None:
+            atomic_write_text(path, text)
+        return text
+
+    def to_pandas(self):
+        """The signals as a :class:`pandas.DataFrame`, one row per sample.
+
+        Columns are those of :meth:`to_csv` (``t, v_ref, a_ref, v_sheave, …``, float64), so
+        ``pandas.read_csv`` of that text gives the same frame. ``attrs`` holds ``units``
+        (``{column: unit}``), ``case``, ``controller``, ``metrics``, ``metric_units`` and
+        ``settings``.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+        ValueError
+            If the run was simulated with ``store_signals=False``.
+
+        Examples
+        --------
+        >>> from elevator_analysis.simulation.cases import paper_cases
+        >>> from elevator_analysis.controllers.factory import controller
+        >>> from elevator_analysis.simulation.simulator import simulate
+        >>> res = simulate(paper_cases(h=5e-3, duration=1.0)[1], controller("pismc"))
+        >>> df = res.to_pandas()
+        >>> df.attrs["units"]["torque"], len(df) == res.t.size
+        ('N·m', True)
+        """
+        from elevator_analysis._tabular import require_pandas, signals_frame
+
+        require_pandas()
+        if not self.stored:
+            raise ValueError("the signals of this run were not stored "
+                             "(simulate_batch(..., store_signals=False)); nothing to export")
+        d = self.to_dict()
+        return signals_frame(self.signals, {k: d[k] for k in ("case", "controller", "metrics",
+                                                              "metric_units", "settings")})
+
+    def plot(self, panels: Sequence[str] = ("speed", "car_speed", "error", "torque"), *,
+             title: str | None = None):
+        """Speed tracking, car speed, tracking error and torque of this run, one panel each.
+
+        Parameters
+        ----------
+        panels : sequence of str
+            Rows of the figure: ``"speed"``, ``"car_speed"``, ``"error"``, ``"car_error"``,
+            ``"torque"``, ``"disturbance"`` or any signal name of :attr:`signals` (see
+            :func:`elevator_analysis.plots.simulation.plot_runs`).
+        title : str, optional
+            Figure title (default: case, controller and RMSE).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Not shown and not registered with pyplot; save it with ``fig.savefig`` or
+            :func:`elevator_analysis.plots.save_figure`.
+
+        Examples
+        --------
+        >>> from elevator_analysis.simulation.cases import paper_cases
+        >>> from elevator_analysis.controllers.factory import controller
+        >>> from elevator_analysis.simulation.simulator import simulate
+        >>> res = simulate(paper_cases(h=5e-3, duration=1.0)[1], controller("pismc"))
+        >>> fig = res.plot(["speed", "torque"])
+        >>> [ax.get_ylabel() for ax in fig.axes]
+        ['rim speed [m/s]', 'torque [N·m]']
+        """
+        from elevator_analysis.plots.simulation import plot_runs
+
+        if title is None:
+            title = (f"{self.case.name}: {self.controller}, rim-speed RMSE "
+                     f"{self.metrics.get('rmse', float('nan')):.3g} m/s"
+                     + (f" (diverged at {self.divergence_time:g} s)" if self.diverged else ""))
+        return plot_runs({self.controller: self}, panels, title=title)
+
+    def __repr__(self) -> str:
+        m = self.metrics
+        nan = float("nan")
+        case = self.case
+        run = f"{case.duration:g} s at h = {case.h * 1e3:g} ms"
+        state = (f"diverged at t = {self.divergence_time:g} s" if self.diverged
+                 else f"rmse={m.get('rmse', nan):.4g} m/s, mae={m.get('mae', nan):.4g} m/s, "
+                      f"car_rmse={m.get('car_rmse', nan):.4g} m/s, "
+                      f"peak_torque={m.get('peak_torque', nan):.5g} N·m")
+        return (f"SimulationResult(case={case.name!r}, controller={self.controller!r}, {run}, "
+                f"{state}, backend={self.backend!r})")
+
+
+class BatchResult(Sequence):
+    """The runs of one batched time loop; a sequence of :class:`SimulationResult`.
+
+    Attributes
+    ----------
+    t : ndarray (N,)
+        Sample instants [s].
+    signals : dict of ndarray (N, B)
+        ``v_ref, a_ref, v_sheave, v_meas, v_car, x_car, a_car, a_sheave, torque, d_hat,
+        d_true, s`` (units in :data:`UNITS`).
+    metrics : dict of ndarray (B,)
+        One array per metric key.
+    diverged : ndarray of bool (B,)
+        Runs marked as diverged.
+    cases, controllers, gains, designs : lists of length B
+    elapsed : float
+        Wall time of the time loop [s].
+    backend : str or None
+        ``"numba"`` (kept so that JSON keys stay).
+    """
+
+    def __init__(self, t, signals, metrics, diverged, messages, times, cases, controllers,
+                 gains, designs, elapsed=float("nan"), backend=None):
+        self.t = t
+        self.signals = signals
+        self.metrics = metrics
+        self.diverged = diverged
+        self.messages = messages
+        self.divergence_times = times
+        self.cases = list(cases)
+        self.controllers = list(controllers)
+        self.gains = list(gains)
+        self.designs = list(designs)
+        self.elapsed = elapsed
+        self.backend = backend
+
+    def __len__(self) -> int:
+        return len(self.cases)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        n = len(self)
+        if not -n <= i < n:
+            raise IndexError(f"run index {i} out of range for a batch of {n}")
+        i %= n
+        sig = {k: None for k in _SIGNALS}
+        sig.update({k: v[:, i] for k, v in self.signals.items() if v is not None})
+        return SimulationResult(
+            case=self.cases[i], controller=self.controllers[i], gains=self.gains[i],
+            design=self.designs[i], t=self.t, **sig,
+            metrics={k: float(v[i]) for k, v in self.metrics.items()},
+            diverged=bool(self.diverged[i]), divergence=self.messages[i],
+            divergence_time=self.divergence_times[i], backend=self.backend)
+
+    @property
+    def failures(self) -> list[int]:
+        """Indices of the runs marked as diverged."""
+        return [int(i) for i in np.flatnonzero(self.diverged)]
+
+    def metrics_table(self) -> list[dict]:
+        """One row per run: ``{"index", "case", "controller", <metrics>, "diverged"}``."""
+        rows = []
+        for i in range(len(self)):
+            row = {"index": i, "case": self.cases[i].name, "controller": self.controllers[i]}
+            row.update({k: float(v[i]) for k, v in self.metrics.items()})
+            row["diverged"] = bool(self.diverged[i])
+            rows.append(row)
+        return rows
+
+    def _table(self) -> tuple[list[dict], list[str], dict]:
+        rows = self.metrics_table()
+        keys = [k for k in self.metrics if k != "diverged"]   # the run's flag comes last
+        columns = ["index", "case", "controller", *keys, "diverged"]
+        units = {k: METRIC_UNITS.get(k, "") for k in keys} | {"diverged": "-"}
+        return rows, columns, units
+
+    def to_csv(self, path=None) -> str:
+        """The per-run metrics as CSV, one row per run (:meth:`metrics_table`).
+
+        Columns ``index, case, controller, <metric keys>, diverged`` (``diverged`` as
+        ``1``/``0``; units in :data:`METRIC_UNITS`). Written atomically to ``path`` when
+        given; the text is returned either way.
+        """
+        from elevator_analysis._tabular import rows_csv
+
+        rows, columns, _ = self._table()
+        return rows_csv(rows, columns, path)
+
+    def to_pandas(self):
+        """The per-run metrics as a :class:`pandas.DataFrame`, one row per run.
+
+        The same columns as :meth:`to_csv`; ``attrs["units"]`` gives each column's unit.
+        The signals of run ``i`` are ``batch[i].to_pandas()``.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+
+        Examples
+        --------
+        >>> from elevator_analysis.simulation.cases import paper_cases
+        >>> from elevator_analysis.controllers.factory import controller
+        >>> from elevator_analysis.simulation.simulator import simulate_batch
+        >>> cases = paper_cases(h=5e-3, duration=1.0)
+        >>> batch = simulate_batch([cases[1], cases[3]], controller("fosmc"))
+        >>> df = batch.to_pandas()
+        >>> list(df["case"]), df.attrs["units"]["rmse"]
+        (['case1', 'case3'], 'm/s')
+        >>> [len(ax.get_lines()) for ax in batch.plot(["error", "torque"]).axes]
+        [2, 2]
+        """
+        from elevator_analysis._tabular import rows_frame
+
+        rows, columns, units = self._table()
+        return rows_frame(rows, columns, units, {"backend": self.backend})
+
+    def _labels(self, runs: Sequence[int]) -> list[str]:
+        names = [self.controllers[i] for i in runs]
+        cases = {self.cases[i].name for i in runs}
+        if len(set(names)) == len(names):      # one run per controller: colour by name
+            return names if len(cases) == 1 else [f"{n} ({self.cases[i].name})"
+                                                  for n, i in zip(names, runs, strict=True)]
+        return [f"run {i}: {self.cases[i].name}, {self.controllers[i]}" for i in runs]
+
+    def plot(self, panels: Sequence[str] = ("speed", "error", "torque"), *,
+             runs: Sequence[int] | None = None, title: str | None = None):
+        """The signals of the runs overlaid, one panel per row (as the case figures).
+
+        Parameters
+        ----------
+        panels : sequence of str
+            See :meth:`SimulationResult.plot`.
+        runs : sequence of int, optional
+            Indices of the runs to draw (default: all; more than 12 are drawn without a
+            legend).
+        title : str, optional
+            Figure title.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+
+        Raises
+        ------
+        ValueError
+            The signals were not stored (``store_signals=False``), or a bad panel.
+        """
+        from elevator_analysis.plots.simulation import plot_runs
+
+        idx = list(range(len(self))) if runs is None else [int(i) for i in runs]
+        results = [self[i] for i in idx]
+        labels = self._labels([i % len(self) for i in idx])
+        if title is None:
+            title = f"{len(idx)} of {len(self)} runs, {int(np.sum(self.diverged))} diverged"
+        return plot_runs(dict(zip(labels, results, strict=True)), panels, title=title)
+
+    def __repr__(self) -> str:
+        return (f"BatchResult(runs={len(self)}, samples={self.t.size}, "
+                f"diverged={int(np.sum(self.diverged))}, elapsed={self.elapsed:.3g} s, "
+                f"backend={self.backend!r})")
+
+
+class ComparisonResult(dict):
+    """What :func:`~elevator_analysis.simulation.simulator.compare` returns: a plain ``dict``
+    ``{(case_key, controller): SimulationResult}`` (everything a dict does works as
+    before), plus :meth:`plot`, :meth:`to_pandas` and :meth:`to_csv`.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import compare, paper_cases
+    >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ride=False)
+    >>> isinstance(res, dict), sorted(name for _, name in res)
+    (True, ['fosmc', 'fosmc-obs', 'pi', 'pismc', 'pismc-obs'])
+    >>> len(res.plot().axes)
+    3
+    """
+
+    @property
+    def cases(self) -> list:
+        """The case keys, in order."""
+        return list(dict.fromkeys(case for case, _ in self))
+
+    def _table(self) -> tuple[list[dict], list[str], dict]:
+        keys = [k for k in (next(iter(self.values())).metrics if self else {})
+                if k != "diverged"]                      # the run's flag comes last
+        rows = [{"case": case, "controller": name, **{k: r.metrics[k] for k in keys},
+                 "diverged": r.diverged} for (case, name), r in self.items()]
+        units = {k: METRIC_UNITS.get(k, "") for k in keys} | {"diverged": "-"}
+        return rows, ["case", "controller", *keys, "diverged"], units
+
+    def to_csv(self, path=None) -> str:
+        """Metrics as CSV, one row per ``(case, controller)``: ``case, controller, <metric
+        keys>, diverged`` (1/0). Written atomically to ``path`` when given."""
+        from elevator_analysis._tabular import rows_csv
+
+        rows, columns, _ = self._table()
+        return rows_csv(rows, columns, path)
+
+    def to_pandas(self):
+        """Metrics as a :class:`pandas.DataFrame`, one row per ``(case, controller)``.
+
+        The columns of :meth:`to_csv`; ``attrs["units"]`` gives each column's unit.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+        """
+        from elevator_analysis._tabular import rows_frame
+
+        rows, columns, units = self._table()
+        return rows_frame(rows, columns, units)
+
+    def plot(self, case=None, panels: Sequence[str] = ("speed", "error", "torque"), *,
+             title: str | None = None):
+        """The controllers' runs overlaid: one case (the report's case figure), or every
+        case side by side, one column each.
+
+        Parameters
+        ----------
+        case : optional
+            A case key; default all cases (a single case gives the report's case figure).
+        panels : sequence of str
+            Rows, see :meth:`SimulationResult.plot`.
+        title : str, optional
+            Figure title.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from elevator_analysis.plots.simulation import plot_cases
+
+        return plot_cases(self, None if case is None else [case], panels, title=title)
