@@ -189,6 +189,11 @@ def _fake_old_report(folder: Path) -> dict[str, bytes]:
     (folder / "metrics.json").write_text('{"meta": {"run": "old"}}')
     (folder / "figures" / "stale_bode.png").write_bytes(b"old png")
     (folder / "tables" / "stale.csv").write_text("a,b\n1,2\n")
+    # the user's own files beside the report (the sweep's default --out is reports/)
+    (folder / "sweep.csv").write_text("controller,run\nfosmc,0\n")
+    (folder / ".gitkeep").write_text("")
+    (folder / "notes").mkdir()
+    (folder / "notes" / "todo.txt").write_text("keep me")
     return _snapshot(folder)
 
 
@@ -276,20 +281,22 @@ def test_item1_and_4_sigkilled_report_keeps_the_old_one_and_leaves_no_process(tm
     assert capsys.readouterr().err.count("[1/1] model ...") == 1
     files = _snapshot(out)
     assert "figures/stale_bode.png" not in files and "tables/stale.csv" not in files
+    for mine in ("sweep.csv", ".gitkeep", "notes/todo.txt"):     # the user's files, kept
+        assert files[mine] == before[mine]
     assert b"old run" not in files["index.html"]
     assert json.loads(files["metrics.json"])["model"]          # the new section is there
     assert _stages(out) == []
 
 
 @pytest.mark.parametrize("setup, match", [
-    ("file", "is a file"), ("foreign", "holds no report"), ("cwd", "working directory")])
+    ("file", "is a file"), ("repo", "repository root"), ("cwd", "working directory")])
 def test_item1_report_refuses_a_folder_it_must_not_replace(tmp_path, capsys, monkeypatch,
                                                            setup, match):
     out = tmp_path / "R"
     if setup == "file":
         out.write_text("not a folder")
-    elif setup == "foreign":
-        out.mkdir()
+    elif setup == "repo":
+        (out / ".git").mkdir(parents=True)
         (out / "thesis.tex").write_text("precious")
     else:
         out.mkdir()
@@ -300,7 +307,7 @@ def test_item1_report_refuses_a_folder_it_must_not_replace(tmp_path, capsys, mon
                                     str(out)])
     assert match in line
     assert time.perf_counter() - t0 < 30   # refused before the computation (loose bound)
-    if setup == "foreign":
+    if setup == "repo":
         assert (tmp_path / "R" / "thesis.tex").read_text() == "precious"
 
 
@@ -524,7 +531,7 @@ BAD_INPUTS = [
     ["report", "--config", "{unknownkey}"], ["report", "--config", "{hugeruns}"],
     ["report", "--config", "{badelevator}"], ["report", "--config", "{badsection}"],
     ["report", "--config", "{badh}"], ["report", "--config", "{dir}"],
-    ["report", "--out", "{file}"], ["report", "--out", "{dir}"], ["report", "--out", "{file}/R"],
+    ["report", "--out", "{file}"], ["report", "--out", "{repo}"], ["report", "--out", "{file}/R"],
     ["report", "--backend", "fortran"],
 ]
 
@@ -552,8 +559,10 @@ def bad_files(tmp_path_factory) -> dict[str, str]:
     paths["nometa"].write_text("controller,run\nfosmc,0\n")
     (d / "foreign").mkdir()
     (d / "foreign" / "thesis.tex").write_text("precious")
+    (d / "repo" / ".git").mkdir(parents=True)
     out = {k: str(v) for k, v in paths.items()}
     out["dir"] = str(d / "foreign")
+    out["repo"] = str(d / "repo")
     return out
 
 
@@ -717,3 +726,21 @@ def test_item16_a_write_failure_inside_the_report_names_the_report_folder(tmp_pa
         build_report(tmp_path / "R", quick=True, sections=["model"])
     assert str(tmp_path / "R") in str(err.value) and ".building-" not in str(err.value)
     assert not (tmp_path / "R").exists() and _stages(tmp_path / "R") == []
+
+
+def test_item1_user_files_caught_in_a_killed_swap_are_moved_back(tmp_path):
+    from elevator_analysis.report import build_report
+
+    out = tmp_path / "R"
+    _fake_old_report(out)
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()                                          # a PID whose process is gone
+    stale = tmp_path / f".R.building-{dead.pid}-x1"
+    (stale / "figures").mkdir(parents=True)              # a SIGKILL inside the swap: the
+    (stale / "figures" / "half.png").write_bytes(b"new")  # new report and one user file
+    (stale / "results.csv").write_text("mine")           # on their way into the new folder
+    build_report(out, quick=True, sections=["model"])
+    assert (out / "results.csv").read_text() == "mine"
+    assert (out / "notes" / "todo.txt").read_text() == "keep me"
+    assert not stale.exists() and _stages(out) == []
+    assert not (out / "figures" / "half.png").exists()

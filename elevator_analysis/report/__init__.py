@@ -144,10 +144,11 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     Parameters
     ----------
     out : str or Path
-        Output directory: new, empty, or an earlier report, which is replaced **as a
-        whole** when the new report is complete (it is built in a sibling staging folder,
-        ``.<name>.building-<pid>-*``, removed if the build fails or is interrupted). Any
-        other non-empty folder is refused.
+        Output directory. An earlier report there is replaced **as a whole** when the new
+        report is complete: it is built in a sibling staging folder,
+        ``.<name>.building-<pid>-*`` (removed if the build fails or is interrupted), and
+        swapped in at the end; other files in ``out`` (a sweep's CSV, say) are kept. The
+        working directory, a repository root and a mount point are refused.
     quick : bool
         Reduced report.
     params : ElevatorParams, optional
@@ -169,8 +170,8 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     Raises
     ------
     ValueError
-        An unknown section, or ``out`` a file, the working directory, or a non-empty
-        folder that holds no report.
+        An unknown section, or ``out`` a file, the working directory (or one holding it),
+        a repository root or a mount point.
     TypeError
         ``params`` not an :class:`ElevatorParams` (or ``config`` not a dict).
     OSError
@@ -247,16 +248,18 @@ def _build_into(stage: Path, wanted, builders, ctx, quick, progress) -> dict:
 
 
 # ------------------------------------------------------------ all or nothing
-_REPORT_FILES = ("metrics.json", "index.html", "report.md")
+_REPORT_ENTRIES = ("metrics.json", "index.html", "report.md", "figures", "tables")
+"""What a report consists of in its folder; anything else there (a sweep's CSV, a
+``.gitkeep``) belongs to the user and is carried over into the new report folder."""
 _STAGE_TAG = ".building-"
 
 
 def _check_target(out: Path) -> Path:
     """The resolved report directory, checked before any computation.
 
-    A report replaces ``out`` as a whole, so ``out`` must be new, empty, or an earlier
-    report (it holds ``metrics.json``, ``index.html`` or ``report.md``): any other folder is
-    refused rather than deleted. Its parent must be writable.
+    A report replaces its own files in ``out`` as a whole, so ``out`` must not be a file,
+    the working directory (or one holding it), a repository root or a mount point; other
+    files in it are kept. Its parent must be writable.
     """
     final = out.resolve()
     if final.exists() and not final.is_dir():
@@ -266,12 +269,10 @@ def _check_target(out: Path) -> Path:
         raise ValueError(f"report folder {out} is the working directory or holds it; a "
                          "report replaces its folder as a whole, so give a sub-folder such "
                          "as reports/")
-    if final.is_dir():
-        entries = list(final.iterdir())
-        if entries and not any((final / f).is_file() for f in _REPORT_FILES):
-            raise ValueError(f"report folder {out} is not empty and holds no report "
-                             f"({', '.join(_REPORT_FILES)}); a report replaces its folder as "
-                             "a whole, so choose a new or empty folder")
+    if final.is_dir() and ((final / ".git").exists() or os.path.ismount(final)):
+        raise ValueError(f"report folder {out} is a repository root or a mount point; a "
+                         "report replaces its folder as a whole, so give a sub-folder such "
+                         "as reports/")
     parent = final.parent
     try:
         parent.mkdir(parents=True, exist_ok=True)
@@ -285,12 +286,19 @@ def _check_target(out: Path) -> Path:
 
 
 def _staging_dir(final: Path, out: Path) -> Path:
-    """A new sibling of ``final`` the report is built in (``.<name>.building-<pid>-*``);
-    leftovers of builds whose process is gone (a SIGKILL) are removed first."""
+    """A new sibling of ``final`` the report is built in (``.<name>.building-<pid>-*``).
+
+    Leftovers of builds whose process is gone (a SIGKILL) are removed first; user files a
+    kill caught on their way into the new folder are moved back first.
+    """
     prefix = f".{final.name}{_STAGE_TAG}"
     for old in final.parent.glob(prefix + "*"):
         pid = old.name[len(prefix):].split("-", 1)[0]
         if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
+            if final.is_dir():
+                for entry in old.iterdir():
+                    if entry.name not in _REPORT_ENTRIES and not (final / entry.name).exists():
+                        os.rename(entry, final / entry.name)
             shutil.rmtree(old, ignore_errors=True)
     try:
         stage = Path(tempfile.mkdtemp(prefix=f"{prefix}{os.getpid()}-", dir=final.parent))
@@ -336,19 +344,36 @@ def _rename_exchange(a: Path, b: Path) -> bool:
 def _swap_in(stage: Path, final: Path) -> None:
     """Put the finished report ``stage`` at ``final``, removing any earlier report there.
 
-    With an earlier report the two folders are exchanged in one step where the system
-    allows it, so ``final`` is at every instant either the whole old or the whole new
-    report; elsewhere the old one is moved aside first (a kill in between leaves the new
-    report in its staging folder and the old one aside, both whole).
+    The user's own files in ``final`` (anything but :data:`_REPORT_ENTRIES`) are moved into
+    ``stage`` first; then the two folders are exchanged in one step where the system allows
+    it, so ``final`` is at every instant either the whole old or the whole new report.
+    SIGINT and SIGTERM wait until the swap is done; a SIGKILL inside it leaves user files
+    in the staging folder, which the next run moves back. Elsewhere the old folder is moved
+    aside first.
     """
+    import signal
+    import stat
+    import threading
+
     if not final.exists():
         os.rename(stage, final)
         return
-    if _rename_exchange(stage, final):
-        shutil.rmtree(stage, ignore_errors=True)          # now the old report
-        return
-    aside = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=final.parent))
-    os.rename(final, aside / "report")
-    os.rename(stage, final)
-    shutil.rmtree(aside, ignore_errors=True)
-
+    blocked = {signal.SIGINT, signal.SIGTERM}
+    in_main = threading.current_thread() is threading.main_thread()
+    if in_main:
+        signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+    try:
+        os.chmod(stage, stat.S_IMODE(final.stat().st_mode))
+        for entry in final.iterdir():
+            if entry.name not in _REPORT_ENTRIES and not (stage / entry.name).exists():
+                os.rename(entry, stage / entry.name)
+        if _rename_exchange(stage, final):
+            shutil.rmtree(stage, ignore_errors=True)          # now the old report
+            return
+        aside = Path(tempfile.mkdtemp(prefix=f".{final.name}.old-", dir=final.parent))
+        os.rename(final, aside / "report")
+        os.rename(stage, final)
+        shutil.rmtree(aside, ignore_errors=True)
+    finally:
+        if in_main:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, blocked)
