@@ -507,13 +507,30 @@ class CsvAppender:
                 raise ValueError(f"{self.path} has columns {header}, expected {self.columns}; "
                                  "use another --out or drop --resume")
         else:
-            self._write(",".join(self.columns) + "\n")
+            self._write(",".join(self.columns) + "\n", create=True)
 
-    def _write(self, text: str) -> None:
-        with self._lock, open(self.path, "a", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
+    def _write(self, text: str, create: bool = False) -> None:
+        # after the header the file is never re-created: if it vanished (moved by a report
+        # swapping its folder for a moment, or deleted), rows must not go to a new file
+        # that nobody reads; one retry covers the swap
+        import time
+
+        flags = os.O_WRONLY | os.O_APPEND | (os.O_CREAT if create else 0)
+        with self._lock:
+            for attempt in range(2):
+                try:
+                    fd = os.open(self.path, flags, 0o666)
+                    break
+                except FileNotFoundError:
+                    if attempt:
+                        raise FileNotFoundError(
+                            f"{self.path} disappeared during the sweep; the rows written "
+                            "so far are wherever it was moved") from None
+                    time.sleep(0.2)
+            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
 
     def append(self, rows: Iterable[dict]) -> None:
         """Append rows (mappings keyed by the columns) with one write and an fsync."""
