@@ -65,10 +65,12 @@ __all__ = [
 def die_with_parent(parent_pid: int) -> None:
     """Make this (worker) process end when the process ``parent_pid`` ends.
 
-    A pool initializer: on Linux the kernel sends ``SIGKILL`` to this process when its
-    parent dies (``prctl(PR_SET_PDEATHSIG)``), so workers never outlive a killed sweep or
-    report (re-parented to PID 1, holding its stdout open). Elsewhere a daemon thread polls
-    the parent every 0.5 s. If the parent is already gone, this process exits at once.
+    A pool initializer. The worker ignores SIGINT and takes SIGTERM's default action (the
+    parent handles both and ends its workers). On Linux the kernel sends ``SIGKILL`` to
+    this process when its parent dies (``prctl(PR_SET_PDEATHSIG)``), so workers never
+    outlive a killed sweep or report (re-parented to PID 1, holding its stdout open).
+    Elsewhere a daemon thread polls the parent every 0.5 s. If the parent is already
+    gone, this process exits at once.
 
     Notes
     -----
@@ -83,9 +85,16 @@ def die_with_parent(parent_pid: int) -> None:
     ...     ex.submit(abs, -1).result()
     1
     """
+    import signal
+
+    # A forked worker inherits the parent's Python signal handlers (the CLI's SIGTERM
+    # handler raises in the main thread): the parent alone handles Ctrl-C and SIGTERM and
+    # ends its workers, so a worker ignores SIGINT (no traceback per worker on Ctrl-C) and
+    # dies plainly on SIGTERM.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if sys.platform.startswith("linux"):
         import ctypes
-        import signal
 
         try:
             libc = ctypes.CDLL(None, use_errno=True)

@@ -744,3 +744,23 @@ def test_item1_user_files_caught_in_a_killed_swap_are_moved_back(tmp_path):
     assert (out / "notes" / "todo.txt").read_text() == "keep me"
     assert not stale.exists() and _stages(out) == []
     assert not (out / "figures" / "half.png").exists()
+
+
+def test_item4_ctrl_c_on_the_process_group_is_one_line_and_exit_130(tmp_path):
+    # Ctrl-C reaches every process of the group: the workers must leave it to the parent
+    # (a forked worker used to inherit the CLI's handlers and print its own traceback)
+    out = tmp_path / "s.csv"
+    proc = _start_sweep(out)
+    try:
+        started = _wait_for_rows(proc, out)
+        if started:
+            os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    if not started:
+        pytest.skip("the sweep finished before it could be interrupted")
+    assert proc.returncode == 130
+    lines = [x for x in err.splitlines() if x.strip()]
+    assert len(lines) == 1 and "interrupted" in lines[0], err
