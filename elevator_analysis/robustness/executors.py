@@ -66,10 +66,12 @@ __all__ = [
 def die_with_parent(parent_pid: int | None) -> None:
     """Make this (worker) process end when the process ``parent_pid`` ends.
 
-    A pool initializer: on Linux the kernel sends ``SIGKILL`` to this process when its
-    parent dies (``prctl(PR_SET_PDEATHSIG)``), so workers never outlive a killed sweep or
-    report (re-parented to PID 1, holding its stdout open). Elsewhere a daemon thread polls
-    the parent every 0.5 s. If the parent is already gone, this process exits at once.
+    A pool initializer. The worker ignores SIGINT and takes SIGTERM's default action (the
+    parent handles both and ends its workers). On Linux the kernel sends ``SIGKILL`` to
+    this process when its parent dies (``prctl(PR_SET_PDEATHSIG)``), so workers never
+    outlive a killed sweep or report (re-parented to PID 1, holding its stdout open).
+    Elsewhere a daemon thread polls the parent every 0.5 s. If the parent is already
+    gone, this process exits at once.
     ``parent_pid=None`` takes this process's parent as it is now: a ``forkserver`` worker's
     parent is the fork server, which itself ends when the process that started it ends.
 
@@ -88,9 +90,16 @@ def die_with_parent(parent_pid: int | None) -> None:
     """
     if parent_pid is None:                   # a fork server's worker: die with the server
         parent_pid = os.getppid()
+    import signal
+
+    # A forked worker inherits the parent's Python signal handlers (the CLI's SIGTERM
+    # handler raises in the main thread): the parent alone handles Ctrl-C and SIGTERM and
+    # ends its workers, so a worker ignores SIGINT (no traceback per worker on Ctrl-C) and
+    # dies plainly on SIGTERM.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
     if sys.platform.startswith("linux"):
         import ctypes
-        import signal
 
         try:
             libc = ctypes.CDLL(None, use_errno=True)
@@ -520,13 +529,30 @@ class CsvAppender:
                 raise ValueError(f"{self.path} has columns {header}, expected {self.columns}; "
                                  "use another --out or drop --resume")
         else:
-            self._write(",".join(self.columns) + "\n")
+            self._write(",".join(self.columns) + "\n", create=True)
 
-    def _write(self, text: str) -> None:
-        with self._lock, open(self.path, "a", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
+    def _write(self, text: str, create: bool = False) -> None:
+        # after the header the file is never re-created: if it vanished (moved by a report
+        # swapping its folder for a moment, or deleted), rows must not go to a new file
+        # that nobody reads; one retry covers the swap
+        import time
+
+        flags = os.O_WRONLY | os.O_APPEND | (os.O_CREAT if create else 0)
+        with self._lock:
+            for attempt in range(2):
+                try:
+                    fd = os.open(self.path, flags, 0o666)
+                    break
+                except FileNotFoundError:
+                    if attempt:
+                        raise FileNotFoundError(
+                            f"{self.path} disappeared during the sweep; the rows written "
+                            "so far are wherever it was moved") from None
+                    time.sleep(0.2)
+            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+                fh.write(text)
+                fh.flush()
+                os.fsync(fh.fileno())
 
     def append(self, rows: Iterable[dict]) -> None:
         """Append rows (mappings keyed by the columns) with one write and an fsync."""
