@@ -764,3 +764,15 @@ def test_item4_ctrl_c_on_the_process_group_is_one_line_and_exit_130(tmp_path):
     assert proc.returncode == 130
     lines = [x for x in err.splitlines() if x.strip()]
     assert len(lines) == 1 and "interrupted" in lines[0], err
+
+
+def test_item15_grid_step_is_validated_with_its_range():
+    """``simulate_batch(grid_step=-1)`` names the argument and its range (issue 16, item 15)."""
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.simulation.cases import paper_cases
+    from elevator_analysis.simulation.simulator import simulate_batch
+
+    case = paper_cases(h=5e-3, duration=0.1)[1]
+    for bad in (-1.0, 0.0, 5.0, float("nan")):
+        with pytest.raises(ValueError, match=r"grid_step must be in \(0, 1\]"):
+            simulate_batch([case], controller("pismc"), grid_step=bad)

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 import elevator_analysis._kernels as K
+from elevator_analysis.errors import check_range
 from elevator_analysis.model.params import ElevatorParams
 
 if TYPE_CHECKING:
@@ -374,7 +375,7 @@ class SampledPlant:
         Car positions [m] each run may visit; the grid covers them plus 1 m on each side.
         Default: the whole hoistway ``[0, travel]``.
     grid_step : float
-        Maximal node spacing in ``u = ln(L1/L2)`` [-].
+        Maximal node spacing in ``u = ln(L1/L2)`` [-], in (0, 1].
 
     Attributes
     ----------
@@ -399,7 +400,9 @@ class SampledPlant:
             raise ValueError("params must hold at least one ElevatorParams")
         self.h = float(h)
         self.params = params
-        self.grid_step = float(grid_step)
+        # a grid spacing in u = ln(L1/L2); ln(65/5) ≈ 2.6 spans the nominal travel, so 1 is
+        # already a coarse grid of a few nodes
+        self.grid_step = check_range("grid_step", grid_step, "-", 0.0, 1.0)
         B = self.batch_size = len(params)
         get = lambda name: np.array([getattr(q, name) for q in params], dtype=float)  # noqa: E731
         self.radius = get("sheave_radius")
