@@ -21,10 +21,11 @@ records have the same attribute access), for debugging and coverage.
 
 One sample of run ``r`` at ``t_k = k h`` (:func:`sample`):
 
-1. measurement: ``v_k = R θ̇_k`` (+ the run's seeded noise);
+1. measurement: ``v_k = R θ̇_k``, or the encoder's count difference (+ the run's seeded noise);
 2. observer: ``D̂_k`` from ``v_k`` and the torque the drive **applied** over the last sample;
 3. controller: the torque command (saturated at the design limit, with anti-windup);
-4. drive: the torque applied to the motor (saturation at the true drive's limit);
+4. drive: the torque applied to the motor (saturation at the true drive's limit, then the
+   computation delay and the current-loop lag);
 5. plant: hold the torque and the load over ``[t_k, t_{k+1}]``;
 6. logs, running metrics and divergence checks.
 """
@@ -93,12 +94,25 @@ PLANT_DTYPE = np.dtype([
 ``T_g0 + T_g1·x_car`` [N·m, N·m/m], rope lengths at the bottom landing [m], the grid map
 ``c = ln(L1/L2)/Δu − u0/Δu``, the last interval and the first table row of the run."""
 
+DELAY_SLOTS = 16
+"""Slots of the drive's delay line (:data:`elevator_analysis.drive.MAX_DELAY_SAMPLES`)."""
+
 DRIVE_DTYPE = np.dtype([
     ("limit", np.float64), ("u_applied", np.float64),
+    # encoder: counts per rad (0: ideal), rim speed per count per sample R·(2π/N)/h [m/s],
+    # the last count, the low-pass factor exp(−h/τ_f) (0: none) and its state [m/s]
+    ("counts_per_rad", np.float64), ("speed_quantum", np.float64), ("count", np.float64),
+    ("filter_a", np.float64), ("v_filtered", np.float64),
+    # current loop: 1 with a lag, exp(−h/τ), τ(1 − a)/h, the lag's torque at t_k [N·m]
+    ("has_lag", np.int64), ("lag_a", np.float64), ("lag_mean", np.float64),
+    ("lag_y", np.float64),
+    # computation delay [samples], the delay line's next slot and its torques [N·m]
+    ("delay", np.int64), ("head", np.int64), ("line", np.float64, (DELAY_SLOTS,)),
 ], align=True)
-"""One run's drive: torque limit [N·m] and the torque it applied over the last sample.
-Issue 15 adds the current-loop lag, the computation delay, the encoder quantisation and the
-brake-release pre-torque here (:func:`drive_step`, :func:`measure`)."""
+"""One run's drive (:mod:`elevator_analysis.drive`): torque limit [N·m], the torque it
+applied over the last sample, the encoder, the current-loop lag and the delay line
+(:func:`drive_step`, :func:`measure`); the brake-release pre-torque is the initial ``lag_y``,
+``line`` and ``u_applied``."""
 
 METRICS_DTYPE = np.dtype([
     ("a_nom", np.float64), ("b_nom", np.float64), ("sat_limit", np.float64),
@@ -106,6 +120,11 @@ METRICS_DTYPE = np.dtype([
     ("sum_abs_ec", np.float64), ("sum_sq_ec", np.float64), ("max_e", np.float64),
     ("final_e", np.float64), ("max_u", np.float64), ("tv", np.float64),
     ("u_prev", np.float64), ("n_sat", np.float64), ("sum_sq_d", np.float64),
+    # issue 15: travel direction (±1), largest displacement against it [m], the last car
+    # position [m], peak |jerk| [m/s³] over samples 1 … jerk_end, the last a_car [m/s²]
+    ("direction", np.float64), ("rollback", np.float64), ("final_x", np.float64),
+    ("jerk_end", np.int64), ("start_jerk", np.float64), ("a_prev", np.float64),
+    ("inv_h", np.float64),
 ], align=True)
 """Running sums of one run (:data:`~elevator_analysis._sim_metrics.METRIC_NAMES`)."""
 
@@ -304,25 +323,51 @@ def control_batch(ctrl, obs, ops, nexp, nrows, v_ref, a_ref, v_meas, u_applied, 
 # ------------------------------------------------------------------------------ drive
 @law
 def drive_step(d, u_cmd):
-    """The torque the drive applies for the command ``u_cmd`` [N·m]: saturation at ``±limit``.
+    """The torque the drive applies over this sample for the command ``u_cmd`` [N·m].
 
-    Issue 15 adds here the current-loop lag, the computation delay and the brake-release
-    pre-torque (their state goes into :data:`DRIVE_DTYPE`).
+    Saturation at ``±limit``, then the computation delay (the command leaves the delay line
+    ``delay`` samples later), then the current loop: a first-order lag discretised exactly
+    for a command held over the sample, ``y ← u + (y − u) a`` with ``a = exp(−h/τ)``; the
+    torque applied is the lag's mean over the sample, ``u + (y − u) τ(1 − a)/h``
+    (:mod:`elevator_analysis.drive`). The ideal drive (no delay, no lag) only saturates.
     """
     u = min(u_cmd, d.limit) if u_cmd == u_cmd else u_cmd
     u = max(u, -d.limit) if u == u else u
+    if d.delay > 0:
+        j = d.head
+        out = d.line[j]
+        d.line[j] = u
+        d.head = j + 1 if j + 1 < d.delay else 0
+        u = out
+    if d.has_lag:
+        y = d.lag_y
+        dy = y - u
+        d.lag_y = u + dy * d.lag_a
+        u = u + dy * d.lag_mean
     d.u_applied = u
     return u
 
 
 @law
-def measure(p, z, noise):
-    """The rim speed ``R θ̇`` [m/s] and its measurement (+ ``noise``) [m/s].
+def measure(p, d, z, noise, has_noise):
+    """The rim speed ``R θ̇`` [m/s] and the speed the controller sees [m/s].
 
-    Issue 15 adds the encoder quantisation here.
+    The ideal encoder sees ``R θ̇``; an encoder of ``N`` counts/rev rounds ``θ`` to the
+    nearest count ``n`` and sees ``(n_k − n_{k−1}) R (2π/N)/h``, optionally through its
+    low-pass. ``noise`` is added when ``has_noise``.
     """
     v = z[5] * p.radius
-    return v, v + noise
+    vm = v
+    if d.counts_per_rad > 0.0:
+        n = math.floor(z[4] * d.counts_per_rad + 0.5)
+        vm = (n - d.count) * d.speed_quantum
+        d.count = n
+        if d.filter_a > 0.0:
+            vm = vm + (d.v_filtered - vm) * d.filter_a
+            d.v_filtered = vm
+    if has_noise:
+        return v, vm + noise
+    return v, vm
 
 
 # ------------------------------------------------------------------------------ plant
@@ -413,6 +458,12 @@ def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, p, z, zn, table, dtable, d, m, c
         m.n_sat += 1.0
     de = d_hat - d_true
     m.sum_sq_d += de * de
+    back = -m.direction * x_car
+    m.rollback = _max(back, m.rollback)
+    m.final_x = x_car
+    if m.n > 0 and m.n <= m.jerk_end:
+        m.start_jerk = _max(abs(a_car - m.a_prev) * m.inv_h, m.start_jerk)
+    m.a_prev = a_car
     m.n += 1
     # divergence: the signals of this sample, then the state after it
     code = 0
@@ -457,9 +508,7 @@ def run_one(k0, k1, c, o, ops, nexp, nrows, p, z, zn, table, dtable, d, m, chk, 
     has_noise = noise.shape[0] > 0
     has_ext = ext.shape[0] > 0
     for k in range(k0, k1):
-        v_s, v_m = measure(p, z, noise[k] if has_noise else 0.0)
-        if not has_noise:
-            v_m = v_s
+        v_s, v_m = measure(p, d, z, noise[k] if has_noise else 0.0, has_noise)
         u_cmd = control_step(c, o, ops, nexp, nrows, vref[k], aref[k], v_m, d.u_applied)
         if not finish(k, u_cmd, v_s, v_m, vref[k], c.d_hat, c.s, p, z, zn, table, dtable,
                       d, m, chk, ext[k] if has_ext else 0.0, logs, slot):
@@ -500,13 +549,12 @@ def run_serial(k0, k1, ctrl, obs, ops, nexp, nrows, plant, z, zn, table, dtable,
 
 
 @jit
-def sample_measure(k, plant, z, noise, v_s, v_m):
+def sample_measure(k, plant, drive, z, noise, v_s, v_m):
     """Step 1 of sample ``k`` for every run (the path of a controller written in Python)."""
     has_noise = noise.shape[1] > 0
     for r in range(plant.shape[0]):
-        v_s[r], v_m[r] = measure(plant[r], z[r], noise[r, k] if has_noise else 0.0)
-        if not has_noise:
-            v_m[r] = v_s[r]
+        v_s[r], v_m[r] = measure(plant[r], drive[r], z[r], noise[r, k] if has_noise else 0.0,
+                                 has_noise)
 
 
 @jit

@@ -110,15 +110,15 @@ def linear_model(params: ElevatorParams | None = None, car_position: float = 0.0
 
 
 def _classify(lam: complex, vec: np.ndarray, params: ElevatorParams, k1: float, k2: float,
-              scale: float) -> tuple[str, tuple, float, float]:
+              scale: float, car_position: float = 0.0) -> tuple[str, tuple, float, float]:
     """Name a mode from its eigenvector ``vec`` (6 states)."""
     R = params.sheave_radius
     q = np.array([vec[0], vec[2], R * vec[4]])            # x1, x2, Rθ  [m]
     d1, d2 = q[2] - q[0], q[2] - q[1]
     e1, e2 = k1 * abs(d1) ** 2, k2 * abs(d2) ** 2          # 2 × strain energy
     strain = e1 + e2
-    masses = np.array([params.counterweight_mass, params.car_total_mass,
-                       params.sheave_inertia / R ** 2])
+    m_w, m_car, J = params.lumped_masses(car_position)     # rope masses lumped (issue 15)
+    masses = np.array([m_w, m_car, J / R ** 2])
     kinetic = abs(lam) ** 2 * float(np.sum(masses * np.abs(q) ** 2))
     total = strain + kinetic
     strain_share = strain / total if total > 0 else 0.0
@@ -177,7 +177,7 @@ def modal_table(params: ElevatorParams | None = None, car_position: float = 0.0,
             continue                                       # one record per complex pair
         j = int(np.argmin(np.abs(lam_all - p)))
         name, shape, car_share, strain_share = _classify(complex(p), vecs[:, j], params,
-                                                         k1, k2, scale)
+                                                         k1, k2, scale, car_position)
         if name == RIGID_BODY:
             w, z = 0.0, float("nan")
         modes.append(Mode(name, float(w) / (2 * np.pi), float(z), complex(p), shape,

@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from .drive import Drive, drive_by_name
 from .errors import check_range
 from .params import PASSENGER_MASS, ElevatorParams
 
@@ -225,6 +226,10 @@ class Case:
         Rim-speed measurement noise (none by default).
     params : ElevatorParams
         The elevator; its payload is replaced by ``payload``.
+    drive : Drive
+        The drive as built (:class:`~elevator_analysis.drive.Drive`: encoder, current-loop
+        lag, computation delay, load weighing); the default ``Drive()`` is the paper's ideal
+        drive.
 
     Examples
     --------
@@ -245,6 +250,7 @@ class Case:
     disturbance: Disturbance | None = None
     noise: Noise | None = None
     params: ElevatorParams = field(default_factory=ElevatorParams)
+    drive: Drive = field(default_factory=Drive)
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -270,6 +276,8 @@ class Case:
         if end > self.params.travel:
             raise ValueError(f"profile travels {end:.4g} m within the run, more than the "
                              f"elevator's travel of {self.params.travel:g} m")
+        if not isinstance(self.drive, Drive):
+            raise ValueError(f"drive must be a Drive, got {self.drive!r}")
         for name, kind in (("disturbance", Disturbance), ("noise", Noise)):
             value = getattr(self, name)
             if value is not None and not isinstance(value, kind):
@@ -296,6 +304,7 @@ class Case:
             "disturbance": None if self.disturbance is None
             else dataclasses.asdict(self.disturbance),
             "noise": None if self.noise is None else dataclasses.asdict(self.noise),
+            "drive": self.drive.to_dict(),
         }
 
 
@@ -351,7 +360,8 @@ def paper_cases(*, h: float = 1e-3, params: ElevatorParams | None = None,
 
 
 # ----------------------------------------------------------------------- TOML
-_CASE_KEYS = ("payload", "passengers", "profile", "h", "duration", "disturbance", "noise")
+_CASE_KEYS = ("payload", "passengers", "profile", "h", "duration", "disturbance", "noise",
+              "drive")
 
 
 def _number(where: str, key: str, value) -> float:
@@ -374,6 +384,29 @@ def _sub_table(where: str, key: str, value, kind):
         return kind(**value)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where} {key}: {exc}") from None
+
+
+def _drive_table(where: str, value) -> Drive:
+    """A :class:`Drive` from ``drive = "ideal"|"realistic"`` or a ``[cases.NAME.drive]``
+    table of its fields (``preset = "realistic"`` starts from that drive)."""
+    if isinstance(value, str):
+        try:
+            return drive_by_name(value)
+        except ValueError as exc:
+            raise ValueError(f"{where} {exc}") from None
+    if not isinstance(value, dict):
+        raise ValueError(f"{where} drive must be 'ideal', 'realistic' or a table, got {value!r}")
+    names = [f.name for f in dataclasses.fields(Drive)]
+    table = dict(value)
+    base = table.pop("preset", "ideal")
+    for k in table:
+        if k not in names:
+            raise ValueError(f"{where} drive.{k}: unknown key; expected one of: "
+                             f"preset, {', '.join(names)}")
+    try:
+        return dataclasses.replace(drive_by_name(base), **table)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where} drive: {exc}") from None
 
 
 def _case_from_table(name: str, table, params: ElevatorParams, where: str) -> Case:
@@ -412,6 +445,8 @@ def _case_from_table(name: str, table, params: ElevatorParams, where: str) -> Ca
         kw["disturbance"] = _sub_table(where, "disturbance", table["disturbance"], Disturbance)
     if "noise" in table:
         kw["noise"] = _sub_table(where, "noise", table["noise"], Noise)
+    if "drive" in table:
+        kw["drive"] = _drive_table(where, table["drive"])
     try:
         return Case(name=name, params=params, **kw)
     except ValueError as exc:
@@ -425,7 +460,9 @@ def cases_from_mapping(mapping, *, params: ElevatorParams | None = None,
     Keys of a case (all optional): ``payload`` [kg] *or* ``passengers`` (65 kg each),
     ``profile`` (``"comfort"``, ``"fast"`` or ``{distance, v_max, a_max, j_max}`` for an
     S-curve), ``h`` [s], ``duration`` [s], ``disturbance = {kind, amplitude, start, width,
-    frequency}`` and ``noise = {std, seed}``.
+    frequency}``, ``noise = {std, seed}`` and ``drive``: ``"ideal"``, ``"realistic"`` or a
+    ``[cases.NAME.drive]`` table of :class:`~elevator_analysis.drive.Drive` fields
+    (``preset = "realistic"`` starts from :func:`~elevator_analysis.drive.realistic_drive`).
 
     Raises
     ------

@@ -88,6 +88,28 @@ class ElevatorParams:
         Travel height of the car [m], in (0, L2_start) so that the car rope keeps a length.
     torque_limit : float
         Drive torque limit ``|T_e| ≤ T_max`` [N·m], in (0, 1e6].
+    rope_linear_mass : float
+        Mass per metre of **all hoist ropes together** [kg/m] (e.g. 6 ropes × 0.35 kg/m =
+        2.1 kg/m), in [0, 100]; 0 (the paper's massless ropes) by default.
+    compensation_linear_mass : float
+        Mass per metre of the compensation chain or ropes [kg/m], in [0, 100]; 0 (none) by
+        default. It hangs from the car bottom to the pit and up to the counterweight.
+
+    Notes
+    -----
+    **Rope mass (1:1 roping).** With the car ``x`` above the bottom landing the car-side hoist
+    rope hangs ``L2 = L2_start − x``, the counterweight side ``L1 = L1_start + x``. The
+    compensation chain's car-side leg is as long as the counterweight-side hoist rope and its
+    counterweight leg as the car-side rope (``L1`` and ``L2``; the pit loop and equal offsets
+    of both legs cancel in the torque). Weights on the car side resist hoisting, so the
+    gravity torque on the sheave is
+    ``T_g(x) = R g [(m_car + μ L2 + μ_c L1) − (m_w + μ L1 + μ_c L2)]
+    = (m_car − m_w) g R + (μ − μ_c) g R (L2_start − L1_start − 2x)``
+    (:meth:`gravity_torque_at`): affine in ``x``, and independent of ``x`` when the chain
+    compensates fully (``μ_c = μ``). For the dynamics (:meth:`lumped_masses`) each hoist-rope
+    span puts one third of its mass at its moving end (car or counterweight, Rayleigh's
+    share for a uniform spring) and two thirds at the sheave rim; each chain leg moves with
+    the mass it hangs from.
 
     Examples
     --------
@@ -121,6 +143,11 @@ class ElevatorParams:
                                                     "counterweight rope length L1_start")
     travel: float = _field(60.0, "m", 0.0, None, "travel height")
     torque_limit: float = _field(8000.0, "N·m", 0.0, 1e6, "drive torque limit T_max")
+    rope_linear_mass: float = _field(0.0, "kg/m", 0.0, 100.0, "hoist ropes' mass per metre mu",
+                                     low_inclusive=True)
+    compensation_linear_mass: float = _field(0.0, "kg/m", 0.0, 100.0,
+                                             "compensation chain's mass per metre mu_c",
+                                             low_inclusive=True)
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -185,6 +212,67 @@ class ElevatorParams:
         Positive when the loaded car is heavier than the counterweight (it resists hoisting).
         """
         return (self.car_total_mass - self.counterweight_mass) * GRAVITY * self.sheave_radius
+
+    def gravity_torque_at(self, car_position):
+        """Gravity torque on the sheave with the rope masses, at a car position [N·m].
+
+        ``T_g(x) = (m_car − m_w) g R + (μ − μ_c) g R (L2_start − L1_start − 2x)`` (see the
+        class Notes for the derivation); equal to :attr:`gravity_torque` for massless ropes.
+
+        Parameters
+        ----------
+        car_position : float or array
+            Car position ``x`` above the bottom landing [m] (not range-checked, so that a
+            slightly overshooting car still has a torque).
+
+        Examples
+        --------
+        >>> p = ElevatorParams(rope_linear_mass=2.1)
+        >>> round(float(p.gravity_torque_at(30.0) - p.gravity_torque), 6)   # L1 = L2
+        0.0
+        """
+        x = np.asarray(car_position, dtype=float)
+        g0, g1 = self.gravity_torque_coefficients
+        out = g0 + g1 * x
+        return float(out) if out.ndim == 0 else out
+
+    @property
+    def gravity_torque_coefficients(self) -> tuple[float, float]:
+        """``(T_g0, T_g1)`` [N·m, N·m/m] of ``T_g(x) = T_g0 + T_g1 x`` (:meth:`gravity_torque_at`)."""
+        dm = self.rope_linear_mass - self.compensation_linear_mass
+        gR = GRAVITY * self.sheave_radius
+        span = self.car_rope_length_start - self.counterweight_rope_length_start
+        return self.gravity_torque + dm * gR * span, -2.0 * dm * gR
+
+    def lumped_masses(self, car_position=0.0):
+        """``(m_w', m_car', J')``: the masses [kg, kg, kg·m²] the dynamics use at a car
+        position [m], with the rope masses lumped (class Notes).
+
+        ``m_car' = m_car + μ L2/3 + μ_c L1``, ``m_w' = m_w + μ L1/3 + μ_c L2`` and
+        ``J' = J + R² (2/3) μ (L1 + L2)``; the parameters themselves for massless ropes.
+
+        Examples
+        --------
+        >>> ElevatorParams().lumped_masses(0.0)
+        (1800.0, 1000.0, 25.0)
+        """
+        x = np.asarray(car_position, dtype=float)
+        mu, mc = self.rope_linear_mass, self.compensation_linear_mass
+        if mu == 0.0 and mc == 0.0:
+            shape = np.shape(x)
+            if not shape:
+                return self.counterweight_mass, self.car_total_mass, self.sheave_inertia
+            return (np.full(shape, self.counterweight_mass), np.full(shape, self.car_total_mass),
+                    np.full(shape, self.sheave_inertia))
+        L1 = self.counterweight_rope_length_start + x
+        L2 = self.car_rope_length_start - x
+        R = self.sheave_radius
+        out = (self.counterweight_mass + mu * L1 / 3.0 + mc * L2,
+               self.car_total_mass + mu * L2 / 3.0 + mc * L1,
+               self.sheave_inertia + R * R * (2.0 / 3.0) * mu * (L1 + L2))
+        if not np.shape(x):
+            return tuple(float(v) for v in out)
+        return out
 
     @property
     def control_gain(self) -> float:

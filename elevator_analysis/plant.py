@@ -146,9 +146,9 @@ def coupled_state_matrices(
 def _matrices(params: ElevatorParams, car_position: float, sheave_coupled: bool):
     k1, k2 = params.rope_stiffness(car_position)
     c1, c2 = params.rope_damping(car_position)
+    m_w, m_car, J = params.lumped_masses(car_position)    # rope masses lumped (issue 15)
     return coupled_state_matrices(
-        params.counterweight_mass, params.car_total_mass, params.sheave_inertia,
-        params.viscous_friction, params.sheave_radius, k1, k2, c1, c2,
+        m_w, m_car, J, params.viscous_friction, params.sheave_radius, k1, k2, c1, c2,
         sheave_coupled=sheave_coupled,
     ), (k1, k2, c1, c2)
 
@@ -260,9 +260,10 @@ def _continuous(params: ElevatorParams, car_position):
     k1 = EA / (params.counterweight_rope_length_start + p)
     k2 = EA / (params.car_rope_length_start - p)
     tau = params.rope_retardation_time
+    m_w, m_car, J = params.lumped_masses(p)               # rope masses lumped (issue 15)
     return coupled_state_matrices(
-        params.counterweight_mass, params.car_total_mass, params.sheave_inertia,
-        params.viscous_friction, params.sheave_radius, k1, k2, tau * k1, tau * k2)
+        m_w, m_car, J, params.viscous_friction, params.sheave_radius, k1, k2, tau * k1,
+        tau * k2)
 
 
 def _expm_stacked(M: np.ndarray) -> np.ndarray:
@@ -452,9 +453,11 @@ class SampledPlant:
         rec.radius = self.radius
         rec.inv_smoothing = self.inv_smoothing
         rec.coulomb = self.coulomb
-        # T_g0 + T_g1 x_car: affine in the car position (slope 0 for massless ropes)
-        rec.gravity0 = self.gravity_torque
-        rec.gravity1 = 0.0
+        # T_g0 + T_g1 x_car: affine in the car position (slope 0 for massless ropes;
+        # ElevatorParams.gravity_torque_at derives it for the rope masses)
+        coef = np.array([q.gravity_torque_coefficients for q in params])
+        rec.gravity0 = coef[:, 0]
+        rec.gravity1 = coef[:, 1]
         rec.l1s = self.L1s
         rec.l2s = self.L2s
         rec.inv_du = self.inv_du
@@ -474,7 +477,7 @@ class SampledPlant:
         M[..., :6, 6] = Gamma
         M[..., 6, :6] = A[..., 3, :]
         M[..., 7, :6] = q.sheave_radius * A[..., 5, :]
-        M[..., 7, 6] = q.sheave_radius / q.sheave_inertia
+        M[..., 7, 6] = q.sheave_radius / q.lumped_masses(pos)[2]
         return M
 
     # ------------------------------------------------------------------ state
@@ -503,7 +506,8 @@ class SampledPlant:
     def load_torque(self, external=None) -> np.ndarray:
         """``T_load = T_g + T_c tanh(θ̇/ω_s) + T_ext`` [N·m] at the current state (new array)."""
         w = self.z[:, 5] * self.inv_smoothing
-        out = self.gravity_torque + self.coulomb * np.tanh(w)
+        rec = self._rec
+        out = (rec.gravity0 + rec.gravity1 * self.z[:, 2]) + self.coulomb * np.tanh(w)
         return out if external is None else out + external
 
     def step(self, torque, external=None):

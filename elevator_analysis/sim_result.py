@@ -41,7 +41,8 @@ SIGNALS = (
     Signal("v_ref", "m/s", "reference rim speed", "reference"),
     Signal("a_ref", "m/s²", "reference acceleration", "reference"),
     Signal("v_sheave", "m/s", "true rim speed R θ̇", "loop"),
-    Signal("v_meas", "m/s", "measured rim speed (with the case's noise)", "loop"),
+    Signal("v_meas", "m/s", "the rim speed the controller saw (the drive's encoder, with the "
+           "case's noise)", "loop"),
     Signal("v_car", "m/s", "car speed", "loop"),
     Signal("x_car", "m", "car position above the bottom landing", "loop"),
     Signal("a_car", "m/s²", "car acceleration right after the sample's torque", "loop"),
@@ -73,6 +74,7 @@ METRIC_UNITS = {
     "torque_variation": "N·m", "saturated_fraction": "-", "disturbance_rmse": "m/s²",
     "ride_max_accel": "m/s²", "ride_max_jerk": "m/s³", "ride_a95": "m/s²",
     "ride_peak_to_peak": "m/s²", "ride_residual_pp": "m/s²",
+    "rollback": "m", "stop_error": "m", "start_jerk": "m/s³",
 }
 """Unit of every key of ``result.metrics``."""
 

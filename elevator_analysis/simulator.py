@@ -8,8 +8,11 @@ Sample ``k`` at ``t_k = k h`` (spec §1, TEAM interface):
 4. the physical plant holds ``u_k`` and ``T_load,k = T_g + T_f(θ̇_k) + T_ext(t_k)`` over
    ``[t_k, t_{k+1}]`` (exact ZOH, :class:`~elevator_analysis.plant.SampledPlant`).
 
-The run starts at rest at brake release: ropes at their static stretch (δ = 0), no
-pre-torque (the torque "held" before the first sample is zero).
+The run starts at rest at brake release: ropes at their static stretch (δ = 0). The case's
+:class:`~elevator_analysis.drive.Drive` adds the encoder to step 1 and the computation delay
+and current-loop lag to step 3; a drive with a lag or a delay holds the weighed load's
+pre-torque before the first sample (the ideal default drive applies the first command at
+once, so nothing is held).
 
 :func:`simulate_batch` runs ``B = len(cases)`` loops at once with parameters that differ from
 run to run; :func:`simulate` is ``simulate_batch([case], controller)[0]`` (one code path).
@@ -27,6 +30,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 import os
 import time as _time
 import warnings
@@ -58,6 +62,9 @@ ROPE_STRETCH_BOUND = 0.25
 """|δ| [m] beyond which a run counts as diverged: about 6× the static stretch of a fully
 loaded car on the 65 m rope (4.4 cm), far beyond any physical rope (it would have broken or
 gone slack long before)."""
+
+START_JERK_WINDOW = 0.5
+"""The ``start_jerk`` metric is the peak car jerk over ``t ≤ START_JERK_WINDOW`` [s] (issue 15)."""
 
 CHECK_EVERY = 1
 """Samples between two divergence checks: the compiled loop checks every sample, so a
@@ -278,6 +285,57 @@ class _Loop:
     logs: np.ndarray
     slot: np.ndarray
     per_run: list
+    x_end: np.ndarray
+    stopped: np.ndarray
+
+
+def _trip(cases, t, vref, aref, profile):
+    """Each run's travel direction (±1), its reference's end position [m] at the last sample
+    and whether the reference has stopped by then (for ``rollback`` and ``stop_error``)."""
+    B = len(cases)
+    direction = np.ones(B)
+    x_end = np.empty(B)
+    stopped = np.empty(B, dtype=bool)
+    for r, c in enumerate(cases):
+        v = vref[profile[r]]
+        if callable(getattr(c.profile, "position", None)):
+            end = float(np.asarray(c.profile.position(t[-1:]), dtype=float)[-1])
+        else:
+            end = float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(t)))
+        x_end[r] = end
+        direction[r] = -1.0 if end < 0.0 else 1.0
+        stopped[r] = v[-1] == 0.0 and aref[profile[r]][-1] == 0.0
+    return direction, x_end, stopped
+
+
+def _drive_records(cases, h: float, limit: np.ndarray) -> np.recarray:
+    """The batch's drive records (:data:`._kernels.DRIVE_DTYPE`) from each case's
+    :class:`~elevator_analysis.drive.Drive`; the held pre-torque fills the lag and the
+    delay line (brake release at t = 0)."""
+    B = len(cases)
+    rec = K.records(K.DRIVE_DTYPE, B)
+    rec.limit = limit
+    for r, c in enumerate(cases):
+        d = c.drive
+        if d.is_ideal:
+            continue          # the paper's drive: saturation only (pre-torque acts on nothing)
+        held = min(max(d.held_torque(c.params), -limit[r]), limit[r])
+        rec.u_applied[r] = held
+        if d.encoder_counts_per_rev:
+            N = float(d.encoder_counts_per_rev)
+            rec.counts_per_rad[r] = N / (2.0 * math.pi)
+            rec.speed_quantum[r] = c.params.sheave_radius * (2.0 * math.pi / N) / h
+            if d.speed_estimator == "filtered":
+                rec.filter_a[r] = math.exp(-h / d.speed_filter_time_constant)
+        if d.torque_time_constant > 0.0:
+            a = d.lag_factor(h)
+            rec.has_lag[r] = 1
+            rec.lag_a[r] = a
+            rec.lag_mean[r] = d.torque_time_constant * (1.0 - a) / h
+            rec.lag_y[r] = held
+        rec.delay[r] = d.delay_samples
+        rec.line[r, :] = held
+    return rec
 
 
 def _check_cases(cases, on_divergence):
@@ -328,6 +386,7 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     t = cases[0].times
     N = t.size
     vref, aref, profile, pos_range = _reference(cases, t)
+    direction, x_end, stopped = _trip(cases, t, vref, aref, profile)
     plant = SampledPlant([c.params for c in cases], h, pos_range, grid_step)
     ext = np.zeros((B, 0))
     if any(c.disturbance is not None and c.disturbance.active for c in cases):
@@ -344,23 +403,26 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     per_run = _describe(controller, B)
     designs = [p[2] for p in per_run]
 
-    # the controllers: the PI's load-weighing signal is each run's true payload (for now)
+    # the controllers: the PI's load-weighing signal is each run's weighed payload
     leaves = _leaves(controller, B)
     for c, lo, hi in leaves:
         if isinstance(c, PI):
-            c.weighed_payload = np.array([cases[r].params.payload for r in range(lo, hi)])
+            c.weighed_payload = np.array([cases[r].drive.weighed_payload(cases[r].params)
+                                          for r in range(lo, hi)])
     controller.reset(B, h)
     plant.reset()
     ctrl, obs, ops, nexp, nrows, mask, foreign = _controller_records(leaves, B)
 
     limit = np.array([c.params.torque_limit for c in cases])
-    drive = K.records(K.DRIVE_DTYPE, B)
-    drive.limit = limit
+    drive = _drive_records(cases, h, limit)
     met = K.records(K.METRICS_DTYPE, B)
     met.a_nom = [d.viscous_friction / d.sheave_inertia for d in designs]
     met.b_nom = [d.control_gain for d in designs]
     # time at the limit counts against whichever clips first: the drive or the controller
     met.sat_limit = np.minimum(limit, [d.torque_limit for d in designs])
+    met.direction = direction
+    met.jerk_end = int(math.floor(START_JERK_WINDOW / h + 1e-9))
+    met.inv_h = 1.0 / h
     chk = K.records(K.CHECK_DTYPE, B)
     chk.speed_bound = 3.0 * np.max(np.abs(vref), axis=1)[profile] + 1.0
     chk.pos_lo = -1.0
@@ -368,10 +430,11 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     chk.stretch_bound = ROPE_STRETCH_BOUND
     chk.k = -1
 
-    # log slots: every loop signal when stored (v_meas only with noise), else the car's
+    # log slots: every loop signal when stored (v_meas only with noise or an encoder), else the car's
     # speed and acceleration for the ride quality, else none
     if store_signals:
-        kept = [n for n in K.LOGGED if n != "v_meas" or noise.shape[1]]
+        seen = noise.shape[1] or any(c.drive.encoder_counts_per_rev for c in cases)
+        kept = [n for n in K.LOGGED if n != "v_meas" or seen]
     elif ride:
         kept = ["v_car", "a_car"]
     else:
@@ -379,7 +442,8 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     slot = np.array([kept.index(n) if n in kept else -1 for n in K.LOGGED], dtype=np.int64)
     logs = np.empty((B, len(kept), N if kept else 0))
     return _Loop(list(cases), t, h, vref, aref, profile, plant, leaves, foreign, mask, ctrl,
-                 obs, ops, nexp, nrows, drive, met, chk, noise, ext, logs, slot, per_run)
+                 obs, ops, nexp, nrows, drive, met, chk, noise, ext, logs, slot, per_run,
+                 x_end, stopped)
 
 
 def _run(L: _Loop, progress) -> float:
@@ -416,7 +480,7 @@ def _run_python(L: _Loop, progress, rec, z, zn, table, dtable) -> None:
     report_every = max(1, int(round(1.0 / L.h)))
     with np.errstate(all="ignore"):
         for k in range(N):
-            K.sample_measure(k, rec, z, L.noise, v_s, v_m)
+            K.sample_measure(k, rec, L.drive, z, L.noise, v_s, v_m)
             vr = np.ascontiguousarray(vref[:, k])
             ar = np.ascontiguousarray(aref[:, k])
             K.sample_control(L.ctrl, L.obs, L.ops, L.nexp, L.nrows, L.mask, vr, ar, v_m,
@@ -484,6 +548,9 @@ def _assemble(L: _Loop, controller, on_divergence, ride, store_signals,
             "peak_torque": np.array(m.max_u), "torque_variation": np.array(m.tv),
             "saturated_fraction": m.n_sat / n,
             "disturbance_rmse": np.sqrt(m.sum_sq_d / n),
+            "rollback": np.array(m.rollback) + 0.0,          # no -0.0 at rest
+            "stop_error": np.where(L.stopped, np.abs(m.final_x - L.x_end), np.nan),
+            "start_jerk": np.array(m.start_jerk),
         }
         if ride:
             metrics.update(ride_metrics(L.t, signals["a_car"], signals["v_car"], L.cases,
