@@ -87,6 +87,8 @@ _EXPORTS = {
     "PISMC": "controllers",
     "PI": "controllers",
     "controller": "controllers",
+    "Drive": "drive",
+    "realistic_drive": "drive",
     "Case": "cases",
     "Disturbance": "cases",
     "Noise": "cases",

@@ -238,7 +238,8 @@ class ElevatorParams:
 
     @property
     def gravity_torque_coefficients(self) -> tuple[float, float]:
-        """``(T_g0, T_g1)`` [N·m, N·m/m] of ``T_g(x) = T_g0 + T_g1 x`` (:meth:`gravity_torque_at`)."""
+        """``(T_g0, T_g1)`` [N·m, N·m/m] of ``T_g(x) = T_g0 + T_g1 x``
+        (:meth:`gravity_torque_at`)."""
         dm = self.rope_linear_mass - self.compensation_linear_mass
         gR = GRAVITY * self.sheave_radius
         span = self.car_rope_length_start - self.counterweight_rope_length_start

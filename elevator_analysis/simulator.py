@@ -430,8 +430,8 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     chk.stretch_bound = ROPE_STRETCH_BOUND
     chk.k = -1
 
-    # log slots: every loop signal when stored (v_meas only with noise or an encoder), else the car's
-    # speed and acceleration for the ride quality, else none
+    # log slots: every loop signal when stored (v_meas only with noise or an encoder), else
+    # the car's speed and acceleration for the ride quality, else none
     if store_signals:
         seen = noise.shape[1] or any(c.drive.encoder_counts_per_rev for c in cases)
         kept = [n for n in K.LOGGED if n != "v_meas" or seen]
