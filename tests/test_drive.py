@@ -1,0 +1,305 @@
+"""The drive as built (issue 15): encoder, delay, current-loop lag, load weighing, rope mass,
+and the rollback / stop_error / start_jerk metrics."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import hashlib
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import elevator_analysis as ea
+from elevator_analysis.cases import cases_from_mapping
+from elevator_analysis.controllers import controller
+from elevator_analysis.drive import Drive, realistic_drive
+from elevator_analysis.params import GRAVITY, ElevatorParams
+from elevator_analysis.plant import SampledPlant
+from elevator_analysis.sim_result import LOOP_SIGNALS
+from elevator_analysis.simulator import Case, compare, paper_cases, simulate
+
+REFERENCE = Path(__file__).parent / "data" / "ideal_drive_reference.json"
+
+
+class Sequence:
+    """A Python block that commands a fixed torque sequence, whatever it measures."""
+
+    name = "sequence"
+
+    def __init__(self, torques):
+        self.torques = np.asarray(torques, dtype=float)
+
+    def reset(self, batch_size, h):
+        self.k = 0
+        self.h = h
+
+    def step(self, t, v_ref, a_ref, v_meas):
+        u = np.full(np.shape(v_meas), self.torques[self.k])
+        self.k += 1
+        return u
+
+
+# ------------------------------------------------------------------ validation
+@pytest.mark.parametrize("kw, words", [
+    ({"encoder_counts_per_rev": -1}, ("encoder_counts_per_rev", "counts/rev", "[0, ")),
+    ({"encoder_counts_per_rev": 2}, ("encoder_counts_per_rev", "counts/rev", "[4, ")),
+    ({"encoder_counts_per_rev": 10.5}, ("encoder_counts_per_rev", "whole")),
+    ({"torque_time_constant": 0.5}, ("torque_time_constant", "s", "[0, 0.1]")),
+    ({"torque_time_constant": -1e-3}, ("torque_time_constant", "s")),
+    ({"delay_samples": 17}, ("delay_samples", "samples", "[0, 16]")),
+    ({"load_weighing_error": 2.0}, ("load_weighing_error", "rated load", "[-1, 1]")),
+    ({"speed_filter_time_constant": 0.0}, ("speed_filter_time_constant", "s", "(0, 0.1]")),
+    ({"speed_estimator": "pll"}, ("speed_estimator", "difference")),
+    ({"pre_torque": 1}, ("pre_torque",)),
+])
+def test_bad_drive_values_name_field_unit_and_range(kw, words):
+    with pytest.raises(ValueError) as info:
+        Drive(**kw)
+    for w in words:
+        assert w in str(info.value)
+
+
+def test_realistic_drive_values():
+    d = realistic_drive()
+    assert (d.encoder_counts_per_rev, d.torque_time_constant, d.delay_samples,
+            d.load_weighing_error) == (2 ** 20, 1e-3, 1, 0.05)
+    assert not d.is_ideal and Drive().is_ideal
+    assert ea.Drive is Drive and ea.realistic_drive is realistic_drive
+
+
+# ------------------------------------------------------------- the ideal drive
+def _digest(a):
+    return hashlib.sha256(np.ascontiguousarray(np.asarray(a, dtype=np.float64)).tobytes()
+                          ).hexdigest()
+
+
+def test_ideal_drive_is_bit_identical_to_the_results_from_before():
+    """Digests of every logged signal and metric of the 4 × 5 comparison (clean and
+    disturbed variants, 6 s), made at commit 07cd647 before the drive existed."""
+    ref = json.loads(REFERENCE.read_text())
+    mismatches = []
+    for variant in ("clean", "disturbed"):
+        cases = paper_cases(variant=variant, duration=6.0)
+        assert all(c.drive == Drive() for c in cases.values())
+        res = compare(cases)
+        for (case, name), r in res.items():
+            want = ref["runs"][f"{variant}/{case}/{name}"]
+            for sig in LOOP_SIGNALS:
+                if _digest(getattr(r, sig)) != want["signals"][sig]:
+                    mismatches.append((variant, case, name, sig))
+            for key, value in want["metrics"].items():
+                if float(r.metrics[key]).hex() != value:
+                    mismatches.append((variant, case, name, key))
+    assert not mismatches
+
+
+# ------------------------------------------------------------------ encoder
+def test_encoder_speed_lies_on_its_quantisation_grid():
+    counts = 4096
+    case = dataclasses.replace(paper_cases(duration=3.0)[2],
+                               drive=Drive(encoder_counts_per_rev=counts))
+    r = simulate(case, controller("fosmc-obs"))
+    quantum = case.params.sheave_radius * (2 * math.pi / counts) / case.h
+    n = r.v_meas / quantum
+    # each sample is (integer count difference) × quantum, one rounding: n is an integer
+    # to a few ulps (a 4096-count encoder at 1 kHz has a quantum of 0.4 m/s: a handful of
+    # counts per sample)
+    assert np.max(np.abs(n - np.round(n))) < 1e-12
+    assert len(np.unique(np.round(n))) >= 5            # it moved through several levels
+    # the count difference tracks the true speed: within one quantum plus the speed change
+    # over a sample (|a| ≤ 2 m/s² for 1 ms) of the mean speed over the last sample
+    mean_speed = np.r_[r.v_sheave[0], 0.5 * (r.v_sheave[1:] + r.v_sheave[:-1])]
+    assert np.max(np.abs(r.v_meas - mean_speed)) < quantum + 2.0 * case.h
+
+
+def test_filtered_estimator_is_the_exact_low_pass_of_the_count_difference():
+    counts, tau = 4096, 2e-3
+    base = dataclasses.replace(paper_cases(duration=2.0)[2],
+                               drive=Drive(encoder_counts_per_rev=counts))
+    seq = Sequence(np.full(base.n_samples, base.params.gravity_torque + 300.0))
+    raw = simulate(base, seq).v_meas
+    filt_case = dataclasses.replace(base, drive=Drive(encoder_counts_per_rev=counts,
+                                                      speed_estimator="filtered",
+                                                      speed_filter_time_constant=tau))
+    filt = simulate(filt_case, Sequence(seq.torques)).v_meas
+    a = math.exp(-base.h / tau)
+    want = np.empty_like(raw)
+    y = 0.0
+    for k, v in enumerate(raw):           # the open-loop plant is the same in both runs
+        y = v + (y - v) * a
+        want[k] = y
+    np.testing.assert_allclose(filt, want, rtol=0, atol=1e-12)   # same operations, round-off
+
+
+# ------------------------------------------------------------------ delay, lag
+def test_a_pure_delay_shifts_the_torque_by_exactly_its_samples():
+    base = paper_cases(duration=1.0)[2]
+    rng = np.random.default_rng(3)
+    torques = base.params.gravity_torque + rng.uniform(-500.0, 500.0, base.n_samples)
+    ideal = simulate(base, Sequence(torques))
+    np.testing.assert_array_equal(ideal.torque, torques)
+    for d in (1, 3, 16):
+        drive = Drive(delay_samples=d)
+        r = simulate(dataclasses.replace(base, drive=drive), Sequence(torques))
+        np.testing.assert_array_equal(r.torque[d:], torques[:-d])
+        # before the first command arrives, the drive holds the weighed-load pre-torque
+        np.testing.assert_array_equal(r.torque[:d], drive.held_torque(base.params))
+    r = simulate(dataclasses.replace(base, drive=Drive(delay_samples=2, pre_torque=False)),
+                 Sequence(torques))
+    np.testing.assert_array_equal(r.torque[:2], 0.0)
+
+
+def test_lag_step_response_is_the_analytic_first_order_solution():
+    """Exact ZOH of ``τ ẏ = u − y``: the torque held over sample k is the mean of the
+    continuous step response ``U(1 − e^{−t/τ})`` over ``[kh, (k+1)h]``."""
+    base = paper_cases(duration=0.05)[2]
+    h = base.h
+    U = 3000.0
+    for tau in (1e-3, 2.5e-3, 1e-2):
+        drive = Drive(torque_time_constant=tau, pre_torque=False)
+        r = simulate(dataclasses.replace(base, drive=drive),
+                     Sequence(np.full(base.n_samples, U)))
+        k = np.arange(base.n_samples)
+        want = U - U * tau / h * (np.exp(-k * h / tau) - np.exp(-(k + 1) * h / tau))
+        # the recurrence and the closed form differ by round-off, growing with k·ε
+        np.testing.assert_allclose(r.torque, want, rtol=1e-12, atol=1e-9)
+    # with a pre-torque the lag starts from it: the response to a step from T_pre to U
+    drive = Drive(torque_time_constant=1e-3)
+    T0 = drive.held_torque(base.params)
+    r = simulate(dataclasses.replace(base, drive=drive), Sequence(np.full(base.n_samples, U)))
+    k = np.arange(base.n_samples)
+    want = U + (T0 - U) * 1e-3 / h * (np.exp(-k * h / 1e-3) - np.exp(-(k + 1) * h / 1e-3))
+    np.testing.assert_allclose(r.torque, want, rtol=1e-12, atol=1e-9)
+
+
+def test_pi_gets_the_weighed_payload():
+    case = dataclasses.replace(paper_cases(duration=0.2)[2],
+                               drive=Drive(load_weighing_error=0.05))
+    c = controller("pi")
+    simulate(case, c)
+    p = case.params
+    weighed = p.payload + 0.05 * p.rated_load
+    want = (p.car_mass + weighed - p.counterweight_mass) * GRAVITY * p.sheave_radius
+    assert float(c.kernel_records()[0].pre_torque[0]) == pytest.approx(want, rel=1e-15)
+    assert case.drive.weighed_payload(p) == pytest.approx(405.0)
+
+
+# ------------------------------------------------------------------ rope mass
+@pytest.mark.parametrize("x", [0.0, 12.5, 30.0, 47.0, 60.0])
+def test_static_balance_with_rope_mass_matches_a_hand_computation(x):
+    mu, mu_c = 2.1, 1.4            # 6 ropes × 0.35 kg/m; a lighter compensation chain
+    p = ElevatorParams(rope_linear_mass=mu, compensation_linear_mass=mu_c, payload=325.0)
+    L2 = 65.0 - x                  # car-side hoist rope; the chain's car leg is L1 long
+    L1 = 5.0 + x
+    car_side = 1000.0 + 325.0 + mu * L2 + mu_c * L1
+    cwt_side = 1800.0 + mu * L1 + mu_c * L2
+    hand = (car_side - cwt_side) * 9.81 * 0.26
+    assert p.gravity_torque_at(x) == pytest.approx(hand, rel=1e-13)
+    plant = SampledPlant([p], 1e-3)
+    plant.reset()
+    plant.z[0, [0, 2]] = x          # at rest at x, ropes at their static stretch
+    plant.z[0, 4] = x / p.sheave_radius
+    a_car, a_rim = plant.step(np.array([hand]))
+    # the held torque balances the weights: accelerations vanish to round-off
+    # (torques ~1e4 N·m, R/J' ~ 1e-2: 1e-9 m/s² is ~1e4 × the round-off)
+    assert abs(float(a_car[0])) < 1e-9 and abs(float(a_rim[0])) < 1e-9
+    # and 1 N·m off balance accelerates the rim by R/J' with J' the lumped inertia
+    plant.reset()
+    plant.z[0, [0, 2]] = x
+    plant.z[0, 4] = x / p.sheave_radius
+    _, a_rim = plant.step(np.array([hand + 1.0]))
+    J = 25.0 + 0.26 ** 2 * (2.0 / 3.0) * mu * (L1 + L2)
+    # (the same 1e-9 m/s² round-off of the cancelling rope terms k·x ~ 1e8 N, against 8e-3)
+    assert float(a_rim[0]) == pytest.approx(0.26 / J, abs=1e-9)
+
+
+def test_massless_ropes_keep_the_constant_gravity_torque():
+    p = ElevatorParams(payload=650.0)
+    for x in (0.0, 33.0, 60.0):
+        assert p.gravity_torque_at(x) == p.gravity_torque
+    assert p.lumped_masses(20.0) == (1800.0, 1650.0, 25.0)
+
+
+def test_rope_mass_lowers_the_car_rope_mode_as_rayleigh_says():
+    """With a near-fixed sheave (J at its maximum) the car-rope mode tends to
+    ``sqrt(k2/(m_car + μ L2/3))``: Rayleigh's third of the span at the car."""
+    from elevator_analysis.analysis import find_mode, modal_table
+
+    mu = 10.0
+    stiff = dict(sheave_inertia=1e4, rope_retardation_time=0.0)
+    p0 = ElevatorParams(**stiff)
+    p1 = ElevatorParams(rope_linear_mass=mu, **stiff)
+    f0 = find_mode(modal_table(p0, 0.0), "car-side rope").frequency_hz
+    f1 = find_mode(modal_table(p1, 0.0), "car-side rope").frequency_hz
+    k2 = 3.8e7 / 65.0
+    want0 = math.sqrt(k2 / 1000.0) / (2 * math.pi)
+    want1 = math.sqrt(k2 / (1000.0 + mu * 65.0 / 3.0)) / (2 * math.pi)
+    # the sheave's equivalent mass J/R² ≈ 1.5e5 kg moves a little: about 0.5 % high
+    assert f0 == pytest.approx(want0, rel=1e-2)
+    assert f1 == pytest.approx(want1, rel=1e-2)
+    assert f1 < f0
+
+
+# ------------------------------------------------------------------ metrics from CSV
+def _csv_columns(text):
+    rows = list(csv.reader(io.StringIO(text)))
+    head = rows[0]
+    data = np.array(rows[1:], dtype=float)
+    return {name: data[:, j] for j, name in enumerate(head)}
+
+
+@pytest.mark.parametrize("name", ["fosmc", "pismc", "fosmc-obs"])
+def test_rollback_stop_error_and_start_jerk_recomputed_from_the_csv(name):
+    case = dataclasses.replace(paper_cases()[4], drive=realistic_drive())
+    r = simulate(case, controller(name))
+    col = _csv_columns(r.to_csv())
+    assert "x_car" in col and "v_meas" in col
+    t, x, v_ref, a_car = col["t"], col["x_car"], col["v_ref"], col["a_car"]
+    h = t[1] - t[0]
+    end = float(np.sum(0.5 * (v_ref[1:] + v_ref[:-1]) * np.diff(t)))
+    direction = 1.0 if end >= 0 else -1.0
+    rollback = max(0.0, float(np.max(-direction * x)))
+    assert r.metrics["rollback"] == rollback           # the same samples, exactly
+    assert rollback > 0.0                              # the heavy car rolls back a little
+    # stop_error against the profile's exact end position; the trapezoid of the sampled
+    # speed differs from it by at most T h² max|jerk| / 12 = 8.6 s · 1e-6 s² · 1.3 / 12 m
+    assert r.metrics["stop_error"] == pytest.approx(abs(x[-1] - end), abs=1e-6)
+    k_end = int(round(0.5 / h))
+    jerk = np.abs(np.diff(a_car[:k_end + 1])) / h
+    assert r.metrics["start_jerk"] == pytest.approx(float(np.max(jerk)), rel=1e-12)
+
+
+def test_stop_error_is_nan_while_the_reference_still_moves():
+    r = simulate(paper_cases(duration=4.0)[2], controller("fosmc"))
+    assert math.isnan(r.metrics["stop_error"])
+    assert r.metrics["rollback"] >= 0.0
+
+
+# ------------------------------------------------------------------ TOML
+def test_toml_drive_table_and_its_errors():
+    cases = cases_from_mapping({
+        "a": {"payload": 325.0, "drive": {"encoder_counts_per_rev": 65536,
+                                          "torque_time_constant": 0.002}},
+        "b": {"drive": "realistic"},
+        "c": {"drive": {"preset": "realistic", "delay_samples": 2}},
+    })
+    assert cases["a"].drive == Drive(encoder_counts_per_rev=65536, torque_time_constant=2e-3)
+    assert cases["b"].drive == realistic_drive()
+    assert cases["c"].drive.delay_samples == 2 and cases["c"].drive.torque_time_constant == 1e-3
+    with pytest.raises(ValueError, match=r"\[cases.x\] drive: torque_time_constant must be in "
+                                         r"\[0, 0.1\] s"):
+        cases_from_mapping({"x": {"drive": {"torque_time_constant": 1.0}}})
+    with pytest.raises(ValueError, match="drive.lag: unknown key"):
+        cases_from_mapping({"x": {"drive": {"lag": 1.0}}})
+    with pytest.raises(ValueError, match="drive must be one of"):
+        cases_from_mapping({"x": {"drive": "perfect"}})
+
+
+def test_case_rejects_a_non_drive():
+    with pytest.raises(ValueError, match="drive must be a Drive"):
+        Case("x", drive="realistic")
