@@ -720,7 +720,8 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
 def comparison_rows(results: Mapping[tuple, SimulationResult]) -> list[dict]:
     """``[{"case", "controller", "mae", "rmse", "car_mae", "car_rmse", "peak_torque", …}]``.
 
-    Errors in m/s, torques in N·m; one row per ``(case, controller)`` of :func:`compare`.
+    Errors in m/s, torques in N·m, ``rollback`` and ``stop_error`` in m, ``start_jerk`` in
+    m/s³; one row per ``(case, controller)`` of :func:`compare`.
     """
     rows = []
     for (case, name), r in results.items():
@@ -728,7 +729,8 @@ def comparison_rows(results: Mapping[tuple, SimulationResult]) -> list[dict]:
         rows.append({"case": case, "controller": name,
                      **{k: m[k] for k in ("mae", "rmse", "car_mae", "car_rmse",
                                           "peak_torque", "torque_variation",
-                                          "saturated_fraction")},
+                                          "saturated_fraction", "rollback", "stop_error",
+                                          "start_jerk")},
                      "diverged": r.diverged})
     return rows
 

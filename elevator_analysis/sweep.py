@@ -45,6 +45,7 @@ import numpy as np
 from .backend import warm_up
 from .controllers import CONTROLLER_NAMES
 from .distributions import Uncertainty, sample_runs
+from .drive import Drive
 from .executors import CsvAppender, chunk_runs, open_executor, read_csv_rows, run_chunks
 from .io import atomic_write_text
 from .params import ElevatorParams
@@ -140,6 +141,10 @@ class SweepSpec:
         Deprecated: the laws always run compiled. The sweep records ``"numba"`` in its meta
         file, so that a file written by the former numpy backend (whose round-off differs)
         is not resumed with this one.
+    drive : Drive
+        The drive as built of every run (:class:`~elevator_analysis.drive.Drive`; default
+        the ideal drive). Recorded in :meth:`to_dict` only when it is not the ideal one, so
+        sweeps written before the drive existed still resume.
 
     Examples
     --------
@@ -157,6 +162,7 @@ class SweepSpec:
     gains: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     chunk_size: int = 100
     backend: str | None = None
+    drive: Drive = field(default_factory=Drive)
 
     def __post_init__(self) -> None:
         from .errors import check_range
@@ -173,19 +179,29 @@ class SweepSpec:
         bad = [k for k in self.gains if k not in CONTROLLERS]
         if bad:
             raise ValueError(f"gains given for unknown controller {bad[0]!r}")
+        if not isinstance(self.drive, Drive):
+            raise ValueError(f"drive must be a Drive, got {self.drive!r}")
         if self.backend not in (None, "numpy", "numba"):
             raise ValueError(f"backend must be 'numpy', 'numba' or None, got {self.backend!r}")
 
     def to_dict(self) -> dict:
         """JSON-serialisable settings (the identity checked on ``--resume``)."""
-        return {
+        out = {
             "controllers": list(self.controllers), "seed": int(self.seed),
             "uncertainty": self.uncertainty.to_dict(), "profile": self.profile,
             "duration": float(self.duration), "h": float(self.h),
-            "params": self.params.to_dict(),
+            # the rope masses (issue 15) only when set, so earlier sweeps still resume
+            "params": {k: v for k, v in self.params.to_dict().items()
+                       if not (k in _ROPE_MASS_FIELDS and v == 0.0)},
             "gains": {k: {g: _jsonable(v) for g, v in d.items()} for k, d in self.gains.items()},
             "backend": self.backend,
         }
+        if self.drive != Drive():
+            out["drive"] = self.drive.to_dict()
+        return out
+
+
+_ROPE_MASS_FIELDS = ("rope_linear_mass", "compensation_linear_mass")
 
 
 def _jsonable(v):
@@ -237,7 +253,7 @@ def build_cases(spec: SweepSpec, samples: Mapping[str, np.ndarray]) -> list:
             duration=spec.duration,
             disturbance=Disturbance("step", ext, start=0.5 * spec.duration) if ext else None,
             noise=Noise(std, seed=int(samples["noise_seed"][j])) if std > 0 else None,
-            params=params))
+            params=params, drive=spec.drive))
     return cases
 
 

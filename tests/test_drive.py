@@ -303,3 +303,29 @@ def test_toml_drive_table_and_its_errors():
 def test_case_rejects_a_non_drive():
     with pytest.raises(ValueError, match="drive must be a Drive"):
         Case("x", drive="realistic")
+
+
+# ------------------------------------------------------------------ CLI
+def test_cli_simulate_and_compare_take_drive(capsys):
+    from elevator_analysis.cli import main
+
+    assert main(["simulate", "--case", "4", "--controller", "pi", "--drive", "realistic",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["case"]["drive"] == realistic_drive().to_dict()
+    assert {"rollback", "stop_error", "start_jerk"} <= set(out["metrics"])
+    assert main(["compare", "--drive", "ideal", "--h", "0.005", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["results"]
+    assert len(rows) == 20 and all("rollback" in r for r in rows)
+
+
+def test_cli_bad_drive_table_is_one_line_and_exit_2(tmp_path, capsys):
+    from elevator_analysis.cli import main
+
+    f = tmp_path / "bad.toml"
+    f.write_text("[cases.slow]\npayload = 325.0\n[cases.slow.drive]\n"
+                 "delay_samples = 40\n")
+    assert main(["simulate", "--cases", str(f), "--case", "slow", "--controller", "pi"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "Traceback" not in err
+    assert "delay_samples" in err and "samples" in err and "[0, 16]" in err

@@ -11,6 +11,8 @@ Examples
     elevator-analysis compare --json        # {"results": [...], "reductions": [...]}
     elevator-analysis simulate --case 1 --controller fosmc-obs --plot run.png
     elevator-analysis compare --plot compare.svg
+    elevator-analysis simulate --case 4 --controller pi --drive realistic   # encoder, lag...
+    elevator-analysis compare --drive realistic
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import dataclasses
 import math
 
 from ..controllers import CONTROLLER_NAMES
+from ..drive import DRIVE_NAMES
 from ._common import add_backend_argument, print_json, progress
 
 __all__ = ["register", "run_simulate", "run_compare"]
@@ -36,6 +39,16 @@ def _number(text: str) -> float:
     if not math.isfinite(v):
         raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
     return v
+
+
+def add_drive_argument(p: argparse.ArgumentParser, default_is_case: bool = True) -> None:
+    """Add ``--drive ideal|realistic`` (:func:`elevator_analysis.drive.drive_by_name`)."""
+    keep = " (default: the case's own, ideal unless its TOML sets [cases.NAME.drive])" \
+        if default_is_case else " (default: ideal)"
+    p.add_argument("--drive", choices=DRIVE_NAMES, default=None,
+                   help="the drive as built: ideal (the paper's) or realistic (2^20-count "
+                        "encoder, 1 ms current-loop lag, one sample of delay, 5 %% load-"
+                        "weighing error)" + keep)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -62,6 +75,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="FILE", default=None,
                    help="write the figure of the run (speed, car speed, error, torque) to "
                         "FILE, PNG or SVG by its extension")
+    add_drive_argument(p)
     add_backend_argument(p)
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.set_defaults(func=run_simulate)
@@ -73,6 +87,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "our reductions (against the paper's FOSMC and PISMC) next to the "
                     "paper's.")
     add_backend_argument(c)
+    add_drive_argument(c, default_is_case=False)
     c.add_argument("--h", type=_number, default=None, metavar="S",
                    help="sample period [s], in (0, 0.01] (default 0.001)")
     c.add_argument("--json", action="store_true",
@@ -109,6 +124,10 @@ def _select_case(args):
         changes["h"] = args.h
     if args.payload is not None:
         changes["payload"] = args.payload
+    if getattr(args, "drive", None) is not None:
+        from ..drive import drive_by_name
+
+        changes["drive"] = drive_by_name(args.drive)
     return dataclasses.replace(case, **changes) if changes else case
 
 
@@ -162,7 +181,13 @@ def run_compare(args: argparse.Namespace) -> int:
 
     _check_plot(args.plot)
     cases = paper_cases(h=args.h) if args.h is not None else paper_cases()
-    progress(f"simulating 4 cases x 3 controllers at h = {cases[1].h * 1e3:g} ms ...")
+    if args.drive is not None:
+        from ..drive import drive_by_name
+
+        drive = drive_by_name(args.drive)
+        cases = {k: dataclasses.replace(c, drive=drive) for k, c in cases.items()}
+    progress(f"simulating 4 cases x 5 controllers at h = {cases[1].h * 1e3:g} ms, "
+             f"{args.drive or 'ideal'} drive ...")
     res = compare(cases)
     rows = comparison_rows(res)
     red = reductions(res)

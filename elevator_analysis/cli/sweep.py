@@ -34,6 +34,7 @@ from ._common import (
     print_json,
     progress,
 )
+from .simulation import add_drive_argument
 
 __all__ = ["register"]
 
@@ -78,6 +79,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="override a distribution, e.g. payload='uniform(0,1600)' "
                         "(uniform, normal, lognormal, fixed; repeatable)")
     p.add_argument("--profile", choices=["comfort", "fast"], default="comfort")
+    add_drive_argument(p, default_is_case=False)
     p.add_argument("--duration", type=positive_float, default=10.0, metavar="S",
                    help="simulated time per run [s] (default 10)")
     p.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
@@ -144,9 +146,12 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
         from ..tuning import load_tuned_gains
 
         gains = {k: v for k, v in load_tuned_gains(args.gains).items() if k in controllers}
+    from ..drive import drive_by_name
+
     spec = SweepSpec(controllers=controllers, seed=args.seed, uncertainty=uncertainty,
                      profile=args.profile, duration=args.duration, h=args.h,
-                     chunk_size=args.chunk_size, gains=gains)
+                     chunk_size=args.chunk_size, gains=gains,
+                     drive=drive_by_name(args.drive or "ideal"))
     if args.workers is not None and args.scheduler not in (None, "local"):
         raise ValueError("--workers applies to local processes or --scheduler local; a remote "
                          "Dask cluster has its own workers")
