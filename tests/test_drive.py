@@ -329,3 +329,15 @@ def test_cli_bad_drive_table_is_one_line_and_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "Traceback" not in err
     assert "delay_samples" in err and "samples" in err and "[0, 16]" in err
+
+
+def test_realistic_example_elevator_loads_with_rope_mass_and_drives():
+    from elevator_analysis.cases import load_cases
+
+    cases = load_cases(Path(__file__).parents[1] / "examples" / "realistic_elevator.toml")
+    assert set(cases) == {"empty-up", "full-up", "coarse-encoder"}
+    for c in cases.values():
+        assert (c.params.rope_linear_mass, c.params.compensation_linear_mass) == (2.1, 1.4)
+    assert cases["empty-up"].drive == realistic_drive()
+    assert cases["full-up"].drive.load_weighing_error == -0.05
+    assert cases["coarse-encoder"].drive.speed_estimator == "filtered"
