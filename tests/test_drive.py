@@ -341,3 +341,36 @@ def test_realistic_example_elevator_loads_with_rope_mass_and_drives():
     assert cases["empty-up"].drive == realistic_drive()
     assert cases["full-up"].drive.load_weighing_error == -0.05
     assert cases["coarse-encoder"].drive.speed_estimator == "filtered"
+
+
+# ------------------------------------------------------------------ study and section
+def test_drive_section_sentences_follow_from_its_rows():
+    from elevator_analysis.drive_study import EFFECTS, PAPER_THREE
+    from elevator_analysis.report import ReportContext
+    from elevator_analysis.report.sections import SECTION_IDS, available_sections
+
+    assert "drive" in SECTION_IDS
+    sec = available_sections()["drive"](ReportContext(quick=True))
+    assert sec.id == "drive" and sec.title == "The drive as built"
+    m = sec.metrics
+    assert m["diverged_runs"] == 0
+    effects = {r["effect"] for r in m["effects_default"]}
+    assert effects == set(EFFECTS)
+    assert {r["controller"] for r in m["effects_default"]} == set(ea.CONTROLLER_NAMES)
+    # recompute "FOSMC + obs best on rim RMSE" per case from a second, independent run
+    from elevator_analysis.drive_study import drive_as_built
+
+    out = drive_as_built(h=2e-3, tuned=False, names=PAPER_THREE)
+    wins = {}
+    for effect in ("ideal", "all together"):
+        wins[effect] = 0
+        for case in (1, 2, 3, 4):
+            sel = {r["controller"]: r["rmse"] for r in out["rows"]
+                   if r["effect"] == effect and r["case"] == case}
+            wins[effect] += min(sel, key=sel.get) == "fosmc-obs"
+    assert (f"in {wins['ideal']} of 4 cases with the ideal drive and in "
+            f"{wins['all together']} of 4 with the realistic drive") in out["sentences"][0]
+    survives = wins["ideal"] == 4 and wins["all together"] == 4
+    assert ("the paper's ranking survives the drive as built." in out["sentences"][0]) \
+        == survives
+    assert out["sentences"][0] in m["sentences"]

@@ -10,7 +10,7 @@ from collections.abc import Callable
 
 __all__ = ["SECTION_IDS", "available_sections"]
 
-SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness"]
+SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness", "drive"]
 
 
 def available_sections() -> dict[str, Callable]:
