@@ -18,6 +18,10 @@ of the same run mean much):
 * ``sweep_s``: ``run_sweep`` of ``--batch`` FOSMC + FASMO runs (2 local workers), i.e.
   ``elevator-analysis sweep --runs N --controller fosmc-obs``;
 * ``compare_s``: the paper's 4 cases × 5 controllers in one loop;
+* ``drive_ratio_single`` and ``drive_ratio_batch``: the realistic drive
+  (:func:`~elevator_analysis.drive.realistic_drive`: encoder, lag, delay, load weighing)
+  against the ideal one, the same 10 s FOSMC + FASMO run and the same batch, timed
+  alternately in this run (``--drive-only`` measures just these);
 * in fresh processes: ``cold_compile_s``, a first 1 s ``simulate`` with an empty
   ``NUMBA_CACHE_DIR`` (everything ``simulate`` needs compiled), and ``cli_warm_s``,
   ``elevator-analysis simulate --case 1 --controller fosmc-obs --json`` with a warm cache,
@@ -25,6 +29,7 @@ of the same run mean much):
 
 Targets (issue 14): single run ≤ 4 ms, ≥ 200× the interconnect and ≥ 50× the fused
 baseline; batch of 1000 ≤ 1.5 s; sweep of 1000 ≤ 3 s; cold compile ≤ 10 s; warm CLI ≤ 1 s.
+Issue 15: the realistic drive costs ≤ 20 % more per run than the ideal one.
 """
 
 from __future__ import annotations
@@ -149,6 +154,38 @@ def _batch_cases(case: Case, B: int, duration: float | None = None) -> list[Case
                           h=case.h, duration=duration or case.duration, params=params))
     return cases
 
+def _drive_cost(R: int, B: int) -> dict:
+    """Per-run cost of the realistic drive against the ideal one, timed alternately."""
+    from elevator_analysis.drive import realistic_drive
+
+    real = realistic_drive()
+    case = paper_cases()[2]
+    pair = {"ideal": case, "realistic": dataclasses.replace(case, drive=real)}
+    batch = {"ideal": _batch_cases(case, B),
+             "realistic": [dataclasses.replace(c, drive=real) for c in _batch_cases(case, B)]}
+    for k in pair:                                   # compile and warm both
+        simulate(pair[k], controller("fosmc-obs"), ride=False)
+        simulate_batch(batch[k][:4], controller("fosmc-obs"), ride=False, store_signals=False)
+    single = {k: [] for k in pair}
+    many = {k: [] for k in pair}
+    for _ in range(max(R, 5)):
+        for k in pair:
+            t0 = time.perf_counter()
+            simulate(pair[k], controller("fosmc-obs"), ride=False)
+            single[k].append(time.perf_counter() - t0)
+    for _ in range(R):
+        for k in pair:
+            t0 = time.perf_counter()
+            simulate_batch(batch[k], controller("fosmc-obs"), ride=False, store_signals=False,
+                           on_divergence="mark")
+            many[k].append(time.perf_counter() - t0)
+    out = {f"drive_{k}_single_s": round(min(v), 5) for k, v in single.items()}
+    out.update({f"drive_{k}_batch_s": round(min(v), 3) for k, v in many.items()})
+    out["drive_ratio_single"] = round(min(single["realistic"]) / min(single["ideal"]), 3)
+    out["drive_ratio_batch"] = round(min(many["realistic"]) / min(many["ideal"]), 3)
+    return out
+
+
 def _fresh(cmd, env) -> float:
     t0 = time.perf_counter()
     p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=600)
@@ -162,10 +199,18 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--json", action="store_true")
+    ap.add_argument("--drive-only", action="store_true",
+                    help="measure only the realistic drive against the ideal one (issue 15)")
     args = ap.parse_args(argv)
     R, B = args.repeat, args.batch
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     out: dict = {"repeat": R, "batch": B, "cpu_count": os.cpu_count()}
+    if args.drive_only:
+        out.update(_drive_cost(R, B))
+        out["targets"] = {"realistic_drive_le_1.2x": max(out["drive_ratio_single"],
+                                                          out["drive_ratio_batch"]) <= 1.2}
+        _print(out, args.json)
+        return 0
 
     with tempfile.TemporaryDirectory() as cache:
         t, stdout = _fresh([sys.executable, "-c", _COLD.format(root=str(ROOT))],
@@ -207,6 +252,7 @@ def main(argv=None) -> int:
         t_s, _ = _best(lambda: run_sweep(B, spec, out=Path(d) / f"s{time.time_ns()}.csv",
                                          workers=2), 1)
     out["sweep_s"] = round(t_s, 3)
+    out.update(_drive_cost(R, B))
 
     scale = 1000 / B
     out["targets"] = {
@@ -217,8 +263,15 @@ def main(argv=None) -> int:
         "sweep_1000_le_3s": t_s * scale <= 3.0,
         "cold_compile_le_10s": out["cold_compile_batch_entry_s"] + out["cold_compile_s"] <= 10,
         "cli_warm_le_1s": out["cli_warm_s"] <= 1.0,
+        "realistic_drive_le_1.2x": max(out["drive_ratio_single"],
+                                       out["drive_ratio_batch"]) <= 1.2,
     }
-    if args.json:
+    _print(out, args.json)
+    return 0
+
+
+def _print(out: dict, as_json: bool) -> None:
+    if as_json:
         print(json.dumps(out, indent=2))
     else:
         for k, v in out.items():
@@ -226,7 +279,6 @@ def main(argv=None) -> int:
                 print(f"{k:32s} {v}")
         for k, v in out["targets"].items():
             print(f"target {k:25s} {'met' if v else 'NOT met'}")
-    return 0
 
 
 if __name__ == "__main__":

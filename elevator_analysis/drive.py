@@ -161,8 +161,11 @@ class Drive:
         the gravity torque of the weighed payload at the start position (x = 0)."""
         if not self.pre_torque:
             return 0.0
-        weighed = params.with_payload(min(self.weighed_payload(params), 1.25 * params.rated_load))
-        return float(weighed.gravity_torque_at(0.0))
+        from .params import GRAVITY
+
+        # T_g(0) of the weighed car: the rope terms do not depend on the payload
+        extra = self.weighed_payload(params) - params.payload
+        return float(params.gravity_torque_at(0.0) + extra * GRAVITY * params.sheave_radius)
 
     def lag_factor(self, h: float) -> float:
         """``a = exp(−h/τ)`` [-] of the current loop at sample period ``h`` [s] (0 for no lag)."""
