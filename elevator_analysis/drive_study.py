@@ -138,8 +138,19 @@ def ranking_sentence(ranking: Mapping[str, Mapping[str, Any]], what: str, n_case
     wins = ranking["all together"]["fosmc_obs_wins"]
     others = sorted({_label(w) for w in real if w not in (None, "fosmc-obs")})
     if ideal < n_cases:
-        verdict = ("the paper's ranking does not hold here even with the ideal drive, so "
-                   "there is no ranking for the drive as built to keep")
+        if wins == n_cases:
+            verdict = ("the paper's ranking does not hold here with the ideal drive, yet it "
+                       "holds with the drive as built")
+        elif wins > ideal:
+            verdict = ("the paper's ranking does not hold here; the drive as built moves "
+                       "FOSMC + observer up")
+        elif wins < ideal:
+            verdict = ("the paper's ranking does not hold here; the drive as built moves "
+                       "FOSMC + observer down")
+        elif wins == 0:
+            verdict = "the paper's ranking does not hold here with either drive"
+        else:
+            verdict = "the paper's ranking holds here only in part, with either drive"
     elif wins == n_cases:
         verdict = "the paper's ranking survives the drive as built"
     elif wins == 0:

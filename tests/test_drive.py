@@ -374,3 +374,24 @@ def test_drive_section_sentences_follow_from_its_rows():
     assert ("the paper's ranking survives the drive as built." in out["sentences"][0]) \
         == survives
     assert out["sentences"][0] in m["sentences"]
+
+
+@pytest.mark.parametrize("ideal, real, verdict", [
+    (4, 4, "survives the drive as built."),
+    (4, 2, "survives the drive as built only in part."),
+    (4, 0, "does not survive the drive as built."),
+    (0, 4, "yet it holds with the drive as built."),
+    (1, 3, "moves FOSMC + observer up."),
+    (3, 1, "moves FOSMC + observer down."),
+    (0, 0, "does not hold here with either drive."),
+    (2, 2, "only in part, with either drive."),
+])
+def test_ranking_sentence_verdicts(ideal, real, verdict):
+    from elevator_analysis.drive_study import ranking_sentence
+
+    def entry(n):
+        return {"winners": ["fosmc-obs"] * n + ["pismc"] * (4 - n), "fosmc_obs_wins": n}
+
+    s = ranking_sentence({"ideal": entry(ideal), "all together": entry(real)}, "of x", 4)
+    assert s.endswith(verdict)
+    assert f"in {ideal} of 4 cases with the ideal drive and in {real} of 4" in s
