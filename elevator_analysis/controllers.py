@@ -487,8 +487,9 @@ class PI(SpeedController):
     and a gravity pre-torque from the load-weighing signal, with conditional-integration
     anti-windup like the sliding-mode laws. ``J_eq = J + R²(m_car + m_load + m_w)`` is the
     whole inertia reflected to the sheave on the **design** model. The load-weighing signal
-    ``m_w`` is, for now, each run's true payload (``weighed_payload``, set by the simulator
-    from the case; issue 15 adds the weighing error); the gravity pre-torque is
+    ``m_w`` is each run's weighed payload (``weighed_payload``, set by the simulator from
+    the case's drive: the true payload plus its ``load_weighing_error``); the gravity
+    pre-torque is
     ``(m_car,empty + m_w − m_cwt) g R`` on the design model.
 
     Parameters
