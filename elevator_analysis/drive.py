@@ -31,6 +31,11 @@ appears on the sheave at once. A real gearless drive differs in four ways that
 With the ideal drive (``Drive()``: no encoder, no lag, no delay) the pre-torque acts on
 nothing (the first sample's command is applied at once), and the loop is today's bit for bit.
 
+The observer of ``fosmc-obs`` and ``pismc-obs`` is fed the torque the drive **applied** over
+the last sample (the loop of issue 14), i.e. the delayed and lagged torque, as if the drive's
+measured currents gave it; it is not fed the raw command. ``NUMBA_DISABLE_JIT=1`` runs the
+same drive stage as plain Python, with the same numbers bit for bit.
+
 Examples
 --------
 >>> d = realistic_drive()

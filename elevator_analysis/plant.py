@@ -358,6 +358,12 @@ class SampledPlant:
     sheave against a 8000 N·m drive and far below the uncertainty of ``EA``. Tracking both
     would need a two-dimensional table.
 
+    **Rope mass.** With ``rope_linear_mass`` or ``compensation_linear_mass`` set, the
+    gravity torque is ``T_g0 + T_g1·x_car``
+    (:meth:`~elevator_analysis.params.ElevatorParams.gravity_torque_at`) and the masses of
+    every node are the lumped ones at its position
+    (:meth:`~elevator_analysis.params.ElevatorParams.lumped_masses`).
+
     **Ropes.** Linear Kelvin–Voigt springs that never go slack (the car rope would slack
     only if the car accelerated downward faster than ``g``) and never slip on the sheave.
 

@@ -115,7 +115,11 @@ class SimulationResult:
         ``H, J, R``; ``d_hat`` the observer's estimate (zeros without one).
     metrics : dict
         See :data:`METRIC_UNITS` (``mae``, ``rmse`` of ``v_ref − v_sheave``; ``car_*`` of
-        ``v_ref − v_car``; torque peak, variation and saturation; ride quality ``ride_*``).
+        ``v_ref − v_car``; torque peak, variation and saturation; ride quality ``ride_*``;
+        ``rollback``, the largest car displacement against the travel direction after brake
+        release [m]; ``stop_error``, ``|x_car − x_ref,end|`` at the last sample once the
+        reference has stopped (NaN while it moves) [m]; ``start_jerk``, the peak car jerk
+        ``|Δa_car|/h`` over ``t ≤ 0.5`` s [m/s³]).
     diverged : bool
         True when the run diverged and was marked (``on_divergence="mark"``); its signals
         are NaN from ``divergence_time`` on and its metrics NaN.
