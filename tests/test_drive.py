@@ -395,3 +395,16 @@ def test_ranking_sentence_verdicts(ideal, real, verdict):
     s = ranking_sentence({"ideal": entry(ideal), "all together": entry(real)}, "of x", 4)
     assert s.endswith(verdict)
     assert f"in {ideal} of 4 cases with the ideal drive and in {real} of 4" in s
+
+
+def test_sweep_spec_carries_the_drive_and_keeps_old_settings_identity():
+    from elevator_analysis.distributions import sample_runs
+    from elevator_analysis.sweep import SweepSpec, build_cases
+
+    plain = SweepSpec(controllers=("fosmc",))
+    assert "drive" not in plain.to_dict()
+    assert "rope_linear_mass" not in plain.to_dict()["params"]
+    spec = SweepSpec(controllers=("fosmc",), drive=realistic_drive(), duration=2.0)
+    assert spec.to_dict()["drive"] == realistic_drive().to_dict()
+    samples = sample_runs([0, 1], spec.seed, spec.uncertainty)
+    assert all(c.drive == realistic_drive() for c in build_cases(spec, samples))
