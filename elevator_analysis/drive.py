@@ -31,6 +31,9 @@ appears on the sheave at once. A real gearless drive differs in four ways that
 With the ideal drive (``Drive()``: no encoder, no lag, no delay) the pre-torque acts on
 nothing (the first sample's command is applied at once), and the loop is today's bit for bit.
 
+With ``observer_pre_torque`` the FASMO observers start from the weighed load's disturbance
+instead of 0, the way a drive presets its speed controller's integrator at brake release.
+
 The observer of ``fosmc-obs`` and ``pismc-obs`` is fed the torque the drive **applied** over
 the last sample (the loop of issue 14), i.e. the delayed and lagged torque, as if the drive's
 measured currents gave it; it is not fed the raw command. ``NUMBA_DISABLE_JIT=1`` runs the
@@ -109,6 +112,11 @@ class Drive:
     pre_torque : bool
         Whether the drive holds the weighed load's gravity torque before brake release
         (default); ``False`` holds zero torque (the brake alone holds the car).
+    observer_pre_torque : bool
+        Whether the FASMO observers (``fosmc-obs``, ``pismc-obs``) start from the weighed
+        load: ``D̂_0 = −(R/J) T_pre`` on the controller's design model, the disturbance the
+        pre-torque balances, so that their controllers command the pre-torque at the first
+        sample. Default ``False`` (the observers start from 0, as in the paper).
 
     Examples
     --------
@@ -126,6 +134,7 @@ class Drive:
     delay_samples: int = 0
     load_weighing_error: float = 0.0
     pre_torque: bool = True
+    observer_pre_torque: bool = False
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -148,8 +157,17 @@ class Drive:
             set_(name, check_range(name, value, unit, lo, hi, low_inclusive=lo_inc))
         set_("delay_samples", _whole("delay_samples", self.delay_samples, "samples", 0,
                                      MAX_DELAY_SAMPLES))
-        if not isinstance(self.pre_torque, bool):
-            raise ValueError(f"pre_torque must be true or false, got {self.pre_torque!r}")
+        for name in ("pre_torque", "observer_pre_torque"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
+
+    def weighed_torque(self, params) -> float:
+        """The gravity torque [N·m] of the weighed payload at the start position (x = 0)."""
+        from .params import GRAVITY
+
+        # T_g(0) of the weighed car: the rope terms do not depend on the payload
+        extra = self.weighed_payload(params) - params.payload
+        return float(params.gravity_torque_at(0.0) + extra * GRAVITY * params.sheave_radius)
 
     @property
     def is_ideal(self) -> bool:
@@ -166,11 +184,7 @@ class Drive:
         the gravity torque of the weighed payload at the start position (x = 0)."""
         if not self.pre_torque:
             return 0.0
-        from .params import GRAVITY
-
-        # T_g(0) of the weighed car: the rope terms do not depend on the payload
-        extra = self.weighed_payload(params) - params.payload
-        return float(params.gravity_torque_at(0.0) + extra * GRAVITY * params.sheave_radius)
+        return self.weighed_torque(params)
 
     def lag_factor(self, h: float) -> float:
         """``a = exp(−h/τ)`` [-] of the current loop at sample period ``h`` [s] (0 for no lag)."""

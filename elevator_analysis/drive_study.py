@@ -37,7 +37,7 @@ __all__ = ["EFFECTS", "STUDY_METRICS", "PAPER_THREE", "drive_effects", "drive_as
            "ranking_sentence", "effect_table"]
 
 EFFECTS = ("ideal", "encoder alone", "lag alone", "delay alone", "load weighing alone",
-           "all together")
+           "all together", "all + observer preset")
 """The drives of the study, in table order (:func:`drive_effects`)."""
 
 STUDY_METRICS = ("rmse", "car_rmse", "torque_variation", "rollback", "stop_error")
@@ -50,7 +50,8 @@ PAPER_THREE = ("fosmc-obs", "fosmc", "pismc")
 
 def drive_effects() -> dict[str, Drive]:
     """``{effect: Drive}``: the ideal drive, each effect of :func:`realistic_drive` alone,
-    and all together (the realistic drive itself).
+    all together (the realistic drive itself), and all together with the observers preset
+    from the weighed load (``observer_pre_torque``).
 
     Examples
     --------
@@ -66,6 +67,7 @@ def drive_effects() -> dict[str, Drive]:
         "delay alone": Drive(delay_samples=r.delay_samples),
         "load weighing alone": Drive(load_weighing_error=r.load_weighing_error),
         "all together": r,
+        "all + observer preset": dataclasses.replace(r, observer_pre_torque=True),
     }
 
 

@@ -412,6 +412,13 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     controller.reset(B, h)
     plant.reset()
     ctrl, obs, ops, nexp, nrows, mask, foreign = _controller_records(leaves, B)
+    for c, lo, hi in leaves:      # observers preset from the weighed load (issue 15)
+        if isinstance(c, SpeedController) and c.observer is not None:
+            b = c.design.control_gain
+            for r in range(lo, hi):
+                d = cases[r].drive
+                if d.observer_pre_torque:
+                    obs.d_hat[r] = -b * d.weighed_torque(cases[r].params)
 
     limit = np.array([c.params.torque_limit for c in cases])
     drive = _drive_records(cases, h, limit)

@@ -408,3 +408,18 @@ def test_sweep_spec_carries_the_drive_and_keeps_old_settings_identity():
     assert spec.to_dict()["drive"] == realistic_drive().to_dict()
     samples = sample_runs([0, 1], spec.seed, spec.uncertainty)
     assert all(c.drive == realistic_drive() for c in build_cases(spec, samples))
+
+
+@pytest.mark.parametrize("name", ["fosmc-obs", "pismc-obs"])
+def test_observer_preset_commands_the_weighed_pre_torque_at_release(name):
+    base = dataclasses.replace(paper_cases(duration=1.0)[4],
+                               drive=Drive(load_weighing_error=0.05, observer_pre_torque=True))
+    r = simulate(base, controller(name))
+    # at rest with a_ref = 0 every law term is 0 but −D̂/b: the torque is T_pre
+    # (one multiply and one divide by b = R/J of round-off)
+    want = base.drive.weighed_torque(base.params)
+    assert r.torque[0] == pytest.approx(want, rel=1e-14)
+    assert r.d_hat[0] == pytest.approx(-base.params.control_gain * want, rel=1e-14)
+    plain = simulate(dataclasses.replace(base, drive=Drive(load_weighing_error=0.05)),
+                     controller(name))
+    assert abs(plain.torque[0]) < 0.01 * abs(want)        # the paper's start: from 0

@@ -49,12 +49,15 @@ def build(ctx) -> Section:
         "position at the end of the run) are computed by the simulator for every run.")
     sec.table("drive_effects_settings",
               ["drive", "encoder [counts/rev]", "current-loop τ [s]", "delay [samples]",
-               "load-weighing error [× rated load]"],
+               "load-weighing error [× rated load]", "observers preset"],
               [[k, d["encoder_counts_per_rev"] or "ideal", d["torque_time_constant"],
-                d["delay_samples"], d["load_weighing_error"]]
+                d["delay_samples"], d["load_weighing_error"],
+                "yes" if d["observer_pre_torque"] else "no"]
                for k, d in out["effects"].items()],
               "The drives compared: the ideal drive, each effect of the realistic drive "
-              "alone, and all together (the realistic drive).", float_format="{:.4g}")
+              "alone, all together (the realistic drive), and all together with the FASMO "
+              "observers started from the weighed load (`observer_pre_torque`; it changes "
+              "only the two controllers with an observer).", float_format="{:.4g}")
     sec.table("drive_effects_default", _COLUMNS, _rows(effect_table(out["rows"], "default")),
               "How each effect moves each metric, default gains: means over the four cases "
               "(rollback: the largest of the four).", float_format="{:.3g}")
