@@ -99,22 +99,35 @@ def test_ideal_drive_is_bit_identical_to_the_results_from_before():
 
 
 # ------------------------------------------------------------------ encoder
-def test_encoder_speed_lies_on_its_quantisation_grid():
-    counts = 4096
+@pytest.mark.parametrize("counts", [4096, 2 ** 20])
+def test_encoder_speed_lies_on_its_quantisation_grid(counts):
     case = dataclasses.replace(paper_cases(duration=3.0)[2],
                                drive=Drive(encoder_counts_per_rev=counts))
     r = simulate(case, controller("fosmc-obs"))
     quantum = case.params.sheave_radius * (2 * math.pi / counts) / case.h
     n = r.v_meas / quantum
     # each sample is (integer count difference) × quantum, one rounding: n is an integer
-    # to a few ulps (a 4096-count encoder at 1 kHz has a quantum of 0.4 m/s: a handful of
-    # counts per sample)
-    assert np.max(np.abs(n - np.round(n))) < 1e-12
+    # to a few ulps of n (a 4096-count encoder at 1 kHz has a quantum of 0.4 m/s, a handful
+    # of counts per sample; 2^20 counts: 1.6 mm/s, up to ~1300 counts per sample)
+    assert np.max(np.abs(n - np.round(n))) < 1e-12 * max(1.0, float(np.max(np.abs(n))))
     assert len(np.unique(np.round(n))) >= 5            # it moved through several levels
     # the count difference tracks the true speed: within one quantum plus the speed change
     # over a sample (|a| ≤ 2 m/s² for 1 ms) of the mean speed over the last sample
     mean_speed = np.r_[r.v_sheave[0], 0.5 * (r.v_sheave[1:] + r.v_sheave[:-1])]
     assert np.max(np.abs(r.v_meas - mean_speed)) < quantum + 2.0 * case.h
+
+
+def test_noise_is_added_on_top_of_the_encoder():
+    counts = 2 ** 20
+    noise = ea.Noise(0.002, seed=7)
+    case = dataclasses.replace(paper_cases(duration=2.0)[2], noise=noise,
+                               drive=Drive(encoder_counts_per_rev=counts))
+    r = simulate(case, controller("fosmc-obs"))
+    quantum = case.params.sheave_radius * (2 * math.pi / counts) / case.h
+    n = (r.v_meas - noise.sample(case.n_samples)) / quantum
+    # (count difference × quantum + noise) − noise: the grid to the round-off of the sum
+    # (|v_meas| ≤ 2.6 m/s: ulp 4e-16 m/s, 3e-13 counts)
+    assert np.max(np.abs(n - np.round(n))) < 1e-9
 
 
 def test_filtered_estimator_is_the_exact_low_pass_of_the_count_difference():
