@@ -73,8 +73,12 @@ def drive_effects() -> dict[str, Drive]:
 
 def _tuned_controllers(names: Sequence[str]) -> tuple[dict, float | None, list[str]]:
     """The fair-tuned controllers from the shipped fronts, the budget and notes."""
-    from .pareto import effort_budgets, front_point, shipped_fronts
-
+    try:
+        from .pareto import effort_budgets, front_point, shipped_fronts
+    except ImportError:                     # pragma: no cover - a build without pareto.py
+        return {}, None, ["the code has no shipped fronts (elevator_analysis.pareto)"]
+    if not shipped_fronts_path_exists():
+        return {}, None, ["the shipped fronts file is absent"]
     fronts = shipped_fronts()
     budgets = effort_budgets(fronts)
     if not budgets:
@@ -88,6 +92,13 @@ def _tuned_controllers(names: Sequence[str]) -> tuple[dict, float | None, list[s
         gains = dict(front_point(fronts, name, max_torque_variation=budget)["gains"])
         out[name] = controller(name, **gains)
     return out, budget, notes
+
+
+def shipped_fronts_path_exists() -> bool:
+    """Whether the package ships its Pareto fronts (``data/fronts.json``)."""
+    from .pareto import shipped_fronts_path
+
+    return shipped_fronts_path().is_file()
 
 
 def _label(name: str) -> str:

@@ -436,3 +436,16 @@ def test_observer_preset_commands_the_weighed_pre_torque_at_release(name):
     plain = simulate(dataclasses.replace(base, drive=Drive(load_weighing_error=0.05)),
                      controller(name))
     assert abs(plain.torque[0]) < 0.01 * abs(want)        # the paper's start: from 0
+
+
+def test_drive_section_says_so_without_shipped_fronts(monkeypatch):
+    from elevator_analysis import drive_study
+    from elevator_analysis.report import ReportContext
+    from elevator_analysis.report.document import Text
+    from elevator_analysis.report.sections import available_sections
+
+    monkeypatch.setattr(drive_study, "shipped_fronts_path_exists", lambda: False)
+    sec = available_sections()["drive"](ReportContext(quick=True))
+    text = "\n".join(b.markdown for b in sec.blocks if isinstance(b, Text))
+    assert "Fair-tuned points:** none — the shipped fronts file is absent." in text
+    assert sec.metrics["effects_tuned"] == []
