@@ -6,7 +6,8 @@ their default gains and at their fair-tuned points from the shipped Pareto front
 batched time loop (:func:`elevator_analysis.drive_study.drive_as_built`). Every sentence
 that says who wins is generated from the numbers.
 
-Budget: about 1 s at h = 1 ms (≈ 200 runs of 10 s, no signals stored); quick: h = 2 ms.
+Cost: 7 drives × 4 cases × (5 + tuned) controllers, about 220 runs of 10 s at h = 1 ms in
+one loop, no signals stored (timed in ``benchmarks/README.md``); quick: h = 2 ms.
 """
 
 from __future__ import annotations
