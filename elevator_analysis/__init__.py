@@ -91,6 +91,8 @@ _EXPORTS = {
     "Disturbance": "simulation.cases",
     "Noise": "simulation.cases",
     "paper_cases": "simulation.cases",
+    "Drive": "simulation.drive",
+    "realistic_drive": "simulation.drive",
     "load_cases": "config",
     "PAPER_REDUCTIONS": "simulation.cases",
     "simulate": "simulation.simulator",

@@ -175,7 +175,7 @@ def load_config(path: str | Path) -> dict:
     return parse_config(read_toml(path, "config"), source=str(path))
 
 
-SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness"]
+SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness", "drive"]
 
 
 def load_cases(path: str | Path) -> dict[str, Case]:
