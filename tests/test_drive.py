@@ -345,7 +345,7 @@ def test_cli_bad_drive_table_is_one_line_and_exit_2(tmp_path, capsys):
 
 
 def test_realistic_example_elevator_loads_with_rope_mass_and_drives():
-    from elevator_analysis.simulation.cases import load_cases
+    from elevator_analysis.config import load_cases
 
     cases = load_cases(Path(__file__).parents[1] / "examples" / "realistic_elevator.toml")
     assert set(cases) == {"empty-up", "full-up", "coarse-encoder"}
@@ -439,10 +439,10 @@ def test_observer_preset_commands_the_weighed_pre_torque_at_release(name):
 
 
 def test_drive_section_says_so_without_shipped_fronts(monkeypatch):
-    from elevator_analysis import drive_study
     from elevator_analysis.report import ReportContext
     from elevator_analysis.report.document import Text
     from elevator_analysis.report.sections import available_sections
+    from elevator_analysis.robustness import drive_study
 
     monkeypatch.setattr(drive_study, "shipped_fronts_path_exists", lambda: False)
     sec = available_sections()["drive"](ReportContext(quick=True))

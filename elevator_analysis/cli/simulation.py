@@ -22,7 +22,7 @@ import dataclasses
 import math
 
 from elevator_analysis.cli._common import add_backend_argument, print_json, progress
-from elevator_analysis.controllers.speed.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.speed import CONTROLLER_NAMES
 from elevator_analysis.simulation.drive import DRIVE_NAMES
 
 __all__ = ["register", "run_simulate", "run_compare"]
@@ -151,7 +151,7 @@ def _write_plot(result, path) -> None:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Run ``simulate``; returns the exit code (errors are raised as ``ValueError``)."""
-    from elevator_analysis.controllers.speed.factory import controller
+    from elevator_analysis.controllers.factory import controller
     from elevator_analysis.io import check_output_file
     from elevator_analysis.simulation.simulator import simulate
 

@@ -130,7 +130,7 @@ def _held(front: Sequence[Mapping]) -> np.ndarray:
 
 def gains_from_front_argument(name: str, gains, point, max_torque_variation
                               ) -> dict[str, float] | None:
-    """What :func:`~elevator_analysis.controllers.speed.controller` loads from ``gains=FILE``:
+    """What :func:`~elevator_analysis.controllers.factory.controller` loads from ``gains=FILE``:
     the gains of the chosen front point if ``FILE`` is a front file, ``None`` if it is a
     gains file (and no point was asked for).
 

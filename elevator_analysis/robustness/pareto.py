@@ -131,7 +131,8 @@ SEARCH_SPACE: dict[str, tuple[str, ...]] = {
     "pismc-obs": ("integral_gain", "reaching_gain", *_CTRL_SMC, *_OBSERVER),
     "pi": ("proportional_gain", "integral_gain"),
 }
-"""Fields searched per controller (names as :func:`~elevator_analysis.controllers.speed.controller`
+"""Fields searched per controller (names as
+:func:`~elevator_analysis.controllers.factory.controller`
 accepts them). ``boundary_layer`` follows the φ rule, every other field the loop-gain rule
 (module docstring). Listed for the five controllers of spec §6; the ones the running code
 lacks are skipped."""

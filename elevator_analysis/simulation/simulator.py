@@ -693,7 +693,7 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
         Default :func:`paper_cases`. The keys of a mapping (else the case names) label the
         results.
     names : sequence of str
-        Controllers by name (:func:`elevator_analysis.controllers.speed.controller`).
+        Controllers by name (:func:`elevator_analysis.controllers.factory.controller`).
     controllers : mapping name → controller, optional
         Use these controller objects instead of building them by name.
     **kwargs

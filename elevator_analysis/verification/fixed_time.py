@@ -3,7 +3,7 @@ r"""The fixed-time experiment: convergence time against the initial error, set a
 Ideal loop (the bounds' own setting)
     The nominal rim-speed model ``v̇ = −(H/J) v + (R/J) u + D`` (spec §4) with a constant
     ``D``, integrated exactly over each sample (ZOH), driven by the library's own control
-    laws (:func:`elevator_analysis.controllers.speed.controller`, one code path) at a small ``h``
+    laws (:func:`elevator_analysis.controllers.factory.controller`, one code path) at a small ``h``
     and **without saturation**. The drive limit cannot be lifted inside
     :class:`~elevator_analysis.model.params.ElevatorParams` (``torque_limit ≤ 1e6`` N·m), so the
     ideal design is the exactly equivalent copy with ``J`` and ``H`` divided by 1000: the laws
