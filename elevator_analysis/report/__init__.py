@@ -2,7 +2,10 @@
 
 A report is a list of :class:`~elevator_analysis.report.document.Section`, each made by a
 builder in :mod:`elevator_analysis.report.sections` from a :class:`ReportContext`. Builders
-share expensive results (say, the four-case comparison) through ``ctx.cache``.
+share expensive results (say, the four-case comparison) through ``ctx.cache``. The report
+opens with a Findings block (:mod:`elevator_analysis.report.findings`, ``id="summary"``) made
+of the bullets the built sections contribute with ``section.finding(text)``; they are also
+written to ``metrics.json["findings"]``.
 
 Examples
 --------
@@ -27,6 +30,7 @@ from typing import Any
 
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.report.document import FigureBlock, Section, Table, Text
+from elevator_analysis.report.findings import findings_section
 from elevator_analysis.report.render import FigureWriter, write_outputs
 
 __all__ = ["ReportContext", "build_report", "environment_info", "Section", "Text", "Table",
@@ -231,6 +235,8 @@ def _build_into(stage: Path, wanted, builders, ctx, quick, progress) -> dict:
                 if isinstance(block, FigureBlock):
                     writer.submit(block.figure, block.name)
             progress(f"[{i}/{len(wanted)}] {sid} done in {timings[sid]:.1f} s")
+        # the Findings block opens the report: the bullets of the sections built above
+        built.insert(0, findings_section(built))
         info = environment_info()
         built.append(_reproducibility_section(info, timings, quick))
         meta = dict(info, quick=quick, params=ctx.params.to_dict())

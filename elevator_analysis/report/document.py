@@ -5,6 +5,11 @@ made of blocks: :class:`Text` (a small Markdown subset), :class:`FigureBlock` (a
 figure, written as PNG and SVG) and :class:`Table` (written as HTML/Markdown and CSV). The
 writers in :mod:`elevator_analysis.report.render` turn sections into ``index.html``,
 ``report.md``, ``metrics.json`` and ``tables/*.csv``.
+
+A section may also contribute bullets to the report's opening *Findings* block
+(:mod:`elevator_analysis.report.findings`): its builder calls
+``section.finding(text)`` with a sentence generated from the section's own results, and the
+block links that bullet to the section. Nothing else is needed to add a section's findings.
 """
 
 from __future__ import annotations
@@ -14,13 +19,14 @@ import io
 from dataclasses import dataclass, field
 from typing import Any
 
-__all__ = ["Text", "FigureBlock", "Table", "Section", "Block"]
+__all__ = ["Text", "FigureBlock", "Table", "Section", "Block", "Finding"]
 
 
 @dataclass
 class Text:
     """Prose in a Markdown subset: paragraphs, ``- `` bullet lists, ``**bold**``,
-    ``*italic*``, ```code``` and ``### sub-headings``."""
+    ``*italic*``, ```code```, ``### sub-headings`` and links within the page,
+    ``[text](#anchor)``."""
 
     markdown: str
 
@@ -97,6 +103,32 @@ class Table:
 Block = Text | FigureBlock | Table
 
 
+@dataclass(frozen=True)
+class Finding:
+    """One bullet of the report's Findings block.
+
+    Attributes
+    ----------
+    text : str
+        The sentence(s), in the Markdown subset of :class:`Text`, generated from a computed
+        result of the section; every number in it must also appear in that section.
+    section : str
+        Id (anchor) of the section the bullet comes from and links to.
+
+    Examples
+    --------
+    >>> Finding("The rope mode is at 4.53 Hz.", "model").to_dict()["section"]
+    'model'
+    """
+
+    text: str
+    section: str
+
+    def to_dict(self) -> dict[str, str]:
+        """``{"text", "section"}`` for ``metrics.json``."""
+        return {"text": self.text, "section": self.section}
+
+
 @dataclass
 class Section:
     """One section of the report.
@@ -113,6 +145,8 @@ class Section:
         Numbers of the section, written under ``metrics.json[id]``.
     settings : dict
         The exact settings used (shown in the section and stored in ``metrics.json``).
+    findings : list of Finding
+        The section's bullets for the report's Findings block (see :meth:`finding`).
     """
 
     id: str
@@ -120,6 +154,16 @@ class Section:
     blocks: list[Block] = field(default_factory=list)
     metrics: dict[str, Any] = field(default_factory=dict)
     settings: dict[str, Any] = field(default_factory=dict)
+    findings: list[Finding] = field(default_factory=list)
+
+    def finding(self, text: str) -> Section:
+        """Add a bullet, generated from this section's results, to the Findings block.
+
+        An empty ``text`` (a generator with nothing to say) adds nothing.
+        """
+        if text:
+            self.findings.append(Finding(text, self.id))
+        return self
 
     def text(self, markdown: str) -> Section:
         self.blocks.append(Text(markdown))

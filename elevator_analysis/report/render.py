@@ -202,6 +202,8 @@ def _inline_html(text: str) -> str:
     t = re.sub(r"`([^`]+)`", r"<code>\1</code>", t)
     t = re.sub(r"\*\*([^*]+)\*\*", r"<strong>\1</strong>", t)
     t = re.sub(r"(?<![*\w])\*([^*\s][^*]*)\*(?!\*)", r"<em>\1</em>", t)
+    # links within the page only: [text](#anchor)
+    t = re.sub(r"\[([^\]]+)\]\((#[A-Za-z0-9_-]+)\)", r'<a href="\2">\1</a>', t)
     return t
 
 
@@ -351,7 +353,8 @@ def write_outputs(out_dir: Path, title: str, sections: list[Section], meta: dict
                 atomic_write_text(out_dir / "tables" / f"{b.name}.csv", b.to_csv())
                 tables.append(f"tables/{b.name}.csv")
     writer.wait()
-    metrics = {"meta": meta}
+    metrics = {"meta": meta,
+               "findings": [f.to_dict() for s in sections for f in s.findings]}
     for s in sections:
         metrics[s.id] = {"title": s.title, "metrics": s.metrics, "settings": s.settings}
     atomic_write_text(out_dir / "metrics.json", json.dumps(to_jsonable(metrics), indent=2))

@@ -31,6 +31,7 @@ from elevator_analysis.plots.bounds import (
     plot_physical_times,
 )
 from elevator_analysis.report.document import Section
+from elevator_analysis.report.findings import fixed_time_finding, premise_finding
 from elevator_analysis.verification.bounds import design_disturbance, settling_bounds
 
 __all__ = ["build"]
@@ -276,6 +277,14 @@ def build(ctx) -> Section:
     }
     sec.metrics = metrics
     sec.settings = dict(ft.settings, lyapunov_starts=starts, quick=quick)
+    top = main.initial_errors >= main.initial_errors.max() / 100
+    span = ((float(main.initial_errors[top].min()), float(np.nanmin(ts[top])),
+             float(main.initial_errors[-1]), float(ts[-1]))
+            if np.isfinite(ts[-1]) and np.isfinite(ts[top]).all() else None)
+    sec.finding(fixed_time_finding(
+        ge["fosmc-obs"]["reaching"], worst_tr, b0.reaching_time, ge["fosmc-obs"]["settling"],
+        span, ge["integer-order"]["settling"] if "integer-order" in ge else None))
+    sec.finding(premise_finding(resid["peak"], resid["k4"]))
     ctx.cache["bounds"] = {"fixed_time": ft, "metrics": metrics, "residual": resid}
     return sec
 

@@ -33,6 +33,7 @@ from elevator_analysis.plots.model import (
     plot_rope_resonance_map,
 )
 from elevator_analysis.report.document import Section
+from elevator_analysis.report.findings import model_finding
 
 __all__ = ["build"]
 
@@ -205,6 +206,8 @@ def build(ctx) -> Section:
     }
     sec.metrics = {k: (float(v) if isinstance(v, float | np.floating) else v)
                    for k, v in metrics.items()}
+    sec.finding(model_finding(car0.frequency_hz, rp.antiresonance_hz, rp.resonance_hz,
+                              bw.antiresonance_hz, bw.max_bandwidth_hz))
     ctx.cache["model"] = dict(sec.metrics, modes=coupled, resonance=rp, bandwidth=bw,
                               rope_map=rmap)
     return sec

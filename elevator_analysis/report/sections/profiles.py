@@ -27,6 +27,7 @@ from elevator_analysis.profiles.flexible import car_response, optimal_flexible_p
 from elevator_analysis.profiles.optimal import min_jerk_profile, optimal_profile, pareto_front
 from elevator_analysis.profiles.reference import min_time, paper_profile, ride_quality
 from elevator_analysis.report.document import Section
+from elevator_analysis.report.findings import profile_finding
 
 __all__ = ["build"]
 
@@ -252,6 +253,14 @@ def build(ctx) -> Section:
                "(the jerk limit sets the time), so the curve is flat.")
     metrics["section_seconds_optimisation"] = time.perf_counter() - t0
     sec.metrics = metrics
+    # the same three drives, trip times and car accelerations as the table above
+    sec.finding(profile_finding(paper["comfort"].duration, [
+        ("paper's comfort profile", paper["comfort"].duration,
+         r_paper["max_car_acceleration"]),
+        (f"rigid minimum-time profile (a ≤ {COMFORT_LIMIT:g} m/s²)", rigid.duration,
+         r_rigid["max_car_acceleration"]),
+        ("rope-aware minimum-time profile", flex.duration, r_flex["max_car_acceleration"])],
+        COMFORT_LIMIT))
     ctx.cache["profiles"] = {"paper": paper, "optimal_comfort": comfort_c,
                              "flexible": flex, **{k: v for k, v in metrics.items()
                                                   if not isinstance(v, list)}}

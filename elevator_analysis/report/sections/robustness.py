@@ -1,12 +1,17 @@
-"""Report section "robustness": Monte Carlo distributions, failure rates, fair tuning.
+"""Report section "robustness": Monte Carlo distributions and failure rates, with the
+designed gains and at the fair comparison's front points.
 
-Full report: :data:`FULL`: 200 runs per controller of the 10 s comfort ride at h = 1 ms; the
-tuning of the three controllers computed here with a deliberately small budget (20 candidate
-gain sets each, training and held-out cases at h = 2 ms); then 100 Monte Carlo runs with the
-tuned gains on the same draws. About 12-20 s on 2 cores. Quick report: :data:`QUICK`: 20 runs
-at h = 2 ms, no tuning, about 2 s. A ``ctx.config["robustness"]`` mapping overrides these keys
-(the ``[robustness]`` table of the TOML configuration). The settings used
-are shown in the section.
+Full report: :data:`FULL`: 200 runs per controller of the 10 s comfort ride at h = 1 ms with
+the designed gains; then the first 100 of the same draws with each controller at its best
+point of the shipped Pareto fronts (:func:`~elevator_analysis.robustness.pareto.
+shipped_fronts`) within the smallest torque-variation budget at which every controller has a
+point, the first budget of the fair comparison's equal-effort table. No tuning is run here
+(the fronts ship with the package; issue 12 found the old 20-evaluation tuning unfair).
+Quick report: :data:`QUICK`: 20 runs, and the same 20 draws at the front points, at h = 2 ms.
+A ``ctx.config["robustness"]`` mapping overrides these keys (the ``[robustness]`` table of the
+TOML configuration; ``tuned_runs`` is the number of draws run at the front points, 0 for
+none; ``tuning_budget`` is accepted and no longer used). The settings used are shown in the
+section.
 """
 
 from __future__ import annotations
@@ -14,16 +19,14 @@ from __future__ import annotations
 import os
 import time
 
-import numpy as np
-
 from elevator_analysis.report.document import Section
 
 __all__ = ["build", "FULL", "QUICK"]
 
 FULL = {"runs": 200, "seed": 2024, "h": 1e-3, "duration": 10.0, "chunk_size": 100,
-        "tuning_budget": 20, "tuning_duration": 10.0, "tuning_h": 2e-3, "tuned_runs": 100}
+        "tuned_runs": 100}
 QUICK = {"runs": 20, "seed": 2024, "h": 2e-3, "duration": 10.0, "chunk_size": 10,
-         "tuning_budget": 0, "tuning_duration": 10.0, "tuning_h": 2e-3, "tuned_runs": 0}
+         "tuned_runs": 20}
 
 _TABLE_METRICS = [("rmse", "RMSE [m/s]"), ("mae", "MAE [m/s]"), ("car_rmse", "car RMSE [m/s]"),
                   ("peak_torque", "peak torque [N·m]"),
@@ -39,13 +42,14 @@ def _settings(ctx) -> dict:
     return base
 
 
-def _monte_carlo(ctx, st: dict, runs: int, gains=None):
+def _monte_carlo(ctx, st: dict, runs: int, gains=None, controllers=None):
     from elevator_analysis.robustness.distributions import Uncertainty
-    from elevator_analysis.robustness.sweep import SweepSpec, run_sweep
+    from elevator_analysis.robustness.sweep import CONTROLLERS, SweepSpec, run_sweep
 
     spec = SweepSpec(seed=st["seed"], h=st["h"], duration=st["duration"],
                      chunk_size=st["chunk_size"], params=ctx.params, gains=gains or {},
-                     uncertainty=Uncertainty.around(ctx.params))
+                     uncertainty=Uncertainty.around(ctx.params),
+                     controllers=tuple(controllers or CONTROLLERS))
     workers = max(1, min(2, os.cpu_count() or 1))
     return run_sweep(runs, spec, workers=workers)
 
@@ -69,17 +73,25 @@ def _summary_columns() -> list[str]:
 
 
 def build(ctx) -> Section:
-    """Build the robustness section (see the module docstring for its budget)."""
-    from elevator_analysis.plots.robustness import (
-        box_plots,
-        ecdf_plot,
-        sensitivity_plot,
-        tuning_plot,
-    )
+    """Build the robustness section (see the module docstring for its budget).
+
+    Parameters
+    ----------
+    ctx : ReportContext
+        Uses ``params``, ``quick``, ``config["robustness"]`` and ``cache`` (writes
+        ``cache["robustness_sweep"]``).
+
+    Returns
+    -------
+    Section
+    """
+    from elevator_analysis.plots.robustness import box_plots, ecdf_plot, sensitivity_plot
+    from elevator_analysis.report.findings import robustness_finding
     from elevator_analysis.robustness.distributions import Uncertainty
 
     st = _settings(ctx)
-    sec = Section("robustness", "Robustness: Monte Carlo and fair tuning", settings=dict(st))
+    sec = Section("robustness", "Robustness: Monte Carlo with the designed gains and at the "
+                                "fair comparison's front points", settings=dict(st))
     unc = Uncertainty.around(ctx.params)
     sec.text(
         "Each Monte Carlo run draws one elevator and one disturbance from the distributions "
@@ -90,15 +102,17 @@ def build(ctx) -> Section:
     sec.table("robustness_distributions", ["parameter", "distribution", "unit", "meaning"],
               [[r["name"], r["distribution"], r["unit"], r["meaning"]]
                for r in unc.describe()], caption="Uncertain parameters")
-    ctx.progress(f"robustness: Monte Carlo, {st['runs']} runs x 3 controllers")
     t0 = time.perf_counter()
     res = _monte_carlo(ctx, st, st["runs"])
+    ctx.progress(f"robustness: Monte Carlo, {st['runs']} runs x "
+                 f"{len(res.spec.controllers)} controllers")
     mc_seconds = time.perf_counter() - t0
     summary = res.summary()
     ctx.cache["robustness_sweep"] = res
     sec.table("robustness_summary", _summary_columns(), _summary_rows(summary),
-              caption=f"Monte Carlo summary, {st['runs']} runs per controller "
-                      f"(comfort profile, h = {st['h'] * 1e3:g} ms, {st['duration']:g} s)")
+              caption=f"Monte Carlo summary with the designed gains, {st['runs']} runs per "
+                      f"controller (comfort profile, h = {st['h'] * 1e3:g} ms, "
+                      f"{st['duration']:g} s)")
     sec.figure("robustness_boxplots", box_plots(res.rows),
                "Distributions over the Monte Carlo runs (whiskers 5th–95th percentile).")
     sec.figure("robustness_ecdf_rmse", ecdf_plot(res.rows, "rmse"),
@@ -114,93 +128,83 @@ def build(ctx) -> Section:
                                    "mae_median": v["mae"]["median"],
                                    "saturated_fraction_mean": v["saturated_fraction"]["mean"]}
                                for k, v in summary.items()}}
-    if st["tuning_budget"] > 0:
-        metrics["tuning"] = _tuning(ctx, sec, st, tuning_plot)
-        if st["tuned_runs"] > 0:
-            metrics["tuned_monte_carlo"] = _tuned_monte_carlo(ctx, sec, st, res)
+    front = {}
+    if st["tuned_runs"] > 0:
+        front = _front_points(ctx, sec, st, res)
+        if front:
+            metrics["front_points"] = front
     else:
-        sec.text("The quick report skips the tuning comparison (run the full report, or "
-                 "`elevator-analysis tune`).")
+        sec.text("The Monte Carlo at the fair comparison's front points is switched off "
+                 "(`tuned_runs = 0`); the comparison section has the fronts.")
+    fr = front.get("controllers", {})
+    sec.finding(robustness_finding(
+        st["runs"], {k: v["failure_rate"] for k, v in summary.items()},
+        front.get("runs", 0), {k: v["failure_rate"] for k, v in fr.items()},
+        {k: v["rmse_median"] for k, v in fr.items()}))
     sec.metrics = metrics
     return sec
 
 
-def _tuning(ctx, sec: Section, st: dict, tuning_plot) -> dict:
-    from elevator_analysis.robustness.tuning import POPULATION, tune
-
-    ctx.progress(f"robustness: tuning, budget {st['tuning_budget']} per controller")
-    results = {}
-    for name in ("fosmc-obs", "fosmc", "pismc"):
-        results[name] = tune(name, budget=st["tuning_budget"], seed=st["seed"],
-                             h=st["tuning_h"], duration=st["tuning_duration"],
-                             params=ctx.params)
-    ctx.cache["robustness_tuning"] = results
-    sec.text(
-        "### Fair tuning\n"
-        "All three controllers are tuned by one procedure: differential evolution over the "
-        "logarithms of their gains (each within a factor 10 of its default), the same seed, "
-        f"the same population ({POPULATION}) and the same budget of "
-        f"{st['tuning_budget']} candidate gain sets, minimising the mean rim-speed RMSE over "
-        "three training cases (160, 800, 1440 kg, comfort profile) with penalties on time at "
-        "the torque limit and on torque total variation above a budget. The tuned gains are "
-        "then checked on held-out cases (the paper's four cases: other payloads and the fast "
-        "profile). The report computes this with a deliberately **small** budget, at "
-        f"h = {st['tuning_h'] * 1e3:g} ms, to stay within its time budget; "
-        "`elevator-analysis tune --budget N` runs a larger one.")
-    rows = []
-    for name, r in results.items():
-        rows.append([name, r.evaluations, r.objective_before, r.objective,
-                     r.train_before["rmse"], r.train_after["rmse"],
-                     r.heldout_before["rmse"], r.heldout_after["rmse"],
-                     r.heldout_before["mae"], r.heldout_after["mae"],
-                     r.heldout_before["torque_variation"], r.heldout_after["torque_variation"],
-                     r.heldout_after["peak_torque"], r.heldout_after["diverged"]])
-    sec.table("robustness_tuning", [
-        "controller", "evaluations", "train objective before [m/s]",
-        "train objective after [m/s]", "train RMSE before [m/s]", "train RMSE after [m/s]",
-        "held-out RMSE before [m/s]", "held-out RMSE after [m/s]",
-        "held-out MAE before [m/s]", "held-out MAE after [m/s]",
-        "held-out torque TV before [N·m]", "held-out torque TV after [N·m]",
-        "held-out peak torque after [N·m]", "held-out diverged after"], rows,
-        caption="Before and after tuning (mean over the cases)")
-    tv = results[next(iter(results))].settings["torque_variation_budget"]
-    sec.text(
-        f"The objective is the RMSE **plus** the penalties: with a torque-variation budget of "
-        f"{tv:.3g} N·m per run, gains that chatter more than that pay for it. Where a "
-        "controller's RMSE rises after tuning, its default gains broke the budget, and the "
-        "tuner traded tracking for a smoother torque: that is the price of meeting the same "
-        "effort constraint as the others.")
-    gain_rows = []
-    for name, r in results.items():
-        for k in r.settings["tuned"]:
-            gain_rows.append([name, k, float(np.asarray(r.default_gains[k])),
-                              float(np.asarray(r.gains[k]))])
-    sec.table("robustness_tuned_gains", ["controller", "gain", "default", "tuned"], gain_rows,
-              caption="Tuned gains (the others keep their defaults)")
-    sec.figure("robustness_tuning", tuning_plot(results),
-               "Mean rim-speed RMSE with default and tuned gains, training and held-out cases.")
-    return {name: {"heldout_rmse_before": r.heldout_before["rmse"],
-                   "heldout_rmse_after": r.heldout_after["rmse"],
-                   "train_objective_before": r.objective_before,
-                   "train_objective_after": r.objective, "evaluations": r.evaluations,
-                   "seconds": round(r.seconds, 2)} for name, r in results.items()}
-
-
-def _tuned_monte_carlo(ctx, sec: Section, st: dict, default) -> dict:
+def _front_points(ctx, sec: Section, st: dict, default) -> dict:
+    """Monte Carlo with each controller at its best shipped front point within the smallest
+    common torque-variation budget, on the first draws of ``default``."""
+    from elevator_analysis.model.params import ElevatorParams
     from elevator_analysis.plots.robustness import before_after_ecdf
+    from elevator_analysis.robustness.pareto import (
+        effort_budgets,
+        equal_effort_table,
+        shipped_fronts,
+    )
 
-    results = ctx.cache["robustness_tuning"]
-    gains = {name: r.gains for name, r in results.items()}
+    fronts = shipped_fronts()
+    budgets = effort_budgets(fronts)
+    if not budgets:
+        sec.text("The shipped fronts have no budget at which every controller has a "
+                 "held-out point, so no Monte Carlo at the front points is run.")
+        return {}
+    budget = budgets[0]
+    rows = [r for r in equal_effort_table(fronts, [budget]) if r["point"] is not None
+            and r["controller"] in default.spec.controllers]
+    gains = {r["controller"]: dict(fronts["controllers"][r["controller"]]["front"]
+                                   [r["point"]]["gains"]) for r in rows}
+    names = [n for n in default.spec.controllers if n in gains]
     n = min(st["tuned_runs"], st["runs"])
-    ctx.progress(f"robustness: Monte Carlo with the tuned gains, {n} runs x 3 controllers")
-    tuned = _monte_carlo(ctx, st, n, gains)
+    ctx.progress(f"robustness: Monte Carlo at the front points, {n} runs x {len(names)} "
+                 "controllers")
+    t0 = time.perf_counter()
+    tuned = _monte_carlo(ctx, st, n, gains, names)
+    seconds = time.perf_counter() - t0
     summary = tuned.summary()
     first = [r for r in default.rows if r["run"] < n]
-    sec.table("robustness_tuned_summary", _summary_columns(), _summary_rows(summary),
-              caption=f"Monte Carlo with the tuned gains: the first {n} draws of the sweep "
+    sec.text(
+        "### At the fair comparison's front points\n"
+        "The fair comparison (comparison section) tunes every controller by one rule and "
+        "compares the Pareto fronts shipped with the package. Here each controller runs at "
+        "its best front point (lowest held-out rim-speed RMSE) within the smallest "
+        "torque-variation budget at which every controller has a point, "
+        f"{budget:.3g} N·m, the first budget of the equal-effort table, on the first {n} "
+        "draws of the sweep above. No tuning is run here."
+        + ("" if ctx.params == ElevatorParams() else
+           " *The fronts were computed for the nominal elevator, not the configured one.*")
+        + (f" *The fronts were tuned at h = {fronts.get('settings', {}).get('h', 1e-3):g} s;"
+           f" this sweep runs at h = {st['h']:g} s.*"
+           if st["h"] != fronts.get("settings", {}).get("h", st["h"]) else ""))
+    sec.table("robustness_front_points",
+              ["controller", "front point", "held-out RMSE [m/s]",
+               "held-out torque variation [N·m]", "gains"],
+              [[r["controller"], r["point"], r["held_out_rmse"],
+                r["held_out_torque_variation"],
+                ", ".join(f"{k} = {v:.4g}" for k, v in gains[r["controller"]].items())]
+               for r in rows if r["controller"] in names],
+              caption=f"The front points used: best held-out point within {budget:.3g} N·m")
+    sec.table("robustness_front_summary", _summary_columns(), _summary_rows(summary),
+              caption=f"Monte Carlo at the front points: the first {n} draws of the sweep "
                       "above")
     sec.figure("robustness_before_after", before_after_ecdf(first, tuned.rows),
-               f"RMSE and torque total variation over the same {n} draws with default "
-               "(dashed) and tuned (solid) gains.")
-    return {k: {"failure_rate": v["failure_rate"], "rmse_median": v["rmse"]["median"],
-                "rmse_p95": v["rmse"]["p95"]} for k, v in summary.items()}
+               f"RMSE and torque total variation over the same {n} draws with the designed "
+               "gains (dashed) and at the front points, tuned by NSGA-II (solid).")
+    return {"budget": budget, "runs": n, "seconds": round(seconds, 2),
+            "points": {r["controller"]: r["point"] for r in rows if r["controller"] in names},
+            "controllers": {k: {"failure_rate": v["failure_rate"],
+                                "rmse_median": v["rmse"]["median"],
+                                "rmse_p95": v["rmse"]["p95"]} for k, v in summary.items()}}

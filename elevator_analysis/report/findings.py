@@ -1,0 +1,352 @@
+"""The report's opening *Findings* block, and the sentence generators its bullets come from.
+
+Every bullet is contributed by a section: its builder calls
+:meth:`~elevator_analysis.report.document.Section.finding` with a sentence that one of the
+generators below (or the section's own code) makes from the section's computed results.
+:func:`findings_section` collects the bullets of the sections built in this run, in report
+order, links each to its section, and says which sections it summarises; a section not
+built contributes nothing. Nothing in the block is typed: the generators take numbers and
+return the sentence, and every number in a sentence is formatted exactly as the section
+shows it, so a reader finds it there (``tests/test_findings.py`` checks both).
+
+To add a section's findings (a new section, say), call ``sec.finding(text)`` in its
+``build(ctx)``; nothing here needs to change.
+
+Examples
+--------
+>>> from elevator_analysis.report.document import Section
+>>> sec = Section("model", "The model").finding(model_finding(4.53, 3.91, 5.2, 3.8, 1.27))
+>>> findings_section([sec]).id
+'summary'
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from elevator_analysis.report.document import Finding, Section
+
+__all__ = ["SUMMARY_ID", "findings_section", "model_finding", "fair_finding",
+           "paper_setup_finding", "fixed_time_finding", "premise_finding",
+           "profile_finding", "robustness_finding"]
+
+SUMMARY_ID = "summary"
+"""Anchor of the Findings block (``<section id="summary">``)."""
+
+FLAT_EXPONENT = 0.15
+"""A growth exponent below this "levels off" (the fixed-time experiment's own threshold,
+:data:`elevator_analysis.verification.fixed_time.FLAT_EXPONENT`, restated here so the
+generators stay pure functions of numbers; a test checks the two agree)."""
+
+TIE_PERCENT = 0.05
+"""Two held-out RMSEs closer than this [%] tie: below the 0.1 % the sentences print."""
+
+
+def _label(name: str) -> str:
+    from elevator_analysis.robustness.pareto import _label as label
+
+    return label(name)
+
+
+def _g(x: float, digits: int = 2) -> str:
+    """As the fixed-time claims format their numbers (``nan`` for a missing one)."""
+    return "nan" if not math.isfinite(x) else f"{x:.{digits}g}"
+
+
+# ------------------------------------------------------------------ generators
+def model_finding(car_mode_hz: float, antiresonance_hz: float, resonance_hz: float,
+                  worst_antiresonance_hz: float, max_bandwidth_hz: float) -> str:
+    """The headline model numbers [Hz], formatted as the model section shows them.
+
+    Examples
+    --------
+    >>> model_finding(4.531, 3.9, 5.2, 3.8, 1.27).split(";")[0]
+    "The empty car's car-side rope mode at the bottom landing is at **4.53 Hz**"
+    """
+    return (f"The empty car's car-side rope mode at the bottom landing is at "
+            f"**{car_mode_hz:.2f} Hz**; the rim-speed response to the torque has its rope "
+            f"anti-resonance at {antiresonance_hz:.2f} Hz and resonance at "
+            f"{resonance_hz:.2f} Hz. Over every payload and the whole travel the lowest "
+            f"anti-resonance is {worst_antiresonance_hz:.2f} Hz, so a speed loop closed on "
+            f"the sheave should stay below **{max_bandwidth_hz:.2f} Hz**.")
+
+
+def _winners(rows: Sequence[Mapping[str, Any]]) -> list[dict]:
+    """Per budget (in order): the best and the next best finite held-out RMSE."""
+    out = []
+    for b in dict.fromkeys(r["budget"] for r in rows):
+        ok = sorted((r for r in rows if r["budget"] == b and math.isfinite(r["held_out_rmse"])),
+                    key=lambda r: r["held_out_rmse"])
+        if not ok:
+            out.append({"budget": b, "first": None, "second": None, "gap": math.nan})
+            continue
+        second = ok[1] if len(ok) > 1 else None
+        gap = (100.0 * (second["held_out_rmse"] - ok[0]["held_out_rmse"])
+               / second["held_out_rmse"] if second else math.nan)
+        out.append({"budget": b, "first": ok[0], "second": second, "gap": gap})
+    return out
+
+
+def fair_finding(rows: Sequence[Mapping[str, Any]], hypervolume: Mapping[str, float],
+                 ours: str = "fosmc-obs") -> str:
+    """Who wins the fair comparison and by how much, and whether that depends on the budget.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        :func:`~elevator_analysis.robustness.pareto.equal_effort_table` (all budgets).
+    hypervolume : dict
+        ``{controller: hypervolume [decades²]}``
+        (:func:`~elevator_analysis.robustness.pareto.hypervolumes`).
+    ours : str
+        The paper's method, named when it does not win.
+
+    Examples
+    --------
+    >>> rows = [{"budget": b, "controller": n, "held_out_rmse": r}
+    ...         for b, n, r in [(1e5, "a", 1e-3), (1e5, "b", 2e-3),
+    ...                         (2e5, "a", 1e-3), (2e5, "b", 5e-4)]]
+    >>> "depends on the effort budget" in fair_finding(rows, {"a": 1.0, "b": 2.0})
+    True
+    """
+    win = [w for w in _winners(rows) if w["first"] is not None]
+    if not win:
+        return ""
+
+    def tie(w):
+        return w["second"] is not None and w["gap"] < TIE_PERCENT
+
+    def one(w, where):
+        f, s = w["first"], w["second"]
+        if s is None:
+            return (f"only {_label(f['controller'])} has a point {where} "
+                    f"({f['held_out_rmse']:.3g} m/s)")
+        if tie(w):
+            return (f"{_label(f['controller'])} and {_label(s['controller'])} tie {where} "
+                    f"({f['held_out_rmse']:.3g} m/s)")
+        return (f"{_label(f['controller'])} {where} ({f['held_out_rmse']:.3g} m/s, "
+                f"{w['gap']:.1f} % below {_label(s['controller'])})")
+
+    names = [w["first"]["controller"] for w in win]
+    same = len(set(names)) == 1 and not any(tie(w) for w in win)
+    budgets = [f"{w['budget']:.3g}" for w in win]
+    if same:
+        w = win[0]
+        text = (f"**At equal effort, {_label(names[0])} has the lowest held-out rim-speed "
+                f"RMSE within every torque-variation budget** ("
+                + ", ".join(budgets[:-1]) + (" and " if len(budgets) > 1 else "")
+                + f"{budgets[-1]} N·m): {w['first']['held_out_rmse']:.3g} m/s within the "
+                  f"smallest, "
+                + (f"{w['gap']:.1f} % below the next best, {_label(w['second']['controller'])}"
+                   if w["second"] is not None else "the only controller with a point there")
+                + ".")
+    else:
+        text = ("**At equal effort, the answer depends on the effort budget:** lowest "
+                "held-out rim-speed RMSE "
+                + "; ".join(one(w, f"within {w['budget']:.3g} N·m") for w in win) + ".")
+    if hypervolume:
+        order = sorted(hypervolume, key=lambda n: -hypervolume[n])
+        top = order[0]
+        text += (f" {_label(top)}'s front covers the most hypervolume "
+                 f"({hypervolume[top]:.2f} decades²"
+                 + (f"; next {_label(order[1])}, {hypervolume[order[1]]:.2f}"
+                    if len(order) > 1 else "") + ").")
+    won = [w for w in win if w["first"]["controller"] == ours]
+    if ours in {r["controller"] for r in rows} and ours not in names:
+        text += f" The paper's {_label(ours)} wins within none of the budgets."
+    elif won and not same:
+        text += (f" The paper's {_label(ours)} wins within "
+                 + ", ".join(f"{w['budget']:.3g}" for w in won) + " N·m.")
+    return text
+
+
+def paper_setup_finding(ranking_sentence: str, mae_reductions: Sequence[float],
+                        paper_mae_reductions: Sequence[float]) -> str:
+    """The paper's setup in one bullet: the computed ranking sentence
+    (:func:`~elevator_analysis.robustness.pareto.paper_setup_sentence`) and the range of
+    MAE reductions [%], ours beside the paper's, as the comparison section prints them.
+
+    Examples
+    --------
+    >>> paper_setup_finding("In the paper's setup, X wins.", [97.2, 97.4], [31.65, 89.99])
+    "In the paper's setup, X wins. Against the paper's two benchmarks (FOSMC and PISMC) its rim-speed MAE is 97.2–97.4 % lower; the paper reports 31.6–90.0 %."
+    """  # noqa: E501
+    if not mae_reductions:
+        return ranking_sentence
+    text = (f"{ranking_sentence} Against the paper's two benchmarks (FOSMC and PISMC) its "
+            f"rim-speed MAE is {min(mae_reductions):.1f}–{max(mae_reductions):.1f} % lower")
+    if paper_mae_reductions:
+        text += (f"; the paper reports {min(paper_mae_reductions):.1f}–"
+                 f"{max(paper_mae_reductions):.1f} %")
+    return text + "."
+
+
+def fixed_time_finding(reaching_exponent: float, max_reaching_time: float,
+                       reaching_bound: float, settling_exponent: float,
+                       settling_span: tuple[float, float, float, float] | None,
+                       integer_exponent: float | None = None) -> str:
+    """What the fixed-time experiment found on the ideal loop.
+
+    Parameters
+    ----------
+    reaching_exponent, settling_exponent : float
+        Growth exponents p of the reaching and the tracking-error settling time
+        (time ≈ c·e0^p over the top two decades; nan when undecided).
+    max_reaching_time, reaching_bound : float
+        The longest measured reaching time and T1 for d = 0 [s].
+    settling_span : tuple or None
+        ``(e_low [m/s], t_low [s], e_high [m/s], t_high [s])`` of the settling time over the
+        top two decades, as the bounds section prints it; None if a point did not settle.
+    integer_exponent : float, optional
+        p of the integer-order reduction's settling time.
+
+    Examples
+    --------
+    >>> fixed_time_finding(0.04, 0.056, 1.63, 0.3, (10, 1.4, 1000, 6.1), 0.03)[:46]
+    'On the ideal loop the **reaching time levels off'
+    """
+    def verdict(p, yes, no):
+        return "is undecided" if not math.isfinite(p) else (yes if p < FLAT_EXPONENT else no)
+
+    within = math.isfinite(max_reaching_time) and max_reaching_time <= reaching_bound
+    text = (f"On the ideal loop the **reaching time {verdict(reaching_exponent, 'levels off', 'keeps growing')}** "  # noqa: E501
+            f"(p = {_g(reaching_exponent)}, at most {_g(max_reaching_time)} s, "
+            + ("within" if within else "NOT within")
+            + f" T1 = {_g(reaching_bound, 3)} s for d = 0), but the **tracking error's "
+              f"settling time "
+            + verdict(settling_exponent, "levels off", "keeps growing") + "**"
+            + (f" as e(0)^{_g(settling_exponent)}" if math.isfinite(settling_exponent) else ""))
+    if settling_span is not None:
+        e_lo, t_lo, e_hi, t_hi = settling_span
+        text += f" (from {_g(t_lo)} s at {e_lo:g} m/s to {_g(t_hi)} s at {e_hi:g} m/s)"
+    if math.isfinite(settling_exponent) and settling_exponent >= FLAT_EXPONENT:
+        text += ": practical, band-limited convergence, not fixed-time convergence"
+    if math.isfinite(settling_exponent) and settling_exponent < FLAT_EXPONENT:
+        text = text.replace(", but the **", ", and the **")
+    if integer_exponent is not None:
+        text += (". The integer-order reduction's settling time "
+                 + verdict(integer_exponent, "levels off", "keeps growing")
+                 + f" (p = {_g(integer_exponent)})")
+    return text + "."
+
+
+def premise_finding(peak: float, k4: float) -> str:
+    """Whether the premise k4 > d_max holds in the physical loop (peak |D̂ − D| [m/s²]
+    against the switching gain k4 [m/s²]).
+
+    Examples
+    --------
+    >>> premise_finding(1.01, 0.87).endswith("does not hold there.")
+    True
+    """
+    holds = peak < k4
+    return (f"In the physical loop the observer's residual |D̂ − D| peaks at "
+            f"{_g(peak, 3)} m/s², " + ("below" if holds else "above")
+            + f" k4 = {_g(k4)} m/s²: the premise k4 > d_max of the fixed-time reaching bound "
+            + ("holds" if holds else "**does not hold**") + " there.")
+
+
+def profile_finding(paper_time: float, candidates: Sequence[tuple[str, float, float]],
+                    limit: float) -> str:
+    """The best drive profile for the paper's comfort travel.
+
+    Parameters
+    ----------
+    paper_time : float
+        The paper's comfort profile's trip time [s].
+    candidates : sequence of (label, trip time [s], max car acceleration [m/s²])
+        The drives compared on the elastic car (the profiles section's table), the paper's
+        included.
+    limit : float
+        Comfort limit on the car's acceleration [m/s²].
+
+    Examples
+    --------
+    >>> profile_finding(8.566, [("paper", 8.566, 1.2), ("fast", 7.9, 1.7),
+    ...                         ("rope-aware", 8.0, 1.49)], 1.5)[:60]
+    'The best drive for the comfort travel is **rope-aware**: 8 s'
+    """
+    ok = [c for c in candidates if c[2] <= limit]
+    if not ok:
+        return (f"None of the drives compared keeps the car's acceleration within "
+                f"{limit:g} m/s².")
+    best = min(ok, key=lambda c: c[1])
+    text = (f"The best drive for the comfort travel is **the {best[0]}**: {best[1]:.5g} s, the "
+            f"fastest that keeps the acceleration felt in the car within {limit:g} m/s² "
+            f"({best[2]:.5g} m/s²)")
+    if best[1] < paper_time:
+        text += f", against the paper's {paper_time:.5g} s"
+    elif best[1] > paper_time:
+        text += f", slower than the paper's {paper_time:.5g} s"
+    faster = [c for c in candidates if c[1] < best[1] and c[2] > limit]
+    if faster:
+        f = min(faster, key=lambda c: c[1])
+        text += (f". The {f[0]} is faster ({f[1]:.5g} s) but shakes the car to "
+                 f"{f[2]:.5g} m/s², above the limit")
+    return text + "."
+
+
+def robustness_finding(runs: int, failure: Mapping[str, float],
+                       front_runs: int = 0, front_failure: Mapping[str, float] | None = None,
+                       front_median_rmse: Mapping[str, float] | None = None) -> str:
+    """The Monte Carlo failure rates (fractions of diverged runs, as the tables print them),
+    with the designed gains and at the fair comparison's front points.
+
+    Examples
+    --------
+    >>> robustness_finding(200, {"a": 0.0, "b": 0.0})
+    'Over 200 Monte Carlo elevators per controller, with the designed gains the failure rate (the share of diverged runs) is 0 for every controller.'
+    """  # noqa: E501
+    def rates(fr):
+        vals = set(fr.values())
+        if len(vals) == 1:
+            return f"{next(iter(vals)):.4g} for every controller"
+        return ", ".join(f"{fr[n]:.4g} for {_label(n)}" for n in fr)
+
+    if not failure:
+        return ""
+    text = (f"Over {runs} Monte Carlo elevators per controller, with the designed gains the "
+            f"failure rate (the share of diverged runs) is {rates(failure)}")
+    if front_runs and front_failure:
+        text += (f"; at the fair comparison's front points (the first {front_runs} draws) "
+                 f"it is {rates(front_failure)}")
+        med = {n: v for n, v in (front_median_rmse or {}).items() if math.isfinite(v)}
+        if med:
+            best = min(med, key=med.get)
+            text += (f", and {_label(best)} has the lowest median rim-speed RMSE there "
+                     f"({med[best]:.4g} m/s)")
+    return text + "."
+
+
+# ------------------------------------------------------------------ the block
+def findings_section(sections: Sequence[Section]) -> Section:
+    """The Findings block: the ``findings`` of ``sections``, in order, each linked to its
+    section.
+
+    Parameters
+    ----------
+    sections : sequence of Section
+        The sections built in this run.
+
+    Returns
+    -------
+    Section
+        Id :data:`SUMMARY_ID`; its ``metrics`` hold ``findings`` (text and section of each
+        bullet) and ``sections`` (the ids summarised).
+    """
+    titles = {s.id: s.title for s in sections}
+    items: list[Finding] = [f for s in sections for f in s.findings]
+    summarised = [s.id for s in sections if s.findings]
+    sec = Section(SUMMARY_ID, "Findings")
+    if summarised:
+        sec.text("The main results of this run, each generated from the section it links "
+                 "to. This block summarises: "
+                 + ", ".join(f"[{titles[s]}](#{s})" for s in summarised) + ".")
+        sec.text("\n".join(f"- {f.text} ([{titles.get(f.section, f.section)}]"
+                           f"(#{f.section}))" for f in items))
+    else:
+        sec.text("None of the sections built in this run contributes a finding.")
+    sec.metrics = {"findings": [f.to_dict() for f in items], "sections": summarised}
+    return sec
