@@ -118,7 +118,7 @@ def test_report_cli_with_config_builds_selected_section(capsys, tmp_path):
     assert code == 0
     metrics = json.loads((tmp_path / "r" / "metrics.json").read_text())
     assert metrics["meta"]["params"]["car_mass"] == 1100.0
-    assert set(metrics) == {"meta", "model", "reproducibility"}
+    assert set(metrics) == {"meta", "findings", "summary", "model", "reproducibility"}
 
 
 def test_comparison_section_runs_configured_cases_and_the_boundary_layer_variant():

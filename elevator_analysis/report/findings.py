@@ -162,25 +162,55 @@ def fair_finding(rows: Sequence[Mapping[str, Any]], hypervolume: Mapping[str, fl
     return text
 
 
-def paper_setup_finding(ranking_sentence: str, mae_reductions: Sequence[float],
-                        paper_mae_reductions: Sequence[float]) -> str:
-    """The paper's setup in one bullet: the computed ranking sentence
-    (:func:`~elevator_analysis.robustness.pareto.paper_setup_sentence`) and the range of
-    MAE reductions [%], ours beside the paper's, as the comparison section prints them.
+def paper_setup_finding(rows: Sequence[Mapping[str, Any]], mae_reductions: Sequence[float],
+                        paper_mae_reductions: Sequence[float], ours: str = "fosmc-obs",
+                        paper_controllers: Sequence[str] = ("fosmc-obs", "fosmc", "pismc")
+                        ) -> str:
+    """The paper's setup in one bullet: the ranking among the paper's three controllers
+    (:func:`~elevator_analysis.robustness.pareto.paper_setup_sentence`), which of the
+    toolkit's other controllers beat ``ours`` on rim-speed RMSE, and the range of MAE
+    reductions [%], ours beside the paper's, as the comparison section prints them.
+
+    Parameters
+    ----------
+    rows : sequence of dict
+        :func:`~elevator_analysis.simulation.simulator.comparison_rows` (``case``,
+        ``controller``, ``mae``, ``rmse``, ``car_rmse``).
+    mae_reductions, paper_mae_reductions : sequence of float
+        Our and the paper's MAE reductions against FOSMC and PISMC [%].
 
     Examples
     --------
-    >>> paper_setup_finding("In the paper's setup, X wins.", [97.2, 97.4], [31.65, 89.99])
-    "In the paper's setup, X wins. Against the paper's two benchmarks (FOSMC and PISMC) its rim-speed MAE is 97.2–97.4 % lower; the paper reports 31.6–90.0 %."
-    """  # noqa: E501
-    if not mae_reductions:
-        return ranking_sentence
-    text = (f"{ranking_sentence} Against the paper's two benchmarks (FOSMC and PISMC) its "
-            f"rim-speed MAE is {min(mae_reductions):.1f}–{max(mae_reductions):.1f} % lower")
-    if paper_mae_reductions:
-        text += (f"; the paper reports {min(paper_mae_reductions):.1f}–"
-                 f"{max(paper_mae_reductions):.1f} %")
-    return text + "."
+    >>> rows = [{"case": 1, "controller": n, "mae": m, "rmse": m, "car_rmse": m}
+    ...         for n, m in [("fosmc-obs", 1.0), ("fosmc", 2.0), ("pismc", 3.0), ("pi", 0.5)]]
+    >>> paper_setup_finding(rows, [50.0, 66.7], [31.65, 89.99]).split(". ")[1]
+    'PI has a lower rim-speed RMSE in every case'
+    """
+    from elevator_analysis.robustness.pareto import paper_setup_sentence
+
+    three = [r for r in rows if r["controller"] in paper_controllers]
+    text = paper_setup_sentence(three, "In the paper's setup (sign switching, designed "
+                                       "gains, the paper's three controllers)", ours)
+    by = {(r["case"], r["controller"]): r for r in rows}
+    cases = list(dict.fromkeys(r["case"] for r in rows))
+    extra = [n for n in dict.fromkeys(r["controller"] for r in rows)
+             if n not in paper_controllers]
+    for o in extra:
+        lower = [c for c in cases if (c, o) in by and (c, ours) in by
+                 and by[(c, o)]["rmse"] < by[(c, ours)]["rmse"]]
+        if lower:
+            where = ("in every case" if len(lower) == len(cases) else
+                     f"in case{'s' if len(lower) > 1 else ''} "
+                     + ", ".join(str(c) for c in lower))
+            text += f" {_label(o)} has a lower rim-speed RMSE {where}."
+    if mae_reductions:
+        text += (f" Against the paper's two benchmarks (FOSMC and PISMC) its rim-speed MAE "
+                 f"is {min(mae_reductions):.1f}–{max(mae_reductions):.1f} % lower")
+        if paper_mae_reductions:
+            text += (f"; the paper reports {min(paper_mae_reductions):.1f}–"
+                     f"{max(paper_mae_reductions):.1f} %")
+        text += "."
+    return text
 
 
 def fixed_time_finding(reaching_exponent: float, max_reaching_time: float,
@@ -204,8 +234,8 @@ def fixed_time_finding(reaching_exponent: float, max_reaching_time: float,
 
     Examples
     --------
-    >>> fixed_time_finding(0.04, 0.056, 1.63, 0.3, (10, 1.4, 1000, 6.1), 0.03)[:46]
-    'On the ideal loop the **reaching time levels off'
+    >>> fixed_time_finding(0.04, 0.056, 1.63, 0.3, (10, 1.4, 1000, 6.1), 0.03).split(" (")[0]
+    'On the ideal loop the **reaching time levels off**'
     """
     def verdict(p, yes, no):
         return "is undecided" if not math.isfinite(p) else (yes if p < FLAT_EXPONENT else no)
@@ -238,7 +268,7 @@ def premise_finding(peak: float, k4: float) -> str:
 
     Examples
     --------
-    >>> premise_finding(1.01, 0.87).endswith("does not hold there.")
+    >>> "above k4 = 0.87 m/s²" in premise_finding(1.01, 0.87)
     True
     """
     holds = peak < k4
@@ -265,8 +295,8 @@ def profile_finding(paper_time: float, candidates: Sequence[tuple[str, float, fl
     Examples
     --------
     >>> profile_finding(8.566, [("paper", 8.566, 1.2), ("fast", 7.9, 1.7),
-    ...                         ("rope-aware", 8.0, 1.49)], 1.5)[:60]
-    'The best drive for the comfort travel is **rope-aware**: 8 s'
+    ...                         ("rope-aware", 8.0, 1.49)], 1.5).split(":")[0]
+    'The best drive for the comfort travel is **the rope-aware**'
     """
     ok = [c for c in candidates if c[2] <= limit]
     if not ok:
@@ -280,11 +310,11 @@ def profile_finding(paper_time: float, candidates: Sequence[tuple[str, float, fl
         text += f", against the paper's {paper_time:.5g} s"
     elif best[1] > paper_time:
         text += f", slower than the paper's {paper_time:.5g} s"
-    faster = [c for c in candidates if c[1] < best[1] and c[2] > limit]
+    faster = sorted((c for c in candidates if c[1] < best[1] and c[2] > limit),
+                    key=lambda c: c[1])
     if faster:
-        f = min(faster, key=lambda c: c[1])
-        text += (f". The {f[0]} is faster ({f[1]:.5g} s) but shakes the car to "
-                 f"{f[2]:.5g} m/s², above the limit")
+        text += (". Faster, but above the limit in the car: "
+                 + "; ".join(f"the {c[0]} ({c[1]:.5g} s, {c[2]:.5g} m/s²)" for c in faster))
     return text + "."
 
 
@@ -337,6 +367,7 @@ def findings_section(sections: Sequence[Section]) -> Section:
         bullet) and ``sections`` (the ids summarised).
     """
     titles = {s.id: s.title for s in sections}
+    short = {k: v.split(":")[0] for k, v in titles.items()}     # the link text
     items: list[Finding] = [f for s in sections for f in s.findings]
     summarised = [s.id for s in sections if s.findings]
     sec = Section(SUMMARY_ID, "Findings")
@@ -344,7 +375,7 @@ def findings_section(sections: Sequence[Section]) -> Section:
         sec.text("The main results of this run, each generated from the section it links "
                  "to. This block summarises: "
                  + ", ".join(f"[{titles[s]}](#{s})" for s in summarised) + ".")
-        sec.text("\n".join(f"- {f.text} ([{titles.get(f.section, f.section)}]"
+        sec.text("\n".join(f"- {f.text} ([{short.get(f.section, f.section)}]"
                            f"(#{f.section}))" for f in items))
     else:
         sec.text("None of the sections built in this run contributes a finding.")

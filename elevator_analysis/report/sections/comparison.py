@@ -335,12 +335,10 @@ def build(ctx) -> Section:
                   "control-laws documentation).")
 
     from elevator_analysis.report.findings import fair_finding, paper_setup_finding
-    from elevator_analysis.robustness.pareto import paper_setup_sentence
 
     sec.finding(fair_finding(fair["equal_effort"], fair["hypervolume"]))
     sec.finding(paper_setup_finding(
-        paper_setup_sentence(rows, "In the paper's setup (sign switching, designed gains)"),
-        [r["ours"] for r in red if r["metric"] == "mae"],
+        rows, [r["ours"] for r in red if r["metric"] == "mae"],
         [r["paper"] for r in red if r["metric"] == "mae" and r["paper"] is not None]))
     obs = {c: results[(c, "fosmc-obs")] for c in cases}
     sec.metrics = {

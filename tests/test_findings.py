@@ -1,0 +1,216 @@
+"""The report's Findings block (issue 17 item 4): it opens the report, has five to eight
+bullets, every number in a bullet is in the section the bullet links to, the sentence
+generators say the opposite when their inputs say the opposite, and a build of some sections
+summarises only those."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from elevator_analysis.report import findings as fd
+from elevator_analysis.report.document import Section, Table
+from elevator_analysis.report.findings import findings_section
+
+# a number as the report prints it: 4.53, -0.13, 3.13e+05, 0.0005518 (not the 4 of k4 or
+# the 1 of T1, which follow a letter)
+NUMBER = re.compile(r"(?<![\w.])[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+LINK = re.compile(r"\[[^\]]*\]\(#[^)]*\)")
+
+
+def _numbers(text: str) -> list[str]:
+    return [n.lstrip("+") for n in NUMBER.findall(LINK.sub("", text).replace("**", ""))]
+
+
+def _md_sections(md: str) -> dict[str, str]:
+    """Section id -> its Markdown (text and tables) in report.md."""
+    parts = re.split(r'<a id="([^"]+)"></a>', md)
+    return {parts[i]: parts[i + 1] for i in range(1, len(parts) - 1, 2)}
+
+
+def _appears(number: str, text: str) -> bool:
+    return re.search(r"(?<![\d.])" + re.escape(number) + r"(?![\d])", text) is not None
+
+
+def test_findings_block_opens_the_html_and_the_markdown(quick_report):
+    out, _ = quick_report
+    html = (out / "index.html").read_text()
+    md = (out / "report.md").read_text()
+    assert re.findall(r'<section id="([^"]+)"', html)[0] == "summary"
+    assert re.findall(r'<a id="([^"]+)"></a>', md)[0] == "summary"
+    assert list(_md_sections(md))[:2] == ["summary", "model"]
+    block = html.split('<section id="summary">')[1].split("</section>")[0]
+    bullets = re.findall(r"<li>(.*?)</li>", block, re.S)
+    assert 5 <= len(bullets) <= 8
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert len(metrics["findings"]) == len(bullets)
+    assert metrics["summary"]["metrics"]["findings"] == metrics["findings"]
+    for bullet, f in zip(bullets, metrics["findings"], strict=True):
+        # each bullet links to the section it comes from, which is on the page
+        assert f'<a href="#{f["section"]}">' in bullet
+        assert f'<section id="{f["section"]}">' in html
+
+
+def test_every_number_of_a_finding_is_in_the_section_it_links_to(quick_report):
+    out, _ = quick_report
+    md = (out / "report.md").read_text()
+    sections = _md_sections(md)
+    metrics = json.loads((out / "metrics.json").read_text())
+    summary = sections["summary"]
+    assert {f["section"] for f in metrics["findings"]} == {"model", "profiles", "comparison",
+                                                           "bounds", "robustness"}
+    checked = 0
+    for f in metrics["findings"]:
+        assert f["text"] in summary                     # the bullet on the page is this one
+        numbers = _numbers(f["text"])
+        assert numbers, f"a finding without a computed number: {f['text']}"
+        body = sections[f["section"]]
+        missing = [n for n in numbers if not _appears(n, body)]
+        assert not missing, f"{missing} of {f['text']!r} not in section {f['section']}"
+        checked += len(numbers)
+    assert checked >= 20
+
+
+def test_a_section_build_summarises_only_its_sections(tmp_path):
+    from elevator_analysis.report import build_report
+
+    build_report(tmp_path / "r", quick=True, sections=["model"])
+    metrics = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert metrics["summary"]["metrics"]["sections"] == ["model"]
+    assert [f["section"] for f in metrics["findings"]] == ["model"]
+    md = (tmp_path / "r" / "report.md").read_text()
+    summary = _md_sections(md)["summary"]
+    assert "summarises: [The elevator model" in summary
+    assert "(#comparison)" not in summary and "(#robustness)" not in summary
+
+
+def test_findings_section_collects_in_order_and_says_when_there_are_none():
+    a = Section("a", "Alpha: first").finding("One 1.0.")
+    b = Section("b", "Beta")                         # contributes nothing
+    c = Section("c", "Gamma").finding("Three 3.0.").finding("")   # an empty one is dropped
+    sec = findings_section([a, b, c])
+    assert sec.id == fd.SUMMARY_ID
+    assert sec.metrics["sections"] == ["a", "c"]
+    assert [f["text"] for f in sec.metrics["findings"]] == ["One 1.0.", "Three 3.0."]
+    bullets = sec.blocks[-1].markdown.splitlines()
+    assert bullets == ["- One 1.0. ([Alpha](#a))", "- Three 3.0. ([Gamma](#c))"]
+    empty = findings_section([b])
+    assert empty.metrics == {"findings": [], "sections": []}
+    assert "None of the sections" in empty.blocks[0].markdown
+
+
+def test_links_render_as_page_anchors():
+    from elevator_analysis.report.render import _inline_html
+
+    assert _inline_html("see [the model](#model)") == 'see <a href="#model">the model</a>'
+    # only in-page anchors become links
+    assert "<a" not in _inline_html("[x](http://example.com)")
+
+
+# ------------------------------------------------------------ the generators flip
+def _rows(table):
+    return [{"budget": b, "controller": n, "held_out_rmse": r} for b, n, r in table]
+
+
+def test_fair_finding_names_the_winner_and_flips_with_the_budget():
+    same = _rows([(1e5, "pi", 1e-3), (1e5, "fosmc-obs", 2e-3),
+                  (2e5, "pi", 1e-3), (2e5, "fosmc-obs", 1.5e-3)])
+    text = fd.fair_finding(same, {"pi": 2.0, "fosmc-obs": 1.0})
+    assert "PI has the lowest held-out rim-speed RMSE within every" in text
+    assert "50.0 % below the next best, FOSMC + observer" in text
+    assert "PI's front covers the most hypervolume (2.00" in text
+    assert "FOSMC + observer wins within none" in text
+    flipped = _rows([(1e5, "pi", 1e-3), (1e5, "fosmc-obs", 2e-3),
+                     (2e5, "pi", 1e-3), (2e5, "fosmc-obs", 5e-4)])
+    text = fd.fair_finding(flipped, {"pi": 1.0, "fosmc-obs": 2.0})
+    assert "depends on the effort budget" in text
+    assert "PI within 1e+05 N·m" in text and "FOSMC + observer within 2e+05 N·m" in text
+    assert "FOSMC + observer's front covers the most" in text
+    assert "wins within 2e+05 N·m" in text
+    tie = _rows([(1e5, "pi", 1e-3), (1e5, "fosmc", 1e-3)])
+    assert "tie" in fd.fair_finding(tie, {})
+    assert fd.fair_finding(_rows([(1e5, "pi", float("nan"))]), {}) == ""
+
+
+def test_paper_setup_finding_flips_with_the_ranking():
+    def rows(ours):
+        return [{"case": c, "controller": n, "mae": m, "rmse": m, "car_rmse": m}
+                for c in (1, 2) for n, m in [("fosmc-obs", ours), ("fosmc", 2.0),
+                                             ("pismc", 3.0), ("pi", 1.5)]]
+    best = fd.paper_setup_finding(rows(1.0), [50.0], [31.65])
+    assert "has the smallest rim-speed MAE and RMSE in every case" in best
+    assert "PI has a lower" not in best
+    worst = fd.paper_setup_finding(rows(4.0), [50.0], [31.65])
+    assert "in no case" in worst and "PI has a lower rim-speed RMSE in every case" in worst
+
+
+def test_fixed_time_finding_flips_with_the_exponents():
+    grow = fd.fixed_time_finding(0.04, 0.056, 1.63, 0.3, (10.0, 1.4, 1000.0, 6.1), 0.03)
+    assert "**reaching time levels off**" in grow and "within T1 = 1.63 s" in grow
+    assert "settling time keeps growing** as e(0)^0.3" in grow
+    assert "not fixed-time convergence" in grow
+    assert "integer-order reduction's settling time levels off (p = 0.03)" in grow
+    flat = fd.fixed_time_finding(0.3, 2.0, 1.63, 0.05, None, 0.4)
+    assert "**reaching time keeps growing**" in flat and "NOT within" in flat
+    assert "settling time levels off**" in flat and "not fixed-time" not in flat
+    assert "integer-order reduction's settling time keeps growing" in flat
+    undecided = fd.fixed_time_finding(float("nan"), float("nan"), 1.63, float("nan"), None)
+    assert undecided.count("is undecided") == 2
+
+
+def test_flat_exponent_is_the_experiments_own():
+    from elevator_analysis.verification.fixed_time import FLAT_EXPONENT
+
+    assert fd.FLAT_EXPONENT == FLAT_EXPONENT
+
+
+def test_premise_finding_flips_with_the_residual():
+    assert "above k4 = 0.87 m/s²" in fd.premise_finding(1.01, 0.87)
+    assert "**does not hold**" in fd.premise_finding(1.01, 0.87)
+    holds = fd.premise_finding(0.5, 0.87)
+    assert "below k4" in holds and "bound holds there" in holds
+
+
+def test_profile_finding_picks_the_fastest_comfortable_drive():
+    cands = [("paper's", 8.566, 1.26), ("rigid", 8.45, 1.55), ("rope-aware", 8.46, 1.49)]
+    text = fd.profile_finding(8.566, cands, 1.5)
+    assert text.startswith("The best drive for the comfort travel is **the rope-aware**: "
+                           "8.46 s")
+    assert "against the paper's 8.566 s" in text and "the rigid (8.45 s, 1.55 m/s²)" in text
+    over = [("paper's", 8.566, 1.26), ("rigid", 8.45, 1.55), ("rope-aware", 8.46, 1.51)]
+    text = fd.profile_finding(8.566, over, 1.5)
+    assert "is **the paper's**" in text and "the rope-aware (8.46 s, 1.51 m/s²)" in text
+    assert "None of the drives" in fd.profile_finding(8.566, over, 1.0)
+
+
+def test_robustness_finding_reports_each_rate_and_the_best_median():
+    same = fd.robustness_finding(200, {"pi": 0.0, "fosmc": 0.0})
+    assert "is 0 for every controller" in same
+    differ = fd.robustness_finding(200, {"pi": 0.0, "fosmc": 0.015}, 100,
+                                   {"pi": 0.01, "fosmc": 0.0}, {"pi": 2e-3, "fosmc": 1e-3})
+    assert "0 for PI, 0.015 for FOSMC" in differ and "0.01 for PI, 0 for FOSMC" in differ
+    assert "FOSMC has the lowest median rim-speed RMSE there (0.001 m/s)" in differ
+    flipped = fd.robustness_finding(200, {"pi": 0.0}, 100, {"pi": 0.0, "fosmc": 0.0},
+                                    {"pi": 1e-4, "fosmc": 1e-3})
+    assert "PI has the lowest median" in flipped
+
+
+def test_model_finding_prints_the_numbers_as_the_model_section_does():
+    text = fd.model_finding(4.5312, 3.8511, 4.5299, 2.3888, 0.7963)
+    assert _numbers(text) == ["4.53", "3.85", "4.53", "2.39", "0.80"]
+
+
+@pytest.mark.parametrize("sid", ["model"])
+def test_a_built_section_carries_its_findings(sid):
+    from elevator_analysis.report import ReportContext
+    from elevator_analysis.report.sections import available_sections
+
+    sec = available_sections()[sid](ReportContext(quick=True))
+    assert sec.findings and all(f.section == sid for f in sec.findings)
+    text = "\n".join(b.markdown for b in sec.blocks if hasattr(b, "markdown"))
+    text += "\n".join(t.format_cell(v) for b in sec.blocks if isinstance(b, Table)
+                      for t in [b] for row in b.rows for v in row)
+    for f in sec.findings:
+        assert all(_appears(n, text) for n in _numbers(f.text))
