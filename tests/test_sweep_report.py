@@ -1,4 +1,6 @@
-"""The quick robustness report section: figure and table names, metrics, no tuning."""
+"""The quick robustness report section: figure and table names, metrics, no tuning; its
+second Monte Carlo runs each controller at its best shipped front point within the smallest
+common torque-variation budget."""
 
 from __future__ import annotations
 
@@ -19,3 +21,23 @@ def test_quick_section_names_and_metrics():
     for v in m["controllers"].values():
         assert 0.0 <= v["failure_rate"] <= 1.0
     assert "tuning" not in m                                   # the quick report skips it
+    # the front points: recomputed here by brute force from the shipped fronts
+    from elevator_analysis.robustness.pareto import shipped_fronts
+
+    fronts = shipped_fronts()
+    least = max(min(p["held_out_torque_variation"] for p in e["front"]
+                    if not p.get("held_out_diverged"))
+                for e in fronts["controllers"].values())
+    fp = m["front_points"]
+    assert fp["budget"] == least                      # the smallest common budget, exactly
+    assert fp["runs"] == min(robustness.QUICK["tuned_runs"], robustness.QUICK["runs"])
+    for name, k in fp["points"].items():
+        front = fronts["controllers"][name]["front"]
+        ok = [i for i, p in enumerate(front) if not p.get("held_out_diverged")
+              and p["held_out_torque_variation"] <= least]
+        assert k == min(ok, key=lambda i: front[i]["held_out_rmse"])
+    assert set(fp["controllers"]) == set(fp["points"])
+    for v in fp["controllers"].values():
+        assert 0.0 <= v["failure_rate"] <= 1.0
+    assert [f.section for f in sec.findings] == ["robustness"]
+    assert "front points" in sec.findings[0].text
