@@ -1,6 +1,11 @@
 """Report section builders, one module each; every module exposes ``build(ctx) -> Section``.
 
-The order of :data:`SECTION_IDS` is the order of the report.
+The order of :data:`SECTION_IDS` is the order of the report. A builder adds its bullets to
+the report's opening Findings block with ``sec.finding(text)``
+(:meth:`~elevator_analysis.report.document.Section.finding`): one sentence generated from the
+section's own results, every number in it formatted as the section prints it (see
+:mod:`elevator_analysis.report.findings`, which also holds the generators of the existing
+sections' bullets).
 """
 
 from __future__ import annotations
