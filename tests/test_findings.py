@@ -141,9 +141,10 @@ def test_paper_setup_finding_flips_with_the_ranking():
                                              ("pismc", 3.0), ("pi", 1.5)]]
     best = fd.paper_setup_finding(rows(1.0), [50.0], [31.65])
     assert "has the smallest rim-speed MAE and RMSE in every case" in best
-    assert "PI has a lower" not in best
+    assert "PI, with designed gains too, has a lower" not in best
     worst = fd.paper_setup_finding(rows(4.0), [50.0], [31.65])
-    assert "in no case" in worst and "PI has a lower rim-speed RMSE in every case" in worst
+    assert "in no case" in worst
+    assert "PI, with designed gains too, has a lower rim-speed RMSE in every case" in worst
 
 
 def test_fixed_time_finding_flips_with_the_exponents():

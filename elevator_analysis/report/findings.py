@@ -184,7 +184,7 @@ def paper_setup_finding(rows: Sequence[Mapping[str, Any]], mae_reductions: Seque
     >>> rows = [{"case": 1, "controller": n, "mae": m, "rmse": m, "car_rmse": m}
     ...         for n, m in [("fosmc-obs", 1.0), ("fosmc", 2.0), ("pismc", 3.0), ("pi", 0.5)]]
     >>> paper_setup_finding(rows, [50.0, 66.7], [31.65, 89.99]).split(". ")[1]
-    'PI has a lower rim-speed RMSE in every case'
+    "The toolkit's PI, with designed gains too, has a lower rim-speed RMSE in every case"
     """
     from elevator_analysis.robustness.pareto import paper_setup_sentence
 
@@ -202,10 +202,12 @@ def paper_setup_finding(rows: Sequence[Mapping[str, Any]], mae_reductions: Seque
             where = ("in every case" if len(lower) == len(cases) else
                      f"in case{'s' if len(lower) > 1 else ''} "
                      + ", ".join(str(c) for c in lower))
-            text += f" {_label(o)} has a lower rim-speed RMSE {where}."
+            text += (f" The toolkit's {_label(o)}, with designed gains too, has a lower "
+                     f"rim-speed RMSE {where}.")
     if mae_reductions:
-        text += (f" Against the paper's two benchmarks (FOSMC and PISMC) its rim-speed MAE "
-                 f"is {min(mae_reductions):.1f}–{max(mae_reductions):.1f} % lower")
+        text += (f" Against the paper's two benchmarks (FOSMC and PISMC), {_label(ours)}'s "
+                 f"rim-speed MAE is {min(mae_reductions):.1f}–{max(mae_reductions):.1f} % "
+                 "lower")
         if paper_mae_reductions:
             text += (f"; the paper reports {min(paper_mae_reductions):.1f}–"
                      f"{max(paper_mae_reductions):.1f} %")

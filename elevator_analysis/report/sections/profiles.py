@@ -257,7 +257,7 @@ def build(ctx) -> Section:
     sec.finding(profile_finding(paper["comfort"].duration, [
         ("paper's comfort profile", paper["comfort"].duration,
          r_paper["max_car_acceleration"]),
-        (f"rigid minimum-time profile (a ≤ {COMFORT_LIMIT:g} m/s²)", rigid.duration,
+        (f"rigid minimum-time profile at a ≤ {COMFORT_LIMIT:g} m/s²", rigid.duration,
          r_rigid["max_car_acceleration"]),
         ("rope-aware minimum-time profile", flex.duration, r_flex["max_car_acceleration"])],
         COMFORT_LIMIT))
