@@ -376,7 +376,7 @@ def findings_section(sections: Sequence[Section]) -> Section:
     if summarised:
         sec.text("The main results of this run, each generated from the section it links "
                  "to. This block summarises: "
-                 + ", ".join(f"[{titles[s]}](#{s})" for s in summarised) + ".")
+                 + ", ".join(f"[{short[s]}](#{s})" for s in summarised) + ".")
         sec.text("\n".join(f"- {f.text} ([{short.get(f.section, f.section)}]"
                            f"(#{f.section}))" for f in items))
     else:
