@@ -41,3 +41,14 @@ def test_quick_section_names_and_metrics():
         assert 0.0 <= v["failure_rate"] <= 1.0
     assert [f.section for f in sec.findings] == ["robustness"]
     assert "front points" in sec.findings[0].text
+
+
+def test_an_old_tuning_budget_in_the_configuration_is_reported_not_run():
+    from elevator_analysis.report.document import Text
+
+    sec = robustness.build(ReportContext(quick=True, config={"robustness": {
+        "tuning_budget": 20, "runs": 4, "tuned_runs": 0}}))
+    text = " ".join(b.markdown for b in sec.blocks if isinstance(b, Text))
+    assert "`tuning_budget = 20` is no longer used" in text
+    assert sec.metrics["runs"] == 4 and "front_points" not in sec.metrics
+    assert "switched off" in text

@@ -93,6 +93,12 @@ def build(ctx) -> Section:
     sec = Section("robustness", "Robustness: Monte Carlo with the designed gains and at the "
                                 "fair comparison's front points", settings=dict(st))
     unc = Uncertainty.around(ctx.params)
+    cfg = (ctx.config or {}).get("robustness", {})
+    if isinstance(cfg, dict) and "tuning_budget" in cfg:
+        # a configuration written for the old section: say so instead of ignoring it silently
+        sec.text(f"*The configuration's `tuning_budget = {cfg['tuning_budget']}` is no longer "
+                 "used: this section runs no tuning; it uses the fair comparison's shipped "
+                 "fronts (`elevator-analysis tune --pareto` recomputes them).*")
     sec.text(
         "Each Monte Carlo run draws one elevator and one disturbance from the distributions "
         "below (seeded per run index, so every controller meets the **same** draws). The "
