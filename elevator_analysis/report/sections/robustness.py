@@ -88,6 +88,7 @@ def build(ctx) -> Section:
     from elevator_analysis.plots.robustness import box_plots, ecdf_plot, sensitivity_plot
     from elevator_analysis.report.findings import robustness_finding
     from elevator_analysis.robustness.distributions import Uncertainty
+    from elevator_analysis.robustness.sweep import CONTROLLERS
 
     st = _settings(ctx)
     sec = Section("robustness", "Robustness: Monte Carlo with the designed gains and at the "
@@ -108,10 +109,10 @@ def build(ctx) -> Section:
     sec.table("robustness_distributions", ["parameter", "distribution", "unit", "meaning"],
               [[r["name"], r["distribution"], r["unit"], r["meaning"]]
                for r in unc.describe()], caption="Uncertain parameters")
+    ctx.progress(f"robustness: Monte Carlo, {st['runs']} runs x {len(CONTROLLERS)} "
+                 "controllers")
     t0 = time.perf_counter()
     res = _monte_carlo(ctx, st, st["runs"])
-    ctx.progress(f"robustness: Monte Carlo, {st['runs']} runs x "
-                 f"{len(res.spec.controllers)} controllers")
     mc_seconds = time.perf_counter() - t0
     summary = res.summary()
     ctx.cache["robustness_sweep"] = res
