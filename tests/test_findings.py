@@ -60,7 +60,7 @@ def test_every_number_of_a_finding_is_in_the_section_it_links_to(quick_report):
     metrics = json.loads((out / "metrics.json").read_text())
     summary = sections["summary"]
     assert {f["section"] for f in metrics["findings"]} == {"model", "profiles", "comparison",
-                                                           "bounds", "robustness"}
+                                                           "bounds", "robustness", "drive"}
     checked = 0
     for f in metrics["findings"]:
         assert f["text"] in summary                     # the bullet on the page is this one

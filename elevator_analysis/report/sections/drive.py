@@ -91,6 +91,10 @@ def build(ctx) -> Section:
                                 *[f"case {i + 1}" for i in range(n_cases)]], rank_rows,
               "The controller with the lowest rim RMSE in each case.")
     sec.text("\n".join(f"- {s}" for s in out["sentences"]))
+    if out["sentences"]:
+        # the fairest of the comparisons it makes: every controller, at its fair-tuned point
+        # when the fronts have one (the last sentence), else at its default gains
+        sec.finding(out["sentences"][-1])
     finite = [r for r in out["rows"] if not r["diverged"]]
     sec.metrics = {
         "h": h, "budget": out["budget"], "untuned": out["untuned"],
