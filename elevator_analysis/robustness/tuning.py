@@ -1,8 +1,9 @@
 """Single-objective tuning, the older procedure: one optimiser, one objective, one budget.
 
-The fair comparison is :mod:`elevator_analysis.robustness.pareto` (issue 12 found this
-procedure unfair: a torque-variation budget no sign law can meet, and 20 evaluations); this
-module stays for ``elevator-analysis tune`` without ``--pareto`` and its gains files.
+It is not the fair comparison, which is :mod:`elevator_analysis.robustness.pareto`: its one
+objective carries a torque-variation budget that no sign law whose switching gain covers the
+disturbance can meet. It stays for ``elevator-analysis tune`` without ``--pareto`` and its
+gains files.
 
 
 Every controller is tuned by the same procedure (spec §6, "Gains"):
