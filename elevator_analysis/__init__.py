@@ -18,7 +18,7 @@ Examples
 
 from __future__ import annotations
 
-import importlib
+from elevator_analysis._lazy import lazy_exports
 
 __version__ = "0.1.0"
 
@@ -165,14 +165,4 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS) + ["__version__"]
 
 
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'elevator_analysis' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return __all__
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

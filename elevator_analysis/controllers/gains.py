@@ -363,6 +363,13 @@ def designed_gain_set(params: ElevatorParams | None = None) -> dict[str, dict[st
     return _designed_gain_set(params)
 
 
+_DEFAULT_OBSERVER = {
+    # the one observer of "fosmc-obs" and "pismc-obs" (design_gains gives both the same)
+    "error_high_gain": 55.12, "error_low_gain": 10.72, "error_linear_gain": 39.86,
+    "error_high_exponent": 2.0, "error_low_exponent": 0.5, "estimate_high_gain": 55.12,
+    "estimate_low_gain": 10.72, "estimate_linear_gain": 39.86, "estimate_high_exponent": 2.0,
+    "estimate_low_exponent": 0.5, "adaptation_rate": 7.972, "adaptive_gain_initial": 0.0}
+
 _DEFAULTS: dict[str, dict[str, dict[str, float]]] = {
     # design_gains(ElevatorParams()) — stored so that building a controller costs nothing;
     # tests/test_gains.py checks that these equal the procedure's output.
@@ -371,12 +378,7 @@ _DEFAULTS: dict[str, dict[str, dict[str, float]]] = {
                    "low_power_exponent": 0.5, "high_power_gain": 26.32,
                    "high_power_exponent": 1.5, "reaching_gain": 398.6, "switching_gain": 0.8678,
                    "boundary_layer": 0.0},
-        "observer": {"error_high_gain": 55.12, "error_low_gain": 10.72,
-                      "error_linear_gain": 39.86, "error_high_exponent": 2.0,
-                      "error_low_exponent": 0.5, "estimate_high_gain": 55.12,
-                      "estimate_low_gain": 10.72, "estimate_linear_gain": 39.86,
-                      "estimate_high_exponent": 2.0, "estimate_low_exponent": 0.5,
-                      "adaptation_rate": 7.972, "adaptive_gain_initial": 0.0},
+        "observer": _DEFAULT_OBSERVER,
     },
     "fosmc": {
         "gains": {"surface_weight": 1.0, "surface_order": 0.8, "low_power_gain": 0.2632,
@@ -391,12 +393,7 @@ _DEFAULTS: dict[str, dict[str, dict[str, float]]] = {
     "pismc-obs": {
         "gains": {"proportional_gain": 1.0, "integral_gain": 7.972, "switching_gain": 0.8678,
                    "boundary_layer": 0.0, "reaching_gain": 39.86},
-        "observer": {"error_high_gain": 55.12, "error_low_gain": 10.72,
-                      "error_linear_gain": 39.86, "error_high_exponent": 2.0,
-                      "error_low_exponent": 0.5, "estimate_high_gain": 55.12,
-                      "estimate_low_gain": 10.72, "estimate_linear_gain": 39.86,
-                      "estimate_high_exponent": 2.0, "estimate_low_exponent": 0.5,
-                      "adaptation_rate": 7.972, "adaptive_gain_initial": 0.0},
+        "observer": _DEFAULT_OBSERVER,
     },
     "pi": {
         "gains": {"proportional_gain": 39.86, "integral_gain": 317.8},

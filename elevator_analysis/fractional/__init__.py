@@ -7,6 +7,8 @@ operator and Oustaloup filters.
 """
 
 
+from elevator_analysis._lazy import lazy_exports
+
 # the names of the former module of this name, imported on first use
 _EXPORTS = {
     "integral": "operators",
@@ -23,16 +25,4 @@ _EXPORTS = {
 }
 
 
-def __getattr__(name: str):
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    import importlib
-
-    value = getattr(importlib.import_module(f".{module}", __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__():
-    return sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

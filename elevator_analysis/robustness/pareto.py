@@ -83,7 +83,7 @@ from elevator_analysis.controllers.fronts import (  # noqa: F401 - re-exported
     shipped_fronts,
     shipped_fronts_path,
 )
-from elevator_analysis.io import atomic_write_text
+from elevator_analysis.io import atomic_write_text, to_jsonable
 
 __all__ = [
     "SEARCH_SPACE", "SEARCH_FACTOR", "BOUNDARY_LAYER_RANGE", "POPULATION", "DEFAULT_BUDGET",
@@ -648,22 +648,12 @@ def _package_version() -> str:
 
 
 # ----------------------------------------------------------------- files
-def _jsonable(obj):
-    if isinstance(obj, Mapping):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 def save_fronts(path: str | os.PathLike, fronts: Mapping[str, Any]) -> Path:
     """Write fronts (the JSON contract) atomically; floats round-trip exactly."""
     path = Path(path)
-    atomic_write_text(path, json.dumps(_jsonable(fronts), indent=None, separators=(",", ":"))
+    atomic_write_text(path, json.dumps(to_jsonable(fronts), indent=None, separators=(",", ":"))
                       + "\n")
     return path
 

@@ -10,14 +10,13 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import numpy as np
 
-from elevator_analysis.io import atomic_write_text
+from elevator_analysis.io import atomic_write_text, to_jsonable
 
 __all__ = ["SimulationResult", "BatchResult", "ComparisonResult", "UNITS", "CSV_COLUMNS",
            "METRIC_UNITS", "SIGNALS", "Signal", "LOOP_SIGNALS"]
@@ -79,18 +78,6 @@ METRIC_UNITS = {
 """Unit of every key of ``result.metrics``."""
 
 
-def _jsonable(obj):
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, list | tuple):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        obj = obj.item()
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,7 +181,7 @@ class SimulationResult:
 
     def to_dict(self) -> dict:
         """Metrics, their units and the settings (no signals), JSON-friendly."""
-        return _jsonable({"case": self.case.name, "controller": self.controller,
+        return to_jsonable({"case": self.case.name, "controller": self.controller,
                           "metrics": dict(self.metrics),
                           "metric_units": {k: METRIC_UNITS.get(k, "") for k in self.metrics},
                           "settings": self.settings, "params": self.params.to_dict()})
