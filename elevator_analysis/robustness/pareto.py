@@ -369,21 +369,13 @@ def _cases(spec, h: float, duration: float, params, tag: str, seed0: int) -> lis
     import dataclasses
 
     from elevator_analysis.model.params import ElevatorParams
-    from elevator_analysis.robustness.sweep import SweepSpec, build_cases
+    from elevator_analysis.robustness.sweep import nominal_case
 
     base = params or ElevatorParams()
     out = []
     for i, (payload, profile, noise, ext) in enumerate(spec):
-        s = SweepSpec(profile=profile, h=h, duration=duration, params=base)
-        samples = {"run": np.array([i]), "payload": np.array([payload]),
-                   "rope_axial_stiffness": np.array([base.rope_axial_stiffness]),
-                   "rope_retardation_time": np.array([base.rope_retardation_time]),
-                   "sheave_inertia": np.array([base.sheave_inertia]),
-                   "viscous_friction": np.array([base.viscous_friction]),
-                   "coulomb_friction": np.array([base.coulomb_friction]),
-                   "external_torque": np.array([ext]), "noise_std": np.array([noise]),
-                   "noise_seed": np.array([seed0 + i])}
-        case = build_cases(s, samples)[0]
+        case = nominal_case(base, payload, profile, h=h, duration=duration, noise_std=noise,
+                            noise_seed=seed0 + i, external_torque=ext)
         name = f"{tag}-{payload:g}kg-{profile}-noise{noise * 1e3:g}mm" + (
             f"-step{ext:g}Nm" if ext else "")
         out.append(dataclasses.replace(case, name=name))

@@ -76,6 +76,7 @@ __all__ = [
     "summarize",
     "check_controllers",
     "build_cases",
+    "nominal_case",
     "MAX_RUNS",
     "MAX_CHUNK_SIZE",
     "MAX_BATCH_SAMPLES",
@@ -277,6 +278,49 @@ def sweep_columns(uncertainty: Uncertainty | None = None) -> list[str]:
     """CSV columns: ``controller, run``, the metrics, the sampled parameters, ``noise_seed``."""
     names = (uncertainty or Uncertainty()).names()
     return ["controller", "run", *METRIC_COLUMNS, *names, "noise_seed"]
+
+
+def nominal_case(params: ElevatorParams, payload: float, profile: str, *, h: float,
+                 duration: float, noise_std: float, noise_seed: int,
+                 external_torque: float = 0.0):
+    """One case built exactly as a sweep run is, with the elevator's own (nominal) values.
+
+    Parameters
+    ----------
+    params : ElevatorParams
+        The elevator; its uncertain parameters keep their values.
+    payload : float
+        Payload [kg].
+    profile : {"comfort", "fast"}
+        The paper's profile.
+    h, duration : float
+        Sample period and run length [s].
+    noise_std : float
+        Speed-sensor noise [m/s].
+    noise_seed : int
+        Seed of the noise sequence.
+    external_torque : float
+        Step external torque from mid-ride [N·m] (0: none).
+
+    Returns
+    -------
+    Case
+
+    Examples
+    --------
+    >>> c = nominal_case(ElevatorParams(), 325.0, "comfort", h=2e-3, duration=1.0,
+    ...                  noise_std=1e-3, noise_seed=7)
+    >>> c.payload, c.noise.std
+    (325.0, 0.001)
+    """
+    spec = SweepSpec(profile=profile, h=h, duration=duration, params=params)
+    samples = {"run": np.array([0]), "payload": np.array([payload]),
+               **{k: np.array([getattr(params, k)]) for k in (
+                   "rope_axial_stiffness", "rope_retardation_time", "sheave_inertia",
+                   "viscous_friction", "coulomb_friction")},
+               "external_torque": np.array([external_torque]),
+               "noise_std": np.array([noise_std]), "noise_seed": np.array([noise_seed])}
+    return build_cases(spec, samples)[0]
 
 
 # ------------------------------------------------------------------ one chunk

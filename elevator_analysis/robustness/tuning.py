@@ -109,22 +109,14 @@ def heldout_cases(h: float = 1e-3, duration: float = 10.0, params=None) -> list:
 
 def _cases(spec: Sequence[tuple[float, str]], h: float, duration: float, params, tag: str):
     from elevator_analysis.model.params import ElevatorParams
-    from elevator_analysis.robustness.sweep import SweepSpec, build_cases
+    from elevator_analysis.robustness.sweep import nominal_case
 
     base = params or ElevatorParams()
     out = []
     for i, (payload, profile) in enumerate(spec):
-        s = SweepSpec(profile=profile, h=h, duration=duration, params=base)
-        samples = {"run": np.array([i]), "payload": np.array([payload]),
-                   "rope_axial_stiffness": np.array([base.rope_axial_stiffness]),
-                   "rope_retardation_time": np.array([base.rope_retardation_time]),
-                   "sheave_inertia": np.array([base.sheave_inertia]),
-                   "viscous_friction": np.array([base.viscous_friction]),
-                   "coulomb_friction": np.array([base.coulomb_friction]),
-                   "external_torque": np.array([0.0]), "noise_std": np.array([1e-3]),
-                   # training and held-out cases draw different noise sequences
-                   "noise_seed": np.array([(1000 if tag == "train" else 2000) + i])}
-        case = build_cases(s, samples)[0]
+        # training and held-out cases draw different noise sequences
+        case = nominal_case(base, payload, profile, h=h, duration=duration, noise_std=1e-3,
+                            noise_seed=(1000 if tag == "train" else 2000) + i)
         out.append(_renamed(case, f"{tag}-{payload:g}kg-{profile}"))
     return out
 
