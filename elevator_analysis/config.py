@@ -185,6 +185,16 @@ def load_cases(path: str | Path) -> dict[str, Case]:
     ``[elevator]`` table of :class:`~elevator_analysis.model.params.ElevatorParams` fields. An
     example ships as ``elevator_analysis/data/example_cases.toml``.
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML file.
+
+    Returns
+    -------
+    dict of str to Case
+        The cases by name, in file order (on the file's ``[elevator]`` when it has one).
+
     Raises
     ------
     ValueError

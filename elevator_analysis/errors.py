@@ -18,16 +18,34 @@ __all__ = [
 
 
 class ElevatorAnalysisError(Exception):
-    """Base class of the toolkit's own errors."""
+    """Base class of the toolkit's own errors.
+
+    Examples
+    --------
+    >>> issubclass(SimulationDivergedError, ElevatorAnalysisError)
+    True
+    """
 
 
 class SimulationDivergedError(ElevatorAnalysisError, RuntimeError):
     """A simulation produced a non-finite or out-of-bounds state.
 
+    Parameters
+    ----------
+    message : str
+        What diverged, and why.
+    time : float, optional
+        Simulation time [s] of the divergence.
+
     Attributes
     ----------
     time : float
         Simulation time [s] at which divergence was detected.
+
+    Examples
+    --------
+    >>> SimulationDivergedError("speed exceeded 10 m/s", time=2.5).time
+    2.5
     """
 
     def __init__(self, message: str, time: float | None = None):
@@ -38,10 +56,25 @@ class SimulationDivergedError(ElevatorAnalysisError, RuntimeError):
 class OptimizationError(ElevatorAnalysisError, RuntimeError):
     """An optimiser (IPOPT through CasADi) did not converge.
 
+    Parameters
+    ----------
+    message : str
+        What failed.
+    status : str, optional
+        IPOPT's return status, appended to the message.
+
     Attributes
     ----------
     status : str
         The solver's return status, e.g. ``"Infeasible_Problem_Detected"``.
+
+    Examples
+    --------
+    >>> err = OptimizationError("no profile", "Infeasible_Problem_Detected")
+    >>> str(err)
+    'no profile (IPOPT status: Infeasible_Problem_Detected)'
+    >>> err.status
+    'Infeasible_Problem_Detected'
     """
 
     def __init__(self, message: str, status: str | None = None):

@@ -83,7 +83,13 @@ class GainsBase:
 
     # ---------------------------------------------------------------- dict round trip
     def to_dict(self) -> dict[str, float | list[float]]:
-        """Plain ``{field: value}`` (floats, or lists for batched gains); JSON/TOML-ready."""
+        """Plain ``{field: value}`` (floats, or lists for batched gains); JSON/TOML-ready.
+
+        Returns
+        -------
+        dict
+            Field name to float, or to a list of floats for a batched gain.
+        """
         out: dict[str, float | list[float]] = {}
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
@@ -99,6 +105,16 @@ class GainsBase:
     def from_dict(cls, d: Mapping[str, Any]):
         """Build from a mapping of field names (missing fields take their defaults).
 
+        Parameters
+        ----------
+        d : mapping of str
+            Field names to values (floats, or sequences for batched gains).
+
+        Returns
+        -------
+        GainsBase
+            A validated instance of the class it is called on.
+
         Raises
         ------
         ValueError
@@ -113,11 +129,28 @@ class GainsBase:
         return cls(**dict(d))
 
     def replace(self, **changes):
-        """A validated copy with some fields changed."""
+        """A validated copy with some fields changed.
+
+        Parameters
+        ----------
+        **changes
+            Field names and their new values (validated as on construction).
+
+        Returns
+        -------
+        GainsBase
+            A new instance of the same class.
+        """
         return dataclasses.replace(self, **changes)
 
     def rows(self) -> list[dict[str, Any]]:
-        """``{"name", "symbol", "value", "unit", "range"}`` rows for a gains table."""
+        """``{"name", "symbol", "value", "unit", "range"}`` rows for a gains table.
+
+        Returns
+        -------
+        list of dict
+            One row per field, in field order.
+        """
         rows = []
         for f in dataclasses.fields(self):
             v = getattr(self, f.name)
@@ -136,7 +169,13 @@ class GainsBase:
         return max(sizes)
 
     def check_batch(self, batch_size: int) -> None:
-        """Raise ``ValueError`` unless every array gain has length 1 or ``batch_size``."""
+        """Raise ``ValueError`` unless every array gain has length 1 or ``batch_size``.
+
+        Parameters
+        ----------
+        batch_size : int
+            Number of runs ``B`` of the batch the gains will drive.
+        """
         for n in self.field_names():
             v = getattr(self, n)
             if isinstance(v, np.ndarray) and v.size not in (1, batch_size):

@@ -154,6 +154,21 @@ def designed_controllers(params: ElevatorParams | None = None,
     stored defaults; for another elevator the same procedure designs new gains, and the
     controllers use that elevator as their nominal model (``design``).
 
+    Parameters
+    ----------
+    params : ElevatorParams, optional
+        The elevator to design for (nominal by default).
+    names : sequence of str
+        Controller names, a subset of ``CONTROLLER_NAMES`` (all five by default).
+    **overrides
+        Individual gain fields, as :func:`controller` takes them, applied to every
+        controller that has that field.
+
+    Returns
+    -------
+    dict of str to SpeedController
+        The controllers by name, in the order of ``names``.
+
     Examples
     --------
     >>> ctrls = designed_controllers(ElevatorParams(sheave_inertia=30.0))

@@ -32,10 +32,26 @@ def is_front_file(data: Any) -> bool:
 def load_fronts(path: str | os.PathLike) -> dict[str, Any]:
     """Read a fronts file.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A JSON file written by ``elevator-analysis tune --pareto --out``.
+
+    Returns
+    -------
+    dict
+        ``{"settings", "controllers"}``, the JSON-contract structure of the file.
+
     Raises
     ------
     ValueError
         Not JSON, or not a fronts file (the message names the file).
+
+    Examples
+    --------
+    >>> fr = load_fronts(shipped_fronts_path())
+    >>> "fosmc-obs" in fr["controllers"]
+    True
     """
     path = Path(path)
     try:
@@ -49,7 +65,18 @@ def load_fronts(path: str | os.PathLike) -> dict[str, Any]:
 
 
 def shipped_fronts_path() -> Path:
-    """Path of the fronts shipped with the package (``data/fronts.json``)."""
+    """Path of the fronts shipped with the package (``data/fronts.json``).
+
+    Returns
+    -------
+    pathlib.Path
+        The installed ``elevator_analysis/data/fronts.json``.
+
+    Examples
+    --------
+    >>> shipped_fronts_path().name
+    'fronts.json'
+    """
     return Path(__file__).parent.parent / "data" / "fronts.json"
 
 
@@ -58,6 +85,11 @@ def shipped_fronts() -> dict[str, Any]:
 
     Computed by ``settings["command"]`` at ``settings["revision"]``; recompute with
     ``elevator-analysis tune --pareto --out elevator_analysis/data/fronts.json``.
+
+    Returns
+    -------
+    dict
+        ``{"settings", "controllers"}``, as :func:`load_fronts` reads it.
 
     Examples
     --------

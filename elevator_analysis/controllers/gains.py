@@ -234,6 +234,20 @@ def rope_anti_resonance(params: ElevatorParams | None = None,
     over ``payloads`` [kg] and car ``positions`` [m]; physically the car (or counterweight)
     bouncing on its rope with the sheave held, ``√(k/m)``.
 
+    Parameters
+    ----------
+    params : ElevatorParams, optional
+        The elevator (nominal by default).
+    payloads : sequence of float
+        Payloads scanned [kg].
+    positions : sequence of float
+        Car positions scanned [m] (those within the travel).
+
+    Returns
+    -------
+    float
+        The lowest anti-resonance ``ω_ar`` [rad/s].
+
     Examples
     --------
     >>> round(rope_anti_resonance() / (2 * math.pi), 2)
@@ -356,6 +370,21 @@ def designed_gain_set(params: ElevatorParams | None = None) -> dict[str, dict[st
     The procedure scans the rope modes over payloads and positions (tens of state-space
     models), so report sections and every sweep chunk share one result; the gains are frozen
     dataclasses, safe to share.
+
+    Parameters
+    ----------
+    params : ElevatorParams, optional
+        Nominal elevator (nominal by default); its payload does not change the gains.
+
+    Returns
+    -------
+    dict
+        Gain set, as :func:`design_gains` returns it.
+
+    Examples
+    --------
+    >>> designed_gain_set()["fosmc"]["gains"] == default_gains()["fosmc"]["gains"]
+    True
     """
     params = dataclasses.replace(params or ElevatorParams(), payload=0.0)
     if params == ElevatorParams():
@@ -412,6 +441,11 @@ def _default_gain_set() -> dict[str, dict[str, Any]]:
 def default_gains() -> dict[str, dict[str, Any]]:
     """The stored defaults (= ``design_gains()`` for the nominal elevator), as a gain set.
 
+    Returns
+    -------
+    dict
+        Gain set ``{name: {"gains": ..., "observer": ...}}`` of the five controllers.
+
     Examples
     --------
     >>> default_gains()["fosmc"]["gains"].switching_gain
@@ -428,6 +462,11 @@ def gains_table(gain_set: Mapping[str, Mapping[str, Any]] | None = None) -> list
     ----------
     gain_set : mapping, optional
         A gain set (default :func:`default_gains`).
+
+    Returns
+    -------
+    list of dict
+        One row per gain field of every controller and its observer.
 
     Examples
     --------
@@ -450,6 +489,16 @@ def gains_table(gain_set: Mapping[str, Mapping[str, Any]] | None = None) -> list
 
 def gain_set_to_dict(gain_set: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
     """Plain nested dict of a gain set (JSON/TOML-ready).
+
+    Parameters
+    ----------
+    gain_set : mapping
+        ``{name: {"gains": dataclass, "observer": dataclass}}``, e.g. :func:`default_gains`.
+
+    Returns
+    -------
+    dict
+        The same nesting with each dataclass replaced by its ``to_dict()``.
 
     Examples
     --------
@@ -478,6 +527,16 @@ def gains_from_dict(d: Mapping[str, Any]):
     A mapping of controller names gives a gain set; missing fields (and a missing
     ``"observer"``) take the designed defaults. A flat mapping of field names gives the one
     dataclass whose fields they are (FOSMC, PISMC or observer gains).
+
+    Parameters
+    ----------
+    d : mapping
+        Controller names to ``{"gains": {...}, "observer": {...}}``, or field names to values.
+
+    Returns
+    -------
+    dict or GainsBase
+        A gain set, or the one gains dataclass.
 
     Raises
     ------
@@ -523,6 +582,18 @@ def gains_from_dict(d: Mapping[str, Any]):
 def save_gains(path: str | os.PathLike, gain_set: Mapping[str, Mapping[str, Any]]) -> Path:
     """Write a gain set as JSON (atomically); returns the path.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write.
+    gain_set : mapping
+        ``{name: {"gains": dataclass, "observer": dataclass}}``.
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
     Examples
     --------
     >>> import tempfile
@@ -538,12 +609,29 @@ def save_gains(path: str | os.PathLike, gain_set: Mapping[str, Mapping[str, Any]
 def load_gains(path: str | os.PathLike) -> dict[str, dict[str, Any]]:
     """Read a gain set from a ``.json`` or ``.toml`` file (validated).
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.json`` or ``.toml`` gains file (e.g. written by :func:`save_gains`).
+
+    Returns
+    -------
+    dict
+        Gain set ``{name: {"gains": ..., "observer": ...}}``, missing entries designed.
+
     Raises
     ------
     ValueError
         Unreadable content, unknown names or invalid values (the message names the file).
     OSError
         The file cannot be read.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = save_gains(Path(tempfile.mkdtemp()) / "gains.json", default_gains())
+    >>> load_gains(path)["fosmc"]["gains"].switching_gain
+    38.11
     """
     path = Path(path)
     text = path.read_text()

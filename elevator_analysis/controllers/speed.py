@@ -279,7 +279,15 @@ class SpeedController:
         self.last: dict[str, np.ndarray] = {}
 
     def reset(self, batch_size: int, h: float) -> None:
-        """Start ``batch_size`` independent loops sampled every ``h`` [s] (brake release)."""
+        """Start ``batch_size`` independent loops sampled every ``h`` [s] (brake release).
+
+        Parameters
+        ----------
+        batch_size : int
+            Number of runs ``B``, >= 1.
+        h : float
+            Sample period [s], > 0.
+        """
         B = int(batch_size)
         if B < 1 or B != batch_size:
             raise ValueError(f"batch_size must be a whole number >= 1, got {batch_size!r}")
@@ -322,18 +330,35 @@ class SpeedController:
 
     def kernel_records(self) -> tuple:
         """``(controller, observer, operators, n_exp, rows)``: the per-run records and arrays
+
         that :func:`._kernels.control_step` updates (after :meth:`reset`).
 
         ``controller`` and ``observer`` are ``recarray`` (B,) of
         :data:`._kernels.CONTROLLER_DTYPE` and :data:`._kernels.OBSERVER_DTYPE` (zeros
         without observer); ``operators`` (B, 2, 3, rows) the state, decay and weights of the
         fractional operators; ``n_exp`` and ``rows`` (B, 2) their sizes.
+
+        Returns
+        -------
+        tuple
+            ``(controller, observer, operators, n_exp, rows)``.
         """
         return self._ctrl, self._observer_records(), self._ops, self._nexp, self._nrows
 
     def load_records(self, ctrl, obs, ops) -> None:
         """Take back the state of this controller's runs from a batch's records (the
-        simulator runs them in its own arrays); sets :attr:`last`."""
+
+        simulator runs them in its own arrays); sets :attr:`last`.
+
+        Parameters
+        ----------
+        ctrl : numpy.recarray
+            (B,) records of ``CONTROLLER_DTYPE`` after the batch's run.
+        obs : numpy.recarray
+            (B,) records of ``OBSERVER_DTYPE``.
+        ops : numpy.ndarray
+            (B, 2, 3, rows) state, decay and weights of the fractional operators.
+        """
         self._ctrl[:] = ctrl
         if self.observer is not None:
             self.observer.records[:] = obs
@@ -381,6 +406,11 @@ class SpeedController:
         """``{"name", "gains", "observer"}`` (observer gains or ``None``).
 
         ``controller(d["name"], gains=d["gains"], observer_gains=d["observer"])`` rebuilds it.
+
+        Returns
+        -------
+        dict
+            ``{"name": str, "gains": dict, "observer": dict or None}``.
         """
         return {"name": self.name, "gains": self.gains.to_dict(),
                 "observer": None if self.observer is None else self.observer.gains.to_dict()}
