@@ -462,6 +462,11 @@ class FractionalOperator:
         (n_exp,) per-sample decay of each exponential, ``coef`` (n_exp + k0,) the weight of
         each state row (``h^{-γ}`` included). Only ``"soe"`` operators of order in (-1, 1]
         have them.
+
+        Returns
+        -------
+        tuple
+            ``(decay, coef, n_exp)``: two ndarrays and an int.
         """
         if self.method != "soe" or self._n_sums:
             raise ValueError("kernel_arrays needs method 'soe' and an order in (-1, 1], got "
@@ -532,7 +537,18 @@ class FractionalOperator:
         return float(y[0]) if not self._shape else y
 
     def run(self, values) -> np.ndarray:
-        """Feed a whole signal (shape (N,) or (N, B)) through :meth:`step`; return outputs."""
+        """Feed a whole signal (shape (N,) or (N, B)) through :meth:`step`; return outputs.
+
+        Parameters
+        ----------
+        values : array_like
+            The input signal, shape (N,) or (N, B), one row per sample.
+
+        Returns
+        -------
+        numpy.ndarray
+            The operator's output at each sample, the shape of ``values``.
+        """
         arr = np.asarray(values, dtype=float)
         return np.array([self.step(v) for v in arr])
 

@@ -164,7 +164,25 @@ def refined_oustaloup(
 
 @dataclass(frozen=True)
 class OustaloupAccuracy:
-    """Worst errors of an approximation of ``s^gamma`` on ``[w_low, w_high]`` rad/s."""
+    """Worst errors of an approximation of ``s^gamma`` on ``[w_low, w_high]`` rad/s.
+
+    Attributes
+    ----------
+    max_mag_error_db : float
+        Largest magnitude error [dB].
+    max_phase_error_deg : float
+        Largest phase error [deg].
+    w_low : float
+        Lower end of the frequencies checked [rad/s].
+    w_high : float
+        Upper end of the frequencies checked [rad/s].
+
+    Examples
+    --------
+    >>> acc = oustaloup_accuracy(oustaloup(0.5, 1e-2, 1e3, 7), 0.5, 1e-2, 1e3)
+    >>> acc.w_low, acc.w_high
+    (0.1, 100.0)
+    """
 
     max_mag_error_db: float
     max_phase_error_deg: float
@@ -240,8 +258,10 @@ def oustaloup_state_space(
 
     Parameters
     ----------
-    gamma, wb, wh, N :
-        As for :func:`oustaloup` / :func:`refined_oustaloup`.
+    gamma, wb, wh : float
+        Order [-] and band edges [rad/s], as for :func:`oustaloup` / :func:`refined_oustaloup`.
+    N : int
+        Filter order (number of real zero/pole pairs) [-], as for :func:`oustaloup`.
     refined : bool
         Realise :func:`refined_oustaloup` instead of :func:`oustaloup`.
     b, d : float

@@ -78,7 +78,14 @@ class Mode:
 
     def to_dict(self) -> dict:
         """JSON-friendly dict: name, frequency_hz, damping_ratio, eigenvalue_real/imag, shape
-        (real parts of ``(x1, x2, Rθ)``, labelled), shares."""
+
+        (real parts of ``(x1, x2, Rθ)``, labelled), shares.
+
+        Returns
+        -------
+        dict
+            JSON-serialisable values, keyed as above.
+        """
         x1, x2, rt = (complex(s) for s in self.shape)
         return {
             "name": self.name,
@@ -199,6 +206,18 @@ def modal_table(params: ElevatorParams | None = None, car_position: float = 0.0,
 
 def find_mode(modes: list[Mode], name: str) -> Mode:
     """The lowest-frequency mode called ``name`` in a :func:`modal_table` result.
+
+    Parameters
+    ----------
+    modes : list of Mode
+        A :func:`modal_table` result.
+    name : str
+        The mode's name, e.g. ``RIGID_BODY``.
+
+    Returns
+    -------
+    Mode
+        The lowest-frequency mode of that name.
 
     Raises
     ------

@@ -414,7 +414,13 @@ class RopeResonanceMap:
     """CSV / :meth:`rows` column names (units in the suffix)."""
 
     def rows(self) -> list[list[float]]:
-        """One row per (payload, position), in :attr:`columns` order."""
+        """One row per (payload, position), in :attr:`columns` order.
+
+        Returns
+        -------
+        list of list of float
+            P × X rows (payload-major).
+        """
         arrays = [self.car_frequency_hz, self.car_damping_ratio, self.cwt_frequency_hz,
                   self.cwt_damping_ratio, self.lower_frequency_hz, self.upper_frequency_hz,
                   self.lower_car_share]
@@ -425,17 +431,40 @@ class RopeResonanceMap:
         return out
 
     def car_mode_span_hz(self) -> np.ndarray:
-        """Per payload: (min, max) car-side frequency over the travel [Hz], shape (P, 2)."""
+        """Per payload: (min, max) car-side frequency over the travel [Hz], shape (P, 2).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (P, 2), [Hz].
+        """
         return np.stack([np.nanmin(self.car_frequency_hz, axis=1),
                          np.nanmax(self.car_frequency_hz, axis=1)], axis=1)
 
     def lower_mode_span_hz(self) -> np.ndarray:
-        """Per payload: (min, max) of the lower rope mode over the travel [Hz], shape (P, 2)."""
+        """Per payload: (min, max) of the lower rope mode over the travel [Hz], shape (P, 2).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (P, 2), [Hz].
+        """
         return np.stack([np.nanmin(self.lower_frequency_hz, axis=1),
                          np.nanmax(self.lower_frequency_hz, axis=1)], axis=1)
 
     def to_csv(self, path: str | os.PathLike | None = None) -> str:
-        """CSV text (header :attr:`columns`); also written atomically to ``path`` if given."""
+        """CSV text (header :attr:`columns`); also written atomically to ``path`` if given.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write the CSV to (nothing is written without it).
+
+        Returns
+        -------
+        str
+            The CSV text.
+        """
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(self.columns)

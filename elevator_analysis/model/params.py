@@ -143,6 +143,16 @@ class ElevatorParams:
     def with_payload(self, kg: float) -> ElevatorParams:
         """Return a copy with ``payload = kg`` [kg] (validated).
 
+        Parameters
+        ----------
+        kg : float
+            The payload [kg], in [0, 1.25 × rated_load].
+
+        Returns
+        -------
+        ElevatorParams
+            The copy.
+
         Examples
         --------
         >>> ElevatorParams().with_payload(325).payload
@@ -152,6 +162,18 @@ class ElevatorParams:
 
     def with_passengers(self, n: int, kg_each: float = PASSENGER_MASS) -> ElevatorParams:
         """Return a copy carrying ``n`` passengers of ``kg_each`` [kg] each.
+
+        Parameters
+        ----------
+        n : int
+            Number of passengers, >= 0.
+        kg_each : float
+            Mass of one passenger [kg] (``PASSENGER_MASS``, 65 kg, by default).
+
+        Returns
+        -------
+        ElevatorParams
+            The copy (validated: the payload must stay within 1.25 × the rated load).
 
         Examples
         --------
@@ -236,6 +258,19 @@ class ElevatorParams:
         """Rope stiffnesses ``(k1, k2) = (EA/L1, EA/L2)`` [N/m] at a car position [m].
 
         ``k1`` is the counterweight side (paper ``c1``), ``k2`` the car side (paper ``c2``).
+
+        Parameters
+        ----------
+        car_position : float or array_like
+            Car position above the bottom landing [m], in [0, travel].
+        counterweight_position : float or array_like, optional
+            Counterweight position [m]; by default the rigid-rope position that goes with
+            ``car_position`` (as :meth:`rope_lengths`).
+
+        Returns
+        -------
+        tuple
+            ``(k1, k2)`` [N/m], floats or arrays as the positions are.
         """
         L1, L2 = self.rope_lengths(car_position, counterweight_position)
         return self.rope_axial_stiffness / L1, self.rope_axial_stiffness / L2
@@ -244,12 +279,31 @@ class ElevatorParams:
         """Rope damping ``(c1, c2) = τ_r (k1, k2)`` [N·s/m] at a car position [m].
 
         Paper symbols ``d1``, ``d2`` (Kelvin–Voigt damping).
+
+        Parameters
+        ----------
+        car_position : float or array_like
+            Car position above the bottom landing [m], in [0, travel].
+        counterweight_position : float or array_like, optional
+            Counterweight position [m]; by default the rigid-rope position that goes with
+            ``car_position`` (as :meth:`rope_lengths`).
+
+        Returns
+        -------
+        tuple
+            ``(c1, c2)`` [N·s/m], floats or arrays as the positions are.
         """
         k1, k2 = self.rope_stiffness(car_position, counterweight_position)
         return self.rope_retardation_time * k1, self.rope_retardation_time * k2
 
     def describe(self) -> list[dict]:
-        """Rows ``{"name", "symbol", "value", "unit", "range"}`` for a parameter table."""
+        """Rows ``{"name", "symbol", "value", "unit", "range"}`` for a parameter table.
+
+        Returns
+        -------
+        list of dict
+            One row per field, in field order.
+        """
         rows = []
         for f in fields(self):
             md = f.metadata
@@ -269,5 +323,11 @@ class ElevatorParams:
         return rows
 
     def to_dict(self) -> dict:
-        """Plain ``{field: value}`` dictionary (JSON-serialisable)."""
+        """Plain ``{field: value}`` dictionary (JSON-serialisable).
+
+        Returns
+        -------
+        dict
+            Field name to value, in field order.
+        """
         return dataclasses.asdict(self)

@@ -491,8 +491,15 @@ class SampledPlant:
 
     def kernel_arrays(self) -> tuple:
         """``(records, z, z_work, table, dtable)`` that :func:`._kernels.plant_step` updates:
+
         the per-run records (:data:`._kernels.PLANT_DTYPE`), the state (B, 8), a work array
-        (B, 8), and the node matrices and their differences (rows, 64)."""
+        (B, 8), and the node matrices and their differences (rows, 64).
+
+        Returns
+        -------
+        tuple
+            ``(records, z, z_work, table, dtable)``.
+        """
         return self._rec, self._z, self._zn, self._table, self._dtable
 
     @property
@@ -501,7 +508,18 @@ class SampledPlant:
         return self.z[:, :6]
 
     def load_torque(self, external=None) -> np.ndarray:
-        """``T_load = T_g + T_c tanh(θ̇/ω_s) + T_ext`` [N·m] at the current state (new array)."""
+        """``T_load = T_g + T_c tanh(θ̇/ω_s) + T_ext`` [N·m] at the current state (new array).
+
+        Parameters
+        ----------
+        external : array_like, optional
+            External torque ``T_ext`` [N·m], (B,) or scalar; zero by default.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``T_load`` [N·m], shape (B,).
+        """
         w = self.z[:, 5] * self.inv_smoothing
         out = self.gravity_torque + self.coulomb * np.tanh(w)
         return out if external is None else out + external
@@ -518,9 +536,11 @@ class SampledPlant:
 
         Returns
         -------
-        (a_car, a_rim) : views of shape (B,)
-            Car acceleration ``ẍ2`` and rim acceleration ``Rθ̈`` [m/s²] at ``t_k``
-            (valid until the next call).
+        a_car : numpy.ndarray
+            Car acceleration ``ẍ2`` [m/s²] at ``t_k``, a view of shape (B,) valid until the
+            next call.
+        a_rim : numpy.ndarray
+            Rim acceleration ``Rθ̈`` [m/s²] at ``t_k``, likewise.
         """
         B = self.batch_size
 
