@@ -73,16 +73,16 @@ def controller(name: str, *, gains=None, observer_gains=None,
         whose ``name`` entry is used (with its observer gains for ``"fosmc-obs"`` and
         ``"pismc-obs"``), or a Pareto-front file of ``elevator-analysis tune --pareto``
         (:mod:`elevator_analysis.robustness.pareto`) with ``point`` or ``max_torque_variation``.
-    point : int, optional
-        With a front file: the index of the front point to load.
-    max_torque_variation : float, optional
-        With a front file: load the point with the lowest held-out rim-speed RMSE whose
-        held-out torque variation is at most this [N·m].
     observer_gains : ObserverGains or mapping, optional
         Observer gains for ``"fosmc-obs"`` and ``"pismc-obs"``.
     design : ElevatorParams, optional
         Nominal elevator used by the law (nominal by default). The defaults are the gains
         designed for the nominal elevator.
+    point : int, optional
+        With a front file: the index of the front point to load.
+    max_torque_variation : float, optional
+        With a front file: load the point with the lowest held-out rim-speed RMSE whose
+        held-out torque variation is at most this [N·m].
     **overrides
         Individual gain fields, e.g. ``switching_gain=30.0`` or
         ``estimate_linear_gain=50.0`` (names are unique across the controller and observer

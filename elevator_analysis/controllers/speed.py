@@ -330,7 +330,6 @@ class SpeedController:
 
     def kernel_records(self) -> tuple:
         """``(controller, observer, operators, n_exp, rows)``: the per-run records and arrays
-
         that :func:`._kernels.control_step` updates (after :meth:`reset`).
 
         ``controller`` and ``observer`` are ``recarray`` (B,) of
@@ -347,7 +346,6 @@ class SpeedController:
 
     def load_records(self, ctrl, obs, ops) -> None:
         """Take back the state of this controller's runs from a batch's records (the
-
         simulator runs them in its own arrays); sets :attr:`last`.
 
         Parameters

@@ -78,7 +78,6 @@ class Mode:
 
     def to_dict(self) -> dict:
         """JSON-friendly dict: name, frequency_hz, damping_ratio, eigenvalue_real/imag, shape
-
         (real parts of ``(x1, x2, Rθ)``, labelled), shares.
 
         Returns

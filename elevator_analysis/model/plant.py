@@ -491,7 +491,6 @@ class SampledPlant:
 
     def kernel_arrays(self) -> tuple:
         """``(records, z, z_work, table, dtable)`` that :func:`._kernels.plant_step` updates:
-
         the per-run records (:data:`._kernels.PLANT_DTYPE`), the state (B, 8), a work array
         (B, 8), and the node matrices and their differences (rows, 64).
 

@@ -224,12 +224,12 @@ def optimal_flexible_profile(distance: float, v_max: float = 2.5, a_max: float =
         (the comfort limit 1.5 m/s²).
     residual_tol : float
         Largest amplitude of the car's acceleration oscillation after arrival [m/s²].
-    vibration_weight : float
-        Weight of ``∫ (ẍ2 − s̈)² dt`` in the objective [s per (m/s²)²·s], ≥ 0.
     params : ElevatorParams, optional
         Elevator (nominal by default): car mass, rope EA, lengths and damping.
     car_start : float
         Car position at the start [m] above the bottom landing.
+    vibration_weight : float
+        Weight of ``∫ (ẍ2 − s̈)² dt`` in the objective [s per (m/s²)²·s], ≥ 0.
     n : int, optional
         Shooting intervals. By default the smallest multiple of 50 (at least 150) that keeps
         ``ω_max h / SUBSTEPS ≤ 0.5`` for the stiffest rope of the trip over 1.1 times the
@@ -237,17 +237,31 @@ def optimal_flexible_profile(distance: float, v_max: float = 2.5, a_max: float =
         an explicit ``n`` with ``ω_max h / SUBSTEPS > 1`` raises ``ValueError``.
     passes : int
         Solves with the stiffness updated from the previous solution's positions (≥ 1).
-    t_end, verbose
-        See :func:`elevator_analysis.profiles.optimal.optimal_profile`.
+    t_end : float, optional
+        End of the run [s], as for :func:`elevator_analysis.profiles.optimal.optimal_profile`.
+    verbose : bool
+        Print IPOPT's log.
 
     Returns
     -------
     FlexibleOptimum
+        The profile, the car's response and IPOPT's statistics.
 
     Raises
     ------
     ValueError
-        Invalid input. OptimizationError: IPOPT failed (its status attached).
+        Invalid input.
+    OptimizationError
+        IPOPT failed (its status attached).
+
+    Examples
+    --------
+    >>> from elevator_analysis.profiles.reference import min_time
+    >>> opt = optimal_flexible_profile(5.0, n=150, passes=1)
+    >>> bool(opt.profile.duration >= min_time(5.0, 2.5, 1.5, 1.0))
+    True
+    >>> bool(opt.max_car_acceleration <= 1.5 + 1e-6)   # the comfort limit, to IPOPT's tolerance
+    True
     """
     params = params or ElevatorParams()
     D = check_range("distance", distance, "m", 0.0, None)

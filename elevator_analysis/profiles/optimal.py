@@ -91,6 +91,12 @@ def optimal_profile(distance: float, v_max: float = 2.5, a_max: float = 1.5,
         Optimise for the car on its elastic rope instead (see
         :func:`elevator_analysis.profiles.flexible.optimal_flexible_profile`, which also
         takes ``params`` and ``**flexible_options``); its results are copied into ``info``.
+    params : ElevatorParams, optional
+        With ``flexible=True``: the elevator (nominal by default).
+    **flexible_options
+        With ``flexible=True``: keyword arguments of
+        :func:`~elevator_analysis.profiles.flexible.optimal_flexible_profile` (``a_car_max``,
+        ``residual_tol``, ``car_start``, ``vibration_weight``, ``n``, ``passes``).
 
     Returns
     -------
@@ -210,8 +216,10 @@ def min_jerk_profile(distance: float, T: float, v_max: float = 2.5, a_max: float
         Limits [m/s], [m/s²], [m/s³].
     n : int
         Number of constant-jerk intervals.
-    t_end, verbose
-        See :func:`optimal_profile`.
+    t_end : float, optional
+        End of the run [s], as for :func:`optimal_profile`.
+    verbose : bool
+        Print IPOPT's log.
 
     Returns
     -------
@@ -246,6 +254,8 @@ def pareto_front(distance: float, a_limits: Sequence[float], v_max: float = 2.5,
         Acceleration limits [m/s²].
     v_max, j_max : float
         Speed [m/s] and jerk [m/s³] limits.
+    verbose : bool
+        Print IPOPT's log.
 
     Returns
     -------

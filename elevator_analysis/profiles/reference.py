@@ -137,8 +137,10 @@ class Profile:
         t_end : float, optional
             End of the run [s]; when it exceeds the motion, a segment holding the final speed
             is appended (a rest segment for a rest-to-rest move).
-        name, info
-            See :class:`Profile`.
+        name : str
+            Label of the profile, as for :class:`Profile`.
+        info : dict, optional
+            Free-form details kept with the profile, as for :class:`Profile`.
         min_width : float
             Phases of this length or shorter [s] are removed.
 
@@ -177,7 +179,18 @@ class Profile:
         return cls(bp, np.array(rows), duration=motion, name=name, info=dict(info or {}))
 
     def renamed(self, name: str) -> Profile:
-        """A copy labelled ``name``."""
+        """A copy labelled ``name``.
+
+        Parameters
+        ----------
+        name : str
+            The new label.
+
+        Returns
+        -------
+        Profile
+            The same segments under the new name.
+        """
         return replace(self, name=name, info=dict(self.info))
 
     # ------------------------------------------------------------ evaluation
@@ -227,25 +240,74 @@ class Profile:
         return out.item() if np.ndim(out) == 0 and np.ndim(t) == 0 else out
 
     def velocity(self, t):
-        """Velocity ``v(t)`` [m/s]; ``t`` [s] scalar or array (same shape out)."""
+        """Velocity ``v(t)`` [m/s]; ``t`` [s] scalar or array (same shape out).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time [s]; an array gives an array of its shape.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Velocity [m/s] at ``t``.
+        """
         return self._eval(t, 0)
 
     def acceleration(self, t):
-        """Acceleration ``dv/dt`` [m/s²], piecewise derivative (right-continuous)."""
+        """Acceleration ``dv/dt`` [m/s²], piecewise derivative (right-continuous).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time [s]; an array gives an array of its shape.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Acceleration [m/s²] at ``t``.
+        """
         return self._eval(t, 1)
 
     def jerk(self, t):
-        """Jerk ``d²v/dt²`` [m/s³], piecewise derivative (right-continuous)."""
+        """Jerk ``d²v/dt²`` [m/s³], piecewise derivative (right-continuous).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time [s]; an array gives an array of its shape.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Jerk [m/s³] at ``t``.
+        """
         return self._eval(t, 2)
 
     def position(self, t):
-        """Position ``∫₀ᵗ v dt`` [m], exact and continuous."""
+        """Position ``∫₀ᵗ v dt`` [m], exact and continuous.
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time [s]; an array gives an array of its shape.
+
+        Returns
+        -------
+        float or numpy.ndarray
+            Position [m] at ``t``.
+        """
         return self._eval(t, -1)
 
     def velocity_jumps(self) -> np.ndarray:
         """Velocity jumps at the interior breakpoints, shape (n-1, 2): ``(t_i, v(t_i⁺) − v(t_i⁻))``.
 
         Zero for a continuous profile; the paper's literal profiles jump by up to 8.8e-4 m/s.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n-1, 2): breakpoint time [s] and jump [m/s].
 
         Examples
         --------
@@ -261,6 +323,13 @@ class Profile:
 
     def sample(self, h: float = 1e-3, t_end: float | None = None) -> dict[str, np.ndarray]:
         """Sample on a uniform grid ``t = 0, h, …, t_end``.
+
+        Parameters
+        ----------
+        h : float
+            Sample period [s], > 0.
+        t_end : float, optional
+            Last sample time [s]; the profile's end by default.
 
         Returns
         -------
@@ -281,7 +350,13 @@ class Profile:
 
     def limits(self) -> dict[str, float]:
         """Exact maxima over the profile: ``max_velocity`` [m/s], ``max_acceleration``
-        [m/s²], ``max_jerk`` [m/s³] (checked at breakpoints and interior extrema)."""
+        [m/s²], ``max_jerk`` [m/s³] (checked at breakpoints and interior extrema).
+
+        Returns
+        -------
+        dict of str to float
+            ``{"max_velocity", "max_acceleration", "max_jerk"}``.
+        """
         bp, c = self.breakpoints, self.coefficients
         ts = [bp]
         if c.shape[1] == 3:  # interior velocity extrema of quadratic segments (vectorised)
@@ -309,7 +384,20 @@ class Profile:
     def to_csv(self, path=None, h: float = 1e-3) -> str:
         """:meth:`sample` as CSV: ``t, position, velocity, acceleration, jerk`` (units in
         :data:`SAMPLE_UNITS`), one row per sample at full precision. Written atomically to
-        ``path`` when given; the text is returned either way."""
+        ``path`` when given; the text is returned either way.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write (atomically); nothing is written without it.
+        h : float
+            Sample period [s], > 0.
+
+        Returns
+        -------
+        str
+            The CSV text.
+        """
         from elevator_analysis._tabular import signals_csv
 
         return signals_csv(self._samples(h), path)
@@ -319,6 +407,16 @@ class Profile:
 
         The columns of :meth:`to_csv`; ``attrs`` holds ``units``, ``name``, ``duration`` [s]
         and ``distance`` [m].
+
+        Parameters
+        ----------
+        h : float
+            Sample period [s], > 0.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per sample.
 
         Raises
         ------
@@ -498,6 +596,13 @@ def _scurve_times(D: float, V: float, A: float, J: float):
 def scurve_regime(distance: float, v_max: float, a_max: float, j_max: float) -> str:
     """Which limits the minimum-time S-curve reaches.
 
+    Parameters
+    ----------
+    distance : float
+        Travel [m], > 0.
+    v_max, a_max, j_max : float
+        Limits [m/s], [m/s²], [m/s³], > 0.
+
     Returns
     -------
     str
@@ -527,6 +632,11 @@ def min_time(distance: float, v_max: float, a_max: float, j_max: float) -> float
     v_max, a_max, j_max : float
         Limits [m/s], [m/s²], [m/s³], in [1e-3, 50], [1e-3, 50], [1e-3, 500]
         (:data:`LIMIT_RANGES`).
+
+    Returns
+    -------
+    float
+        The minimum time ``T`` [s].
 
     Examples
     --------

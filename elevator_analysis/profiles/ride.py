@@ -42,6 +42,14 @@ class RideQuality(Mapping):
         ``motion_end − motion_start`` [s]: the time the speed is above ``speed_threshold``.
     motion_start, motion_end : float
         First and last time |v| exceeds the speed threshold [s].
+
+    Examples
+    --------
+    >>> from elevator_analysis.profiles.reference import paper_profile
+    >>> s = paper_profile("comfort").sample(1e-3)
+    >>> rq = ride_quality(s["t"], s["acceleration"], s["velocity"])
+    >>> rq["max_velocity"] == rq.max_velocity, len(rq.to_dict()) == len(rq)
+    (True, True)
     """
 
     max_acceleration: float
@@ -72,7 +80,13 @@ class RideQuality(Mapping):
         return tuple(f.name for f in fields(cls))
 
     def to_dict(self) -> dict[str, float]:
-        """Plain ``{name: value}`` dictionary."""
+        """Plain ``{name: value}`` dictionary.
+
+        Returns
+        -------
+        dict of str to float
+            Every measure, keyed as the attributes.
+        """
         return {k: float(getattr(self, k)) for k in self._keys()}
 
 
@@ -149,14 +163,16 @@ def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
         Velocity [m/s] at ``t``.
     lowpass_hz, jerk_lowpass_hz : float or None
         Low-pass cut-offs [Hz]; ``None`` disables the filter.
+    plateau_fraction : float
+        Fraction in (0, 1] of max|a_lp| defining the constant-acceleration regions.
+    speed_threshold : float
+        Speed [m/s] above which the car counts as moving.
+    cruise_fraction : float
+        Fraction in (0, 1] of V_max defining the constant-speed region.
     cruise_guard : float
         Time [s] cut from each end of the constant-speed region.
     arrival_time : float, optional
         Arrival [s] from which the residual vibration is measured.
-    plateau_fraction, cruise_fraction : float
-        Fractions in (0, 1] defining the constant-acceleration and constant-speed regions.
-    speed_threshold : float
-        Speed [m/s] above which the car counts as moving.
     filter_order : int
         Butterworth order of each filter pass.
 
