@@ -114,7 +114,18 @@ class Distribution:
         object.__setattr__(self, "args", args)
 
     def ppf(self, u: np.ndarray) -> np.ndarray:
-        """Inverse CDF: map uniforms ``u`` in (0, 1) to samples (vectorised)."""
+        """Inverse CDF: map uniforms ``u`` in (0, 1) to samples (vectorised).
+
+        Parameters
+        ----------
+        u : numpy.ndarray
+            Uniform samples, each in (0, 1).
+
+        Returns
+        -------
+        numpy.ndarray
+            Samples of this distribution, in the parameter's unit, the shape of ``u``.
+        """
         u = np.asarray(u, dtype=float)
         a = self.args
         if self.kind == "uniform":
@@ -183,6 +194,11 @@ def parse_distribution(text: str, key: str | None = None) -> Distribution:
         Distribution text.
     key : str, optional
         Parameter name, used in the error message.
+
+    Returns
+    -------
+    Distribution
+        The parsed distribution.
 
     Raises
     ------
@@ -313,6 +329,16 @@ class Uncertainty:
         [0.5 T_c, 2 T_c]; external torque and sensor noise as the defaults. For the nominal
         elevator this is exactly ``Uncertainty()``.
 
+        Parameters
+        ----------
+        params : ElevatorParams
+            The elevator whose nominal values the spreads are centred on.
+
+        Returns
+        -------
+        Uncertainty
+            The spreads.
+
         Examples
         --------
         >>> from elevator_analysis.model.params import ElevatorParams
@@ -330,7 +356,18 @@ class Uncertainty:
                    coulomb_friction=uniform(0.5 * Tc, 2.0 * Tc) if Tc > 0 else fixed(0.0))
 
     def with_overrides(self, overrides: Mapping[str, str | Distribution]) -> Uncertainty:
-        """Copy with some distributions replaced; unknown keys raise ``ValueError``."""
+        """Copy with some distributions replaced; unknown keys raise ``ValueError``.
+
+        Parameters
+        ----------
+        overrides : mapping of str to str or Distribution
+            Parameter names to distributions (text as :func:`parse_distribution` reads it).
+
+        Returns
+        -------
+        Uncertainty
+            The copy.
+        """
         unknown = [k for k in overrides if k not in self.names()]
         if unknown:
             raise ValueError(f"unknown uncertain parameter(s) {unknown}; choose from "
@@ -340,14 +377,26 @@ class Uncertainty:
         return dataclasses.replace(self, **parsed)
 
     def describe(self) -> list[dict]:
-        """Rows ``{"name", "distribution", "unit", "meaning"}`` for a report table."""
+        """Rows ``{"name", "distribution", "unit", "meaning"}`` for a report table.
+
+        Returns
+        -------
+        list of dict
+            One row per uncertain parameter.
+        """
         return [{"name": f.name, "distribution": str(getattr(self, f.name)),
                  "unit": f.metadata["unit"], "meaning": f.metadata["doc"]}
                 for f in fields(self)]
 
     def to_dict(self) -> dict[str, str]:
         """``{name: "kind(args)"}`` at full precision (round-trips exactly through
-        :meth:`with_overrides`; ``str()`` of a distribution rounds for display)."""
+        :meth:`with_overrides`; ``str()`` of a distribution rounds for display).
+
+        Returns
+        -------
+        dict of str to str
+            Parameter name to distribution text.
+        """
         out = {}
         for f in fields(self):
             d = getattr(self, f.name)

@@ -127,12 +127,27 @@ def _watch_parent(parent_pid: int) -> None:
 class ChunkFailedError(ElevatorAnalysisError, RuntimeError):
     """A chunk kept failing after all its retries.
 
+    Parameters
+    ----------
+    message : str
+        What failed, with the last error.
+    chunk : int
+        Index of the chunk in the task list.
+    attempts : int
+        How many times it was tried.
+
     Attributes
     ----------
     chunk : int
         Index of the chunk in the task list.
     attempts : int
         How many times it was tried.
+
+    Examples
+    --------
+    >>> err = ChunkFailedError("chunk 3 failed 3 times: ValueError", chunk=3, attempts=3)
+    >>> err.chunk, err.attempts
+    (3, 3)
     """
 
     def __init__(self, message: str, chunk: int, attempts: int):
@@ -150,7 +165,23 @@ class SerialExecutor(cf.Executor):
     (3, 1)
     """
 
-    def submit(self, fn, /, *args, **kwargs) -> cf.Future:  # noqa: D102
+    def submit(self, fn, /, *args, **kwargs) -> cf.Future:
+        """Call ``fn(*args, **kwargs)`` now; its result or exception goes into the future.
+
+        Parameters
+        ----------
+        fn : callable
+            The function to run.
+        *args
+            Its positional arguments.
+        **kwargs
+            Its keyword arguments.
+
+        Returns
+        -------
+        concurrent.futures.Future
+            Already done.
+        """
         fut: cf.Future = cf.Future()
         try:
             fut.set_result(fn(*args, **kwargs))
@@ -205,7 +236,23 @@ class RestartingProcessPool(cf.Executor):
         return cf.ProcessPoolExecutor(max_workers=self.max_workers,
                                       initializer=die_with_parent, initargs=(os.getpid(),))
 
-    def submit(self, fn, /, *args, **kwargs) -> cf.Future:  # noqa: D102
+    def submit(self, fn, /, *args, **kwargs) -> cf.Future:
+        """Call ``fn(*args, **kwargs)`` now; its result or exception goes into the future.
+
+        Parameters
+        ----------
+        fn : callable
+            The function to run.
+        *args
+            Its positional arguments.
+        **kwargs
+            Its keyword arguments.
+
+        Returns
+        -------
+        concurrent.futures.Future
+            Already done.
+        """
         from concurrent.futures.process import BrokenProcessPool
 
         try:
@@ -317,6 +364,13 @@ def run_chunks(
     ------
     ChunkFailedError
         A task failed ``retries + 1`` times. Tasks still running are cancelled.
+
+    Examples
+    --------
+    >>> results = {}
+    >>> run_chunks(divmod, [(7, 2), (9, 4)], SerialExecutor(), results.__setitem__)
+    >>> results
+    {0: (3, 1), 1: (2, 1)}
     """
     if int(retries) != retries or retries < 0:
         raise ValueError(f"retries must be a whole number >= 0, got {retries!r}")
@@ -460,6 +514,12 @@ def open_executor(workers: int | None = None, scheduler: str | None = None, *,
         Dask missing, or the scheduler unreachable within ``timeout``.
     ValueError
         ``workers <= 0``.
+
+    Examples
+    --------
+    >>> with open_executor(workers=1) as ex:
+    ...     ex.submit(divmod, 7, 2).result()
+    (3, 1)
     """
     if workers is not None and (int(workers) != workers or workers <= 0):
         raise ValueError(f"workers must be a whole number > 0, got {workers!r}")

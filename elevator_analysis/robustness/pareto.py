@@ -276,6 +276,16 @@ def _fast_rate() -> float:
 def search_space(name: str) -> SearchSpace:
     """The decision variables of controller ``name`` by the one rule (module docstring).
 
+    Parameters
+    ----------
+    name : str
+        A controller name of :data:`SEARCH_SPACE`.
+
+    Returns
+    -------
+    SearchSpace
+        Its dimensions (log-scaled bounds around the designed gains).
+
     Raises
     ------
     ValueError
@@ -537,6 +547,14 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     ------
     ValueError
         Unknown controller, bad budget or population.
+
+    Examples
+    --------
+    Minutes of simulation, so not run here:
+
+    >>> fronts = tune_pareto(["pi"], budget=64, population=32)  # doctest: +SKIP
+    >>> len(fronts["controllers"]["pi"]["front"]) >= 1  # doctest: +SKIP
+    True
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
@@ -660,7 +678,28 @@ def _jsonable(obj):
 
 
 def save_fronts(path: str | os.PathLike, fronts: Mapping[str, Any]) -> Path:
-    """Write fronts (the JSON contract) atomically; floats round-trip exactly."""
+    """Write fronts (the JSON contract) atomically; floats round-trip exactly.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The JSON file to write.
+    fronts : mapping
+        Fronts in the JSON contract (:func:`tune_pareto`'s result).
+
+    Returns
+    -------
+    pathlib.Path
+        The path written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from elevator_analysis.controllers.fronts import load_fronts, shipped_fronts
+    >>> path = save_fronts(Path(tempfile.mkdtemp()) / "fronts.json", shipped_fronts())
+    >>> load_fronts(path) == shipped_fronts()
+    True
+    """
     path = Path(path)
     atomic_write_text(path, json.dumps(_jsonable(fronts), indent=None, separators=(",", ":"))
                       + "\n")
@@ -686,6 +725,28 @@ def equal_effort_table(fronts: Mapping[str, Any], budgets: Sequence[float] | Non
                        ) -> list[dict[str, Any]]:
     """Rows ``{"budget", "controller", "point", "held_out_rmse", "held_out_car_rmse",
     "held_out_torque_variation"}``: each controller's best held-out point within each budget.
+
+    Parameters
+    ----------
+    fronts : mapping
+        Fronts in the JSON contract, e.g.
+        :func:`~elevator_analysis.controllers.fronts.shipped_fronts`.
+    budgets : sequence of float, optional
+        Held-out torque-variation budgets [N·m]; by default :func:`effort_budgets` (the
+        least effort at which every controller has a point, times 1, 2 and 5).
+
+    Returns
+    -------
+    list of dict
+        One row per budget and controller (a controller with no point within a budget has
+        ``point`` None and NaN metrics).
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers.fronts import shipped_fronts
+    >>> rows = equal_effort_table(shipped_fronts())
+    >>> sorted(rows[0])[:3]
+    ['budget', 'controller', 'held_out_car_rmse']
     """
     budgets = effort_budgets(fronts) if budgets is None else budgets
     rows = []
@@ -714,10 +775,23 @@ def hypervolumes(fronts: Mapping[str, Any]) -> tuple[dict[str, float], tuple[flo
     The reference point, the same for all, is (:data:`HV_REFERENCE_RMSE`, twice the largest
     held-out torque variation over all fronts). Larger is better; the units are decades².
 
+    Parameters
+    ----------
+    fronts : mapping
+        Fronts in the JSON contract, e.g.
+        :func:`~elevator_analysis.controllers.fronts.shipped_fronts`.
+
     Returns
     -------
     (dict, tuple)
         ``{controller: hypervolume}`` and the reference point (log10 m/s, log10 N·m).
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers.fronts import shipped_fronts
+    >>> hv, ref = hypervolumes(shipped_fronts())
+    >>> all(v >= 0.0 for v in hv.values())
+    True
     """
     from pymoo.indicators.hv import HV
 
@@ -733,7 +807,27 @@ def hypervolumes(fronts: Mapping[str, Any]) -> tuple[dict[str, float], tuple[flo
 
 def dominance_shares(fronts: Mapping[str, Any]) -> dict[str, dict[str, float]]:
     """``shares[a][b]``: the share of front ``a``'s held-out points that some held-out point
-    of front ``b`` dominates (no worse in both RMSE and TV, better in one)."""
+    of front ``b`` dominates (no worse in both RMSE and TV, better in one).
+
+    Parameters
+    ----------
+    fronts : mapping
+        Fronts in the JSON contract, e.g.
+        :func:`~elevator_analysis.controllers.fronts.shipped_fronts`.
+
+    Returns
+    -------
+    dict of str to dict of str to float
+        ``shares[a][b]`` in [0, 1] for every ordered pair of distinct controllers (NaN when
+        front ``a`` has no held-out point).
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers.fronts import shipped_fronts
+    >>> shares = dominance_shares(shipped_fronts())
+    >>> all(0.0 <= s <= 1.0 for row in shares.values() for s in row.values() if s == s)
+    True
+    """
     pts = {n: _held(e["front"]) for n, e in fronts["controllers"].items()}
     out: dict[str, dict[str, float]] = {}
     for a, pa in pts.items():

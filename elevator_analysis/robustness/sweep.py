@@ -238,7 +238,13 @@ class SweepSpec:
             raise ValueError(f"backend must be 'numpy', 'numba' or None, got {self.backend!r}")
 
     def to_dict(self) -> dict:
-        """JSON-serialisable settings (the identity checked on ``--resume``)."""
+        """JSON-serialisable settings (the identity checked on ``--resume``).
+
+        Returns
+        -------
+        dict
+            The settings, JSON-serialisable.
+        """
         return {
             "controllers": list(self.controllers), "seed": int(self.seed),
             "uncertainty": self.uncertainty.to_dict(), "profile": self.profile,
@@ -333,6 +339,12 @@ def evaluate_chunk(spec: SweepSpec, controller_name: str, runs: Sequence[int]) -
     -------
     list of dict
         One row per run, keyed by :func:`sweep_columns`.
+
+    Examples
+    --------
+    >>> rows = evaluate_chunk(SweepSpec(duration=1.0), "pi", [0, 1])
+    >>> [r["run"] for r in rows], rows[0]["controller"]
+    ([0, 1], 'pi')
     """
     from elevator_analysis.controllers.factory import designed_controllers
     from elevator_analysis.simulation.simulator import simulate_batch
@@ -372,6 +384,12 @@ class SweepResult:
         The CSV file, if any.
     dropped_duplicates : int
         Repeated ``(controller, run)`` rows found in a resumed file and removed from it.
+
+    Examples
+    --------
+    >>> res = run_sweep(2, SweepSpec(duration=1.0, controllers=("fosmc-obs",)), workers=1)
+    >>> len(res.rows), res.summary()["fosmc-obs"]["runs"]
+    (2, 2)
     """
 
     rows: list[dict]
@@ -382,12 +400,31 @@ class SweepResult:
     """Repeated ``(controller, run)`` rows removed from a resumed file."""
 
     def column(self, name: str, controller: str | None = None) -> np.ndarray:
-        """One column as an array, optionally for one controller."""
+        """One column as an array, optionally for one controller.
+
+        Parameters
+        ----------
+        name : str
+            A column of :func:`sweep_columns`.
+        controller : str, optional
+            Only that controller's rows (all rows by default).
+
+        Returns
+        -------
+        numpy.ndarray
+            The values, in row order.
+        """
         return np.array([r[name] for r in self.rows
                          if controller is None or r["controller"] == controller])
 
     def summary(self) -> dict:
-        """Per-controller statistics, see :func:`summarize`."""
+        """Per-controller statistics, see :func:`summarize`.
+
+        Returns
+        -------
+        dict
+            ``{controller: {"runs", "diverged", "failure_rate", <metric>: {...}}}``.
+        """
         return summarize(self.rows)
 
     def __repr__(self) -> str:
@@ -403,7 +440,18 @@ class SweepResult:
 
     def to_csv(self, path: str | Path | None = None) -> str:
         """The rows as CSV, in :func:`sweep_columns` order (the format of the ``out=`` file,
-        rows sorted by controller and run). Written atomically to ``path`` when given."""
+        rows sorted by controller and run). Written atomically to ``path`` when given.
+
+        Parameters
+        ----------
+        path : str or pathlib.Path, optional
+            File to write (atomically); nothing is written without it.
+
+        Returns
+        -------
+        str
+            The CSV text.
+        """
         from elevator_analysis._tabular import rows_csv
 
         return rows_csv(self.rows, self._columns(), path)
@@ -414,6 +462,11 @@ class SweepResult:
         The columns of :meth:`to_csv`; ``attrs["units"]`` gives each column's unit
         (:data:`METRIC_COLUMN_UNITS` and the sampled parameters' units), ``attrs["settings"]``
         the sweep's :meth:`SweepSpec.to_dict`.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per controller and run.
 
         Raises
         ------
@@ -478,6 +531,11 @@ class SweepResult:
 def summarize(rows: Sequence[Mapping]) -> dict:
     """Per-controller statistics of sweep rows.
 
+    Parameters
+    ----------
+    rows : sequence of mapping
+        Sweep rows (``controller``, ``run``, ``diverged`` and metric columns).
+
     Returns
     -------
     dict
@@ -530,10 +588,29 @@ def _parse_row(row: Mapping[str, str]) -> dict:
 def load_sweep_csv(path: str | Path) -> list[dict]:
     """Read the rows of a sweep CSV (numbers parsed, bit-exact floats).
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A CSV file written by :func:`run_sweep` (``out=``) or :meth:`SweepResult.to_csv`.
+
+    Returns
+    -------
+    list of dict
+        One dict per row, keyed by the header.
+
     Raises
     ------
     ValueError
         A value that is not a number, naming the file, the line and the column.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> res = run_sweep(2, SweepSpec(duration=1.0, controllers=("pi",)), workers=1)
+    >>> path = Path(tempfile.mkdtemp()) / "sweep.csv"
+    >>> _ = res.to_csv(path)
+    >>> load_sweep_csv(path) == res.rows
+    True
     """
     _, rows = read_csv_rows(path)
     out = []
@@ -630,6 +707,12 @@ def run_sweep(
         locked by another sweep (naming its PID).
     SweepInterrupted
         Ctrl-C (or SIGTERM on the CLI); every finished chunk is in the file.
+
+    Examples
+    --------
+    >>> res = run_sweep(3, SweepSpec(duration=1.0, controllers=("pismc",)), workers=1)
+    >>> res.computed, sorted({r["run"] for r in res.rows})
+    (3, [0, 1, 2])
     """
     spec = SweepSpec() if spec is None else spec
     if not isinstance(spec, SweepSpec):

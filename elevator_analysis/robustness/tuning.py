@@ -155,6 +155,14 @@ class TuningResult:
         Wall time [s].
     history : list of float
         Best objective after each generation [m/s].
+
+    Examples
+    --------
+    Minutes of simulation, so not run here:
+
+    >>> res = tune("fosmc", budget=40)  # doctest: +SKIP
+    >>> res.objective <= res.objective_before  # doctest: +SKIP
+    True
     """
 
     controller: str
@@ -172,7 +180,13 @@ class TuningResult:
     settings: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        """JSON-serialisable dictionary."""
+        """JSON-serialisable dictionary.
+
+        Returns
+        -------
+        dict
+            Every attribute, JSON-serialisable.
+        """
         import dataclasses
 
         return dataclasses.asdict(self)
@@ -273,6 +287,14 @@ def tune(name: str, *, budget: int = 60, seed: int = 0, h: float = 1e-3,
     ------
     ValueError
         Unknown controller or a budget below ``2 × POPULATION``.
+
+    Examples
+    --------
+    Minutes of simulation, so not run here:
+
+    >>> res = tune("fosmc", budget=40)  # doctest: +SKIP
+    >>> sorted(res.gains) == sorted(res.default_gains)  # doctest: +SKIP
+    True
     """
     from scipy.optimize import differential_evolution
 
@@ -359,6 +381,14 @@ def save_tuned_gains(path: str | Path, results: Mapping[str, TuningResult | Mapp
     Returns
     -------
     Path
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = save_tuned_gains(Path(tempfile.mkdtemp()) / "tuned.json",
+    ...                         {"pismc": {"switching_gain": 30.0}})
+    >>> path.name
+    'tuned.json'
     """
     from elevator_analysis.controllers.gains import default_gains, save_gains
 
@@ -389,12 +419,30 @@ def load_tuned_gains(path: str | Path) -> dict[str, dict]:
     **overrides)``
     take.
 
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        A gains file (e.g. written by :func:`save_tuned_gains`).
+
+    Returns
+    -------
+    dict of str to dict
+        ``{controller: {field: value}}``.
+
     Raises
     ------
     ValueError
         Not a valid gains file (the message names the file).
     OSError
         The file cannot be read.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = save_tuned_gains(Path(tempfile.mkdtemp()) / "tuned.json",
+    ...                         {"pismc": {"switching_gain": 30.0}})
+    >>> load_tuned_gains(path)["pismc"]["switching_gain"]
+    30.0
     """
     from elevator_analysis.controllers.gains import load_gains
 
