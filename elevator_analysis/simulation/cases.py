@@ -130,7 +130,18 @@ class Disturbance:
         return self.kind != "none" and self.amplitude != 0.0
 
     def torque(self, t) -> np.ndarray:
-        """``T_ext(t)`` [N·m] at times ``t`` [s] (vectorised)."""
+        """``T_ext(t)`` [N·m] at times ``t`` [s] (vectorised).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Time [s].
+
+        Returns
+        -------
+        numpy.ndarray
+            ``T_ext`` [N·m], the shape of ``t``.
+        """
         t = np.asarray(t, dtype=float)
         on = t >= self.start
         if not self.active:
@@ -171,7 +182,18 @@ class Noise:
         object.__setattr__(self, "seed", int(self.seed))
 
     def sample(self, n: int) -> np.ndarray:
-        """``n`` noise samples [m/s] (the same for the same seed)."""
+        """``n`` noise samples [m/s] (the same for the same seed).
+
+        Parameters
+        ----------
+        n : int
+            Number of samples, >= 0.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (n,) [m/s].
+        """
         return self.std * np.random.default_rng(self.seed).standard_normal(n)
 
 
@@ -294,7 +316,13 @@ class Case:
         return np.arange(self.n_samples) * self.h
 
     def to_dict(self) -> dict:
-        """JSON-friendly description (the profile by name)."""
+        """JSON-friendly description (the profile by name).
+
+        Returns
+        -------
+        dict
+            JSON-serialisable description of the case.
+        """
         return {
             "name": self.name,
             "payload": self.payload,
@@ -320,6 +348,10 @@ def paper_cases(*, h: float = 1e-3, params: ElevatorParams | None = None,
     4      20 × 65 kg = 1300 kg     fast
     =====  =======================  ========
 
+    On an elevator that may not carry a paper case's payload (more than 1.25 × its rated
+    load, e.g. case 4's 1300 kg in a 1000 kg car), that case carries the rated load instead,
+    and its name says so (``"case4 (rated load)"``). The nominal elevator carries all four.
+
     Parameters
     ----------
     h : float
@@ -332,9 +364,10 @@ def paper_cases(*, h: float = 1e-3, params: ElevatorParams | None = None,
     duration : float
         Simulated time [s] (10 s in the paper).
 
-    On an elevator that may not carry a paper case's payload (more than 1.25 × its rated
-    load, e.g. case 4's 1300 kg in a 1000 kg car), that case carries the rated load instead,
-    and its name says so (``"case4 (rated load)"``). The nominal elevator carries all four.
+    Returns
+    -------
+    dict of int to Case
+        The cases 1 to 4.
 
     Examples
     --------

@@ -24,6 +24,18 @@ __all__ = ["mae", "rmse", "total_variation", "peak_abs", "saturated_fraction",
 def mae(error, axis: int = 0):
     """Mean absolute error ``(1/N) Σ |e_k|`` over all samples (paper Eq. 70), unit of ``e``.
 
+    Parameters
+    ----------
+    error : array_like
+        Errors, one sample per entry along ``axis``.
+    axis : int
+        Axis of the samples.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The MAE, in the unit of ``error`` (an array when ``error`` has more axes).
+
     Examples
     --------
     >>> float(mae([1.0, -3.0]))
@@ -34,6 +46,18 @@ def mae(error, axis: int = 0):
 
 def rmse(error, axis: int = 0):
     """Root-mean-square error ``sqrt((1/N) Σ e_k²)`` over all samples (paper Eq. 71).
+
+    Parameters
+    ----------
+    error : array_like
+        Errors, one sample per entry along ``axis``.
+    axis : int
+        Axis of the samples.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The RMSE, in the unit of ``error`` (an array when ``error`` has more axes).
 
     Examples
     --------
@@ -46,6 +70,18 @@ def rmse(error, axis: int = 0):
 
 def total_variation(signal, axis: int = 0):
     """Total variation ``Σ |u_{k+1} − u_k|`` (a chattering measure), unit of ``signal``.
+
+    Parameters
+    ----------
+    signal : array_like
+        The signal, one sample per entry along ``axis``.
+    axis : int
+        Axis of the samples.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The total variation, in the unit of ``signal``.
 
     Examples
     --------
@@ -82,6 +118,18 @@ def reduction_percent(ours, theirs):
     """Reduction of ``ours`` relative to ``theirs`` in percent: ``100 (theirs − ours)/theirs``.
 
     Positive when ``ours`` is smaller (better); the paper's tables use this form.
+
+    Parameters
+    ----------
+    ours : float or array_like
+        Our value (e.g. an RMSE).
+    theirs : float or array_like
+        The value compared against, nonzero.
+
+    Returns
+    -------
+    float or numpy.ndarray
+        The reduction [%].
 
     Examples
     --------

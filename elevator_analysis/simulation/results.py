@@ -187,14 +187,33 @@ class SimulationResult:
                 "divergence": self.divergence, "backend": self.backend}
 
     def to_dict(self) -> dict:
-        """Metrics, their units and the settings (no signals), JSON-friendly."""
+        """Metrics, their units and the settings (no signals), JSON-friendly.
+
+        Returns
+        -------
+        dict
+            JSON-serialisable.
+        """
         return _jsonable({"case": self.case.name, "controller": self.controller,
                           "metrics": dict(self.metrics),
                           "metric_units": {k: METRIC_UNITS.get(k, "") for k in self.metrics},
                           "settings": self.settings, "params": self.params.to_dict()})
 
     def to_json(self, path=None, indent: int = 2) -> str:
-        """:meth:`to_dict` as JSON text; written atomically to ``path`` when given."""
+        """:meth:`to_dict` as JSON text; written atomically to ``path`` when given.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write (atomically); nothing is written without it.
+        indent : int
+            Indentation of the JSON text.
+
+        Returns
+        -------
+        str
+            The JSON text.
+        """
         text = json.dumps(self.to_dict(), indent=indent) + "\n"
         if path is not None:
             atomic_write_text(path, text)
@@ -206,6 +225,16 @@ class SimulationResult:
         The header row is exactly :data:`CSV_COLUMNS` (``t, v_ref, a_ref, v_sheave, …``);
         units are in :data:`UNITS`. Values at full precision (``repr``). Written atomically
         to ``path`` when given; the text is returned either way.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write (atomically); nothing is written without it.
+
+        Returns
+        -------
+        str
+            The CSV text.
 
         Raises
         ------
@@ -233,6 +262,11 @@ class SimulationResult:
         ``pandas.read_csv`` of that text gives the same frame. ``attrs`` holds ``units``
         (``{column: unit}``), ``case``, ``controller``, ``metrics``, ``metric_units`` and
         ``settings``.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per sample.
 
         Raises
         ------
@@ -314,7 +348,10 @@ class SimulationResult:
 class BatchResult(Sequence):
     """The runs of one batched time loop; a sequence of :class:`SimulationResult`.
 
-    Attributes
+    Built by :func:`~elevator_analysis.simulation.simulator.simulate_batch`. Each parameter
+    is kept as the attribute of the same name (``times`` as ``divergence_times``).
+
+    Parameters
     ----------
     t : ndarray (N,)
         Sample instants [s].
@@ -325,11 +362,27 @@ class BatchResult(Sequence):
         One array per metric key.
     diverged : ndarray of bool (B,)
         Runs marked as diverged.
-    cases, controllers, gains, designs : lists of length B
+    messages : list of str or None
+        Each run's divergence message (None for a run that did not diverge).
+    times : list of float or None
+        When each run diverged [s] (None for a run that did not).
+    cases, controllers, gains, designs : list
+        Each run's :class:`Case`, controller name, gains dict and nominal
+        :class:`ElevatorParams`, of length B.
     elapsed : float
         Wall time of the time loop [s].
     backend : str or None
         ``"numba"`` (kept so that JSON keys stay).
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.cases import paper_cases
+    >>> from elevator_analysis.controllers.factory import controller
+    >>> from elevator_analysis.simulation.simulator import simulate_batch
+    >>> cases = paper_cases(h=5e-3, duration=1.0)
+    >>> batch = simulate_batch([cases[1], cases[2]], controller("pismc"))
+    >>> len(batch), batch.failures, batch[1].case.name
+    (2, [], 'case2')
     """
 
     def __init__(self, t, signals, metrics, diverged, messages, times, cases, controllers,
@@ -372,7 +425,13 @@ class BatchResult(Sequence):
         return [int(i) for i in np.flatnonzero(self.diverged)]
 
     def metrics_table(self) -> list[dict]:
-        """One row per run: ``{"index", "case", "controller", <metrics>, "diverged"}``."""
+        """One row per run: ``{"index", "case", "controller", <metrics>, "diverged"}``.
+
+        Returns
+        -------
+        list of dict
+            One dict per run.
+        """
         rows = []
         for i in range(len(self)):
             row = {"index": i, "case": self.cases[i].name, "controller": self.controllers[i]}
@@ -394,6 +453,16 @@ class BatchResult(Sequence):
         Columns ``index, case, controller, <metric keys>, diverged`` (``diverged`` as
         ``1``/``0``; units in :data:`METRIC_UNITS`). Written atomically to ``path`` when
         given; the text is returned either way.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write (atomically); nothing is written without it.
+
+        Returns
+        -------
+        str
+            The CSV text.
         """
         from elevator_analysis._tabular import rows_csv
 
@@ -405,6 +474,11 @@ class BatchResult(Sequence):
 
         The same columns as :meth:`to_csv`; ``attrs["units"]`` gives each column's unit.
         The signals of run ``i`` are ``batch[i].to_pandas()``.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per run.
 
         Raises
         ------
@@ -505,7 +579,18 @@ class ComparisonResult(dict):
 
     def to_csv(self, path=None) -> str:
         """Metrics as CSV, one row per ``(case, controller)``: ``case, controller, <metric
-        keys>, diverged`` (1/0). Written atomically to ``path`` when given."""
+        keys>, diverged`` (1/0). Written atomically to ``path`` when given.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write (atomically); nothing is written without it.
+
+        Returns
+        -------
+        str
+            The CSV text.
+        """
         from elevator_analysis._tabular import rows_csv
 
         rows, columns, _ = self._table()
@@ -515,6 +600,11 @@ class ComparisonResult(dict):
         """Metrics as a :class:`pandas.DataFrame`, one row per ``(case, controller)``.
 
         The columns of :meth:`to_csv`; ``attrs["units"]`` gives each column's unit.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per ``(case, controller)``.
 
         Raises
         ------

@@ -136,7 +136,15 @@ class ControllerGroup:
         self.last: dict[str, np.ndarray] = {}
 
     def reset(self, batch_size: int, h: float) -> None:
-        """Reset every member on its slice; ``batch_size`` must equal the total count."""
+        """Reset every member on its slice; ``batch_size`` must equal the total count.
+
+        Parameters
+        ----------
+        batch_size : int
+            Number of runs, equal to the group's total count.
+        h : float
+            Sample period [s].
+        """
         if batch_size != self.size:
             raise ValueError(f"the controller group drives {self.size} runs, got a batch "
                              f"of {batch_size}")
@@ -146,7 +154,24 @@ class ControllerGroup:
                      "torque_unsat": np.zeros(self.size)}
 
     def step(self, t, v_ref, a_ref, v_meas):
-        """Step every member on its slice and gather torques and ``last`` signals."""
+        """Step every member on its slice and gather torques and ``last`` signals.
+
+        Parameters
+        ----------
+        t : float
+            Sample time [s].
+        v_ref : array_like
+            Reference speed [m/s], (B,) or scalar.
+        a_ref : array_like
+            Reference acceleration [m/s²], (B,) or scalar.
+        v_meas : array_like
+            Measured rim speed [m/s], (B,) or scalar.
+
+        Returns
+        -------
+        numpy.ndarray
+            Torque commands [N·m], shape (B,).
+        """
         B = self.size
 
         def batch(x):
@@ -168,7 +193,13 @@ class ControllerGroup:
                     self.last[key][sl] = value
 
     def per_run(self) -> list[tuple[str, dict, object]]:
-        """``(name, gains dict, design)`` of each run's controller."""
+        """``(name, gains dict, design)`` of each run's controller.
+
+        Returns
+        -------
+        list of tuple
+            One ``(name, gains, design)`` per run, in batch order.
+        """
         out = []
         for c, n in self.parts:
             out.extend(_describe(c, n))
@@ -663,6 +694,22 @@ def comparison_rows(results: Mapping[tuple, SimulationResult]) -> list[dict]:
     """``[{"case", "controller", "mae", "rmse", "car_mae", "car_rmse", "peak_torque", …}]``.
 
     Errors in m/s, torques in N·m; one row per ``(case, controller)`` of :func:`compare`.
+
+    Parameters
+    ----------
+    results : mapping
+        ``{(case, controller): SimulationResult}``, as :func:`compare` returns.
+
+    Returns
+    -------
+    list of dict
+        One row per ``(case, controller)``, in the order of ``results``.
+
+    Examples
+    --------
+    >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ["fosmc", "pi"], ride=False)
+    >>> [(r["case"], r["controller"]) for r in comparison_rows(res)]
+    [(1, 'fosmc'), (1, 'pi')]
     """
     rows = []
     for (case, name), r in results.items():
@@ -682,6 +729,20 @@ def reductions(results: Mapping[tuple, SimulationResult], ours: str = "fosmc-obs
     Rows ``{"case", "metric", "versus", "ours", "paper"}`` with ``paper`` the paper's value
     (:data:`~elevator_analysis.simulation.cases.PAPER_REDUCTIONS`) for the paper's cases 1–4, else
     None.
+
+    Parameters
+    ----------
+    results : mapping
+        ``{(case, controller): SimulationResult}``, as :func:`compare` returns.
+    ours : str
+        The controller whose reductions are reported.
+    benchmarks : sequence of str
+        The controllers it is compared against.
+
+    Returns
+    -------
+    list of dict
+        One row per case, metric and benchmark.
 
     Examples
     --------
