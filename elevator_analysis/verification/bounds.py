@@ -139,11 +139,14 @@ def lemma3_time(a: float, p: float, b: float, q: float, zeta: float = 1.0) -> fl
 
     Parameters
     ----------
-    a, b : float
-        Coefficients of ``V^p`` and ``V^q`` in ``V̇ ≤ −aV^p − bV^q + ϖ`` [V^{1−p}/s,
-        V^{1−q}/s], > 0.
-    p, q : float
-        Exponents, ``p > 1`` and ``0 < q < 1``.
+    a : float
+        Coefficient of ``V^p`` in ``V̇ ≤ −aV^p − bV^q + ϖ`` [V^{1−p}/s], > 0.
+    p : float
+        Exponent ``p > 1``.
+    b : float
+        Coefficient of ``V^q`` [V^{1−q}/s], > 0.
+    q : float
+        Exponent ``0 < q < 1``.
     zeta : float
         The residual-set factor ``ζ ∈ (0, 1]`` (1 for ``ϖ = 0``).
 
@@ -328,6 +331,13 @@ class SettlingBounds:
         Disturbance bound used for ``T1`` [m/s²].
     gains : dict
         The gains used.
+
+    Examples
+    --------
+    >>> g = dict(k1=1, k2=1, k3=1, k4=5, alpha0=0.5, alpha1=0.5, alpha2=1.5, rho=1)
+    >>> b = settling_bounds(g, d_max=2.0)
+    >>> bool(b.total_time == b.reaching_time + b.sliding_time)
+    True
     """
 
     reaching_time: float
@@ -352,7 +362,13 @@ class SettlingBounds:
         return self.reaching_time + max(self.sliding_time, self.sliding_time_integer)
 
     def to_dict(self) -> dict:
-        """JSON-ready dictionary (CLI keys ``reaching_time_bound`` etc.)."""
+        """JSON-ready dictionary (CLI keys ``reaching_time_bound`` etc.).
+
+        Returns
+        -------
+        dict
+            Times [s] and constants, JSON-serialisable.
+        """
         return {
             "reaching_time_bound": self.reaching_time,
             "sliding_time_bound": self.sliding_time,
@@ -477,7 +493,9 @@ def design_disturbance(name: str = "fosmc-obs", params=None, observer_gains=None
     Parameters
     ----------
     name : {"fosmc-obs", "fosmc"}
+        The law whose design assumption is returned.
     params : ElevatorParams, optional
+        Nominal elevator (nominal by default).
     observer_gains : ObserverGains, optional
         Default: the designed ones.
 

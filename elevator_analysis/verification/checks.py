@@ -328,7 +328,9 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
     ----------
     kind : str
         ``"reaching"``, ``"observer"``, ``"sliding"`` or ``"sliding-integer"``.
-    controller_gains, observer_gains
+    controller_gains : FOSMCGains or mapping
+        As for :func:`.closed_loop.parameter_vector`.
+    observer_gains : ObserverGains or mapping, optional
         As for :func:`.closed_loop.parameter_vector`.
     d_max : float
         Disturbance bound of the reaching inequality [m/s²] (< ``k4``).
@@ -343,9 +345,11 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
     params : ElevatorParams, optional
         Nominal elevator (the controller's design model; the box is around it).
     box : CheckBox, optional
+        The box of states searched (by default :class:`CheckBox` around ``params``).
     n_starts : int
         Seeded uniform starting points in the box.
     seed : int
+        Seed of the starting points.
     eps : float
         Smoothing width of ``sgn`` and ``|·|`` in the NLP.
     stop : callable, optional
@@ -454,7 +458,37 @@ def lyapunov_checks(controller_gains, observer_gains=None, *, d_max: float,
                     theta_bound: float = 100.0, n_starts: int = 16, seed: int = 0,
                     params: ElevatorParams | None = None) -> list[LyapunovCheckResult]:
     """All checks: each kind with the premise imposed, and reaching/observer over the whole
-    box (premise reported at the worst point)."""
+    box (premise reported at the worst point).
+
+    Parameters
+    ----------
+    controller_gains : FOSMCGains or mapping
+        As for :func:`lyapunov_check`.
+    observer_gains : ObserverGains or mapping, optional
+        As for :func:`lyapunov_check`.
+    d_max : float
+        Disturbance bound of the reaching inequality [m/s²].
+    theta_bound : float
+        ``Θ``, the assumed bound of ``|Ḋ|`` [m/s³].
+    n_starts : int
+        Seeded starting points of each check.
+    seed : int
+        Seed of the starting points.
+    params : ElevatorParams, optional
+        Nominal elevator (nominal by default).
+
+    Returns
+    -------
+    list of LyapunovCheckResult
+        One per check, in :data:`CHECK_KINDS` order (reaching and observer twice: with the
+        premise imposed, then over the whole box).
+
+    Examples
+    --------
+    >>> g = dict(k1=2.0, k2=1.0, k3=5.0, k4=2.0, alpha0=0.5, alpha1=0.5, alpha2=1.5, rho=1.0)
+    >>> [r.kind for r in lyapunov_checks(g, d_max=0.5, n_starts=2)]
+    ['reaching', 'reaching', 'observer', 'observer', 'sliding', 'sliding-integer']
+    """
     out = []
     for kind in CHECK_KINDS:
         out.append(lyapunov_check(kind, controller_gains, observer_gains, d_max=d_max,
@@ -548,6 +582,7 @@ def worst_case_search(names=("fosmc-obs", "fosmc", "pismc"), *, n_samples: int =
     h, duration : float
         Sample period and horizon [s].
     seed : int
+        Seed of the Latin hypercube.
     params : ElevatorParams, optional
         Nominal elevator.
 

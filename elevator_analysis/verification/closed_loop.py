@@ -435,7 +435,9 @@ def simulate_symbolic(params: ElevatorParams, profile, controller_gains, observe
         True plant.
     profile : object with ``velocity(t)`` and ``acceleration(t)``
         Reference [m/s, m/s²] (e.g. :func:`elevator_analysis.profiles.reference.paper_profile`).
-    controller_gains, observer_gains
+    controller_gains : FOSMCGains or mapping
+        See :func:`parameter_vector`.
+    observer_gains : ObserverGains or mapping, optional
         See :func:`parameter_vector`.
     h, duration : float
         Sample period and horizon [s].
@@ -534,6 +536,13 @@ def cross_check(case, name: str = "fosmc-obs", *, eps_sign: float = 1e-4) -> Cro
     Returns
     -------
     CrossCheck
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.cases import paper_cases
+    >>> cc = cross_check(paper_cases(h=1e-3, duration=0.5)[1])
+    >>> cc.passed, sorted(cc.errors)
+    (True, ['torque', 'v_car', 'v_sheave', 'x_car'])
     """
     from elevator_analysis.controllers.factory import controller
     from elevator_analysis.simulation.simulator import simulate

@@ -319,6 +319,7 @@ def ideal_convergence(initial_errors, *, laws: dict | None = None, h: float = 1e
     disturbance : float
         Constant ``D`` [m/s²].
     params : ElevatorParams, optional
+        Nominal elevator (nominal by default).
     until_settled : bool
         Stop as soon as every ``|e|`` and ``|s|`` of every law has settled.
 
@@ -396,6 +397,26 @@ def observer_convergence(initial_errors, *, h: float = 1e-4, duration: float = 1
     adaptation off (``β2, γ2, ϑ = 1e-9``; time ≈ ``ln(d0/band)/α2``; with ``ϑ`` on, ``Θ̂``
     grows with the error and acts as a switching gain).
 
+    Parameters
+    ----------
+    initial_errors : array_like
+        The constant disturbances ``d0`` [m/s²] (the observer's initial error).
+    h : float
+        Sample period [s].
+    duration : float
+        Horizon [s].
+    band : float
+        Convergence band of ``|D̂ − D|`` [m/s²].
+    params : ElevatorParams, optional
+        Nominal elevator (nominal by default).
+    observer_gains : ObserverGains, optional
+        The designed observer gains by default.
+
+    Returns
+    -------
+    dict of str to ConvergenceCurve
+        ``{"fasmo": ..., "linear": ...}``; a time is NaN when the error had not settled.
+
     Examples
     --------
     >>> out = observer_convergence([1.0, 10.0], duration=0.3, h=1e-3)
@@ -455,7 +476,34 @@ def physical_convergence(initial_errors, *, names=("fosmc-obs", "fosmc"), h: flo
                          duration: float = 2.0, band: float = 0.05,
                          params: ElevatorParams | None = None) -> dict[str, ConvergenceCurve]:
     """Convergence times in the physical plant (``simulate_batch``: sampled, saturated,
-    rope-elastic) for a speed step of each size; diverged runs are marked (NaN)."""
+    rope-elastic) for a speed step of each size; diverged runs are marked (NaN).
+
+    Parameters
+    ----------
+    initial_errors : array_like
+        Speed-step sizes [m/s], > 0.
+    names : sequence of str
+        Controllers.
+    h : float
+        Sample period [s].
+    duration : float
+        Horizon [s].
+    band : float
+        Convergence band of ``|e|`` [m/s].
+    params : ElevatorParams, optional
+        The elevator (nominal by default).
+
+    Returns
+    -------
+    dict of str to ConvergenceCurve
+        One per controller name.
+
+    Examples
+    --------
+    >>> out = physical_convergence([0.1, 0.5], duration=0.5)
+    >>> bool(np.all(out["fosmc-obs"].settling_time < 0.5))
+    True
+    """
     from elevator_analysis.controllers.factory import controller
     from elevator_analysis.simulation.cases import Case
     from elevator_analysis.simulation.simulator import simulate_batch
@@ -545,6 +593,14 @@ class FixedTimeResult:
     settings : dict
         ``horizon`` is the length of the ideal-loop run [s] (it stops once every point has
         settled, and runs to at least the bound it checks when one has not).
+
+    Examples
+    --------
+    Seconds of simulation, so not run here:
+
+    >>> res = fixed_time_experiment(quick=True)  # doctest: +SKIP
+    >>> bool(res.within_bound().all())  # doctest: +SKIP
+    True
     """
 
     bounds: SettlingBounds
@@ -566,12 +622,34 @@ class FixedTimeResult:
 
     def within_bound(self, label: str = "fosmc-obs") -> np.ndarray:
         """Per point: settled, and no later than :attr:`bound` (an unsettled point is a
-        violation: it did not settle within a horizon at least as long as the bound)."""
+        violation: it did not settle within a horizon at least as long as the bound).
+
+        Parameters
+        ----------
+        label : str
+            A law of the ideal loop (a key of ``ideal``).
+
+        Returns
+        -------
+        numpy.ndarray of bool
+            One entry per initial error.
+        """
         ts = self.ideal[label].settling_time
         return np.isfinite(ts) & (ts <= self.bound)
 
     def growth_exponents(self, decades: float = 2.0) -> dict:
-        """``{label: {"settling", "reaching"}}``: :func:`growth_exponent` of each law."""
+        """``{label: {"settling", "reaching"}}``: :func:`growth_exponent` of each law.
+
+        Parameters
+        ----------
+        decades : float
+            How many decades of the largest initial errors the exponent is fitted over.
+
+        Returns
+        -------
+        dict of str to dict of str to float
+            ``{label: {"settling": exponent, "reaching": exponent}}`` [-].
+        """
         return {k: {"settling": v.growth_exponent("settling_time", decades),
                     "reaching": v.growth_exponent("reaching_time", decades)}
                 for k, v in self.ideal.items()}
@@ -593,6 +671,11 @@ class FixedTimeResult:
         ``contrast`` (the other laws' points), ``contrast_growth_exponents``, the bounds
         (``reaching_time_bound`` with d = 0, ``design_reaching_time_bound`` with the design
         ``d_max``, ...), ``observer``, ``physical`` and ``settings``.
+
+        Returns
+        -------
+        dict
+            JSON-serialisable.
         """
         ge = self.growth_exponents()
         main = ge["fosmc-obs"]
@@ -623,6 +706,11 @@ class FixedTimeResult:
         Columns: ``law``, ``initial_error_m_s``, ``settling_time_s``, ``reaching_time_s``,
         ``final_error_m_s``, ``within_bound``; ``attrs`` hold ``bound_s``, ``horizon_s``
         and the growth exponents.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per (law, initial error).
 
         Raises
         ------
@@ -730,6 +818,7 @@ def fixed_time_experiment(*, initial_errors=None, h: float | None = None,
         Band of the physical runs [m/s] (above the 1 ms chattering band ``≈ k4 h`` of FOSMC
         without observer, 0.04 m/s).
     params : ElevatorParams, optional
+        Nominal elevator (nominal by default).
     laws : dict, optional
         See :func:`ideal_convergence`; default the paper law and its integer-order
         reduction (``"fosmc-obs"``, ``"integer-order"`` of :data:`DEFAULT_LAWS`, α0 = 0.999;
