@@ -155,6 +155,10 @@ class TuningResult:
         Wall time [s].
     history : list of float
         Best objective after each generation [m/s].
+    settings : dict
+        How it was tuned: ``budget``, ``seed``, ``h`` [s], ``duration`` [s], ``population``,
+        ``search_factor``, the ``tuned`` fields, the torque-variation budget and the case
+        names.
 
     Examples
     --------

@@ -446,7 +446,8 @@ def simulate_symbolic(params: ElevatorParams, profile, controller_gains, observe
     loop : SymbolicLoop, optional
         Default :func:`symbolic_loop`.
     **pv_kwargs
-        ``design``, ``use_observer``, ``external_torque``, ``eps_sign``, ``eps_sig``.
+        Keyword arguments of :func:`parameter_vector`: ``design``, ``use_observer``,
+        ``external_torque``, ``eps_sign``, ``eps_sig``.
 
     Returns
     -------
