@@ -214,22 +214,6 @@ def test_without_anti_windup_the_integral_would_grow():
     assert kept < 0.05 * naive
 
 
-# ------------------------------------------------------------------ batch
-@pytest.mark.parametrize("name", CONTROLLER_NAMES)
-def test_batch_equals_single_runs_bit_identical(name):
-    k = np.array([30.0, 40.0, 55.0])
-    field = "proportional_gain" if name == "pi" else "switching_gain"
-    batched = controller(name, **{field: k})
-    logs_b = nominal_loop(batched, 0.5, lambda t: np.array([GRAVITY_D, 3.0, -10.0]),
-                          comfort_like, comfort_like_acc, batch=3)
-    for i, d in enumerate((GRAVITY_D, 3.0, -10.0)):
-        single = controller(name, **{field: float(k[i])})
-        log = nominal_loop(single, 0.5, lambda t, d=d: d, comfort_like, comfort_like_acc)
-        # elementwise ufuncs and einsum reductions: each column gets the same operations
-        for key in ("u", "s", "d_hat", "u_unsat"):
-            assert np.array_equal(logs_b[key][:, i], log[key][:, 0]), key
-
-
 # ------------------------------------------------------------------ factory and validation
 def test_controller_by_name():
     for name in CONTROLLER_NAMES:

@@ -195,18 +195,6 @@ def test_fft_equals_direct_convolution_at_every_sample(method):
     assert np.max(np.abs(y - direct) / scale) < 1e-12
 
 
-@pytest.mark.parametrize("method", sorted(OFFLINE_METHODS))
-def test_offline_batch_equals_single_bitwise(method):
-    rng = np.random.default_rng(RNG_SEED)
-    x = rng.standard_normal((700, 4))
-    for op, order in ((integral, 0.6), (derivative, 0.35)):
-        yb = op(x, H, order, method)
-        assert yb.shape == x.shape
-        for j in range(x.shape[1]):
-            # same FFT per column and einsum (not BLAS) reductions: bit-identical
-            assert np.array_equal(yb[:, j], op(x[:, j], H, order, method))
-
-
 # --------------------------------------------------------------------------- streaming
 @pytest.mark.parametrize("order", [-0.5, -0.9, 0.3, 0.7, 1.0, -1.4])
 def test_streaming_full_equals_offline_gl(order):
@@ -247,18 +235,6 @@ def test_soe_weights_over_long_horizon():
         # beyond the horizon the lumped Gauss nodes keep it small (measured 7e-10 at 5x)
         approx = soe_kernel(g, 40_000, 1e-9).weights(200_000)
         assert np.max(np.abs(approx - w) / np.abs(w)) <= 1e-8
-
-
-@pytest.mark.parametrize("method", ["soe", "full", "short"])
-def test_streaming_batch_equals_single_bitwise(method):
-    rng = np.random.default_rng(RNG_SEED)
-    x = rng.standard_normal((600, 5))
-    for order in (-0.6, 0.4):
-        yb = FractionalOperator(order, H, method, memory=0.2).run(x)
-        assert yb.shape == x.shape
-        for j in range(x.shape[1]):
-            y1 = FractionalOperator(order, H, method, memory=0.2).run(x[:, j])
-            assert np.array_equal(yb[:, j], y1)
 
 
 def test_short_memory_is_truncated_gl():

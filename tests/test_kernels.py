@@ -58,22 +58,193 @@ def _per_run_gains(name):
 
 
 # ------------------------------------------------------------ 1. batch = runs one by one
-@pytest.mark.parametrize("per_run", [False, True], ids=["shared-gains", "per-run-gains"])
-@pytest.mark.parametrize("kind", ["plain", "noise", "disturbance", "both"])
-@pytest.mark.parametrize("name", CONTROLLER_NAMES)
-def test_batch_equals_single_runs_bit_for_bit(name, kind, per_run):
-    # each run has its own records and one prange iteration, so no tolerance at all
+# One parametrised test for every level that batches runs: the simulator (every controller,
+# plain/noisy/disturbed, shared or per-run gains, and a user's Python controller), the block
+# classes' step(), the fractional operators, a sweep chunk and the tuner's per-run gains.
+# Each run has its own records (one prange iteration, elementwise ufuncs, per-column
+# reductions), so a batch equals its runs one by one bit for bit: no tolerance at all.
+# Each batcher returns (batched, singles): per run, a dict of the outputs compared.
+
+
+def _simulator(name, kind, per_run):
     cases = _variant(kind)
     field, values = _per_run_gains(name)
     kw = {field: values} if per_run else {}
     batch = simulate_batch(cases, controller(name, **kw), ride=False)
-    for i, c in enumerate(cases):
-        one = {field: float(values[i])} if per_run else {}
-        single = simulate(c, controller(name, **one), ride=False)
-        for sig in LOGGED:
-            assert np.array_equal(getattr(batch[i], sig), getattr(single, sig)), (i, sig)
-        for key, value in single.metrics.items():
-            assert np.array_equal(batch[i].metrics[key], value, equal_nan=True), (i, key)
+    singles = [simulate(c, controller(name, **({field: float(values[i])} if per_run else {})),
+                        ride=False) for i, c in enumerate(cases)]
+
+    def outputs(r):
+        return {**{s: getattr(r, s) for s in LOGGED}, **r.metrics}
+    return [outputs(batch[i]) for i in range(len(cases))], [outputs(s) for s in singles]
+
+
+def _python_controller():
+    from test_simulate import StandInPI, short_case
+
+    cases = [short_case(0.0), short_case(1300.0),
+             Case("fast", 650.0, "fast", h=2e-3, duration=4.0,
+                  disturbance=Disturbance("step", 150.0, start=1.0), noise=Noise(0.002, 3))]
+    batch = simulate_batch(cases, StandInPI())
+    singles = [simulate(c, StandInPI()) for c in cases]
+
+    def outputs(r):
+        return {**{s: getattr(r, s) for s in LOGGED}, **r.metrics}
+    return [outputs(batch[i]) for i in range(len(cases))], [outputs(s) for s in singles]
+
+
+def _inputs(n_steps, runs, seed=7):
+    """Seeded (v_ref, a_ref, v_meas) sequences for driving a controller block open loop."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n_steps) * 1e-3
+    v_ref = np.outer(np.sin(t), np.linspace(0.5, 1.5, runs))
+    a_ref = np.outer(np.cos(t), np.linspace(0.5, 1.5, runs))
+    return t, v_ref, a_ref, v_ref + rng.normal(0.0, 0.01, (n_steps, runs))
+
+
+def _controller_block(name):
+    field, values = _per_run_gains(name)
+    t, v_ref, a_ref, v_meas = _inputs(300, values.size)
+    batched = controller(name, **{field: values})
+    batched.reset(values.size, 1e-3)
+    singles = [controller(name, **{field: float(v)}) for v in values]
+    for c in singles:
+        c.reset(1, 1e-3)
+    out_b = [dict() for _ in values]
+    out_s = [dict() for _ in values]
+    for k in range(t.size):
+        u = batched.step(t[k], v_ref[k], a_ref[k], v_meas[k])
+        for i, c in enumerate(singles):
+            u1 = c.step(t[k], v_ref[k, i:i + 1], a_ref[k, i:i + 1], v_meas[k, i:i + 1])
+            out_b[i][f"u[{k}]"] = u[i]
+            out_s[i][f"u[{k}]"] = u1[0]
+            for key in ("s", "d_hat", "torque_unsat"):
+                out_b[i][f"{key}[{k}]"] = batched.last[key][i]
+                out_s[i][f"{key}[{k}]"] = c.last[key][0]
+    return out_b, out_s
+
+
+def _observer_block():
+    from elevator_analysis.controllers.observer import ObserverGains
+    from elevator_analysis.model.params import ElevatorParams
+
+    p, h = ElevatorParams(), 1e-3
+    lin, rate = np.array([20.0, 39.86, 80.0]), np.array([1.0, 7.972, 20.0])
+    batched = FASMO(ObserverGains(estimate_linear_gain=lin, adaptation_rate=rate), design=p)
+    batched.reset(3, h, v0=np.zeros(3))
+    singles = [FASMO(ObserverGains(estimate_linear_gain=float(a), adaptation_rate=float(b)),
+                     design=p) for a, b in zip(lin, rate, strict=True)]
+    for o in singles:
+        o.reset(1, h, v0=np.zeros(1))
+    rng = np.random.default_rng(7)
+    a, b = p.viscous_friction / p.sheave_inertia, p.control_gain
+    v = np.zeros(3)
+    out_b, out_s = [[] for _ in range(3)], [[] for _ in range(3)]
+    for _ in range(400):
+        u = rng.normal(0.0, 300.0, 3)
+        v = v + h * (-a * v + b * u + np.array([1.0, -2.0, 20.0]))
+        d_hat = batched.step(v, u)
+        for i, o in enumerate(singles):
+            out_b[i].append(d_hat[i])
+            out_s[i].append(o.step(v[i:i + 1], u[i:i + 1])[0])
+    return [{"d_hat": np.array(x)} for x in out_b], [{"d_hat": np.array(x)} for x in out_s]
+
+
+def _streaming_operator(method):
+    from elevator_analysis.fractional.operators import FractionalOperator
+
+    x = np.random.default_rng(20261214).standard_normal((600, 5))
+    out_b, out_s = [{} for _ in range(5)], [{} for _ in range(5)]
+    for order in (-0.6, 0.4):
+        yb = FractionalOperator(order, 1e-3, method, memory=0.2).run(x)
+        assert yb.shape == x.shape
+        for j in range(5):
+            out_b[j][order] = yb[:, j]
+            out_s[j][order] = FractionalOperator(order, 1e-3, method, memory=0.2).run(x[:, j])
+    return out_b, out_s
+
+
+def _offline_operator(method):
+    from elevator_analysis.fractional.operators import derivative, integral
+
+    x = np.random.default_rng(20261214).standard_normal((700, 4))
+    out_b, out_s = [{} for _ in range(4)], [{} for _ in range(4)]
+    for op, order in ((integral, 0.6), (derivative, 0.35)):
+        yb = op(x, 1e-3, order, method)
+        assert yb.shape == x.shape
+        for j in range(4):
+            out_b[j][op.__name__] = yb[:, j]
+            out_s[j][op.__name__] = op(x[:, j], 1e-3, order, method)
+    return out_b, out_s
+
+
+def _sweep_chunk(name):
+    from elevator_analysis.robustness.sweep import SweepSpec, evaluate_chunk
+
+    spec = SweepSpec(duration=1.5, h=2e-3, seed=5, chunk_size=3)
+    batch = evaluate_chunk(spec, name, [0, 1, 2, 3])       # the draws and metrics of a row
+    return batch, [evaluate_chunk(spec, name, [i])[0] for i in range(4)]
+
+
+def _tuning_gain_sets():
+    from elevator_analysis.robustness.tuning import evaluate_gains, training_cases
+
+    cases = training_cases(h=2e-3, duration=1.0)
+    sets = [{"switching_gain": 5.0, "reaching_gain": 100.0},
+            {"switching_gain": 20.0, "reaching_gain": 400.0}]
+    together = evaluate_gains("fosmc-obs", sets, cases)
+    alone = [evaluate_gains("fosmc-obs", [s], cases)[0] for s in sets]
+    assert together[0][0]["rmse"] != together[1][0]["rmse"]      # the gains mattered
+
+    def flat(rows):
+        return {f"{j}:{k}": v for j, row in enumerate(rows) for k, v in row.items()}
+    return [flat(r) for r in together], [flat(r) for r in alone]
+
+
+def _batchers():
+    from elevator_analysis.fractional.operators import OFFLINE_METHODS
+    from elevator_analysis.robustness.sweep import CONTROLLERS
+
+    out = {}
+    for name in CONTROLLER_NAMES:
+        for kind in ("plain", "noise", "disturbance", "both"):
+            for per_run in (False, True):
+                gains = "per-run-gains" if per_run else "shared-gains"
+                out[f"simulate-{name}-{kind}-{gains}"] = (_simulator, (name, kind, per_run))
+        out[f"block-{name}"] = (_controller_block, (name,))
+    out["simulate-python-controller"] = (_python_controller, ())
+    out["block-FASMO"] = (_observer_block, ())
+    for method in ("soe", "full", "short"):
+        out[f"streaming-{method}"] = (_streaming_operator, (method,))
+    for method in sorted(OFFLINE_METHODS):
+        out[f"offline-{method}"] = (_offline_operator, (method,))
+    for name in CONTROLLERS:
+        out[f"sweep-chunk-{name}"] = (_sweep_chunk, (name,))
+    out["tuning-gain-sets"] = (_tuning_gain_sets, ())
+    return out
+
+
+BATCHERS = _batchers()
+
+
+@pytest.mark.parametrize("level", list(BATCHERS))
+def test_batch_equals_single_runs_bit_for_bit(level):
+    fn, args = BATCHERS[level]
+    batched, singles = fn(*args)
+    assert len(batched) == len(singles) >= 2
+    for i, (b, s) in enumerate(zip(batched, singles, strict=True)):
+        assert b.keys() == s.keys() and len(s) > 0, i
+        for key in s:
+            x, y = np.asarray(b[key]), np.asarray(s[key])
+            nan_ok = x.dtype.kind in "fc" and y.dtype.kind in "fc"   # NaN of a diverged run
+            assert np.array_equal(x, y, equal_nan=nan_ok), (level, i, key)
+
+
+def test_batches_cover_every_batching_level():
+    """Guard against a silently empty parametrisation."""
+    levels = {lvl.split("-")[0] for lvl in BATCHERS}
+    assert levels == {"simulate", "block", "streaming", "offline", "sweep", "tuning"}
+    assert sum(lvl.startswith("simulate-") for lvl in BATCHERS) == 8 * len(CONTROLLER_NAMES) + 1
 
 
 def test_a_group_equals_its_members_alone_and_store_signals_changes_no_metric():

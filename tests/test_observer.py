@@ -1,4 +1,5 @@
-"""FASMO: convergence on the nominal plant, brake-release stability, sampled identities, batch.
+"""FASMO: convergence on the nominal plant, brake-release stability, sampled identities
+(batch = runs one by one: the parametrised test in test_kernels.py).
 
 References nobody tuned: the nominal rim-speed model integrated exactly (constant
 disturbance, zero-order-hold torque) or with fine RK4 sub-steps (time-varying disturbance),
@@ -219,29 +220,6 @@ def test_first_step_without_v0_only_records_the_measurement():
     assert np.array_equal(out, np.zeros(2))
     out = obs.step(np.array([1.0, 2.0]), np.zeros(2))       # now a real interval
     assert np.all(np.isfinite(out))
-
-
-def test_batch_equals_single_runs_bit_identical():
-    h = 1e-3
-    lin = np.array([20.0, 39.86, 80.0])
-    rate = np.array([1.0, 7.972, 20.0])
-    batched = FASMO(ObserverGains(estimate_linear_gain=lin, adaptation_rate=rate), design=P)
-    batched.reset(3, h, v0=np.zeros(3))
-    singles = []
-    for i in range(3):
-        o = FASMO(ObserverGains(estimate_linear_gain=float(lin[i]),
-                                adaptation_rate=float(rate[i])), design=P)
-        o.reset(1, h, v0=np.zeros(1))
-        singles.append(o)
-    rng = np.random.default_rng(7)
-    v = np.zeros(3)
-    for _ in range(400):
-        u = rng.normal(0.0, 300.0, 3)
-        v = v + h * (-A * v + B_GAIN * u + np.array([1.0, -2.0, 20.0]))
-        out = batched.step(v, u)
-        for i, o in enumerate(singles):
-            # elementwise ufuncs only: every column is computed by the same operations
-            assert np.array_equal(out[i:i + 1], o.step(v[i:i + 1], u[i:i + 1]))
 
 
 FIELDS_BAD = [

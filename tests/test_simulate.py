@@ -120,30 +120,6 @@ def test_single_run_is_a_batch_of_one():
         assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True)
 
 
-def test_batch_equals_single_runs_bit_for_bit():
-    cases = [short_case(0.0), short_case(325.0), short_case(1300.0),
-             Case("fast", 650.0, "fast", h=2e-3, duration=4.0,
-                  disturbance=Disturbance("step", 150.0, start=1.0), noise=Noise(0.002, 3))]
-    batch = simulate_batch(cases, StandInPI())
-    for i, c in enumerate(cases):
-        single = simulate(c, StandInPI())
-        for name in CSV_COLUMNS:
-            assert np.array_equal(getattr(batch[i], name), getattr(single, name)), (i, name)
-        assert _same_metrics(batch[i].metrics, single.metrics)
-
-
-def test_batch_equals_single_runs_with_the_real_controllers():
-    from elevator_analysis.controllers.factory import controller
-
-    cases = [short_case(0.0), short_case(1300.0)]
-    for name in ("fosmc-obs", "pismc"):
-        batch = simulate_batch(cases, controller(name), ride=False)
-        for i, c in enumerate(cases):
-            single = simulate(c, controller(name), ride=False)
-            assert np.array_equal(batch[i].torque, single.torque), name
-            assert np.array_equal(batch[i].d_hat, single.d_hat), name
-
-
 def test_batch_needs_shared_h_and_duration():
     with pytest.raises(ValueError, match="share h and duration"):
         simulate_batch([short_case(h=1e-3), short_case(h=2e-3)], StandInPI())

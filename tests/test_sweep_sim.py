@@ -1,7 +1,7 @@
 """The sweep with the real simulator and controllers (short runs: 1–2 s at h = 2 ms).
 
-- a chunk (one batch simulation of B runs) equals B single-run chunks;
-- per-run gains in one batch equal separate runs (what tuning relies on);
+- (a chunk equals its single-run chunks, and per-run gains in one batch equal separate runs:
+  the one parametrised test in ``test_kernels.py``);
 - the same seed gives bit-identical rows in-process and on a process pool (Dask:
   ``test_sweep_dask.py``);
 - an interrupted real sweep resumes to the same rows.
@@ -16,44 +16,15 @@ import numpy as np
 import pytest
 
 from elevator_analysis.robustness.sweep import (
-    CONTROLLERS,
     SweepSpec,
     evaluate_chunk,
     load_sweep_csv,
     run_sweep,
 )
-from elevator_analysis.robustness.tuning import evaluate_gains, training_cases
 
 SPEC = SweepSpec(duration=1.5, h=2e-3, seed=5, chunk_size=3)
 METRICS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
            "saturated_fraction", "ride_peak_jerk")
-
-
-@pytest.mark.parametrize("name", CONTROLLERS)
-def test_batch_of_b_runs_equals_b_single_runs(name):
-    batch = evaluate_chunk(SPEC, name, [0, 1, 2, 3])
-    singles = [evaluate_chunk(SPEC, name, [i])[0] for i in range(4)]
-    for a, b in zip(batch, singles, strict=True):
-        assert a["run"] == b["run"]
-        for k in SPEC.uncertainty.names():
-            assert a[k] == b[k]                            # same draws, exactly
-        for k in METRICS:
-            # exact: the loop is element-wise per run and the simulator reduces metrics per
-            # run (its documented bit-identity in any batch), so no tolerance is needed
-            assert a[k] == b[k], k
-        assert a["diverged"] == b["diverged"]
-
-
-def test_per_run_gains_in_one_batch_equal_separate_runs():
-    cases = training_cases(h=2e-3, duration=1.0)
-    sets = [{"switching_gain": 5.0, "reaching_gain": 100.0},
-            {"switching_gain": 20.0, "reaching_gain": 400.0}]
-    together = evaluate_gains("fosmc-obs", sets, cases)
-    for s, got in zip(sets, together, strict=True):
-        alone = evaluate_gains("fosmc-obs", [s], cases)[0]
-        for a, b in zip(got, alone, strict=True):
-            assert a["rmse"] == b["rmse"]                     # exact, as above
-    assert together[0][0]["rmse"] != together[1][0]["rmse"]           # the gains mattered
 
 
 def test_process_pool_equals_in_process():
