@@ -4,6 +4,7 @@ code again)."""
 
 from __future__ import annotations
 
+import ast
 import os
 import re
 import subprocess
@@ -15,7 +16,9 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "elevator_analysis"
 
-#: The house rule is one role per module, each under about this many lines.
+#: The house rule is one role per module, each under about this many lines of code. Lines
+#: of docstrings are not counted: the numpydoc sections every public name must have
+#: (tests/test_docstrings.py) add documentation, not responsibilities.
 MAX_LINES = 600
 
 #: Modules allowed above MAX_LINES, each with the reason it is one file.
@@ -24,12 +27,6 @@ LONG_MODULES = {
     "equal-effort comparison whose sentences are generated from the fronts it reads",
     "robustness/sweep.py": "a sweep's spec, its result, its chunk evaluation and the "
     "crash-safe CSV resume, which share the CSV's column contract",
-    "verification/fixed_time.py": "the fixed-time experiment's three convergence studies "
-    "(ideal, observer, physical) and their one result type",
-    "verification/checks.py": "the Lyapunov inequality checks and the worst-case search "
-    "share one CasADi problem, built once",
-    "simulation/simulator.py": "simulate, simulate_batch and compare share prepare -> run -> "
-    "assemble of the one compiled loop",
 }
 
 _LINT = ("import sys; from importlinter.cli import lint_imports_command; "
@@ -83,11 +80,35 @@ def test_walks_find_the_package():
     assert "controllers/" in _subpackages()
 
 
+def _code_lines(path: Path) -> int:
+    """Lines of a module outside its docstrings (module, class and function docstrings)."""
+    source = path.read_text()
+    docs: set[int] = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            first = node.body[0] if node.body else None
+            if (isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant)
+                    and isinstance(first.value.value, str)):
+                docs.update(range(first.lineno, first.end_lineno + 1))
+    return len(source.splitlines()) - len(docs)
+
+
+def test_code_lines_leave_out_docstrings_only():
+    """The measure on a known text: 2 of its 6 lines are docstring."""
+    import tempfile
+
+    text = 'def f():\n    """Doc."""\n    return 1\n\n\nx = """not a docstring"""\n'
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "m.py"
+        path.write_text('"""Module doc."""\n' + text)
+        assert _code_lines(path) == 7 - 2
+
+
 def test_modules_are_small_or_listed_with_a_reason():
-    lengths = {m: len((PACKAGE / m).read_text().splitlines()) for m in _modules()}
+    lengths = {m: _code_lines(PACKAGE / m) for m in _modules()}
     too_long = {m: n for m, n in lengths.items() if n > MAX_LINES and m not in LONG_MODULES}
-    assert not too_long, (f"modules over {MAX_LINES} lines: {too_long}; split them by role or "
-                          "add them to LONG_MODULES with the reason they are one file")
+    assert not too_long, (f"modules over {MAX_LINES} lines of code: {too_long}; split them by "
+                          "role or add them to LONG_MODULES with the reason they are one file")
     stale = [m for m in LONG_MODULES if m not in lengths or lengths[m] <= MAX_LINES]
     assert not stale, f"LONG_MODULES lists modules that are gone or short now: {stale}"
 
