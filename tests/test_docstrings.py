@@ -115,10 +115,7 @@ PUBLIC = _public_objects()
 
 #: Public objects whose docstring fails a check today and is left to the branch that owns the
 #: module. A strict xfail: once the docstring passes, the entry must be removed.
-PENDING = {
-    "elevator_analysis.report.build_report":
-        "report/ is being rewritten on the Findings-block branch (EX01: no Examples section)",
-}
+PENDING: dict[str, str] = {}
 
 
 def _params(rows):

@@ -247,6 +247,11 @@ class ElevatorParams:
             Car position ``x`` above the bottom landing [m] (not range-checked, so that a
             slightly overshooting car still has a torque).
 
+        Returns
+        -------
+        float or ndarray
+            ``T_g(x)`` [N·m], of the shape of ``car_position``.
+
         Examples
         --------
         >>> p = ElevatorParams(rope_linear_mass=2.1)
@@ -268,11 +273,22 @@ class ElevatorParams:
         return self.gravity_torque + dm * gR * span, -2.0 * dm * gR
 
     def lumped_masses(self, car_position=0.0):
-        """``(m_w', m_car', J')``: the masses [kg, kg, kg·m²] the dynamics use at a car
-        position [m], with the rope masses lumped (class Notes).
+        """The masses the dynamics use at a car position, with the rope masses lumped.
 
         ``m_car' = m_car + μ L2/3 + μ_c L1``, ``m_w' = m_w + μ L1/3 + μ_c L2`` and
-        ``J' = J + R² (2/3) μ (L1 + L2)``; the parameters themselves for massless ropes.
+        ``J' = J + R² (2/3) μ (L1 + L2)`` (class Notes); the parameters themselves for
+        massless ropes.
+
+        Parameters
+        ----------
+        car_position : float or array
+            Car position above the bottom landing [m].
+
+        Returns
+        -------
+        tuple
+            ``(m_w', m_car', J')`` [kg, kg, kg·m²], floats or arrays of the shape of
+            ``car_position``.
 
         Examples
         --------

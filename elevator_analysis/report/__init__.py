@@ -176,6 +176,14 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
         ``params`` not an :class:`ElevatorParams` (or ``config`` not a dict).
     OSError
         ``out``'s folder not writable (checked before any computation).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "report"
+    >>> paths = build_report(out, quick=True, sections=["model"])
+    >>> sorted(p.name for p in out.iterdir())
+    ['figures', 'index.html', 'metrics.json', 'report.md', 'tables']
     """
     import matplotlib
 

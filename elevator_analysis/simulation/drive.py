@@ -163,7 +163,25 @@ class Drive:
                 raise ValueError(f"{name} must be true or false, got {getattr(self, name)!r}")
 
     def weighed_torque(self, params) -> float:
-        """The gravity torque [N·m] of the weighed payload at the start position (x = 0)."""
+        """The gravity torque [N·m] of the weighed payload at the start position (x = 0).
+
+        Parameters
+        ----------
+        params : ElevatorParams
+            The elevator, its payload included.
+
+        Returns
+        -------
+        float
+            ``T_g(0)`` [N·m] of the car with the weighed payload.
+
+        Examples
+        --------
+        >>> from elevator_analysis.model.params import ElevatorParams
+        >>> p = ElevatorParams(payload=800.0)
+        >>> Drive().weighed_torque(p) == p.gravity_torque_at(0.0)    # exact weighing
+        True
+        """
         from elevator_analysis.model.params import GRAVITY
 
         # T_g(0) of the weighed car: the rope terms do not depend on the payload
@@ -177,22 +195,85 @@ class Drive:
                 and self.delay_samples == 0)
 
     def weighed_payload(self, params) -> float:
-        """The load-weighing signal [kg] for an elevator ``params`` (payload included)."""
+        """The load-weighing signal [kg] for an elevator ``params`` (payload included).
+
+        Parameters
+        ----------
+        params : ElevatorParams
+            The elevator, its payload included.
+
+        Returns
+        -------
+        float
+            The weighed payload [kg], ``payload + error · rated load``, at least 0.
+
+        Examples
+        --------
+        >>> from elevator_analysis.model.params import ElevatorParams
+        >>> Drive(load_weighing_error=0.05).weighed_payload(ElevatorParams(payload=800.0))
+        880.0
+        """
         return max(0.0, params.payload + self.load_weighing_error * params.rated_load)
 
     def held_torque(self, params) -> float:
-        """The torque [N·m] the drive holds before brake release (0 without ``pre_torque``):
-        the gravity torque of the weighed payload at the start position (x = 0)."""
+        """The torque [N·m] the drive holds before brake release.
+
+        It is the gravity torque of the weighed payload at the start position (x = 0), or 0
+        without ``pre_torque``.
+
+        Parameters
+        ----------
+        params : ElevatorParams
+            The elevator, its payload included.
+
+        Returns
+        -------
+        float
+            The held torque [N·m].
+
+        Examples
+        --------
+        >>> from elevator_analysis.model.params import ElevatorParams
+        >>> Drive(pre_torque=False).held_torque(ElevatorParams())
+        0.0
+        """
         if not self.pre_torque:
             return 0.0
         return self.weighed_torque(params)
 
     def lag_factor(self, h: float) -> float:
-        """``a = exp(−h/τ)`` [-] of the current loop at sample period ``h`` [s] (0 for no lag)."""
+        """``a = exp(−h/τ)`` [-] of the current loop at sample period ``h`` [s] (0 for no lag).
+
+        Parameters
+        ----------
+        h : float
+            Sample period [s].
+
+        Returns
+        -------
+        float
+            The lag's decay over one sample [-], in [0, 1).
+
+        Examples
+        --------
+        >>> round(Drive(torque_time_constant=1e-3).lag_factor(1e-3), 6)
+        0.367879
+        """
         return math.exp(-h / self.torque_time_constant) if self.torque_time_constant else 0.0
 
     def to_dict(self) -> dict:
-        """Plain ``{field: value}`` (JSON- and TOML-friendly)."""
+        """Plain ``{field: value}`` (JSON- and TOML-friendly).
+
+        Returns
+        -------
+        dict
+            Every field by name.
+
+        Examples
+        --------
+        >>> Drive().to_dict()["delay_samples"]
+        0
+        """
         return dataclasses.asdict(self)
 
 
