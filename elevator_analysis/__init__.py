@@ -148,6 +148,7 @@ _EXPORTS = {
     "tune_pareto": "robustness.pareto",
     "shipped_fronts": "controllers.fronts",
     "shipped_fronts_path": "controllers.fronts",
+    "Fronts": "controllers.fronts",
     "save_fronts": "robustness.pareto",
     "load_fronts": "controllers.fronts",
     "search_space": "robustness.pareto",

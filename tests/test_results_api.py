@@ -413,3 +413,25 @@ def test_api_tour_example_runs(tmp_path):
                  "comparison_case4.png", "trip.png"):
         assert (tmp_path / name).read_bytes()[:8] == PNG_MAGIC, name
     assert (tmp_path / "case2.csv").read_text().startswith(",".join(CSV_COLUMNS))
+
+
+def test_fronts_draw_themselves_and_round_trip_their_csv():
+    """The fair comparison's fronts (issue 17): ``.plot()`` is the report's log-log figure
+    with unit labels; ``.to_pandas()`` equals pandas' reading of ``.to_csv()``."""
+    from matplotlib.figure import Figure
+
+    from elevator_analysis.controllers.fronts import FRONT_METRICS, Fronts, shipped_fronts
+
+    fronts = shipped_fronts()
+    assert isinstance(fronts, Fronts) and isinstance(fronts, dict)
+    fig = fronts.plot()
+    assert isinstance(fig, Figure)
+    ax = fig.axes[0]
+    assert (ax.get_xscale(), ax.get_yscale()) == ("log", "log")
+    assert "[N·m]" in ax.get_xlabel() and "[m/s]" in ax.get_ylabel()
+    df = fronts.to_pandas()
+    n = sum(len(c["front"]) for c in fronts["controllers"].values())
+    assert len(df) == n and list(df.columns) == ["controller", "point", *FRONT_METRICS]
+    back = _read_csv(fronts.to_csv())
+    pd.testing.assert_frame_equal(df.reset_index(drop=True), back, check_dtype=False)
+    assert df.attrs["units"]["torque_variation"] == "N·m"

@@ -18,8 +18,9 @@ import numpy as np
 
 from elevator_analysis.controllers.gains import gains_from_dict
 
-__all__ = ["is_front_file", "load_fronts", "shipped_fronts", "shipped_fronts_path", "front_point",
-           "front_gains", "gains_from_front_argument", "best_within"]
+__all__ = ["Fronts", "FRONT_METRICS", "is_front_file", "load_fronts", "shipped_fronts",
+           "shipped_fronts_path", "front_point", "front_gains", "gains_from_front_argument",
+           "best_within"]
 
 
 def is_front_file(data: Any) -> bool:
@@ -29,7 +30,126 @@ def is_front_file(data: Any) -> bool:
                     for v in data["controllers"].values()))
 
 
-def load_fronts(path: str | os.PathLike) -> dict[str, Any]:
+FRONT_METRICS = ("rmse", "torque_variation", "car_rmse", "held_out_rmse",
+                 "held_out_torque_variation", "held_out_car_rmse")
+"""The metrics of a front point, as the JSON contract names them."""
+
+_METRIC_UNITS = {"rmse": "m/s", "torque_variation": "N·m", "car_rmse": "m/s",
+                 "held_out_rmse": "m/s", "held_out_torque_variation": "N·m",
+                 "held_out_car_rmse": "m/s"}
+
+
+class Fronts(dict):
+    """Pareto fronts in the JSON-contract structure: a plain ``dict`` that draws itself.
+
+    ``{"controllers": {NAME: {"evaluations", "front": [point, ...]}}, "settings": {...}}``,
+    each point ``{"gains": {...}, "rmse", "torque_variation", "car_rmse", "held_out_rmse",
+    "held_out_torque_variation", "held_out_car_rmse"}`` (errors in m/s, torque variations
+    in N·m). Everything a dict does works as before.
+
+    Examples
+    --------
+    >>> fr = shipped_fronts()
+    >>> isinstance(fr, dict), "pismc" in fr["controllers"]
+    (True, True)
+    """
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One row per front point: ``controller``, ``point`` (its index), the metrics.
+
+        Returns
+        -------
+        list of dict
+            The rows, controllers in file order, points in front order.
+
+        Examples
+        --------
+        >>> r = shipped_fronts().rows()[0]
+        >>> sorted(r)[:3], r["point"]
+        (['car_rmse', 'controller', 'held_out_car_rmse'], 0)
+        """
+        return [{"controller": name, "point": k, **{m: p.get(m) for m in FRONT_METRICS}}
+                for name, c in self["controllers"].items()
+                for k, p in enumerate(c["front"])]
+
+    def to_pandas(self):
+        """The front points as a :class:`pandas.DataFrame`, one row per point.
+
+        Columns are those of :meth:`to_csv`; ``attrs["units"]`` gives each metric's unit.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``controller, point`` and the metrics.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+
+        Examples
+        --------
+        >>> df = shipped_fronts().to_pandas()
+        >>> df.attrs["units"]["held_out_rmse"]
+        'm/s'
+        """
+        from elevator_analysis._tabular import require_pandas, rows_frame
+
+        require_pandas()
+        return rows_frame(self.rows(), ["controller", "point", *FRONT_METRICS],
+                          _METRIC_UNITS, {"settings": self.get("settings", {})})
+
+    def to_csv(self, path: str | os.PathLike | None = None) -> str:
+        """CSV text of :meth:`rows` (header ``controller, point`` and the metrics).
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            Written atomically when given.
+
+        Returns
+        -------
+        str
+            The CSV text.
+
+        Examples
+        --------
+        >>> shipped_fronts().to_csv().splitlines()[0].split(",")[:4]
+        ['controller', 'point', 'rmse', 'torque_variation']
+        """
+        from elevator_analysis._tabular import rows_csv
+
+        return rows_csv(self.rows(), ["controller", "point", *FRONT_METRICS], path)
+
+    def plot(self, *, budgets: Sequence[float] = (), title: str | None = None):
+        """Held-out rim-speed RMSE against torque variation of every front, log-log.
+
+        The report's figure (:func:`elevator_analysis.plots.pareto.plot_fronts`).
+
+        Parameters
+        ----------
+        budgets : sequence of float
+            Torque-variation budgets [N·m] drawn as vertical lines.
+        title : str, optional
+            Figure title.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            Not shown.
+
+        Examples
+        --------
+        >>> fig = shipped_fronts().plot()
+        >>> fig.axes[0].get_xscale(), fig.axes[0].get_yscale()
+        ('log', 'log')
+        """
+        from elevator_analysis.plots.pareto import plot_fronts
+
+        return plot_fronts(self, budgets=budgets, title=title)
+
+
+def load_fronts(path: str | os.PathLike) -> Fronts:
     """Read a fronts file.
 
     Parameters
@@ -61,7 +181,7 @@ def load_fronts(path: str | os.PathLike) -> dict[str, Any]:
     if not is_front_file(data):
         raise ValueError(f"{path}: not a Pareto-front file (expected {{'controllers': "
                          "{NAME: {'front': [...]}}, 'settings': {...}})")
-    return data
+    return Fronts(data)
 
 
 def shipped_fronts_path() -> Path:
@@ -80,7 +200,7 @@ def shipped_fronts_path() -> Path:
     return Path(__file__).parent.parent / "data" / "fronts.json"
 
 
-def shipped_fronts() -> dict[str, Any]:
+def shipped_fronts() -> Fronts:
     """The Pareto fronts shipped as package data, in the JSON-contract structure.
 
     Computed by ``settings["command"]`` at ``settings["revision"]``; recompute with

@@ -73,6 +73,7 @@ from typing import Any
 import numpy as np
 
 from elevator_analysis.controllers.fronts import (  # noqa: F401 - re-exported
+    Fronts,
     _held,
     best_within,
     front_gains,
@@ -648,7 +649,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         "command": (f"elevator-analysis tune --pareto --budget {int(budget)} --seed {int(seed)}"
                     f" --h {h:g} --duration {duration:g} --out FILE"),
     }
-    return out
+    return Fronts(out)
 
 
 def _package_version() -> str:
