@@ -11,11 +11,12 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
+import numba as nb
 import numpy as np
 
 from elevator_analysis.errors import check_range
 
-__all__ = ["RideQuality", "ride_quality"]
+__all__ = ["RideQuality", "ride_quality", "ride_rows"]
 
 
 @dataclass(frozen=True)
@@ -76,22 +77,238 @@ class RideQuality(Mapping):
         return {k: float(getattr(self, k)) for k in self._keys()}
 
 
-@functools.lru_cache(maxsize=64)
-def _butter_sos(order: int, cutoff: float, btype: str, fs: float) -> np.ndarray:
-    """The filter's second-order sections, designed once per setting (a sweep filters
-    thousands of runs with the same few filters; the design cost more than the filtering)."""
-    from scipy.signal import butter
+_jit = nb.njit(cache=True, nogil=True, error_model="numpy")
 
-    sos = butter(order, cutoff, btype=btype, fs=fs, output="sos")
+_NONE = np.empty((0, 6))       # the coefficients of a disabled filter (typed placeholders,
+_NONE_ZI = np.empty((0, 2))    # read-only like the designed ones: one compiled signature)
+for _arr in (_NONE, _NONE_ZI):
+    _arr.setflags(write=False)
+
+
+def _butter_sos_closed_form(order: int, cutoff: float, fs: float) -> np.ndarray:
+    """Second-order sections of a digital Butterworth low-pass of even ``order``.
+
+    The design of ``scipy.signal.butter(order, cutoff, fs=fs, output="sos")`` written out:
+    analog prototype poles ``-exp(iπm/2n)``, ``m = -n+1, -n+3, …, n-1``, scaled to the
+    pre-warped cut-off ``4 tan(π Wn / 2)`` (``Wn = 2 cutoff / fs``), mapped by the bilinear
+    transform at a sampling rate of 2, all zeros at z = -1; each conjugate pair is one section,
+    ordered as ``zpk2sos(pairing="nearest")`` orders them (poles farthest from the unit circle
+    first) with the whole gain in the first section. Agrees with scipy to round-off (tested).
+    """
+    n = int(order)
+    wn = 2.0 * cutoff / fs
+    warped = 2.0 * 2.0 * math.tan(math.pi * wn / 2.0)
+    m = np.arange(-n + 1, n, 2)
+    p = warped * -np.exp(1j * math.pi * m / (2 * n))     # analog poles, gain warped**n
+    k = warped ** n
+    fs2 = 4.0
+    pz = (fs2 + p) / (fs2 - p)
+    kz = k * np.real(1.0 / np.prod(fs2 - p))
+    upper = pz[pz.imag > 0]                              # one pole of each conjugate pair
+    upper = upper[np.argsort(-np.abs(np.abs(upper) - 1.0), kind="stable")]
+    sos = np.zeros((n // 2, 6))
+    for s, q in enumerate(upper):
+        g = kz if s == 0 else 1.0
+        sos[s] = (g, 2.0 * g, g, 1.0, -2.0 * q.real, q.real * q.real + q.imag * q.imag)
     return sos
 
 
-def _butter(x: np.ndarray, fs: float, cutoff: float | None, btype: str, order: int):
-    if cutoff is None or cutoff >= 0.5 * fs or x.size < 3 * (2 * order + 1):
-        return x if btype == "low" else x - np.mean(x)
-    from scipy.signal import sosfiltfilt
+@functools.lru_cache(maxsize=64)
+def _butter_sos(order: int, cutoff: float, fs: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """A low-pass's second-order sections, the steady-state initial conditions of each section
+    per unit input (``scipy.signal.sosfilt_zi``) and ``sosfiltfilt``'s default pad length;
+    designed once per setting.
 
-    return sosfiltfilt(_butter_sos(int(order), float(cutoff), btype, float(fs)).copy(), x)
+    Even orders (the default 2 among them) are designed in closed form without importing
+    ``scipy.signal`` (about 0.5 s per process); odd orders import it here, on first use.
+    """
+    if order % 2 == 0:
+        sos = _butter_sos_closed_form(order, cutoff, fs)
+    else:
+        from scipy.signal import butter  # lazy: only for a non-default, odd order
+
+        sos = np.asarray(butter(order, cutoff, btype="low", fs=fs, output="sos"), float)
+    zi = np.empty((sos.shape[0], 2))
+    scale = 1.0
+    for s in range(sos.shape[0]):                        # lfilter_zi of each section
+        b0, b1, b2, _, a1, a2 = sos[s]
+        c0, c1 = b1 - a1 * b0, b2 - a2 * b0
+        z0 = (c0 + c1) / (1.0 + a1 + a2)
+        zi[s] = (scale * z0, scale * (c1 - a2 * z0))
+        scale *= (b0 + b1 + b2) / (1.0 + a1 + a2)
+    padlen = 3 * (2 * sos.shape[0] + 1 - min(int(np.sum(sos[:, 2] == 0)),
+                                             int(np.sum(sos[:, 5] == 0))))
+    for arr in (sos, zi):
+        arr.setflags(write=False)
+    return sos, zi, padlen
+
+
+def _filter_args(n: int, fs: float, cutoff: float | None, order: int):
+    """``(sos, zi, padlen)`` of the low-pass applied to ``n`` samples, ``padlen = -1`` when
+    the filter is disabled (no cut-off, a cut-off at or above Nyquist, or too few samples)."""
+    if cutoff is None or cutoff >= 0.5 * fs or n < 3 * (2 * order + 1):
+        return _NONE, _NONE_ZI, -1
+    return _butter_sos(int(order), float(cutoff), float(fs))
+
+
+@_jit
+def _sos_pass(sos, state, y, forward):
+    """Filter ``y`` in place (direct form II transposed, ``scipy.signal.sosfilt``'s
+    recurrence), forwards or backwards, from and into ``state``."""
+    m = y.size
+    for j in range(m):
+        i = j if forward else m - 1 - j
+        x = y[i]
+        for s in range(sos.shape[0]):
+            out = sos[s, 0] * x + state[s, 0]
+            state[s, 0] = sos[s, 1] * x - sos[s, 4] * out + state[s, 1]
+            state[s, 1] = sos[s, 2] * x - sos[s, 5] * out
+            x = out
+        y[i] = x
+
+
+@_jit
+def _filtfilt(sos, zi, padlen, x):
+    """``scipy.signal.sosfiltfilt(sos, x)`` (odd extension by ``padlen``, steady-state
+    initial conditions at both ends); ``x`` itself when ``padlen < 0``."""
+    n = x.size
+    if padlen < 0:
+        return x.copy()
+    y = np.empty(n + 2 * padlen)
+    for i in range(padlen):
+        y[i] = 2.0 * x[0] - x[padlen - i]
+        y[padlen + n + i] = 2.0 * x[n - 1] - x[n - 2 - i]
+    y[padlen:padlen + n] = x
+    state = np.empty(zi.shape)
+    x0 = y[0]
+    for s in range(zi.shape[0]):
+        state[s, 0] = zi[s, 0] * x0
+        state[s, 1] = zi[s, 1] * x0
+    _sos_pass(sos, state, y, True)
+    y0 = y[y.size - 1]
+    for s in range(zi.shape[0]):
+        state[s, 0] = zi[s, 0] * y0
+        state[s, 1] = zi[s, 1] * y0
+    _sos_pass(sos, state, y, False)
+    return y[padlen:padlen + n].copy()
+
+
+@_jit
+def _p95(values):
+    """``numpy.percentile(values, 95)`` (linear method, its interpolation written out); NaN
+    when empty."""
+    n = values.size
+    if n == 0:
+        return math.nan
+    srt = np.sort(values)
+    virtual = (n - 1) * 0.95
+    lo = math.floor(virtual)
+    g = virtual - lo
+    i = min(int(lo), n - 1)
+    j = min(i + 1, n - 1)
+    a, b = srt[i], srt[j]
+    d = b - a
+    return b - d * (1.0 - g) if g >= 0.5 else a + d * g
+
+
+@_jit
+def _ptp(x):
+    return np.max(x) - np.min(x)
+
+
+@_jit
+def _ride_run(t, a, v, h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad, plateau_fraction,
+              speed_threshold, cruise_fraction, guard, arrival_time, settle, out):
+    """The measures of :func:`ride_quality` of one uniformly sampled run into ``out`` (11
+    values in :class:`RideQuality`'s field order); ``arrival_time`` NaN = the default."""
+    n = t.size
+    a_lp = _filtfilt(lp_sos, lp_zi, lp_pad, a)
+    a_j = _filtfilt(j_sos, j_zi, j_pad, a)
+    max_jerk = max(abs((a_j[1] - a_j[0]) / h), abs((a_j[n - 1] - a_j[n - 2]) / h))
+    for i in range(1, n - 1):                       # numpy.gradient, central differences
+        max_jerk = max(max_jerk, abs((a_j[i + 1] - a_j[i - 1]) / (2.0 * h)))
+    abs_lp = np.abs(a_lp)
+    amax = np.max(abs_lp)
+    plateau = abs_lp >= plateau_fraction * amax
+    a95 = _p95(abs_lp[plateau])
+    a95_acc = _p95(abs_lp[plateau & (a_lp > 0)])
+    a95_dec = _p95(abs_lp[plateau & (a_lp < 0)])
+
+    speed = np.abs(v)
+    vmax = np.max(speed)
+    i0, i1, moving = 0, n - 1, False
+    for i in range(n):
+        if speed[i] > speed_threshold:
+            i0, moving = i, True
+            break
+    if moving:
+        for i in range(n - 1, -1, -1):
+            if speed[i] > speed_threshold:
+                i1 = i
+                break
+    c0, c1 = -1, -1
+    if vmax > 0:
+        for i in range(n):
+            if speed[i] >= cruise_fraction * vmax:
+                if c0 < 0:
+                    c0 = i
+                c1 = i
+    vib = math.nan
+    if c0 >= 0 and c1 - c0 > 2 * guard + 2:      # detrended peak-to-peak (least squares)
+        lo, hi = c0 + guard, c1 - guard + 1
+        x = t[lo:hi] - t[lo]
+        seg = a_lp[lo:hi]
+        xm, ym = np.mean(x), np.mean(seg)
+        dx = x - xm
+        slope = np.sum(dx * (seg - ym)) / np.sum(dx * dx)
+        vib = _ptp(seg - ((ym - slope * xm) + slope * x))
+    if math.isnan(arrival_time):
+        # the first sample after the last moving one where the car is stopped (speed below
+        # 1 % of the threshold) or its speed changes sign
+        stop_level = 0.01 * speed_threshold
+        tail = n - i1
+        found = tail
+        for j in range(tail):
+            if abs(v[i1 + j]) <= stop_level:
+                found = j
+                break
+        for j in range(1, min(found, tail - 1) + 1):
+            if (math.copysign(1.0, v[i1 + j - 1]) < 0) != (math.copysign(1.0, v[i1 + j]) < 0):
+                found = j
+                break
+        t_arr = t[i1 + found] if found < tail else t[i1]
+    else:
+        t_arr = arrival_time
+    first = n
+    for i in range(n):
+        if t[i] >= t_arr + settle:
+            first = i
+            break
+    out[0] = amax
+    out[1] = max_jerk
+    out[2] = a95
+    out[3] = a95_acc
+    out[4] = a95_dec
+    out[5] = vib
+    out[6] = _ptp(a_lp[first:]) if n - first > 1 else math.nan
+    out[7] = vmax
+    out[8] = t[i1] - t[i0] if moving else 0.0
+    out[9] = t[i0] if moving else math.nan
+    out[10] = t[i1] if moving else math.nan
+
+
+@_jit
+def _ride_rows(t, A, V, skip, arrival, h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad,
+               plateau_fraction, speed_threshold, cruise_fraction, guard, settle):
+    """:func:`_ride_run` of each row of ``A`` (accelerations) and ``V`` (velocities) not
+    skipped, into a ``(rows, 11)`` array (NaN for a skipped row)."""
+    out = np.full((A.shape[0], 11), np.nan)
+    for r in range(A.shape[0]):
+        if not skip[r]:
+            _ride_run(t, A[r], V[r], h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad,
+                      plateau_fraction, speed_threshold, cruise_fraction, guard,
+                      arrival[r], settle, out[r])
+    return out
 
 
 def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
@@ -103,9 +320,11 @@ def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
 
     Works on a simulated car (noisy, h = 1 ms) as well as on a profile sampled finely. Samples
     must be increasing in time; a non-uniform grid is linearly resampled at its median step.
-    Filters are zero-phase Butterworth filters (``scipy.signal.sosfiltfilt``, order
-    ``filter_order``, applied forwards and backwards); a cut-off at or above the Nyquist
-    frequency disables that filter.
+    Filters are zero-phase Butterworth low-passes of order ``filter_order``, applied forwards
+    and backwards as ``scipy.signal.sosfiltfilt`` applies them (odd extension, steady-state
+    initial conditions); a cut-off at or above the Nyquist frequency disables that filter.
+    The measures run compiled by numba; even orders are designed in closed form and odd
+    orders by ``scipy.signal.butter`` (imported on first use).
 
     Definitions (units in brackets):
 
@@ -187,6 +406,8 @@ def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
     cruise_fraction = check_range("cruise_fraction", cruise_fraction, "-", 0.0, 1.0)
     speed_threshold = check_range("speed_threshold", speed_threshold, "m/s", 0.0, None)
     cruise_guard = check_range("cruise_guard", cruise_guard, "s", 0.0, None, low_inclusive=True)
+    filter_order = int(check_range("filter_order", filter_order, "-", 1, 20,
+                                   low_inclusive=True, high_inclusive=True))
     if v is not None:
         v = np.asarray(v, dtype=float).ravel()
         if v.shape != t.shape:
@@ -197,56 +418,73 @@ def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
         a = np.interp(tu, t, a)
         v = None if v is None else np.interp(tu, t, v)
         t = tu
-    fs = 1.0 / h
     if v is None:
         v = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * h)])
-    a_lp = _butter(a, fs, lowpass_hz, "low", filter_order)
-    a_j = _butter(a, fs, jerk_lowpass_hz, "low", filter_order)
-    jerk = np.gradient(a_j, h)
-    amax = float(np.max(np.abs(a_lp)))
+    out = np.empty(len(RideQuality._keys()))
+    _ride_run(t, a, v, h, *_settings(t.size, h, lowpass_hz, jerk_lowpass_hz, filter_order,
+                                     plateau_fraction, speed_threshold, cruise_fraction,
+                                     cruise_guard)[:-1],
+              math.nan if arrival_time is None else float(arrival_time),
+              _settle(lowpass_hz), out)
+    return RideQuality(*(float(x) for x in out))
 
-    plateau = np.abs(a_lp) >= plateau_fraction * amax
-    def _p95(mask):
-        return float(np.percentile(np.abs(a_lp[mask]), 95)) if np.any(mask) else math.nan
 
-    speed = np.abs(v)
-    vmax = float(np.max(speed))
-    moving = np.flatnonzero(speed > speed_threshold)
-    if moving.size:
-        i0, i1 = int(moving[0]), int(moving[-1])
-    else:
-        i0, i1 = 0, t.size - 1
-    cruise = np.flatnonzero(speed >= cruise_fraction * vmax) if vmax > 0 else np.array([], int)
-    guard = int(round(cruise_guard / h))
-    vib = math.nan
-    if cruise.size and cruise[-1] - cruise[0] > 2 * guard + 2:
-        sl = slice(cruise[0] + guard, cruise[-1] - guard + 1)
-        ts, seg = t[sl], a_lp[sl]
-        trend = np.polynomial.polynomial.polyfit(ts - ts[0], seg, 1)
-        vib = float(np.ptp(seg - np.polynomial.polynomial.polyval(ts - ts[0], trend)))
-    if arrival_time is None:
-        # arrival: the car stops after its last sample above the speed threshold — its
-        # speed falls below 1 % of the threshold or first changes sign (an elastic car
-        # swings through zero) — not that last sample itself, which is still on the ramp
-        tail = v[i1:]
-        stop = np.flatnonzero(np.abs(tail) <= 0.01 * speed_threshold)
-        turn = np.flatnonzero(np.signbit(tail[:-1]) != np.signbit(tail[1:])) + 1
-        found = [int(x[0]) for x in (stop, turn) if x.size]
-        t_arr = float(t[i1 + min(found)]) if found else float(t[i1])
-    else:
-        t_arr = float(arrival_time)
-    settle = 0.0 if lowpass_hz is None else 1.0 / lowpass_hz   # zero-phase filter's spread
-    after = a_lp[t >= t_arr + settle]
-    return RideQuality(
-        max_acceleration=amax,
-        max_jerk=float(np.max(np.abs(jerk))),
-        a95=_p95(plateau),
-        a95_acceleration=_p95(plateau & (a_lp > 0)),
-        a95_deceleration=_p95(plateau & (a_lp < 0)),
-        vibration_pp=vib,
-        residual_vibration_pp=float(np.ptp(after)) if after.size > 1 else math.nan,
-        max_velocity=vmax,
-        flight_time=float(t[i1] - t[i0]) if moving.size else 0.0,
-        motion_start=float(t[i0]) if moving.size else math.nan,
-        motion_end=float(t[i1]) if moving.size else math.nan,
-    )
+def _settle(lowpass_hz: float | None) -> float:
+    """The zero-phase filter's spread [s] left out after the arrival."""
+    return 0.0 if lowpass_hz is None else 1.0 / lowpass_hz
+
+
+def _settings(n, h, lowpass_hz, jerk_lowpass_hz, filter_order, plateau_fraction,
+              speed_threshold, cruise_fraction, cruise_guard) -> tuple:
+    """The compiled measure's arguments after ``t, a, v, h`` (and a trailing ``None``)."""
+    fs = 1.0 / h
+    return (*_filter_args(n, fs, lowpass_hz, filter_order),
+            *_filter_args(n, fs, jerk_lowpass_hz, filter_order),
+            float(plateau_fraction), float(speed_threshold), float(cruise_fraction),
+            int(round(cruise_guard / h)), None)
+
+
+def ride_rows(t, a_rows, v_rows, skip, arrival) -> np.ndarray:
+    """:func:`ride_quality` with its default settings of many runs on one uniform grid.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times [s], uniformly spaced, shared by all runs.
+    a_rows, v_rows : ndarray
+        ``(runs, samples)`` accelerations [m/s²] and velocities [m/s] (any strides).
+    skip : ndarray of bool
+        ``(runs,)``; a skipped run's measures are NaN.
+    arrival : ndarray
+        ``(runs,)`` arrival times [s] (NaN: the default arrival of :func:`ride_quality`).
+
+    Returns
+    -------
+    ndarray
+        ``(runs, 11)``: each run's measures in :class:`RideQuality`'s field order, equal to
+        ``ride_quality(t, a_rows[r], v_rows[r], arrival_time=...)`` (one compiled code).
+
+    Examples
+    --------
+    >>> from elevator_analysis.profiles.reference import paper_profile
+    >>> s = paper_profile("comfort").sample(1e-3)
+    >>> A = np.vstack([s["acceleration"]] * 2)
+    >>> V = np.vstack([s["velocity"]] * 2)
+    >>> rows = ride_rows(s["t"], A, V, np.array([False, True]), np.full(2, np.nan))
+    >>> rq = ride_quality(s["t"], A[0], V[0])
+    >>> bool(rows[0, 7] == rq.max_velocity), bool(np.isnan(rows[1, 0]))
+    (True, True)
+    """
+    t = np.ascontiguousarray(t, dtype=float)
+    if t.size < 3:
+        raise ValueError(f"t must have at least 3 samples, got {t.size}")
+    h = float(np.median(np.diff(t)))
+    a_rows = np.asarray(a_rows, dtype=float)
+    v_rows = np.asarray(v_rows, dtype=float)
+    skip = np.asarray(skip, dtype=bool)
+    bad = ~skip & ~np.all(np.isfinite(a_rows), axis=1)
+    if bad.any():
+        raise ValueError(f"t and a must be finite (run {int(np.flatnonzero(bad)[0])})")
+    args = _settings(t.size, h, 10.0, 5.0, 2, 0.9, 0.01, 0.995, 0.5)[:-1]
+    return _ride_rows(t, a_rows, v_rows, skip, np.asarray(arrival, dtype=float), h, *args,
+                      _settle(10.0))

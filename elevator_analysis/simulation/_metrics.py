@@ -85,19 +85,14 @@ class OnlineMetrics:
 
 def ride_metrics(t, a_car, v_car, cases, diverged) -> dict[str, np.ndarray]:
     """Ride quality (:func:`elevator_analysis.profiles.reference.ride_quality`) of each run's
-    car."""
-    from elevator_analysis.profiles.reference import ride_quality
+    car, all runs in one compiled call (:func:`elevator_analysis.profiles.ride.ride_rows`)."""
+    from elevator_analysis.profiles.ride import RideQuality, ride_rows
 
-    B = len(cases)
-    vals = {k: np.full(B, np.nan) for k in RIDE_KEYS.values()}
-    for r in range(B):
-        if diverged[r]:
-            continue
-        rq = ride_quality(t, a_car[:, r], v_car[:, r],
-                          arrival_time=getattr(cases[r].profile, "duration", None))
-        for src, dst in RIDE_KEYS.items():
-            vals[dst][r] = rq[src]
+    durations = [getattr(c.profile, "duration", None) for c in cases]
+    arrival = np.array([np.nan if d is None else float(d) for d in durations])
+    rows = ride_rows(t, a_car.T, v_car.T, np.asarray(diverged, dtype=bool), arrival)
+    keys = RideQuality._keys()
+    vals = {dst: rows[:, keys.index(src)].copy() for src, dst in RIDE_KEYS.items()}
     for alias, src in RIDE_ALIASES.items():
         vals[alias] = vals[src]
     return vals
-
