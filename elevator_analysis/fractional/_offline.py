@@ -12,7 +12,6 @@ import math
 from functools import lru_cache
 
 import numpy as np
-from scipy.special import rgamma
 
 __all__ = [
     "gl_weights",
@@ -100,6 +99,8 @@ def cq_starting_weights(gamma: float, n: int, p: int) -> np.ndarray:
 
 
 def _fill_rhs(rhs: np.ndarray, gamma: float, m: np.ndarray, moments: list) -> None:
+    from scipy.special import rgamma  # lazy: ~0.2 s to import, not on the loop path
+
     for q in range(rhs.shape[0]):
         exact = math.gamma(q + 1) * rgamma(q + 1 - gamma) * m ** (q - gamma)
         conv = sum(math.comb(q, i) * (-1) ** i * m ** (q - i) * moments[i] for i in range(q + 1))

@@ -128,7 +128,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.special import gammaln, rgamma
 
 import elevator_analysis._kernels as _kernels
 from elevator_analysis.errors import check_finite, check_range
@@ -577,6 +576,8 @@ def mittag_leffler(z, a: float, b: float = 1.0) -> np.ndarray:
     zmax = float(np.max(np.abs(zz))) if zz.size else 0.0
     check_range("max |z|", zmax, "-", 0.0, 30.0, low_inclusive=True)
     # number of terms: |z|^k / Gamma(a k + b) < 1e-17 * max term
+    from scipy.special import gammaln, rgamma  # lazy: ~0.2 s to import, not on the loop path
+
     k = np.arange(0, 4000)
     logterm = k * math.log(max(zmax, 1e-300)) - gammaln(np.maximum(a * k + b, 1e-300))
     keep = logterm > logterm.max() - 40.0 * math.log(10.0)
