@@ -159,24 +159,44 @@ class SerialExecutor(cf.Executor):
         return fut
 
 
+def _worker_threads(workers: int) -> int:
+    """numba threads per worker of a pool of ``workers`` processes: this machine's cores
+    shared out, at least one (two workers each running a two-thread batch on two cores
+    oversubscribe them; measured in benchmarks/README.md)."""
+    import numba
+
+    return max(1, min(int(numba.config.NUMBA_NUM_THREADS), (os.cpu_count() or 1) // workers))
+
+
+def _start_worker(parent_pid: int | None, threads: int) -> None:
+    """Pool initializer: :func:`die_with_parent`, then this worker's share of numba threads
+    (the results do not depend on it: each run of a batch is computed by one thread)."""
+    die_with_parent(parent_pid)
+    import numba
+
+    numba.set_num_threads(threads)
+
+
 def _process_pool(workers: int) -> cf.ProcessPoolExecutor:
     """A process pool; forked workers unless this process already started numba's thread
     pool (a batch of several runs), after which a fork is unsafe with GNU OpenMP: then
-    ``forkserver`` workers, which load the compiled loop from numba's disk cache."""
+    ``forkserver`` workers, which load the compiled loop from numba's disk cache. Each
+    worker runs its batches on its share of the cores (:func:`_worker_threads`)."""
     try:
         from numba.np.ufunc import parallel
         started = bool(getattr(parallel, "_is_initialized", False))
     except ImportError:  # pragma: no cover - numba is a dependency
         started = False
+    threads = _worker_threads(workers)
     # workers die with this process (a SIGKILLed sweep leaves no worker behind)
     if not started:
-        return cf.ProcessPoolExecutor(max_workers=workers, initializer=die_with_parent,
-                                      initargs=(os.getpid(),))
+        return cf.ProcessPoolExecutor(max_workers=workers, initializer=_start_worker,
+                                      initargs=(os.getpid(), threads))
     import multiprocessing as mp
 
     # forkserver workers are the fork server's children; it ends when this process does
     return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("forkserver"),
-                                  initializer=die_with_parent, initargs=(None,))
+                                  initializer=_start_worker, initargs=(None, threads))
 
 
 class RestartingProcessPool(cf.Executor):
@@ -201,9 +221,7 @@ class RestartingProcessPool(cf.Executor):
         self.restarts = 0
 
     def _new_pool(self) -> cf.ProcessPoolExecutor:
-        # workers die with this process (a SIGKILLed sweep leaves no worker behind)
-        return cf.ProcessPoolExecutor(max_workers=self.max_workers,
-                                      initializer=die_with_parent, initargs=(os.getpid(),))
+        return _process_pool(self.max_workers)
 
     def submit(self, fn, /, *args, **kwargs) -> cf.Future:  # noqa: D102
         from concurrent.futures.process import BrokenProcessPool
