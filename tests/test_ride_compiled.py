@@ -159,6 +159,14 @@ def test_ride_quality_non_uniform_grid_equals_reference(trip):
     _assert_same(ride_quality(tt, a, vv).to_dict(), _reference_ride_quality(tt, a, vv))
 
 
+def test_plateau_percentiles_with_zeros_and_ties(trip):
+    """The merged percentile of the constant-acceleration samples (zeros, ties, one sign)."""
+    t = trip[0]
+    for a in (np.zeros(t.size), np.round(np.sin(t), 1), np.abs(np.sin(3 * t))):
+        _assert_same(ride_quality(t, a, lowpass_hz=None, jerk_lowpass_hz=None).to_dict(),
+                     _reference_ride_quality(t, a, lowpass_hz=None, jerk_lowpass_hz=None))
+
+
 def test_ride_quality_rejects_bad_filter_order(trip):
     t, a, _, v = trip
     with pytest.raises(ValueError, match="filter_order"):

@@ -156,6 +156,18 @@ def _sos_pass(sos, state, y, forward):
     """Filter ``y`` in place (direct form II transposed, ``scipy.signal.sosfilt``'s
     recurrence), forwards or backwards, from and into ``state``."""
     m = y.size
+    if sos.shape[0] == 1:               # one section (the default order 2): in registers
+        b0, b1, b2, a1, a2 = sos[0, 0], sos[0, 1], sos[0, 2], sos[0, 4], sos[0, 5]
+        z0, z1 = state[0, 0], state[0, 1]
+        for j in range(m):
+            i = j if forward else m - 1 - j
+            x = y[i]
+            out = b0 * x + z0
+            z0 = b1 * x - a1 * out + z1
+            z1 = b2 * x - a2 * out
+            y[i] = out
+        state[0, 0], state[0, 1] = z0, z1
+        return
     for j in range(m):
         i = j if forward else m - 1 - j
         x = y[i]
@@ -194,13 +206,12 @@ def _filtfilt(sos, zi, padlen, x):
 
 
 @_jit
-def _p95(values):
-    """``numpy.percentile(values, 95)`` (linear method, its interpolation written out); NaN
-    when empty."""
-    n = values.size
+def _p95(srt):
+    """``numpy.percentile(values, 95)`` of the sorted ``values`` (linear method, numpy's
+    interpolation written out); NaN when empty."""
+    n = srt.size
     if n == 0:
         return math.nan
-    srt = np.sort(values)
     virtual = (n - 1) * 0.95
     lo = math.floor(virtual)
     g = virtual - lo
@@ -209,6 +220,39 @@ def _p95(values):
     a, b = srt[i], srt[j]
     d = b - a
     return b - d * (1.0 - g) if g >= 0.5 else a + d * g
+
+
+@_jit
+def _plateau_p95(a_lp, level):
+    """The 95th percentiles of |a_lp| over the samples with |a_lp| >= level: all of them,
+    those with a_lp > 0 and those with a_lp < 0 (two sorts, merged for the first)."""
+    n = a_lp.size
+    pos = np.empty(n)
+    neg = np.empty(n)
+    n_pos = n_neg = n_zero = 0
+    for i in range(n):
+        x = a_lp[i]
+        if abs(x) >= level:
+            if x > 0:
+                pos[n_pos] = x
+                n_pos += 1
+            elif x < 0:
+                neg[n_neg] = -x
+                n_neg += 1
+            else:
+                n_zero += 1
+    pos = np.sort(pos[:n_pos])
+    neg = np.sort(neg[:n_neg])
+    both = np.zeros(n_zero + n_pos + n_neg)     # the zeros first, then the merge
+    i, j = 0, 0
+    for k in range(n_zero, both.size):
+        if j >= n_neg or (i < n_pos and pos[i] <= neg[j]):
+            both[k] = pos[i]
+            i += 1
+        else:
+            both[k] = neg[j]
+            j += 1
+    return _p95(both), _p95(pos), _p95(neg)
 
 
 @_jit
@@ -227,12 +271,8 @@ def _ride_run(t, a, v, h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad, plateau_fra
     max_jerk = max(abs((a_j[1] - a_j[0]) / h), abs((a_j[n - 1] - a_j[n - 2]) / h))
     for i in range(1, n - 1):                       # numpy.gradient, central differences
         max_jerk = max(max_jerk, abs((a_j[i + 1] - a_j[i - 1]) / (2.0 * h)))
-    abs_lp = np.abs(a_lp)
-    amax = np.max(abs_lp)
-    plateau = abs_lp >= plateau_fraction * amax
-    a95 = _p95(abs_lp[plateau])
-    a95_acc = _p95(abs_lp[plateau & (a_lp > 0)])
-    a95_dec = _p95(abs_lp[plateau & (a_lp < 0)])
+    amax = np.max(np.abs(a_lp))
+    a95, a95_acc, a95_dec = _plateau_p95(a_lp, plateau_fraction * amax)
 
     speed = np.abs(v)
     vmax = np.max(speed)
