@@ -16,12 +16,19 @@ of the same run mean much):
   payloads spread on 0–1600 kg and ±10 % rope stiffness, metrics only
   (``store_signals=False``), without and with the ride quality;
 * ``sweep_s``: ``run_sweep`` of ``--batch`` FOSMC + FASMO runs (2 local workers), i.e.
-  ``elevator-analysis sweep --runs N --controller fosmc-obs``;
+  ``elevator-analysis sweep --runs N --controller fosmc-obs``, in this process after the
+  batches (which started numba's threads, so the workers come from a fork server);
+  ``sweep_fresh_process_s``: the same ``run_sweep`` call timed inside a fresh process, as
+  the CLI runs it (forked workers);
 * ``compare_s``: the paper's 4 cases × 5 controllers in one loop;
 * in fresh processes: ``cold_compile_s``, a first 1 s ``simulate`` with an empty
-  ``NUMBA_CACHE_DIR`` (everything ``simulate`` needs compiled), and ``cli_warm_s``,
+  ``NUMBA_CACHE_DIR`` (everything ``simulate(..., ride=False)`` needs compiled; then the
+  ``prange`` batch entry point and the ride-quality kernel, each in addition), and
+  ``cli_warm_s``,
   ``elevator-analysis simulate --case 1 --controller fosmc-obs --json`` with a warm cache,
   from before the process starts to its exit.
+
+``load_average`` records the 1-minute load at the start and at the end of the run.
 
 Targets (issue 14): single run ≤ 4 ms, ≥ 200× the interconnect and ≥ 50× the fused
 baseline; batch of 1000 ≤ 1.5 s; sweep of 1000 ≤ 3 s; cold compile ≤ 10 s; warm CLI ≤ 1 s.
@@ -61,7 +68,21 @@ simulate(paper_cases(duration=1.0)[1], controller("fosmc-obs"), ride=False)
 t1 = time.time()
 simulate_batch([paper_cases(duration=1.0)[k] for k in (1, 2)], controller("fosmc-obs"),
                ride=False)
-print(t1 - t0, time.time() - t1)
+t2 = time.time()
+simulate(paper_cases(duration=1.0)[1], controller("fosmc-obs"), ride=True)
+print(t1 - t0, t2 - t1, time.time() - t2)
+"""
+
+
+_SWEEP = """import time, sys, tempfile
+sys.path.insert(0, {root!r})
+from pathlib import Path
+from elevator_analysis.robustness.sweep import SweepSpec, run_sweep
+spec = SweepSpec(controllers=("fosmc-obs",), seed=1)
+with tempfile.TemporaryDirectory() as d:
+    t0 = time.perf_counter()
+    run_sweep({runs}, spec, out=Path(d) / "s.csv", workers=2)
+    print(time.perf_counter() - t0)
 """
 
 
@@ -165,14 +186,16 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     R, B = args.repeat, args.batch
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    out: dict = {"repeat": R, "batch": B, "cpu_count": os.cpu_count()}
+    out: dict = {"repeat": R, "batch": B, "cpu_count": os.cpu_count(),
+                 "load_average": [round(os.getloadavg()[0], 2)]}
 
     with tempfile.TemporaryDirectory() as cache:
         t, stdout = _fresh([sys.executable, "-c", _COLD.format(root=str(ROOT))],
                            dict(env, NUMBA_CACHE_DIR=cache))
-        first, batch = (float(x) for x in stdout.split())
+        first, batch, ride = (float(x) for x in stdout.split())
         out["cold_compile_s"] = round(first, 3)               # single-run entry point
         out["cold_compile_batch_entry_s"] = round(batch, 3)   # + the prange entry point
+        out["cold_compile_ride_s"] = round(ride, 3)           # + the ride-quality kernel
     simulate(paper_cases(duration=0.1)[1], controller("fosmc-obs"), ride=False)  # warm cache
     cli = [sys.executable, "-m", "elevator_analysis", "simulate", "--case", "1",
            "--controller", "fosmc-obs", "--json"]
@@ -207,6 +230,10 @@ def main(argv=None) -> int:
         t_s, _ = _best(lambda: run_sweep(B, spec, out=Path(d) / f"s{time.time_ns()}.csv",
                                          workers=2), 1)
     out["sweep_s"] = round(t_s, 3)
+    fresh = [float(_fresh([sys.executable, "-c", _SWEEP.format(root=str(ROOT), runs=B)],
+                          env)[1]) for _ in range(R)]
+    out["sweep_fresh_process_s"] = round(min(fresh), 3)
+    out["load_average"].append(round(os.getloadavg()[0], 2))
 
     scale = 1000 / B
     out["targets"] = {
@@ -215,6 +242,7 @@ def main(argv=None) -> int:
         "ratio_fused_ge_50": out["ratio_vs_fused"] >= 50,
         "batch_1000_le_1.5s": t_b * scale <= 1.5,
         "sweep_1000_le_3s": t_s * scale <= 3.0,
+        "sweep_1000_le_3s_fresh_process": out["sweep_fresh_process_s"] * scale <= 3.0,
         "cold_compile_le_10s": out["cold_compile_batch_entry_s"] + out["cold_compile_s"] <= 10,
         "cli_warm_le_1s": out["cli_warm_s"] <= 1.0,
     }

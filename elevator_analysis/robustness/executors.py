@@ -194,8 +194,11 @@ def _process_pool(workers: int) -> cf.ProcessPoolExecutor:
                                       initargs=(os.getpid(), threads))
     import multiprocessing as mp
 
-    # forkserver workers are the fork server's children; it ends when this process does
-    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("forkserver"),
+    # forkserver workers are the fork server's children; it ends when this process does.
+    # The server loads the simulator once before its first fork (a no-op if it runs already)
+    ctx = mp.get_context("forkserver")
+    ctx.set_forkserver_preload(["__main__", "elevator_analysis.robustness._preload"])
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                   initializer=_start_worker, initargs=(None, threads))
 
 
