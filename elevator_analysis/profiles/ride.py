@@ -184,14 +184,16 @@ def _filtfilt(sos, zi, padlen, x):
     """``scipy.signal.sosfiltfilt(sos, x)`` (odd extension by ``padlen``, steady-state
     initial conditions at both ends); ``x`` itself when ``padlen < 0``."""
     n = x.size
+    pad = max(padlen, 0)
+    y = np.empty(n + 2 * pad)
+    for i in range(n):
+        y[pad + i] = x[i]
     if padlen < 0:
-        return x.copy()
-    y = np.empty(n + 2 * padlen)
+        return y
     for i in range(padlen):
         y[i] = 2.0 * x[0] - x[padlen - i]
         y[padlen + n + i] = 2.0 * x[n - 1] - x[n - 2 - i]
-    y[padlen:padlen + n] = x
-    state = np.empty(zi.shape)
+    state = np.empty((zi.shape[0], 2))
     x0 = y[0]
     for s in range(zi.shape[0]):
         state[s, 0] = zi[s, 0] * x0
@@ -202,7 +204,7 @@ def _filtfilt(sos, zi, padlen, x):
         state[s, 0] = zi[s, 0] * y0
         state[s, 1] = zi[s, 1] * y0
     _sos_pass(sos, state, y, False)
-    return y[padlen:padlen + n].copy()
+    return y[padlen:padlen + n]
 
 
 @_jit
@@ -220,6 +222,30 @@ def _p95(srt):
     a, b = srt[i], srt[j]
     d = b - a
     return b - d * (1.0 - g) if g >= 0.5 else a + d * g
+
+
+@_jit
+def _heapsort(x, n):
+    """Sort ``x[:n]`` in place (heapsort: plain loops, quick to compile)."""
+    for start in range(n // 2 - 1, -1, -1):
+        _sift(x, start, n)
+    for end in range(n - 1, 0, -1):
+        x[0], x[end] = x[end], x[0]
+        _sift(x, 0, end)
+
+
+@_jit
+def _sift(x, root, n):
+    while True:
+        child = 2 * root + 1
+        if child >= n:
+            return
+        if child + 1 < n and x[child] < x[child + 1]:
+            child += 1
+        if x[root] >= x[child]:
+            return
+        x[root], x[child] = x[child], x[root]
+        root = child
 
 
 @_jit
@@ -241,8 +267,10 @@ def _plateau_p95(a_lp, level):
                 n_neg += 1
             else:
                 n_zero += 1
-    pos = np.sort(pos[:n_pos])
-    neg = np.sort(neg[:n_neg])
+    _heapsort(pos, n_pos)
+    _heapsort(neg, n_neg)
+    pos = pos[:n_pos]
+    neg = neg[:n_neg]
     both = np.zeros(n_zero + n_pos + n_neg)     # the zeros first, then the merge
     i, j = 0, 0
     for k in range(n_zero, both.size):
@@ -257,7 +285,11 @@ def _plateau_p95(a_lp, level):
 
 @_jit
 def _ptp(x):
-    return np.max(x) - np.min(x)
+    lo = hi = x[0]
+    for v in x:
+        lo = min(lo, v)
+        hi = max(hi, v)
+    return hi - lo
 
 
 @_jit
@@ -271,11 +303,16 @@ def _ride_run(t, a, v, h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad, plateau_fra
     max_jerk = max(abs((a_j[1] - a_j[0]) / h), abs((a_j[n - 1] - a_j[n - 2]) / h))
     for i in range(1, n - 1):                       # numpy.gradient, central differences
         max_jerk = max(max_jerk, abs((a_j[i + 1] - a_j[i - 1]) / (2.0 * h)))
-    amax = np.max(np.abs(a_lp))
+    amax = 0.0
+    for x in a_lp:
+        amax = max(amax, abs(x))
     a95, a95_acc, a95_dec = _plateau_p95(a_lp, plateau_fraction * amax)
 
-    speed = np.abs(v)
-    vmax = np.max(speed)
+    speed = np.empty(n)
+    vmax = 0.0
+    for i in range(n):
+        speed[i] = abs(v[i])
+        vmax = max(vmax, speed[i])
     i0, i1, moving = 0, n - 1, False
     for i in range(n):
         if speed[i] > speed_threshold:
@@ -296,12 +333,26 @@ def _ride_run(t, a, v, h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad, plateau_fra
     vib = math.nan
     if c0 >= 0 and c1 - c0 > 2 * guard + 2:      # detrended peak-to-peak (least squares)
         lo, hi = c0 + guard, c1 - guard + 1
-        x = t[lo:hi] - t[lo]
-        seg = a_lp[lo:hi]
-        xm, ym = np.mean(x), np.mean(seg)
-        dx = x - xm
-        slope = np.sum(dx * (seg - ym)) / np.sum(dx * dx)
-        vib = _ptp(seg - ((ym - slope * xm) + slope * x))
+        m = hi - lo
+        xm = ym = 0.0
+        for i in range(lo, hi):
+            xm += t[i] - t[lo]
+            ym += a_lp[i]
+        xm /= m
+        ym /= m
+        sxy = sxx = 0.0
+        for i in range(lo, hi):
+            dx = (t[i] - t[lo]) - xm
+            sxy += dx * (a_lp[i] - ym)
+            sxx += dx * dx
+        slope = sxy / sxx
+        c0 = ym - slope * xm
+        r_lo, r_hi = math.inf, -math.inf
+        for i in range(lo, hi):
+            r = a_lp[i] - (c0 + slope * (t[i] - t[lo]))
+            r_lo = min(r_lo, r)
+            r_hi = max(r_hi, r)
+        vib = r_hi - r_lo
     if math.isnan(arrival_time):
         # the first sample after the last moving one where the car is stopped (speed below
         # 1 % of the threshold) or its speed changes sign
@@ -335,20 +386,6 @@ def _ride_run(t, a, v, h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad, plateau_fra
     out[8] = t[i1] - t[i0] if moving else 0.0
     out[9] = t[i0] if moving else math.nan
     out[10] = t[i1] if moving else math.nan
-
-
-@_jit
-def _ride_rows(t, A, V, skip, arrival, h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad,
-               plateau_fraction, speed_threshold, cruise_fraction, guard, settle):
-    """:func:`_ride_run` of each row of ``A`` (accelerations) and ``V`` (velocities) not
-    skipped, into a ``(rows, 11)`` array (NaN for a skipped row)."""
-    out = np.full((A.shape[0], 11), np.nan)
-    for r in range(A.shape[0]):
-        if not skip[r]:
-            _ride_run(t, A[r], V[r], h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad,
-                      plateau_fraction, speed_threshold, cruise_fraction, guard,
-                      arrival[r], settle, out[r])
-    return out
 
 
 def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
@@ -502,7 +539,8 @@ def ride_rows(t, a_rows, v_rows, skip, arrival) -> np.ndarray:
     -------
     ndarray
         ``(runs, 11)``: each run's measures in :class:`RideQuality`'s field order, equal to
-        ``ride_quality(t, a_rows[r], v_rows[r], arrival_time=...)`` (one compiled code).
+        ``ride_quality(t, a_rows[r], v_rows[r], arrival_time=...)`` (the same compiled
+        code).
 
     Examples
     --------
@@ -526,5 +564,10 @@ def ride_rows(t, a_rows, v_rows, skip, arrival) -> np.ndarray:
     if bad.any():
         raise ValueError(f"t and a must be finite (run {int(np.flatnonzero(bad)[0])})")
     args = _settings(t.size, h, 10.0, 5.0, 2, 0.9, 0.01, 0.995, 0.5)[:-1]
-    return _ride_rows(t, a_rows, v_rows, skip, np.asarray(arrival, dtype=float), h, *args,
-                      _settle(10.0))
+    arrival = np.asarray(arrival, dtype=float)
+    settle = _settle(10.0)
+    out = np.full((a_rows.shape[0], len(RideQuality._keys())), np.nan)
+    for r in np.flatnonzero(~skip):   # one compiled signature with ride_quality: C rows
+        _ride_run(t, np.ascontiguousarray(a_rows[r]), np.ascontiguousarray(v_rows[r]), h,
+                  *args, float(arrival[r]), settle, out[r])
+    return out
