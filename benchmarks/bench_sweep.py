@@ -35,6 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     spec = SweepSpec(controllers=("fosmc-obs",), seed=1, chunk_size=args.chunk_size)
     # baseline: single runs one after another, on the first sampled cases
     cases = build_cases(spec, sample_runs(args.baseline_runs, spec.seed, spec.uncertainty))
+    simulate(cases[0], controller("fosmc-obs"))   # load the compiled code outside the timing
     t0 = time.perf_counter()
     for case in cases:
         simulate(case, controller("fosmc-obs"))
