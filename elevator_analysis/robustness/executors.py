@@ -258,12 +258,12 @@ class RestartingProcessPool(cf.Executor):
         return _process_pool(self.max_workers)
 
     def submit(self, fn, /, *args, **kwargs) -> cf.Future:
-        """Call ``fn(*args, **kwargs)`` now; its result or exception goes into the future.
+        """Run ``fn(*args, **kwargs)`` in a worker; a broken pool is replaced first.
 
         Parameters
         ----------
         fn : callable
-            The function to run.
+            The function to run (picklable).
         *args
             Its positional arguments.
         **kwargs
@@ -272,7 +272,7 @@ class RestartingProcessPool(cf.Executor):
         Returns
         -------
         concurrent.futures.Future
-            Already done.
+            Done when the worker has run it.
         """
         from concurrent.futures.process import BrokenProcessPool
 
