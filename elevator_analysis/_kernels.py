@@ -37,11 +37,13 @@ import math
 import numba
 import numpy as np
 
-jit = numba.njit(cache=True, nogil=True, error_model="numpy")
+from elevator_analysis._jitcache import compiled
+
+jit = compiled(nogil=True, error_model="numpy")
 """The one compilation setting of the laws (``error_model="numpy"``: x/0 is inf, not an
 exception)."""
 
-law = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+law = compiled(nogil=True, error_model="numpy", inline="always")
 """The per-sample laws: inlined into their callers by numba (no call overhead nor reference
 counting of array arguments at each sample)."""
 
@@ -544,7 +546,7 @@ def run_one(k0, k1, c, o, ops, nexp, nrows, p, z, zn, table, dtable, d, m, chk, 
             return
 
 
-@numba.njit(cache=True, nogil=True, error_model="numpy", parallel=True)
+@compiled(nogil=True, error_model="numpy", parallel=True)
 def run_batch(k0, k1, ctrl, obs, ops, nexp, nrows, plant, z, zn, table, dtable, drive, met,
               chk, vref, aref, profile, noise, ext, logs, slot):
     """Samples ``[k0, k1)`` of every run of the batch, one run per iteration of a ``prange``

@@ -11,9 +11,9 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 
-import numba as nb
 import numpy as np
 
+from elevator_analysis._jitcache import compiled
 from elevator_analysis.errors import check_range
 
 __all__ = ["RideQuality", "ride_quality", "ride_rows"]
@@ -91,7 +91,7 @@ class RideQuality(Mapping):
         return {k: float(getattr(self, k)) for k in self._keys()}
 
 
-_jit = nb.njit(cache=True, nogil=True, error_model="numpy")
+_jit = compiled(nogil=True, error_model="numpy")
 
 _NONE = np.empty((0, 6))       # the coefficients of a disabled filter (typed placeholders,
 _NONE_ZI = np.empty((0, 2))    # read-only like the designed ones: one compiled signature)

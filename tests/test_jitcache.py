@@ -1,0 +1,111 @@
+"""The compiled code's cache: outside the package, healed when damaged, never a hard failure.
+
+Each check runs a small module of its own in a fresh process, with its function made by
+``elevator_analysis._jitcache.compiled`` exactly as the laws are, so that compiling it takes
+a fraction of a second; the cache machinery is the one the laws use.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+MODULE = '''
+from elevator_analysis._jitcache import compiled
+
+@compiled(nogil=True, error_model="numpy")
+def twice(x):
+    return 2.0 * x
+
+if __name__ == "__main__":
+    print(twice(2.0), sum(twice.stats.cache_hits.values()))
+'''
+
+
+@pytest.fixture
+def module(tmp_path):
+    path = tmp_path / "src" / "cached_module.py"
+    path.parent.mkdir()
+    path.write_text(MODULE)
+    return path
+
+
+def _run(module: Path, **env):
+    full = {k: v for k, v in os.environ.items() if k not in ("NUMBA_CACHE_DIR",
+                                                             "NUMBA_DISABLE_JIT")}
+    full.update(env)
+    proc = subprocess.run([sys.executable, str(module)], env=full, capture_output=True,
+                          text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    value, hits = proc.stdout.split()
+    assert float(value) == 4.0
+    return int(hits), [line for line in proc.stderr.splitlines() if line.strip()]
+
+
+def _files(root: Path) -> list[Path]:
+    return sorted(p for p in root.rglob("*") if p.suffix in (".nbi", ".nbc"))
+
+
+def test_cache_lives_in_numba_cache_dir_and_is_loaded_by_the_next_process(module, tmp_path):
+    cache = tmp_path / "cache"
+    hits, notes = _run(module, NUMBA_CACHE_DIR=str(cache))
+    assert hits == 0 and notes == []
+    assert _files(cache), "the first process writes the cache"
+    assert not list(module.parent.rglob("*.nb*")), "nothing is written beside the sources"
+    assert all(p.relative_to(cache).parts[0].startswith("laws-") for p in _files(cache))
+    hits, notes = _run(module, NUMBA_CACHE_DIR=str(cache))
+    assert hits == 1 and notes == []
+
+
+def test_default_cache_is_the_users_cache_directory(module, tmp_path):
+    xdg = tmp_path / "xdg"
+    _run(module, XDG_CACHE_HOME=str(xdg))
+    assert _files(xdg / "elevator-analysis" / "numba")
+
+
+@pytest.mark.parametrize("damage", ["scrambled", "truncated", "empty"])
+def test_a_damaged_cache_is_set_aside_and_rebuilt_with_one_note(module, tmp_path, damage):
+    cache = tmp_path / "cache"
+    _run(module, NUMBA_CACHE_DIR=str(cache))
+    for path in _files(cache):
+        data = path.read_bytes()
+        if damage == "scrambled":
+            path.write_bytes(data[:40] + bytes(b ^ 0x5A for b in data[40:]))
+        elif damage == "truncated":
+            path.write_bytes(data[: len(data) // 2])
+        else:
+            path.write_bytes(b"")
+    hits, notes = _run(module, NUMBA_CACHE_DIR=str(cache))
+    assert hits == 0
+    assert len(notes) == 1 and "damaged" in notes[0] and "compiling afresh" in notes[0], notes
+    assert list(cache.rglob("*.damaged")), "the damaged files are kept aside, not deleted"
+    hits, notes = _run(module, NUMBA_CACHE_DIR=str(cache))
+    assert hits == 1 and notes == [], "the rebuilt cache is used by the next process"
+
+
+def test_an_unwritable_cache_falls_back_to_the_temporary_directory(module, tmp_path):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    hits, notes = _run(module, NUMBA_CACHE_DIR=str(blocker / "cache"), TMPDIR=str(tmp))
+    assert len(notes) == 1 and "not writable" in notes[0], notes
+    assert _files(tmp)
+    hits, _ = _run(module, NUMBA_CACHE_DIR=str(blocker / "cache"), TMPDIR=str(tmp))
+    assert hits == 1
+
+
+def test_no_writable_place_compiles_without_a_cache(module, tmp_path):
+    # no folder at all can be written (a read-only file system): the fallback itself is
+    # refused, which the environment alone cannot arrange for the system's /tmp
+    nowhere = module.with_name("nowhere.py")
+    nowhere.write_text("import elevator_analysis._jitcache as J\n"
+                       "J._writable = lambda folder: False\n" + MODULE)
+    hits, notes = _run(nowhere, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    assert hits == 0
+    assert len(notes) == 1 and "built afresh in every process" in notes[0], notes
+    assert not (tmp_path / "cache").exists()
