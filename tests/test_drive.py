@@ -9,6 +9,7 @@ import hashlib
 import io
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +25,8 @@ from elevator_analysis.simulation.results import LOOP_SIGNALS
 from elevator_analysis.simulation.simulator import Case, compare, paper_cases, simulate
 
 REFERENCE = Path(__file__).parent / "data" / "ideal_drive_reference.json"
+sys.path.insert(0, str(REFERENCE.parent))
+from machine import fingerprint  # noqa: E402
 
 
 class Sequence:
@@ -78,24 +81,52 @@ def _digest(a):
                           ).hexdigest()
 
 
+def _same_kind(a, b) -> bool:
+    """Two fingerprints of the same kind of machine: the same kernels, the same numpy."""
+    return a is not None and all(a[k] == b[k] for k in ("machine", "blas_core", "simd",
+                                                         "numpy"))
+
+
 def test_ideal_drive_is_bit_identical_to_the_results_from_before():
     """Digests of every logged signal and metric of the 4 × 5 comparison (clean and
-    disturbed variants, 6 s), made at commit 07cd647 before the drive existed."""
+    disturbed variants, 6 s), made at commit 07cd647 before the drive existed.
+
+    A digest holds for one kind of machine (``tests/data/machine.py``): the results must
+    equal one stored reference bit for bit, and must equal it if one was made on this kind
+    of machine. On a kind no reference was made on, every metric must agree with each
+    stored reference to 1e-6 relative: the only difference seen between two kinds (an
+    AVX-512 machine with OpenBLAS's SkylakeX or Haswell kernels) is the fractional
+    operator's offline fit, which moved the FOSMC metrics by at most 1.1e-9 relative; a
+    change of the loop itself moves them by far more.
+    """
     ref = json.loads(REFERENCE.read_text())
-    mismatches = []
+    got = {}
     for variant in ("clean", "disturbed"):
         cases = paper_cases(variant=variant, duration=6.0)
         assert all(c.drive == Drive() for c in cases.values())
-        res = compare(cases)
-        for (case, name), r in res.items():
-            want = ref["runs"][f"{variant}/{case}/{name}"]
-            for sig in LOOP_SIGNALS:
-                if _digest(getattr(r, sig)) != want["signals"][sig]:
-                    mismatches.append((variant, case, name, sig))
-            for key, value in want["metrics"].items():
-                if float(r.metrics[key]).hex() != value:
-                    mismatches.append((variant, case, name, key))
-    assert not mismatches
+        for (case, name), r in compare(cases).items():
+            got[f"{variant}/{case}/{name}"] = r
+    mismatches = []
+    for reference in ref["references"]:
+        wrong = []
+        for key, want in reference["runs"].items():
+            r = got[key]
+            wrong += [(key, s) for s in LOOP_SIGNALS
+                      if _digest(getattr(r, s)) != want["signals"][s]]
+            wrong += [(key, m) for m, v in want["metrics"].items()
+                      if float(r.metrics[m]).hex() != v]
+        if not wrong:
+            return
+        mismatches.append((reference["machine"], wrong))
+    here = fingerprint()
+    same = [(m, w) for m, w in mismatches if _same_kind(m, here)]
+    assert not same, f"a reference of this kind of machine ({here}) differs: {same[0][1][:8]}"
+    for reference in ref["references"]:
+        for key, want in reference["runs"].items():
+            for m, v in want["metrics"].items():
+                a, b = float(got[key].metrics[m]), float.fromhex(v)
+                assert (a != a and b != b) or abs(a - b) <= 1e-6 * max(abs(b), 1e-300), (
+                    key, m, a, b, here)
 
 
 # ------------------------------------------------------------------ encoder
