@@ -6,7 +6,8 @@ traction elevator (``control.StateSpace``), fractional operators, reference prof
 CasADi optimisation, the FASMO observer, FOSMC and PISMC controllers, one sampled-data
 simulator, fixed-time bounds, robustness sweeps (local or Dask) and reports.
 
-Public names are imported lazily, so ``import elevator_analysis`` stays fast.
+Public names are imported lazily, so ``import elevator_analysis`` stays fast; the figures are
+in :mod:`elevator_analysis.plots` (``ea.plots``).
 
 Examples
 --------
@@ -41,6 +42,11 @@ _EXPORTS = {
     "frequency_comparison": "model.analysis",
     "pole_zero_data": "model.analysis",
     "RopeResonanceMap": "model.analysis",
+    "ModalTable": "model.analysis",
+    "ResonancePair": "model.analysis",
+    "BandwidthLimit": "model.analysis",
+    "FrequencyComparison": "model.analysis",
+    "PoleZeroData": "model.analysis",
     # fractional calculus
     "integral": "fractional.operators",
     "derivative": "fractional.operators",
@@ -64,6 +70,7 @@ _EXPORTS = {
     "min_jerk_profile": "profiles.optimal",
     "pareto_front": "profiles.optimal",
     "optimal_flexible_profile": "profiles.flexible",
+    "FlexibleOptimum": "profiles.flexible",
     "car_response": "profiles.flexible",
     # observer, controllers, simulator
     "FASMO": "controllers.observer",
@@ -163,7 +170,10 @@ _EXPORTS = {
     "build_report": "report",
 }
 
-__all__ = sorted(_EXPORTS) + ["__version__"]
+_SUBPACKAGES = ("plots",)
+"""Public subpackages, imported on first use: ``ea.plots`` holds every figure function."""
+
+__all__ = sorted([*_EXPORTS, *_SUBPACKAGES]) + ["__version__"]
 
 
-__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, _SUBPACKAGES)

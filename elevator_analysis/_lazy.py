@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import importlib
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 
 __all__ = ["lazy_exports"]
 
 
-def lazy_exports(package: str, exports: Mapping[str, str]
+def lazy_exports(package: str, exports: Mapping[str, str], modules: Sequence[str] = ()
                  ) -> tuple[Callable[[str], object], Callable[[], list[str]]]:
     """Module ``__getattr__`` and ``__dir__`` for a package whose names live in submodules.
 
@@ -19,13 +19,15 @@ def lazy_exports(package: str, exports: Mapping[str, str]
         The package's ``__name__``.
     exports : mapping of str to str
         Each public name and the submodule (relative to ``package``) that defines it.
+    modules : sequence of str
+        Public submodules, themselves imported on first use (``package.plots``).
 
     Returns
     -------
     tuple of callable
         ``(__getattr__, __dir__)``: the first imports the submodule on first use of a name
-        and keeps the value in the package's namespace; unknown names raise
-        ``AttributeError``.
+        and keeps the value in the package's namespace (a name of ``modules`` is that
+        submodule); unknown names raise ``AttributeError``.
 
     Examples
     --------
@@ -35,6 +37,8 @@ def lazy_exports(package: str, exports: Mapping[str, str]
     """
 
     def __getattr__(name: str):
+        if name in modules:            # importing it binds it in the package's namespace
+            return importlib.import_module(f".{name}", package)
         module = exports.get(name)
         if module is None:
             raise AttributeError(f"module {package!r} has no attribute {name!r}")
@@ -43,6 +47,6 @@ def lazy_exports(package: str, exports: Mapping[str, str]
         return value
 
     def __dir__() -> list[str]:
-        return sorted(exports)
+        return sorted([*exports, *modules])
 
     return __getattr__, __dir__

@@ -30,7 +30,7 @@ import numpy as np
 from elevator_analysis.io import atomic_write_text, format_value
 
 __all__ = ["PANDAS_HINT", "require_pandas", "rows_csv", "rows_frame", "signals_csv",
-           "signals_frame"]
+           "signals_frame", "columns_csv", "columns_frame", "Tabular"]
 
 PANDAS_HINT = ("to_pandas() needs pandas, an optional dependency: install it with "
                "`pip install 'elevator-analysis[pandas]'` (or `pip install pandas`)")
@@ -113,3 +113,81 @@ def signals_frame(signals: Mapping[str, tuple[np.ndarray, str]],
     df.attrs.update(dict(attrs or {}))
     df.attrs["units"] = {n: u for n, (_, u) in signals.items()}
     return df
+
+
+def columns_csv(columns: Mapping[str, tuple[Sequence, str]], path=None) -> str:
+    """CSV text of ``{name: (values, unit)}`` columns of equal length, names as header.
+
+    Cells are written by :func:`~elevator_analysis.io.format_value` (floats at full
+    precision, booleans as ``1``/``0``, text as it is). Written atomically to ``path`` when
+    given; the text is returned either way.
+    """
+    names = list(columns)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(names)
+    for row in zip(*(columns[n][0] for n in names), strict=True):
+        w.writerow([format_value(v) for v in row])
+    return _write(buf.getvalue(), path)
+
+
+def columns_frame(columns: Mapping[str, tuple[Sequence, str]],
+                  attrs: Mapping[str, Any] | None = None):
+    """A DataFrame of ``{name: (values, unit)}`` columns: the frame pandas reads back from
+    :func:`columns_csv` (booleans as ``1``/``0``), ``attrs["units"] = {name: unit}`` plus
+    ``attrs``."""
+    pd = require_pandas()
+    data = {}
+    for n, (values, _) in columns.items():
+        values = list(values)
+        data[n] = [int(v) if isinstance(v, bool | np.bool_) else v for v in values]
+    df = pd.DataFrame(data, columns=list(columns))
+    df.attrs.update(dict(attrs or {}))
+    df.attrs["units"] = {n: u for n, (_, u) in columns.items()}
+    return df
+
+
+class Tabular:
+    """Mixin of the results that are one table: :meth:`to_pandas` and :meth:`to_csv`.
+
+    A subclass defines ``_table()``, returning ``({column: (values, unit)}, attrs)``; each
+    class's docstring says what one row is.
+    """
+
+    def _table(self) -> tuple[dict[str, tuple[Sequence, str]], dict[str, Any]]:
+        raise NotImplementedError
+
+    def to_pandas(self):
+        """The result's table as a :class:`pandas.DataFrame` (one row per line of :meth:`to_csv`).
+
+        Returns
+        -------
+        pandas.DataFrame
+            Equal to what :func:`pandas.read_csv` reads back from :meth:`to_csv`;
+            ``attrs["units"]`` holds each column's unit, the other ``attrs`` the result's
+            settings.
+
+        Raises
+        ------
+        ModuleNotFoundError
+            pandas is not installed (``pip install 'elevator-analysis[pandas]'``).
+        """
+        require_pandas()
+        columns, attrs = self._table()
+        return columns_frame(columns, attrs)
+
+    def to_csv(self, path=None) -> str:
+        """The result's table as CSV text, floats at full precision; pandas is not needed.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write (atomically); nothing is written without it.
+
+        Returns
+        -------
+        str
+            The CSV text (header: the column names).
+        """
+        columns, _ = self._table()
+        return columns_csv(columns, path)

@@ -91,11 +91,11 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     params = ElevatorParams()
 
-    w_ar = rope_anti_resonance(params)
+    f_ar = rope_anti_resonance(params)
     bound = disturbance_bound(params)
     gain_set = design_gains(params)
     w_c = gain_set["pismc"]["gains"].integral_gain
-    print(f"lowest rope anti-resonance: {w_ar:.3f} rad/s = {w_ar / (2 * math.pi):.3f} Hz")
+    print(f"lowest rope anti-resonance: {f_ar:.3f} Hz = {2 * math.pi * f_ar:.3f} rad/s")
     print(f"common bandwidth w_c = {w_c:.4g} rad/s = {w_c / (2 * math.pi):.3f} Hz")
     print(f"d_max = {bound.d_max:.3f} m/s^2 (case {bound.worst_case}), "
           f"d_rate_max = {bound.d_rate_max:.3f} m/s^3")

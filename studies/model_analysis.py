@@ -28,6 +28,7 @@ from elevator_analysis.model.analysis import (  # noqa: E402
     bandwidth_limit,
     frequency_comparison,
     modal_table,
+    pole_zero_data,
     resonance_pair,
     rope_resonance_map,
 )
@@ -70,7 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     atomic_write_text(out / "modes.csv", _modes_csv(params))
     for x in (0.0, params.travel):
         _save(plot_bode_comparison(frequency_comparison(params, x)), out / f"bode_x{x:g}.png")
-    _save(plot_pole_zero_map(params), out / "pole_zero.png")
+    _save(plot_pole_zero_map(pole_zero_data(params)), out / "pole_zero.png")
     for model in ("coupled", "paper"):
         rmap = rope_resonance_map(params, model=model)
         rmap.to_csv(out / f"rope_resonance_{model}.csv")

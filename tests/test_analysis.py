@@ -1,6 +1,7 @@
 """Modal, frequency and rope-resonance analysis against analytic limits."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -234,7 +235,7 @@ def test_plots_return_figures():
     )
 
     figs = [plot_bode_comparison(frequency_comparison(frequency_hz=np.logspace(-1, 1, 20))),
-            plot_pole_zero_map(payloads=[0.0, 1600.0]),
+            plot_pole_zero_map(pole_zero_data(payloads=[0.0, 1600.0])),
             plot_rope_resonance_map(rope_resonance_map(positions=[0.0, 60.0], payloads=[0.0]))]
     assert all(isinstance(f, Figure) for f in figs)
 
@@ -265,3 +266,128 @@ def test_overdamped_ropes_keep_one_friction_and_one_rigid_body_mode():
     assert len(names) == 6                       # six real eigenvalues, one record each
     with pytest.raises(ValueError, match="no complex zero/pole pair"):
         resonance_pair(p)
+
+
+# ------------------------------------------------------- your elevator, in Hz
+def _small_elevator() -> ElevatorParams:
+    """A non-nominal elevator: 1000 kg car, 630 kg rated, 1250 kg counterweight, R = 0.20 m;
+    26 m of car rope and 4 m of counterweight rope at the bottom landing, so the car travels
+    22 m (the car rope at the top is as long as the counterweight rope at the bottom)."""
+    return ElevatorParams(car_mass=1000.0, rated_load=630.0, counterweight_mass=1250.0,
+                          sheave_radius=0.20, car_rope_length_start=26.0,
+                          counterweight_rope_length_start=4.0, travel=26.0 - 4.0)
+
+
+def test_default_scans_follow_the_rated_load_and_the_travel():
+    p = _small_elevator()
+    rmap = rope_resonance_map(p)
+    np.testing.assert_array_equal(rmap.payloads, [0.0, 157.5, 315.0, 472.5, 630.0])
+    np.testing.assert_array_equal(rmap.positions, np.linspace(0.0, 22.0, 31))
+    # the top of the scan is the top landing of this elevator: its car rope is 4 m there
+    top = find_mode(modal_table(p.with_payload(630.0), 22.0), CAR_ROPE)
+    assert rmap.car_frequency_hz[-1, -1] == top.frequency_hz
+    assert [row["payload"] for row in pole_zero_data(p)] == [0.0, 157.5, 315.0, 472.5, 630.0]
+    bw = bandwidth_limit(p)
+    assert (bw.payloads, bw.positions) == ((0.0, 630.0), (0.0, 11.0, 22.0))
+    # the nominal elevator's scan (1600 kg, 60 m) is not even valid for this one
+    with pytest.raises(ValueError, match="car_position"):
+        rope_resonance_map(p, positions=[60.0])
+    with pytest.raises(ValueError, match="payload"):
+        pole_zero_data(p, payloads=[1600.0])
+
+
+def test_bandwidth_scan_is_the_resonance_pair_at_each_point():
+    p = _small_elevator()
+    bw = bandwidth_limit(p)
+    for i, m in enumerate(bw.payloads):
+        for j, x in enumerate(bw.positions):
+            assert bw.antiresonance_grid_hz[i][j] == \
+                resonance_pair(p.with_payload(m), x).antiresonance_hz
+    assert bw.antiresonance_hz == min(min(row) for row in bw.antiresonance_grid_hz)
+
+
+def test_rope_anti_resonance_is_in_hz():
+    """The design rule's anti-resonance [Hz] equals the analysis's on the same scan (two
+    computations: the smallest |zero| over 2π, and the lowest complex zero pair), and the
+    held-sheave formula √(k/m) / 2π."""
+    from elevator_analysis.controllers.gains import rope_anti_resonance
+
+    for p in (ElevatorParams(), _small_elevator()):
+        payloads, positions = [0.0, 0.5 * p.rated_load], [0.0, 0.5 * p.travel]
+        f_ar = rope_anti_resonance(p, payloads, positions)
+        bw = bandwidth_limit(p, payloads=payloads, positions=positions)
+        # both are the same zeros of one model: eigen-solver round-off only
+        assert f_ar == pytest.approx(bw.antiresonance_hz, rel=1e-9)
+        k2 = p.rope_stiffness(0.0)[1]
+        held = _hz(k2, p.with_payload(0.5 * p.rated_load).car_total_mass)
+        # lowest: the heavier car on the longest rope; 1e-7 as in the held-sheave test above
+        assert f_ar == pytest.approx(held, rel=1e-7)
+
+
+#: Names whose rad/s unit is in the name: the suffix ``_rad_s``, or ω (``w``, ``wb``, ``wh``,
+#: ``w_low``, ``omega``): Oustaloup's band edges are angular frequencies by definition.
+_SAYS_RAD_S = re.compile(r"(_rad_s$|^omega|^w[a-z]?$|^w_)")
+#: Quantities in rad/s that are not frequencies: sheave speeds.
+_ANGULAR_SPEEDS = {"friction_smoothing_speed": "the sheave speed of the friction smoothing"}
+
+
+def _public_entries():
+    """``(where, name, text)`` of every documented parameter, return value and attribute of
+    the public API (``elevator_analysis.__all__``, the methods of its classes, and
+    ``elevator_analysis.plots``), and of every public property (its docstring)."""
+    import inspect
+
+    from numpydoc.docscrape import NumpyDocString
+
+    import elevator_analysis as ea
+
+    objects = {}
+    for module, names in ((ea, ea.__all__), (ea.plots, ea.plots.__all__)):
+        for n in names:
+            obj = getattr(module, n)
+            if inspect.isclass(obj) or inspect.isfunction(obj):
+                objects[f"{module.__name__}.{n}"] = obj
+                for attr, value in vars(obj).items() if inspect.isclass(obj) else ():
+                    if attr.startswith("_"):
+                        continue
+                    if isinstance(value, (classmethod, staticmethod)):
+                        value = value.__func__
+                    if inspect.isfunction(value) or isinstance(value, property):
+                        objects[f"{module.__name__}.{n}.{attr}"] = value
+    out = []
+    for where, obj in objects.items():
+        doc = inspect.getdoc(obj) or ""
+        own = where.rsplit(".", 1)[1]
+        if isinstance(obj, property):
+            out.append((where, (own,), doc.split("\n\n")[0]))
+            continue
+        parsed = NumpyDocString(doc)
+        for section in ("Parameters", "Returns", "Attributes"):
+            for entry in parsed[section]:
+                # an unnamed return value is named by its function; "a, b : float" names two
+                names = tuple(n.strip().lstrip("*") for n in entry.name.split(",")
+                              if n.strip()) or (own,)
+                out.append((where, names, " ".join(entry.desc)))
+    return out
+
+
+def test_public_frequencies_are_in_hz_or_say_rad_s():
+    entries = _public_entries()
+    assert len(entries) > 500                            # guard: the walk found the API
+    assert any(names == ("rope_anti_resonance",) for _, names, _ in entries)
+    # an entry documenting several names ("gamma, wb, wh : float") passes when one says so
+    wrong = [f"{where}: {', '.join(names)}" for where, names, text in entries
+             if re.search(r"rad/s|rad·s⁻¹", text)
+             and not any(_SAYS_RAD_S.search(n) or n in _ANGULAR_SPEEDS for n in names)]
+    assert not wrong, "documented in rad/s without saying so in the name:\n" + "\n".join(wrong)
+    # and a name that says Hz documents Hz
+    hz = [f"{where}: {', '.join(names)}" for where, names, text in entries
+          if all(n.endswith("_hz") for n in names) and text and "Hz" not in text]
+    assert not hz, "named _hz but not documented in Hz:\n" + "\n".join(hz)
+
+
+def test_the_frequency_check_can_fail():
+    """The rule above flags a function documented in rad/s under a plain name."""
+    text = "The lowest anti-resonance [rad/s]."
+    assert re.search(r"rad/s", text) and not _SAYS_RAD_S.search("rope_anti_resonance")
+    assert _SAYS_RAD_S.search("anti_resonance_rad_s") and _SAYS_RAD_S.search("wb")

@@ -1,9 +1,10 @@
 """Every public name has a valid numpydoc docstring, checked by numpydoc's own validator.
 
 In python-control's manner (``control/tests/docstrings_test.py``): the public API is what
-``elevator_analysis.__all__`` advertises plus the public methods and properties of the
-public classes, and each of them is run through :func:`numpydoc.validate.validate`. Only the
-checks in :data:`CHECKS` fail a test; each is listed with the reason it is kept.
+``elevator_analysis.__all__`` and ``elevator_analysis.plots.__all__`` advertise plus the
+public methods and properties of the public classes, and each of them is run through
+:func:`numpydoc.validate.validate`. Only the checks in :data:`CHECKS` fail a test; each is
+listed with the reason it is kept.
 
 Checks left out, and why:
 
@@ -85,12 +86,14 @@ def _in_package(obj) -> bool:
 
 def _public_objects():
     """``(import path, object, kind)`` for every public function, class, method and
-    property, each at the class that defines it (an inherited method is checked once)."""
+    property (of ``elevator_analysis`` and of its figures, ``elevator_analysis.plots``), each
+    at the class that defines it (an inherited method is checked once)."""
     seen: dict[str, tuple[object, str]] = {}
-    for name in ea.__all__:
+    names = [(ea, n) for n in ea.__all__] + [(ea.plots, n) for n in ea.plots.__all__]
+    for module, name in names:
         if name == "__version__":
             continue
-        obj = getattr(ea, name)
+        obj = getattr(module, name)
         if not (inspect.isclass(obj) or inspect.isfunction(obj)) or not _in_package(obj):
             continue  # constants such as CONTROLLER_NAMES are documented where defined
         path = f"{obj.__module__}.{obj.__qualname__}"
@@ -115,7 +118,34 @@ PUBLIC = _public_objects()
 
 #: Public objects whose docstring fails a check today and is left to the branch that owns the
 #: module. A strict xfail: once the docstring passes, the entry must be removed.
-PENDING: dict[str, str] = {}
+PENDING: dict[str, str] = {
+    "elevator_analysis.plots.pareto.plot_fronts":
+        "public in ea.plots; sections left to the owner of plots/pareto.py",
+    "elevator_analysis.plots.robustness.before_after_ecdf":
+        "public in ea.plots; sections left to the owner of plots/robustness.py",
+    "elevator_analysis.plots.robustness.box_plots":
+        "public in ea.plots; sections left to the owner of plots/robustness.py",
+    "elevator_analysis.plots.robustness.ecdf_plot":
+        "public in ea.plots; sections left to the owner of plots/robustness.py",
+    "elevator_analysis.plots.robustness.sensitivity_plot":
+        "public in ea.plots; sections left to the owner of plots/robustness.py",
+    "elevator_analysis.plots.robustness.tuning_plot":
+        "public in ea.plots; sections left to the owner of plots/robustness.py",
+    "elevator_analysis.plots.simulation.envelope":
+        "public in ea.plots; sections left to the owner of plots/simulation.py",
+    "elevator_analysis.plots.simulation.plot_car_vs_sheave":
+        "public in ea.plots; sections left to the owner of plots/simulation.py",
+    "elevator_analysis.plots.simulation.plot_case":
+        "public in ea.plots; sections left to the owner of plots/simulation.py",
+    "elevator_analysis.plots.simulation.plot_cases":
+        "public in ea.plots; sections left to the owner of plots/simulation.py",
+    "elevator_analysis.plots.simulation.plot_disturbance_estimate":
+        "public in ea.plots; sections left to the owner of plots/simulation.py",
+    "elevator_analysis.plots.simulation.plot_error_bars":
+        "public in ea.plots; sections left to the owner of plots/simulation.py",
+    "elevator_analysis.plots.simulation.plot_reductions":
+        "public in ea.plots; sections left to the owner of plots/simulation.py",
+}
 
 
 def _params(rows):

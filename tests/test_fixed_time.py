@@ -245,6 +245,13 @@ def test_plot_returns_a_figure_and_pandas_one_row_per_point(quick):
 
     fig = quick.plot()
     assert isinstance(fig, Figure)
+    text = repr(quick)                           # one short line, no arrays
+    assert text.startswith("FixedTimeResult(ideal loop:") and "\n" not in text
+    assert "array" not in text and len(text) < 220
+    assert f"{int(quick.within_bound().sum())}/{quick.within_bound().size} points" in text
+    given = Figure().subplots()                  # ax=: drawn into the Axes given
+    assert quick.plot(ax=given) is given.figure and given.get_xscale() == "log"
+    assert len(given.get_lines()) == len(fig.axes[0].get_lines())
     pd = pytest.importorskip("pandas")
     df = quick.to_pandas()
     assert isinstance(df, pd.DataFrame)

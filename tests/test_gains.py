@@ -45,8 +45,10 @@ def test_anti_resonance_is_the_held_sheave_rope_mode():
     # √(k_car/m_car); the lowest over the cases is the 20-person car at the bottom landing
     k_cwt, k_car = P.rope_stiffness(0.0)
     m = P.with_payload(1300.0).car_total_mass
-    # 1e-6 relative: eigenvalue (zero) computation of a 6-state model, well-conditioned
-    assert rope_anti_resonance(P) == pytest.approx(math.sqrt(k_car / m), rel=1e-6)
+    # 1e-6 relative: eigenvalue (zero) computation of a 6-state model, well-conditioned;
+    # the anti-resonance is in Hz
+    assert rope_anti_resonance(P) == pytest.approx(math.sqrt(k_car / m) / (2 * math.pi),
+                                                   rel=1e-6)
 
 
 def test_disturbance_bound_from_the_physics():
@@ -74,7 +76,7 @@ def test_procedure_gives_every_controller_the_same_bandwidth_and_budget():
     gs = design_gains(P)
     w_c = gs["pismc"]["gains"].integral_gain / gs["pismc"]["gains"].proportional_gain
     # one octave below the anti-resonance (4 significant digits: rel 5e-4)
-    assert w_c == pytest.approx(0.5 * rope_anti_resonance(P), rel=5e-4)
+    assert w_c == pytest.approx(0.5 * 2 * math.pi * rope_anti_resonance(P), rel=5e-4)
     assert 1.0 < w_c / (2 * math.pi) < 1.5          # the ~1-1.5 Hz of the design brief
     f = gs["fosmc"]["gains"]
     e_ref = 0.01

@@ -32,6 +32,20 @@ def test_functions_are_not_shadowed_by_submodules():
         importlib.import_module(info.name)
     import types
 
-    shadowed = [n for n in ea.__all__ if isinstance(getattr(ea, n), types.ModuleType)]
-    assert not shadowed
+    modules = [n for n in ea.__all__ if isinstance(getattr(ea, n), types.ModuleType)]
+    assert modules == list(ea._SUBPACKAGES)      # only the public subpackage ``plots``
+    assert ea.plots.__name__ == "elevator_analysis.plots"
     assert callable(ea.simulate) and callable(ea.compare)
+
+
+def test_plots_is_imported_on_first_use():
+    """``import elevator_analysis`` leaves matplotlib unloaded; ``ea.plots`` loads it."""
+    import subprocess
+    import sys
+
+    code = ("import sys, elevator_analysis as ea; a = 'matplotlib' in sys.modules; "
+            "f = ea.plots.plot_bode_comparison; print(a, 'matplotlib' in sys.modules, "
+            "f.__module__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True).stdout.split()
+    assert out == ["False", "True", "elevator_analysis.plots.model"]

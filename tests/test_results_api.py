@@ -1,10 +1,11 @@
-"""`.plot()`, `.to_pandas()`, `.to_csv()` and `repr` of the results a user gets back, and the
-CLI's `--plot FILE` (issue 17, items 1, 2, 3 and 5)."""
+"""`.plot()`, `.to_pandas()`, `.to_csv()` and `repr` of the results a user gets back (runs,
+sweeps, profiles and the analysis results), and the CLI's `--plot FILE`."""
 
 from __future__ import annotations
 
 import dataclasses
 import io
+import re
 import sys
 import xml.etree.ElementTree as ET
 
@@ -435,3 +436,261 @@ def test_fronts_draw_themselves_and_round_trip_their_csv():
     back = _read_csv(fronts.to_csv())
     pd.testing.assert_frame_equal(df.reset_index(drop=True), back, check_dtype=False)
     assert df.attrs["units"]["torque_variation"] == "N·m"
+
+
+# ------------------------------------------------- the analysis results as results
+def _analysis_results():
+    """One of each analysis result, small (these tests check the API, not the numbers)."""
+    import elevator_analysis as ea
+    from elevator_analysis.profiles.flexible import optimal_flexible_profile
+
+    p = ea.ElevatorParams()
+    return {
+        "ModalTable": ea.modal_table(p, 10.0),
+        "ResonancePair": ea.resonance_pair(p, 10.0),
+        "BandwidthLimit": ea.bandwidth_limit(p, payloads=[0.0, 800.0], positions=[0.0, 30.0]),
+        "FrequencyComparison": ea.frequency_comparison(p, 0.0, np.logspace(-1, 1.3, 40)),
+        "PoleZeroData": ea.pole_zero_data(p, [0.0, 1600.0]),
+        "RopeResonanceMap": ea.rope_resonance_map(p, [0.0, 30.0, 60.0], [0.0, 1600.0]),
+        "FlexibleOptimum": optimal_flexible_profile(5.0, n=150, passes=1),
+        "RideQuality": ea.ride_quality(paper_profile("comfort"), h=2e-3),
+    }
+
+
+#: name → the number of panels of its figure (Axes given to .plot(ax=...)).
+PANELS_OF = {"ModalTable": 1, "ResonancePair": 1, "BandwidthLimit": 1,
+             "FrequencyComparison": 6, "PoleZeroData": 2, "RopeResonanceMap": 3,
+             "FlexibleOptimum": 1, "RideQuality": 1}
+
+
+@pytest.fixture(scope="module")
+def analysis_results():
+    return _analysis_results()
+
+
+@pytest.mark.parametrize("name", list(PANELS_OF))
+def test_analysis_result_repr_is_one_short_line(analysis_results, name):
+    obj = analysis_results[name]
+    text = repr(obj)
+    assert type(obj).__name__ == name and text.startswith(f"{name}(")
+    # one line, no arrays or long number dumps: a summary, not the data
+    assert "\n" not in text and "array" not in text and len(text) < 220, text
+    assert not re.search(r"\d\.\d{6,}", text), text     # numbers are rounded
+
+
+@pytest.mark.parametrize("name", list(PANELS_OF))
+def test_analysis_result_plot_returns_its_figure_and_leaves_pyplot_alone(analysis_results, name):
+    obj = analysis_results[name]
+    before = plt.get_fignums()
+    fig = obj.plot()
+    assert isinstance(fig, Figure) and plt.get_fignums() == before
+    assert len([a for a in fig.axes if a.get_label() != "<colorbar>"]) == PANELS_OF[name]
+    assert all(a.has_data() for a in fig.axes[:PANELS_OF[name]])
+
+
+@pytest.mark.parametrize("name", list(PANELS_OF))
+def test_analysis_result_plot_draws_into_given_axes(analysis_results, name):
+    obj = analysis_results[name]
+    n = PANELS_OF[name]
+    fig = Figure()
+    axes = fig.subplots(1, n) if n > 1 else fig.subplots()
+    assert obj.plot(ax=axes) is fig
+    drawn = [axes] if n == 1 else list(np.ravel(axes))
+    assert all(a.has_data() for a in drawn)
+    # the wrong number of Axes is refused with a message saying how many it needs
+    wrong = Figure().subplots(1, n + 1)
+    with pytest.raises(ValueError, match=f"draws {n} panel"):
+        obj.plot(ax=wrong)
+
+
+def test_multi_panel_figure_refuses_one_axes_clearly(analysis_results):
+    fig = Figure()
+    with pytest.raises(ValueError, match=r"draws 6 panels \(2 × 3\).*fig.subplots\(2, 3\)"):
+        analysis_results["FrequencyComparison"].plot(ax=fig.subplots())
+    with pytest.raises(ValueError, match="one figure"):
+        analysis_results["PoleZeroData"].plot(ax=[Figure().subplots(), Figure().subplots()])
+
+
+@pytest.mark.parametrize("name", list(PANELS_OF))
+def test_analysis_result_to_pandas_round_trips_to_csv(analysis_results, name, tmp_path):
+    obj = analysis_results[name]
+    df = obj.to_pandas()
+    path = tmp_path / f"{name}.csv"
+    text = obj.to_csv(path)
+    assert path.read_text() == text and text.splitlines()[0] == ",".join(df.columns)
+    # bit-exact: floats are written at full precision
+    pd.testing.assert_frame_equal(df, _read_csv(path), check_exact=True)
+    assert set(df.attrs["units"]) == set(df.columns) and len(df) > 0
+
+
+def test_analysis_tables_hold_the_results_values(analysis_results):
+    r = analysis_results
+    modes = r["ModalTable"].to_pandas()
+    assert list(modes["name"]) == [m.name for m in r["ModalTable"]]
+    assert list(modes["frequency_hz"]) == [m.frequency_hz for m in r["ModalTable"]]
+    assert modes.attrs["units"]["frequency_hz"] == "Hz" and modes.attrs["car_position"] == 10.0
+    pair = r["ResonancePair"].to_pandas()
+    assert pair["antiresonance_hz"].iloc[0] == r["ResonancePair"].antiresonance_hz
+    bw = r["BandwidthLimit"]
+    df = bw.to_pandas()
+    assert len(df) == 4 and df["antiresonance_hz"].min() == bw.antiresonance_hz
+    assert np.array_equal(df["bandwidth_hz"], df["antiresonance_hz"] / bw.factor)
+    fc = r["FrequencyComparison"]
+    df = fc.to_pandas()
+    np.testing.assert_array_equal(df["frequency_hz"], fc.frequency_hz)
+    np.testing.assert_array_equal(df["Te_to_v_car_coupled_magnitude"],
+                                  fc.magnitude["Te_to_v_car"]["coupled"])
+    assert df.attrs["units"]["Te_to_v_car_coupled_magnitude"] == "(m/s)/(N·m)"
+    assert df.attrs["units"]["Tload_to_a_car_paper_phase_deg"] == "deg"
+    pz = r["PoleZeroData"]
+    df = pz.to_pandas()
+    assert len(df) == sum(len(row["poles"]) + len(row["zeros"]) for row in pz)
+    poles = df[(df["kind"] == "pole") & (df["payload"] == 1600.0)]
+    np.testing.assert_array_equal(poles["real"] + 1j * poles["imag"], pz[1]["poles"])
+    np.testing.assert_allclose(poles["frequency_hz"], np.abs(pz[1]["poles"]) / (2 * np.pi),
+                               rtol=1e-15)          # one division: round-off only
+    rmap = r["RopeResonanceMap"]
+    df = rmap.to_pandas()
+    assert list(df.columns) == list(rmap.columns) and df.values.tolist() == rmap.rows()
+    opt = r["FlexibleOptimum"]
+    df = opt.to_pandas()
+    np.testing.assert_array_equal(df["car_acceleration"], opt.car_acceleration)
+    np.testing.assert_array_equal(df["sheave_velocity"], opt.profile.velocity(opt.t))
+    assert df.attrs["duration"] == opt.duration and df.attrs["settings"]["n"] == 150
+    rq = r["RideQuality"]
+    df = rq.to_pandas()
+    assert df.iloc[0].to_dict() == rq.to_dict() and df.attrs["units"] == rq.units()
+
+
+def test_pole_zero_data_is_still_a_list_of_dicts(analysis_results):
+    pz = analysis_results["PoleZeroData"]
+    assert len(pz) == 2 and [row["payload"] for row in pz] == [0.0, 1600.0]
+    assert pz[-1]["payload"] == 1600.0 and [r["payload"] for r in pz[:1]] == [0.0]
+    assert set(pz[0]) == {"payload", "poles", "zeros"}
+    with pytest.raises(IndexError):
+        pz[2]
+
+
+def test_modal_table_is_still_a_list_of_modes(analysis_results):
+    from elevator_analysis.model.analysis import CAR_ROPE, Mode, find_mode
+
+    table = analysis_results["ModalTable"]
+    assert isinstance(table, list) and all(isinstance(m, Mode) for m in table)
+    assert find_mode(table, CAR_ROPE) in table and table == list(table)
+
+
+def test_resonance_pair_plot_needs_its_elevator(analysis_results):
+    rp = dataclasses.replace(analysis_results["ResonancePair"], params=None)
+    assert rp == analysis_results["ResonancePair"]          # params is not compared
+    with pytest.raises(ValueError, match="needs the elevator"):
+        rp.plot()
+    assert "params" not in rp.to_dict()
+
+
+def test_ride_quality_by_hand_has_no_trip_to_draw(analysis_results):
+    from elevator_analysis.profiles.ride import RideQuality
+
+    rq = RideQuality(**analysis_results["RideQuality"].to_dict())
+    np.testing.assert_equal(rq.to_dict(), analysis_results["RideQuality"].to_dict())
+    assert rq.signals is None
+    with pytest.raises(ValueError, match="no trip to draw"):
+        rq.plot()
+
+
+def test_analysis_to_pandas_without_pandas_says_what_to_install(monkeypatch, analysis_results):
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    for obj in analysis_results.values():
+        with pytest.raises(ModuleNotFoundError, match=r"elevator-analysis\[pandas\]"):
+            obj.to_pandas()
+        assert obj.to_csv()                                   # CSV needs no pandas
+
+
+def test_profile_plot_draws_into_given_axes():
+    p = paper_profile("comfort")
+    fig = Figure()
+    axes = fig.subplots(2, 1)
+    assert p.plot(["velocity", "jerk"], h=0.01, ax=axes) is fig
+    assert [a.get_ylabel() for a in axes] == ["velocity [m/s]", "jerk [m/s³]"]
+    assert p.name in axes[0].get_title()         # the title goes on the first Axes given
+    with pytest.raises(ValueError, match=r"draws 2 panels"):
+        p.plot(["velocity", "jerk"], ax=fig.subplots())
+
+
+def test_result_figures_are_the_public_plots_functions(analysis_results):
+    """``.plot()`` and ``ea.plots.<function>`` draw the same figure (one figure code)."""
+    import elevator_analysis as ea
+
+    r = analysis_results
+    pairs = [(r["RopeResonanceMap"], ea.plots.plot_rope_resonance_map),
+             (r["FrequencyComparison"], ea.plots.plot_bode_comparison),
+             (r["PoleZeroData"], ea.plots.plot_pole_zero_map),
+             (r["ModalTable"], ea.plots.plot_mode_shapes),
+             (r["BandwidthLimit"], ea.plots.plot_bandwidth_limit),
+             (r["FlexibleOptimum"], ea.plots.plot_flexible_optimum),
+             (r["RideQuality"], ea.plots.plot_ride_quality)]
+    for obj, function in pairs:
+        a, b = obj.plot(), function(obj)
+        assert [x.get_title() for x in a.axes] == [x.get_title() for x in b.axes]
+        for x, y in zip(a.axes, b.axes, strict=True):
+            for la, lb in zip(x.get_lines(), y.get_lines(), strict=True):
+                np.testing.assert_array_equal(la.get_ydata(), lb.get_ydata())
+
+
+def test_plots_package_lists_every_figure_function():
+    """``ea.plots.__all__`` re-exports every domain module's ``__all__`` (and only those,
+    plus its helpers); each name resolves lazily to the function of its module."""
+    import importlib
+
+    import elevator_analysis as ea
+    import elevator_analysis.plots as plots
+
+    assert ea.plots is plots
+    listed = set(plots.__all__) - set(plots._HELPERS)
+    for module in sorted(set(plots._EXPORTS.values())):
+        mod = importlib.import_module(f"elevator_analysis.plots.{module}")
+        for name in mod.__all__:
+            assert name in listed, f"plots.{module}.{name} is not in elevator_analysis.plots"
+            assert getattr(plots, name) is getattr(mod, name)
+    assert listed == set(plots._EXPORTS)
+    assert "plots" in ea.__all__ and "plots" in dir(ea)
+
+
+def test_ride_quality_of_a_profile_is_that_of_its_samples():
+    from elevator_analysis.profiles.reference import ride_quality
+
+    p = scurve(13.2075, 2.5, 1.2, 1.0, t_end=10.0)
+    s = p.sample(2e-3)
+    ref = ride_quality(s["t"], s["acceleration"], s["velocity"], arrival_time=p.duration)
+    # the same compiled measures (assert_equal: a NaN measure equals NaN)
+    np.testing.assert_equal(ride_quality(p, h=2e-3).to_dict(), ref.to_dict())
+    np.testing.assert_equal(ride_quality(p).to_dict(), ride_quality(
+        *(p.sample(1e-3)[k] for k in ("t", "acceleration", "velocity")),
+        arrival_time=p.duration).to_dict())                   # 1 ms by default
+    with pytest.raises(ValueError, match="takes no a or v"):
+        ride_quality(p, s["acceleration"])
+    with pytest.raises(ValueError, match="does not apply to arrays"):
+        ride_quality(s["t"], s["acceleration"], h=1e-3)
+    with pytest.raises(ValueError, match="needs the acceleration"):
+        ride_quality(s["t"])
+
+
+def test_ride_quality_of_a_run_is_its_ride_metrics():
+    """``ride_quality(result)`` measures the car as the simulator's ``ride_*`` metrics do."""
+    from elevator_analysis.profiles.reference import ride_quality
+    from elevator_analysis.simulation.simulator import simulate
+
+    case = dataclasses.replace(paper_cases(h=2e-3)[2], duration=10.0)
+    r = simulate(case, controller("fosmc-obs"))
+    rq = ride_quality(r)
+    # same compiled code on the same samples and arrival: equal bit for bit
+    assert rq.max_acceleration == r.metrics["ride_max_accel"]
+    assert rq.a95 == r.metrics["ride_a95"]
+    assert rq.residual_vibration_pp == r.metrics["ride_residual_pp"]
+    np.testing.assert_equal(rq.to_dict(), ride_quality(
+        r.t, r.a_car, r.v_car, arrival_time=case.profile.duration).to_dict())
+    np.testing.assert_array_equal(rq.signals["acceleration"][0], r.a_car)
+    with pytest.raises(ValueError, match="does not apply to a simulation result"):
+        ride_quality(r, h=1e-3)
+    bare = simulate_batch([case], controller("pismc"), ride=False, store_signals=False)[0]
+    with pytest.raises(ValueError, match="not stored"):
+        ride_quality(bare)

@@ -228,11 +228,14 @@ def disturbance_bound(params: ElevatorParams | None = None,
 def rope_anti_resonance(params: ElevatorParams | None = None,
                         payloads: Sequence[float] = (0.0, 325.0, 1300.0),
                         positions: Sequence[float] = CAR_POSITIONS) -> float:
-    """Lowest anti-resonance [rad/s] of torque → rim speed of the coupled model.
+    """Lowest anti-resonance [Hz] of torque → rim speed of the coupled model.
 
     The smallest nonzero |zero| of ``coupled_model(...)["v_sheave", "T_e"]`` (python-control)
-    over ``payloads`` [kg] and car ``positions`` [m]; physically the car (or counterweight)
-    bouncing on its rope with the sheave held, ``√(k/m)``.
+    over ``payloads`` [kg] and car ``positions`` [m], divided by 2π; physically the car (or
+    counterweight) bouncing on its rope with the sheave held, ``√(k/m) / 2π``. The default
+    scan is the paper's cases: their payloads (a payload above 125 % of the elevator's rated
+    load is taken at the rated load) and the positions of their trips that lie within the
+    elevator's travel.
 
     Parameters
     ----------
@@ -246,11 +249,11 @@ def rope_anti_resonance(params: ElevatorParams | None = None,
     Returns
     -------
     float
-        The lowest anti-resonance ``ω_ar`` [rad/s].
+        The lowest anti-resonance ``f_ar = ω_ar / 2π`` [Hz].
 
     Examples
     --------
-    >>> round(rope_anti_resonance() / (2 * math.pi), 2)
+    >>> round(rope_anti_resonance(), 2)
     2.54
     """
     from elevator_analysis.model.plant import coupled_model
@@ -265,7 +268,7 @@ def rope_anti_resonance(params: ElevatorParams | None = None,
             z = z[z > 1e-6]
             if z.size:
                 best = min(best, float(np.min(z)))
-    return best
+    return best / (2 * math.pi)
 
 
 # --------------------------------------------------------------------- the procedure
@@ -312,7 +315,7 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
         if not (math.isfinite(v) and v > lo):
             raise ValueError(f"{name} must be in ({lo:g}, inf), got {v!r}")
     if bandwidth_hz is None:
-        w_c = BANDWIDTH_FRACTION * rope_anti_resonance(params)
+        w_c = BANDWIDTH_FRACTION * 2 * math.pi * rope_anti_resonance(params)
     else:
         if not (math.isfinite(bandwidth_hz) and bandwidth_hz > 0):
             raise ValueError(f"bandwidth_hz must be in (0, inf) Hz, got {bandwidth_hz!r}")

@@ -1,4 +1,5 @@
-"""Modal core of :mod:`elevator_analysis.model.analysis`: :class:`Mode` and :func:`modal_table`.
+"""Modal core of :mod:`elevator_analysis.model.analysis`: :class:`Mode`, :class:`ModalTable`
+and :func:`modal_table`.
 
 Modes are named by their *shape* (which rope stretch carries the strain energy), not by
 frequency order. Import the public names from :mod:`elevator_analysis.model.analysis`.
@@ -11,11 +12,12 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from elevator_analysis._tabular import Tabular
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.model.plant import coupled_model, paper_model
 
-__all__ = ["Mode", "CAR_ROPE", "COUNTERWEIGHT_ROPE", "RIGID_BODY", "FRICTION", "MODELS",
-           "linear_model", "modal_table", "find_mode"]
+__all__ = ["Mode", "ModalTable", "MODE_UNITS", "CAR_ROPE", "COUNTERWEIGHT_ROPE", "RIGID_BODY",
+           "FRICTION", "MODELS", "linear_model", "modal_table", "find_mode"]
 
 CAR_ROPE = "car-side rope"
 COUNTERWEIGHT_ROPE = "counterweight-side rope"
@@ -99,6 +101,83 @@ class Mode:
         }
 
 
+MODE_UNITS = {"name": "", "frequency_hz": "Hz", "damping_ratio": "-",
+              "damped_frequency_hz": "Hz", "eigenvalue_real": "1/s", "eigenvalue_imag": "1/s",
+              "shape_x_cwt": "-", "shape_x_car": "-", "shape_R_theta": "-",
+              "car_rope_share": "-", "strain_share": "-"}
+"""Columns of :meth:`ModalTable.to_pandas` / :meth:`ModalTable.to_csv` and their units (the
+shape is the real part of ``(x1, x2, Rθ)`` scaled so that its largest entry is 1)."""
+
+
+class ModalTable(Tabular, list):
+    """The modes of one operating point: a list of :class:`Mode` that knows where it was taken.
+
+    It is a plain ``list`` (index, iterate, :func:`find_mode`) with a one-line ``repr``,
+    :meth:`plot`, and ``to_pandas()`` / ``to_csv()`` of one row per mode (columns
+    :data:`MODE_UNITS`; ``attrs`` hold ``model``, ``payload`` [kg] and ``car_position`` [m]).
+
+    Parameters
+    ----------
+    modes : iterable of Mode
+        The modes, in the order of :func:`modal_table`.
+    model : str
+        ``"coupled"`` or ``"paper"``.
+    payload : float
+        Load in the car [kg].
+    car_position : float
+        Car position above the bottom landing [m].
+
+    Examples
+    --------
+    >>> table = modal_table()
+    >>> table  # doctest: +NORMALIZE_WHITESPACE
+    ModalTable(coupled model, payload 0 kg, car at 0 m: rigid body 0 Hz, friction 0.00594 Hz,
+    car-side rope 4.53 Hz, counterweight-side rope 25.7 Hz)
+    >>> table[2].name, list(table.to_pandas()["frequency_hz"].round(2))[2]
+    ('car-side rope', 4.53)
+    """
+
+    def __init__(self, modes=(), *, model: str = "coupled", payload: float = 0.0,
+                 car_position: float = 0.0):
+        super().__init__(modes)
+        self.model = model
+        self.payload = float(payload)
+        self.car_position = float(car_position)
+
+    def __repr__(self) -> str:
+        modes = ", ".join(f"{m.name} {m.frequency_hz:.3g} Hz" for m in self)
+        return (f"ModalTable({self.model} model, payload {self.payload:g} kg, car at "
+                f"{self.car_position:g} m: {modes})")
+
+    def _table(self) -> tuple[dict, dict]:
+        rows = []
+        for m in self:
+            d = m.to_dict()
+            shape = d.pop("shape")
+            d.update({"shape_x_cwt": shape["x_cwt"], "shape_x_car": shape["x_car"],
+                      "shape_R_theta": shape["R_theta"]})
+            rows.append(d)
+        return ({c: ([r[c] for r in rows], u) for c, u in MODE_UNITS.items()},
+                {"model": self.model, "payload": self.payload, "car_position": self.car_position})
+
+    def plot(self, ax=None):
+        """The mode shapes: how far counterweight, car and sheave rim move in each mode.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (a new figure by default).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            :func:`elevator_analysis.plots.plot_mode_shapes` of this table.
+        """
+        from elevator_analysis.plots.model import plot_mode_shapes
+
+        return plot_mode_shapes(self, ax=ax)
+
+
 def linear_model(params: ElevatorParams | None = None, car_position: float = 0.0,
                  kind: str = "coupled") -> control.StateSpace:
     """The ``"coupled"`` or ``"paper"`` model at a car position [m] (see :mod:`.plant`).
@@ -144,7 +223,7 @@ def _classify(lam: complex, vec: np.ndarray, params: ElevatorParams, k1: float, 
 
 
 def modal_table(params: ElevatorParams | None = None, car_position: float = 0.0,
-                model: str = "coupled") -> list[Mode]:
+                model: str = "coupled") -> ModalTable:
     """Modes of the elevator at one car position, named by their mode shape.
 
     Parameters
@@ -159,9 +238,10 @@ def modal_table(params: ElevatorParams | None = None, car_position: float = 0.0,
 
     Returns
     -------
-    list of Mode
-        One record per real eigenvalue or complex pair, sorted by frequency (the rigid-body
-        mode first). The names come from the eigenvectors, not from the order: at the top of
+    ModalTable
+        A list of :class:`Mode`: one record per real eigenvalue or complex pair, sorted by
+        frequency (the rigid-body mode first). The names come from the eigenvectors, not
+        from the order: at the top of
         the travel the short car rope makes the car-side mode the higher one.
 
     Examples
@@ -200,7 +280,8 @@ def modal_table(params: ElevatorParams | None = None, car_position: float = 0.0,
         modes[i] = Mode(FRICTION, abs(extra.eigenvalue) / (2 * np.pi), 1.0, extra.eigenvalue,
                         extra.shape, extra.car_rope_share, extra.strain_share)
     modes.sort(key=lambda m: (m.name != RIGID_BODY, m.frequency_hz))
-    return modes
+    return ModalTable(modes, model=model, payload=params.payload,
+                      car_position=float(car_position))
 
 
 def find_mode(modes: list[Mode], name: str) -> Mode:

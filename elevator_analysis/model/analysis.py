@@ -4,8 +4,9 @@ Everything here works on the two :class:`control.StateSpace` models of
 :mod:`elevator_analysis.model.plant` and uses python-control for the standard operations
 (:func:`control.damp`, :func:`control.frequency_response`, ``poles()``/``zeros()``).
 
-* :func:`modal_table` - one :class:`Mode` per eigenvalue or complex pair: natural frequency
-  [Hz], damping ratio, eigenvalue, mode shape, and a name given by the *mode shape*:
+* :func:`modal_table` - a :class:`ModalTable` (a list) of one :class:`Mode` per eigenvalue or
+  complex pair: natural frequency [Hz], damping ratio, eigenvalue, mode shape, and a name
+  given by the *mode shape*:
 
   - ``"rigid body"``: eigenvalue ≈ 0, the whole rope system moving as one (position);
   - ``"friction"``: the slow real mode set by viscous friction, ``λ ≈ −H / J_total``;
@@ -14,11 +15,20 @@ Everything here works on the two :class:`control.StateSpace` models of
   - ``"counterweight-side rope"``: the counterweight-side stretch ``δ1 = Rθ − x1`` does.
 
 * :func:`resonance_pair` - the rope anti-resonance/resonance pair of ``T_e → v_sheave`` of the
-  coupled model (zeros/poles), and :func:`bandwidth_limit`, the speed-loop crossover it allows.
-* :func:`frequency_comparison` - Bode data of the three transfer paths, paper against coupled.
-* :func:`pole_zero_data` - poles and zeros of a transfer path over payloads.
+  coupled model (zeros/poles, :class:`ResonancePair`), and :func:`bandwidth_limit`, the
+  speed-loop crossover it allows (:class:`BandwidthLimit`).
+* :func:`frequency_comparison` - Bode data of the three transfer paths, paper against coupled
+  (:class:`FrequencyComparison`).
+* :func:`pole_zero_data` - poles and zeros of a transfer path over payloads
+  (:class:`PoleZeroData`).
 * :func:`rope_resonance_map` - the rope modes over the travel and payloads
   (:class:`RopeResonanceMap`), which the paper's constant-coefficient model leaves out.
+
+Every result has a one-line ``repr``, ``.plot(ax=None)`` (the figure of
+:mod:`elevator_analysis.plots` that the report draws), ``.to_pandas()`` and ``.to_csv()``.
+Frequencies are in Hz; the roots of a transfer function (poles, zeros, eigenvalues) are in
+1/s. Default scans of payload and car position follow the elevator given: 0 to its rated
+load, 0 to its travel.
 
 Examples
 --------
@@ -30,22 +40,22 @@ Examples
 
 from __future__ import annotations
 
-import csv
-import io
-import os
-from dataclasses import dataclass
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
 from numpy.typing import ArrayLike
 
-from elevator_analysis.io import atomic_write_text
+from elevator_analysis._tabular import Tabular
 from elevator_analysis.model._modal import (
     CAR_ROPE,
     COUNTERWEIGHT_ROPE,
     FRICTION,
+    MODE_UNITS,
     MODELS,
     RIGID_BODY,
+    ModalTable,
     Mode,
     find_mode,
     linear_model,
@@ -56,6 +66,8 @@ from elevator_analysis.model.plant import coupled_model, paper_model
 
 __all__ = [  # the modal core lives in ._modal and is re-exported here
     "Mode",
+    "ModalTable",
+    "MODE_UNITS",
     "CAR_ROPE",
     "COUNTERWEIGHT_ROPE",
     "RIGID_BODY",
@@ -71,6 +83,8 @@ __all__ = [  # the modal core lives in ._modal and is re-exported here
     "bandwidth_limit",
     "FrequencyComparison",
     "frequency_comparison",
+    "PoleZeroData",
+    "POLE_ZERO_UNITS",
     "pole_zero_data",
     "RopeResonanceMap",
     "rope_resonance_map",
@@ -89,8 +103,13 @@ model the second input is the compound torque ``T_d``, which stands in for ``T_l
 
 # ----------------------------------------------------------------- resonance pair
 @dataclass(frozen=True)
-class ResonancePair:
+class ResonancePair(Tabular):
     """The rope anti-resonance/resonance pair of ``T_e → v_sheave`` (coupled model).
+
+    ``to_pandas()`` / ``to_csv()`` give one row (``payload``, ``car_position``,
+    ``antiresonance_hz``, ``antiresonance_damping``, ``resonance_hz``, ``resonance_damping``;
+    ``attrs`` hold ``zeros_hz`` and ``poles_hz``), so pairs at several operating points
+    concatenate into one table. :meth:`plot` draws the rim-speed response around the pair.
 
     Attributes
     ----------
@@ -103,6 +122,16 @@ class ResonancePair:
         Natural frequencies of all complex zero and pole pairs [Hz], ascending.
     payload : float
         Payload [kg]; ``car_position`` [m].
+    car_position : float
+        Car position above the bottom landing [m].
+    params : ElevatorParams, optional
+        The elevator (with ``payload``) the pair belongs to; :meth:`plot` needs it.
+
+    Examples
+    --------
+    >>> resonance_pair()  # doctest: +NORMALIZE_WHITESPACE
+    ResonancePair(anti-resonance 3.85 Hz (ζ 2.1 %), resonance 4.53 Hz (ζ 2.4 %); payload 0 kg, car
+    at 0 m)
     """
 
     antiresonance_hz: float
@@ -113,10 +142,68 @@ class ResonancePair:
     poles_hz: tuple
     payload: float
     car_position: float
+    params: ElevatorParams | None = field(default=None, repr=False, compare=False)
+
+    def __repr__(self) -> str:
+        return (f"ResonancePair(anti-resonance {self.antiresonance_hz:.3g} Hz "
+                f"(ζ {100 * self.antiresonance_damping:.2g} %), resonance "
+                f"{self.resonance_hz:.3g} Hz (ζ {100 * self.resonance_damping:.2g} %); "
+                f"payload {self.payload:g} kg, car at {self.car_position:g} m)")
 
     def to_dict(self) -> dict:
-        """Plain dict of the fields."""
-        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()}
+        """Plain dict of the fields (JSON-friendly; without ``params``).
+
+        Returns
+        -------
+        dict
+            Field name to value, tuples as lists.
+        """
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in self.__dict__.items()
+                if k != "params"}
+
+    def _table(self) -> tuple[dict, dict]:
+        units = {"payload": "kg", "car_position": "m", "antiresonance_hz": "Hz",
+                 "antiresonance_damping": "-", "resonance_hz": "Hz", "resonance_damping": "-"}
+        return ({k: ([getattr(self, k)], u) for k, u in units.items()},
+                {"zeros_hz": list(self.zeros_hz), "poles_hz": list(self.poles_hz)})
+
+    def plot(self, ax=None):
+        """The rim-speed response ``|T_e → v_sheave|`` around the pair, paper and coupled.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (a new figure by default).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            :func:`elevator_analysis.plots.plot_resonance_pair` of the
+            :func:`frequency_comparison` from a third of the anti-resonance to three times
+            the resonance.
+
+        Raises
+        ------
+        ValueError
+            The pair was built without its elevator (``params`` is None).
+        """
+        from elevator_analysis.plots.model import plot_resonance_pair
+
+        if self.params is None:
+            raise ValueError("ResonancePair.plot needs the elevator: build the pair with "
+                             "resonance_pair(params, car_position)")
+        f = np.logspace(np.log10(self.antiresonance_hz / 3), np.log10(3 * self.resonance_hz),
+                        400)
+        return plot_resonance_pair(frequency_comparison(self.params, self.car_position, f),
+                                   ax=ax)
+
+
+def _span(values, unit: str, noun: str) -> str:
+    """``"payload 0 kg"`` or ``"5 payloads 0-1600 kg"`` for a repr."""
+    v = [float(x) for x in values]
+    if len(v) == 1:
+        return f"{noun} {v[0]:g} {unit}"
+    return f"{len(v)} {noun}s {min(v):g}-{max(v):g} {unit}" if v else f"no {noun}s"
 
 
 def _pairs(roots: np.ndarray) -> list[tuple[float, float]]:
@@ -161,7 +248,7 @@ def resonance_pair(params: ElevatorParams | None = None, car_position: float = 0
     above = [p for p in ps if p[0] >= za[0]] or ps
     return ResonancePair(za[0], above[0][0], za[1], above[0][1],
                          tuple(z[0] for z in zs), tuple(p[0] for p in ps),
-                         params.payload, float(car_position))
+                         params.payload, float(car_position), params)
 
 
 OUT_INDEX = {"v_sheave": 0, "v_car": 1, "a_car": 2, "F_car_rope": 3, "F_cwt_rope": 4,
@@ -169,8 +256,12 @@ OUT_INDEX = {"v_sheave": 0, "v_car": 1, "a_car": 2, "F_car_rope": 3, "F_cwt_rope
 
 
 @dataclass(frozen=True)
-class BandwidthLimit:
+class BandwidthLimit(Tabular):
     """Speed-loop bandwidth allowed by the rope anti-resonance over an operating envelope.
+
+    ``to_pandas()`` / ``to_csv()`` give one row per scanned (payload, car position):
+    ``payload`` [kg], ``car_position`` [m], ``antiresonance_hz`` and ``bandwidth_hz``
+    (``antiresonance_hz / factor``) [Hz]. :meth:`plot` draws the anti-resonance over the travel.
 
     Attributes
     ----------
@@ -184,6 +275,16 @@ class BandwidthLimit:
         ``antiresonance_hz / factor`` [Hz].
     nominal_antiresonance_hz : float
         Anti-resonance of ``params`` as given (its payload, bottom landing) [Hz].
+    payloads, positions : tuple of float
+        The scanned payloads [kg] and car positions [m].
+    antiresonance_grid_hz : tuple of tuple of float
+        The anti-resonance at each scanned point [Hz], ``[payload][position]``.
+
+    Examples
+    --------
+    >>> bandwidth_limit()  # doctest: +NORMALIZE_WHITESPACE
+    BandwidthLimit(max bandwidth 0.796 Hz = anti-resonance 2.39 Hz / 3 at 1600 kg, car at 0 m;
+    scanned 2 payloads × 3 positions)
     """
 
     antiresonance_hz: float
@@ -192,10 +293,53 @@ class BandwidthLimit:
     factor: float
     max_bandwidth_hz: float
     nominal_antiresonance_hz: float
+    payloads: tuple = ()
+    positions: tuple = ()
+    antiresonance_grid_hz: tuple = ()
+
+    def __repr__(self) -> str:
+        return (f"BandwidthLimit(max bandwidth {self.max_bandwidth_hz:.3g} Hz = anti-resonance "
+                f"{self.antiresonance_hz:.3g} Hz / {self.factor:g} at {self.payload:g} kg, car "
+                f"at {self.car_position:g} m; scanned {len(self.payloads)} payloads × "
+                f"{len(self.positions)} positions)")
 
     def to_dict(self) -> dict:
-        """Plain dict of the fields."""
-        return dict(self.__dict__)
+        """Plain dict of the scalar fields (the worst point and the limit).
+
+        Returns
+        -------
+        dict
+            ``antiresonance_hz``, ``payload``, ``car_position``, ``factor``,
+            ``max_bandwidth_hz``, ``nominal_antiresonance_hz``.
+        """
+        return {k: v for k, v in self.__dict__.items()
+                if k not in ("payloads", "positions", "antiresonance_grid_hz")}
+
+    def _table(self) -> tuple[dict, dict]:
+        pts = [(m, x, self.antiresonance_grid_hz[i][j]) for i, m in enumerate(self.payloads)
+               for j, x in enumerate(self.positions)]
+        return ({"payload": ([p[0] for p in pts], "kg"),
+                 "car_position": ([p[1] for p in pts], "m"),
+                 "antiresonance_hz": ([p[2] for p in pts], "Hz"),
+                 "bandwidth_hz": ([p[2] / self.factor for p in pts], "Hz")},
+                self.to_dict())
+
+    def plot(self, ax=None):
+        """The anti-resonance over the scanned car positions, one line per payload.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (a new figure by default).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            :func:`elevator_analysis.plots.plot_bandwidth_limit` of this limit.
+        """
+        from elevator_analysis.plots.model import plot_bandwidth_limit
+
+        return plot_bandwidth_limit(self, ax=ax)
 
 
 def bandwidth_limit(params: ElevatorParams | None = None, *, factor: float = 3.0,
@@ -234,22 +378,30 @@ def bandwidth_limit(params: ElevatorParams | None = None, *, factor: float = 3.0
     payloads = [0.0, params.rated_load] if payloads is None else list(payloads)
     positions = [0.0, 0.5 * params.travel, params.travel] if positions is None \
         else list(positions)
-    worst = None
+    worst, grid = None, []
     for m in payloads:
         p = params.with_payload(m)
+        grid.append([])
         for x in positions:
             rp = resonance_pair(p, x)
+            grid[-1].append(rp.antiresonance_hz)
             if worst is None or rp.antiresonance_hz < worst.antiresonance_hz:
                 worst = rp
     nominal = resonance_pair(params, 0.0).antiresonance_hz
     return BandwidthLimit(worst.antiresonance_hz, worst.payload, worst.car_position,
-                          float(factor), worst.antiresonance_hz / factor, nominal)
+                          float(factor), worst.antiresonance_hz / factor, nominal,
+                          tuple(float(m) for m in payloads), tuple(float(x) for x in positions),
+                          tuple(tuple(row) for row in grid))
 
 
 # ------------------------------------------------------------- frequency responses
 @dataclass
-class FrequencyComparison:
+class FrequencyComparison(Tabular):
     """Bode data of the transfer paths, paper model against coupled model.
+
+    ``to_pandas()`` / ``to_csv()`` give one row per frequency: ``frequency_hz`` and, for
+    each path and model, ``<path>_<model>_magnitude`` (in the path's unit) and
+    ``<path>_<model>_phase_deg`` [deg]; ``attrs`` hold the operating point and the pair.
 
     Attributes
     ----------
@@ -257,13 +409,22 @@ class FrequencyComparison:
         Frequency grid [Hz].
     responses : dict
         ``responses[path][model]`` is a :class:`control.FrequencyResponseData` (path keys of
-        :data:`TRANSFER_PATHS`, model ``"paper"``/``"coupled"``).
+        :data:`TRANSFER_PATHS`, model ``"paper"``/``"coupled"``; python-control's objects,
+        whose own ``omega`` grid is the angular frequency ``2π f``).
     magnitude, phase_deg : dict
         ``[path][model]`` arrays: gain (in the path's unit) and phase [deg] (unwrapped).
     resonance : ResonancePair
         Anti-resonance/resonance of the coupled model.
     payload, car_position : float
         Operating point [kg], [m].
+    paths : dict
+        ``{path: (label, unit)}`` of the paths, for figures and tables.
+
+    Examples
+    --------
+    >>> frequency_comparison(frequency_hz=[1.0, 10.0])  # doctest: +NORMALIZE_WHITESPACE
+    FrequencyComparison(3 paths, paper vs coupled, 2 frequencies 1-10 Hz; payload 0 kg, car at 0 m;
+    anti-resonance 3.85 Hz, resonance 4.53 Hz)
     """
 
     frequency_hz: np.ndarray
@@ -273,6 +434,45 @@ class FrequencyComparison:
     resonance: ResonancePair
     payload: float
     car_position: float
+    paths: dict = field(default_factory=dict)
+
+    def __repr__(self) -> str:
+        f = self.frequency_hz
+        return (f"FrequencyComparison({len(self.magnitude)} paths, paper vs coupled, {f.size} "
+                f"frequencies {f.min():.3g}-{f.max():.3g} Hz; payload {self.payload:g} kg, "
+                f"car at {self.car_position:g} m; anti-resonance "
+                f"{self.resonance.antiresonance_hz:.3g} Hz, resonance "
+                f"{self.resonance.resonance_hz:.3g} Hz)")
+
+    def _table(self) -> tuple[dict, dict]:
+        cols = {"frequency_hz": (self.frequency_hz, "Hz")}
+        for path, by_model in self.magnitude.items():
+            unit = self.paths.get(path, ("", ""))[1]
+            for model in by_model:
+                cols[f"{path}_{model}_magnitude"] = (by_model[model], unit)
+                cols[f"{path}_{model}_phase_deg"] = (self.phase_deg[path][model], "deg")
+        return ({k: ([float(x) for x in v], u) for k, (v, u) in cols.items()},
+                {"payload": self.payload, "car_position": self.car_position,
+                 "antiresonance_hz": self.resonance.antiresonance_hz,
+                 "resonance_hz": self.resonance.resonance_hz})
+
+    def plot(self, ax=None):
+        """Bode plots of the paths, paper model against coupled model (2 × 3 panels).
+
+        Parameters
+        ----------
+        ax : sequence of matplotlib.axes.Axes, optional
+            Six Axes of one figure (e.g. ``fig.subplots(2, 3)``) to draw into; a new figure
+            by default.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            :func:`elevator_analysis.plots.plot_bode_comparison` of these responses.
+        """
+        from elevator_analysis.plots.model import plot_bode_comparison
+
+        return plot_bode_comparison(self, ax=ax)
 
 
 def frequency_comparison(params: ElevatorParams | None = None, car_position: float = 0.0,
@@ -297,6 +497,8 @@ def frequency_comparison(params: ElevatorParams | None = None, car_position: flo
     >>> fc = frequency_comparison(frequency_hz=[1.0, 10.0])
     >>> fc.magnitude["Te_to_v_sheave"]["coupled"].shape
     (2,)
+    >>> list(fc.to_pandas().columns[:3])
+    ['frequency_hz', 'Te_to_v_sheave_paper_magnitude', 'Te_to_v_sheave_paper_phase_deg']
     """
     params = params or ElevatorParams()
     f = np.logspace(-2, 2, 400) if frequency_hz is None else np.asarray(frequency_hz, float)
@@ -313,12 +515,108 @@ def frequency_comparison(params: ElevatorParams | None = None, car_position: flo
             mag[path][name] = np.abs(h)
             phase[path][name] = np.degrees(np.unwrap(np.angle(h)))
     return FrequencyComparison(f, responses, mag, phase, resonance_pair(params, car_position),
-                               params.payload, float(car_position))
+                               params.payload, float(car_position),
+                               {k: (v[2], v[3]) for k, v in TRANSFER_PATHS.items()})
+
+
+POLE_ZERO_UNITS = {"payload": "kg", "kind": "", "real": "1/s", "imag": "1/s",
+                   "frequency_hz": "Hz", "damping_ratio": "-"}
+"""Columns of :meth:`PoleZeroData.to_pandas` / ``to_csv`` and their units: one row per root
+``s`` (``kind`` ``"pole"`` or ``"zero"``), its natural frequency ``|s| / 2π`` and damping
+ratio ``−Re s / |s|`` (NaN at ``s = 0``)."""
+
+
+@dataclass(frozen=True, eq=False)
+class PoleZeroData(Tabular, Sequence):
+    """Poles and zeros of one transfer path at several payloads (:func:`pole_zero_data`).
+
+    A sequence of one ``{"payload": kg, "poles": ndarray, "zeros": ndarray}`` dict per
+    payload (``data[0]["poles"]``, ``for row in data``); the roots are in 1/s.
+    ``to_pandas()`` / ``to_csv()`` give one row per root (:data:`POLE_ZERO_UNITS`);
+    :meth:`plot` draws the pole-zero map.
+
+    Attributes
+    ----------
+    payloads : tuple of float
+        Payloads [kg].
+    poles, zeros : tuple of ndarray
+        Poles and zeros [1/s] (complex) at each payload.
+    path : str
+        Key of :data:`TRANSFER_PATHS`.
+    model : str
+        ``"coupled"`` or ``"paper"``.
+    car_position : float
+        Car position [m].
+    label : str
+        The path's description, e.g. ``"T_e → rim speed v_sheave"``.
+
+    Examples
+    --------
+    >>> d = pole_zero_data(payloads=[0.0, 1600.0])
+    >>> d  # doctest: +NORMALIZE_WHITESPACE
+    PoleZeroData(Te_to_v_sheave, coupled model, 2 payloads 0-1600 kg, car at 0 m; 6 poles, 5 zeros
+    each)
+    >>> len(d), d[1]["payload"], len(d.to_pandas())
+    (2, 1600.0, 22)
+    """
+
+    payloads: tuple
+    poles: tuple
+    zeros: tuple
+    path: str = "Te_to_v_sheave"
+    model: str = "coupled"
+    car_position: float = 0.0
+    label: str = ""
+
+    def __len__(self) -> int:
+        return len(self.payloads)
+
+    def __getitem__(self, i):
+        if isinstance(i, slice):
+            return [self[k] for k in range(len(self))[i]]
+        k = range(len(self))[i]                 # IndexError out of range, as a list
+        return {"payload": self.payloads[k], "poles": self.poles[k], "zeros": self.zeros[k]}
+
+    def __repr__(self) -> str:
+        counts = (f"; {len(self.poles[0])} poles, {len(self.zeros[0])} zeros each"
+                  if self.payloads else "")
+        return (f"PoleZeroData({self.path}, {self.model} model, "
+                f"{_span(self.payloads, 'kg', 'payload')}, car at {self.car_position:g} m"
+                f"{counts})")
+
+    def _table(self) -> tuple[dict, dict]:
+        rows = []
+        for m, poles, zeros in zip(self.payloads, self.poles, self.zeros, strict=True):
+            for kind, roots in (("pole", poles), ("zero", zeros)):
+                for r in roots:
+                    mag = abs(r)
+                    rows.append((m, kind, float(r.real), float(r.imag), mag / (2 * np.pi),
+                                 float(-r.real / mag) if mag > 0 else float("nan")))
+        cols = {c: ([r[i] for r in rows], u) for i, (c, u) in enumerate(POLE_ZERO_UNITS.items())}
+        return cols, {"path": self.path, "model": self.model,
+                      "car_position": self.car_position}
+
+    def plot(self, ax=None):
+        """The pole-zero map: the whole map and a zoom on the rope modes (two panels).
+
+        Parameters
+        ----------
+        ax : sequence of matplotlib.axes.Axes, optional
+            Two Axes of one figure to draw into; a new figure by default.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            :func:`elevator_analysis.plots.plot_pole_zero_map` of this data.
+        """
+        from elevator_analysis.plots.model import plot_pole_zero_map
+
+        return plot_pole_zero_map(self, ax=ax)
 
 
 def pole_zero_data(params: ElevatorParams | None = None, payloads: ArrayLike | None = None,
                    car_position: float = 0.0, path: str = "Te_to_v_sheave",
-                   model: str = "coupled") -> list[dict]:
+                   model: str = "coupled") -> PoleZeroData:
     """Poles and zeros of a transfer path for several payloads.
 
     Parameters
@@ -326,7 +624,7 @@ def pole_zero_data(params: ElevatorParams | None = None, payloads: ArrayLike | N
     params : ElevatorParams, optional
         Elevator (nominal by default).
     payloads : array_like, optional
-        Payloads [kg] (default five from 0 to the rated load).
+        Payloads [kg] (default five from 0 to the elevator's rated load).
     car_position : float
         Car position [m].
     path : str
@@ -336,8 +634,9 @@ def pole_zero_data(params: ElevatorParams | None = None, payloads: ArrayLike | N
 
     Returns
     -------
-    list of dict
-        ``{"payload": kg, "poles": ndarray, "zeros": ndarray}`` [1/s] per payload.
+    PoleZeroData
+        A sequence of ``{"payload": kg, "poles": ndarray, "zeros": ndarray}`` [1/s] per
+        payload, with ``plot()``, ``to_pandas()`` and ``to_csv()``.
 
     Examples
     --------
@@ -350,18 +649,20 @@ def pole_zero_data(params: ElevatorParams | None = None, payloads: ArrayLike | N
         raise ValueError(f"path must be one of {list(TRANSFER_PATHS)}, got {path!r}")
     payloads = np.linspace(0.0, params.rated_load, 5) if payloads is None else payloads
     i_in, out = TRANSFER_PATHS[path][:2]
-    rows = []
-    for m in payloads:
+    masses, poles, zeros = [], [], []
+    for m in np.atleast_1d(np.asarray(payloads, float)):
         sys = linear_model(params.with_payload(float(m)), car_position, model)
         g = sys[OUT_INDEX[out], i_in]
-        rows.append({"payload": float(m), "poles": np.asarray(g.poles()),
-                     "zeros": np.asarray(g.zeros())})
-    return rows
+        masses.append(float(m))
+        poles.append(np.asarray(g.poles()))
+        zeros.append(np.asarray(g.zeros()))
+    return PoleZeroData(tuple(masses), tuple(poles), tuple(zeros), path, model,
+                        float(car_position), TRANSFER_PATHS[path][2])
 
 
 # ------------------------------------------------------------- rope-resonance map
 @dataclass
-class RopeResonanceMap:
+class RopeResonanceMap(Tabular):
     """Car-side and counterweight-side rope modes over the travel and payloads.
 
     Arrays have shape ``(len(payloads), len(positions))``. The ``car_*``/``cwt_*`` arrays
@@ -370,6 +671,10 @@ class RopeResonanceMap:
     identity (veer) near mid-travel where both ropes have about the same stiffness-to-mass
     ratio: the car-side mode climbs from the bottom to the top while a ~4 Hz mode remains,
     carried by the counterweight rope in the upper half.
+
+    ``to_pandas()`` / ``to_csv()`` give one row per (payload, position), columns
+    :attr:`columns` (units in the suffix and in ``attrs["units"]``); :meth:`plot` draws the
+    map.
 
     Attributes
     ----------
@@ -391,6 +696,9 @@ class RopeResonanceMap:
     Examples
     --------
     >>> m = rope_resonance_map(positions=[0.0, 60.0], payloads=[0.0])
+    >>> m  # doctest: +NORMALIZE_WHITESPACE
+    RopeResonanceMap(coupled model, payload 0 kg × 2 positions 0-60 m; car-side mode 4.53-27.3 Hz,
+    lower rope mode 4.27-4.53 Hz)
     >>> m.car_frequency_hz.shape
     (1, 2)
     >>> m.to_csv().splitlines()[0].split(",")[:4]
@@ -452,27 +760,38 @@ class RopeResonanceMap:
         return np.stack([np.nanmin(self.lower_frequency_hz, axis=1),
                          np.nanmax(self.lower_frequency_hz, axis=1)], axis=1)
 
-    def to_csv(self, path: str | os.PathLike | None = None) -> str:
-        """CSV text (header :attr:`columns`); also written atomically to ``path`` if given.
+    def __repr__(self) -> str:
+        car, low = self.car_frequency_hz, self.lower_frequency_hz
+        spans = ""
+        if np.isfinite(car).any() and np.isfinite(low).any():
+            spans = (f"; car-side mode {np.nanmin(car):.3g}-{np.nanmax(car):.3g} Hz, lower "
+                     f"rope mode {np.nanmin(low):.3g}-{np.nanmax(low):.3g} Hz")
+        return (f"RopeResonanceMap({self.model} model, {_span(self.payloads, 'kg', 'payload')}"
+                f" × {_span(self.positions, 'm', 'position')}{spans})")
+
+    def _table(self) -> tuple[dict, dict]:
+        rows = self.rows()
+        units = {c: ("kg" if c.endswith("_kg") else "m" if c.endswith("_m") else
+                     "Hz" if c.endswith("_hz") else "-") for c in self.columns}
+        return ({c: ([r[i] for r in rows], units[c]) for i, c in enumerate(self.columns)},
+                {"model": self.model})
+
+    def plot(self, ax=None):
+        """The map: frequencies, car-rope share of the lower mode, damping (three panels).
 
         Parameters
         ----------
-        path : str or os.PathLike, optional
-            File to write the CSV to (nothing is written without it).
+        ax : sequence of matplotlib.axes.Axes, optional
+            Three Axes of one figure to draw into; a new figure by default.
 
         Returns
         -------
-        str
-            The CSV text.
+        matplotlib.figure.Figure
+            :func:`elevator_analysis.plots.plot_rope_resonance_map` of this map.
         """
-        buf = io.StringIO()
-        w = csv.writer(buf, lineterminator="\n")
-        w.writerow(self.columns)
-        w.writerows([[repr(v) for v in r] for r in self.rows()])
-        text = buf.getvalue()
-        if path is not None:
-            atomic_write_text(path, text)
-        return text
+        from elevator_analysis.plots.model import plot_rope_resonance_map
+
+        return plot_rope_resonance_map(self, ax=ax)
 
 
 def rope_resonance_map(params: ElevatorParams | None = None,
@@ -489,9 +808,9 @@ def rope_resonance_map(params: ElevatorParams | None = None,
     params : ElevatorParams, optional
         Elevator (nominal by default).
     positions : array_like, optional
-        Car positions [m] in [0, travel] (default 31 points over the travel).
+        Car positions [m] in [0, travel] (default 31 points over the elevator's travel).
     payloads : array_like, optional
-        Payloads [kg] (default 0, 25, 50, 75 and 100 % of the rated load).
+        Payloads [kg] (default 0, 25, 50, 75 and 100 % of the elevator's rated load).
     model : {"coupled", "paper"}
         Which model's modes.
 

@@ -1,28 +1,102 @@
-"""Figures of the toolkit, one module per domain. Every function returns a
-:class:`matplotlib.figure.Figure` and never calls ``plt.show()``.
+"""Figures of the toolkit: ``elevator_analysis.plots`` (``ea.plots``), one module per domain.
 
-Modules: ``model`` (Bode, pole-zero, rope-resonance), ``profiles``, ``simulation`` (tracking,
-errors, torques, MAE/RMSE bars), ``bounds`` (fixed-time experiment), ``robustness``
-(Monte Carlo distributions, tuning), ``pareto`` (the fronts of ``tune --pareto``).
+Every figure function returns a :class:`matplotlib.figure.Figure`, draws without pyplot and
+never calls ``plt.show()``. A result's ``.plot()`` calls the function listed here that the
+report uses for the same figure, so ``result.plot()`` and ``ea.plots.<function>(result)``
+draw the same thing. Functions that take ``ax=`` draw into Axes you give (one Axes for a
+one-panel figure, as many as it has panels otherwise; see :func:`figure_axes`) and return
+their figure.
+
+By domain (the names of :data:`__all__`):
+
+- ``model``: :func:`plot_bode_comparison`
+  (:class:`~elevator_analysis.model.analysis.FrequencyComparison`),
+  :func:`plot_pole_zero_map` (:class:`~elevator_analysis.model.analysis.PoleZeroData`),
+  :func:`plot_rope_resonance_map` (:class:`~elevator_analysis.model.analysis.RopeResonanceMap`),
+  :func:`plot_mode_shapes` (:class:`~elevator_analysis.model.analysis.ModalTable`),
+  :func:`plot_resonance_pair` (:class:`~elevator_analysis.model.analysis.ResonancePair`),
+  :func:`plot_bandwidth_limit` (:class:`~elevator_analysis.model.analysis.BandwidthLimit`);
+- ``profiles``: :func:`plot_profiles` (:class:`~elevator_analysis.profiles.reference.Profile`),
+  :func:`plot_flexible_optimum` (:class:`~elevator_analysis.profiles.flexible.FlexibleOptimum`),
+  :func:`plot_ride_quality` (:class:`~elevator_analysis.profiles.ride.RideQuality`),
+  :func:`plot_flexible_comparison`, :func:`plot_pareto`, :data:`QUANTITIES`;
+- ``simulation``: :func:`plot_runs` (``SimulationResult``, ``BatchResult``),
+  :func:`plot_cases` and :func:`plot_case` (``ComparisonResult``), :func:`plot_error_bars`,
+  :func:`plot_reductions`, :func:`plot_disturbance_estimate`, :func:`plot_car_vs_sheave`,
+  :func:`envelope`, :data:`PANELS`;
+- ``bounds``: :func:`plot_convergence_times` (``FixedTimeResult``),
+  :func:`plot_observer_times`, :func:`plot_physical_times`;
+- ``robustness``: :func:`box_plots` and :func:`ecdf_plot` (``SweepResult``),
+  :func:`sensitivity_plot`, :func:`tuning_plot`, :func:`before_after_ecdf`,
+  :data:`METRIC_LABELS`;
+- ``pareto``: :func:`plot_fronts` (``Fronts``);
+- helpers: :func:`new_figure`, :func:`figure_axes`, :func:`save_figure`,
+  :func:`figure_format`, :data:`FIGURE_FORMATS`, :data:`CONTROLLER_COLORS`,
+  :data:`CONTROLLER_LABELS`.
+
+The domain functions are imported on first use (``import elevator_analysis.plots`` loads
+matplotlib's :class:`~matplotlib.figure.Figure` only).
+
+Examples
+--------
+>>> import elevator_analysis as ea
+>>> rmap = ea.rope_resonance_map(payloads=[0.0])
+>>> len(ea.plots.plot_rope_resonance_map(rmap).axes), len(rmap.plot().axes)
+(3, 3)
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-__all__ = ["new_figure", "CONTROLLER_COLORS", "CONTROLLER_LABELS", "FIGURE_FORMATS",
-           "figure_format", "save_figure"]
+from elevator_analysis._lazy import lazy_exports
+
+_HELPERS = ["new_figure", "figure_axes", "CONTROLLER_COLORS", "CONTROLLER_LABELS",
+            "FIGURE_FORMATS", "figure_format", "save_figure"]
+
+_EXPORTS = {
+    **dict.fromkeys(["plot_bode_comparison", "plot_pole_zero_map", "plot_rope_resonance_map",
+                     "plot_mode_shapes", "plot_resonance_pair", "plot_bandwidth_limit"],
+                    "model"),
+    **dict.fromkeys(["QUANTITIES", "plot_profiles", "plot_flexible_comparison", "plot_pareto",
+                     "plot_flexible_optimum", "plot_ride_quality"], "profiles"),
+    **dict.fromkeys(["plot_runs", "PANELS", "plot_case", "plot_cases", "plot_error_bars",
+                     "plot_reductions", "plot_disturbance_estimate", "plot_car_vs_sheave",
+                     "envelope"], "simulation"),
+    **dict.fromkeys(["plot_convergence_times", "plot_observer_times", "plot_physical_times"],
+                    "bounds"),
+    **dict.fromkeys(["METRIC_LABELS", "box_plots", "ecdf_plot", "sensitivity_plot",
+                     "tuning_plot", "before_after_ecdf"], "robustness"),
+    "plot_fronts": "pareto",
+}
+"""Each figure function (and constant) of a domain module, and the module it lives in."""
+
+__all__ = _HELPERS + list(_EXPORTS)
 
 CONTROLLER_COLORS = {"fosmc-obs": "tab:red", "fosmc": "tab:blue", "pismc": "tab:green",
                      "pismc-obs": "tab:purple", "pi": "tab:orange", "reference": "black"}
+"""Line colour of each controller (and of the reference) in every figure."""
 CONTROLLER_LABELS = {"fosmc-obs": "FOSMC + Obs", "fosmc": "FOSMC", "pismc": "PISMC",
                      "pismc-obs": "PISMC + Obs", "pi": "PI", "reference": "reference"}
+"""Legend label of each controller (and of the reference) in every figure."""
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(8.0, 4.5), **kwargs):
     """Create a figure and axes without touching pyplot's global state.
+
+    Parameters
+    ----------
+    nrows, ncols : int
+        The grid of panels.
+    figsize : tuple of float
+        Width and height [inch].
+    **kwargs
+        Passed on to :meth:`matplotlib.figure.Figure.subplots` (``sharex``, ``squeeze``,
+        ``width_ratios``, ...).
 
     Returns
     -------
@@ -39,12 +113,88 @@ def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(8.0, 4.5), **kwargs):
     return fig, axes
 
 
+def figure_axes(ax=None, nrows: int = 1, ncols: int = 1, *, name: str = "this figure",
+                figsize=(8.0, 4.5), **kwargs):
+    """The figure and axes a figure function draws on: new ones, or the Axes it was given.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes or sequence of Axes, optional
+        Where to draw: ``None`` for a new figure (:func:`new_figure`), else one Axes for a
+        one-panel figure, or exactly ``nrows * ncols`` Axes of one figure (e.g.
+        ``fig.subplots(nrows, ncols)``), used row by row.
+    nrows, ncols : int
+        The panels of the figure.
+    name : str
+        The figure's name in the error message (e.g. ``"FrequencyComparison.plot"``).
+    figsize : tuple of float
+        Size of a new figure [inch].
+    **kwargs
+        Passed on to :func:`new_figure` for a new figure (``sharex``, ``squeeze``,
+        ``width_ratios``, ...); given Axes are used as they are.
+
+    Returns
+    -------
+    (Figure, Axes or ndarray of Axes)
+        As :meth:`matplotlib.figure.Figure.subplots` returns them (``squeeze`` applies).
+
+    Raises
+    ------
+    ValueError
+        ``ax`` is not one Axes per panel, or its Axes belong to different figures.
+
+    Examples
+    --------
+    >>> fig, ax = new_figure()
+    >>> figure_axes(ax)[0] is fig
+    True
+    >>> try:
+    ...     figure_axes(ax, 1, 2, name="a two-panel figure")
+    ... except ValueError as exc:
+    ...     print(str(exc)[:47])
+    a two-panel figure draws 2 panels (1 × 2): pass
+    """
+    if ax is None:
+        return new_figure(nrows, ncols, figsize=figsize, **kwargs)
+    n = nrows * ncols
+    flat = np.empty(1, dtype=object)
+    if isinstance(ax, Axes):
+        flat[0] = ax
+    else:
+        flat = np.array(list(np.asarray(ax, dtype=object).ravel()), dtype=object)
+    bad = [a for a in flat if not isinstance(a, Axes)]
+    if bad or flat.size != n:
+        want = "one matplotlib Axes" if n == 1 else \
+            f"{n} Axes of one figure (e.g. fig.subplots({nrows}, {ncols}))"
+        got = f"a {type(bad[0]).__name__}" if bad else f"{flat.size} Axes"
+        raise ValueError(f"{name} draws {n} panel{'s' if n > 1 else ''} ({nrows} × {ncols}): "
+                         f"pass ax=None or {want}, got {got}")
+    fig = flat[0].figure
+    if any(a.figure is not fig for a in flat):
+        raise ValueError(f"{name}: the {n} Axes given must belong to one figure")
+    if not kwargs.get("squeeze", True):
+        return fig, flat.reshape(nrows, ncols)
+    if n == 1:
+        return fig, flat[0]
+    return fig, (flat if nrows == 1 or ncols == 1 else flat.reshape(nrows, ncols))
+
+
 FIGURE_FORMATS = {".png": "png", ".svg": "svg"}
 """File extensions :func:`save_figure` writes, and their formats."""
 
 
 def figure_format(path) -> str:
     """The format of a figure file from its extension: ``"png"`` or ``"svg"``.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The figure file's name.
+
+    Returns
+    -------
+    str
+        ``"png"`` or ``"svg"``.
 
     Raises
     ------
@@ -99,3 +249,6 @@ def save_figure(fig: Figure, path, *, dpi: int = 110) -> Path:
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=fmt, bbox_inches="tight", **({"dpi": dpi} if fmt == "png" else {}))
     return Path(path)
+
+
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -1,6 +1,7 @@
 """Figures of the fixed-time experiment (:mod:`elevator_analysis.verification.fixed_time`).
 
-Every function returns a :class:`matplotlib.figure.Figure` (no pyplot).
+Every function returns a :class:`matplotlib.figure.Figure` (no pyplot); ``ax=`` draws into
+an Axes you give.
 
 Examples
 --------
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, figure_axes
 
 __all__ = ["plot_convergence_times", "plot_observer_times", "plot_physical_times"]
 
@@ -39,12 +40,15 @@ def _hline(ax, y, label, style):
                     va="bottom", fontsize=8)
 
 
-def plot_convergence_times(result):
+def plot_convergence_times(result, *, ax=None):
     """Settling (and reaching) time against the initial speed error, ideal loop.
 
     Parameters
     ----------
     result : FixedTimeResult
+        From :func:`elevator_analysis.verification.fixed_time.fixed_time_experiment`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (a new figure by default).
 
     Returns
     -------
@@ -52,8 +56,13 @@ def plot_convergence_times(result):
         Log–log axes; the bounds ``T1`` and ``T1 + T`` (d = 0) as horizontal lines; points
         that did not settle within the horizon (the grey line: the length of the run) are
         drawn at the horizon with open markers.
+
+    Examples
+    --------
+    >>> from elevator_analysis.verification.fixed_time import fixed_time_experiment
+    >>> fig = plot_convergence_times(fixed_time_experiment(quick=True))   # doctest: +SKIP
     """
-    fig, ax = new_figure(figsize=(8.0, 4.8))
+    fig, ax = figure_axes(ax, name="the convergence times", figsize=(8.0, 4.8))
     horizon = result.settings.get("horizon", result.settings["duration"])
     for label, curve in result.ideal.items():
         color, marker, text = _LAW_STYLE.get(label, ("tab:blue", "o", label))
@@ -88,9 +97,27 @@ def plot_convergence_times(result):
     return fig
 
 
-def plot_observer_times(result):
-    """FASMO settling time against the initial estimation error, with ``T_d``."""
-    fig, ax = new_figure(figsize=(7.0, 4.2))
+def plot_observer_times(result, *, ax=None):
+    """FASMO settling time against the initial estimation error, with ``T_d``.
+
+    Parameters
+    ----------
+    result : FixedTimeResult
+        From :func:`elevator_analysis.verification.fixed_time.fixed_time_experiment`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (a new figure by default).
+
+    Returns
+    -------
+    Figure
+        Log–log axes, one curve per observer, the bound ``T_d`` as a horizontal line.
+
+    Examples
+    --------
+    >>> from elevator_analysis.verification.fixed_time import fixed_time_experiment
+    >>> fig = plot_observer_times(fixed_time_experiment(quick=True))   # doctest: +SKIP
+    """
+    fig, ax = figure_axes(ax, name="the observer times", figsize=(7.0, 4.2))
     horizon = result.settings.get("observer_duration", min(result.settings["duration"], 1.0))
     styles = {"fasmo": ("tab:red", "o", "FASMO (designed gains)"),
               "linear": ("tab:gray", "^", "linear observer (β2, γ2 → 0)")}
@@ -110,9 +137,28 @@ def plot_observer_times(result):
     return fig
 
 
-def plot_physical_times(result):
-    """Settling time in the physical plant (sampled, saturated, rope-elastic)."""
-    fig, ax = new_figure(figsize=(7.0, 4.2))
+def plot_physical_times(result, *, ax=None):
+    """Settling time in the physical plant (sampled, saturated, rope-elastic).
+
+    Parameters
+    ----------
+    result : FixedTimeResult
+        From :func:`elevator_analysis.verification.fixed_time.fixed_time_experiment`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (a new figure by default).
+
+    Returns
+    -------
+    Figure
+        Log–log axes, one curve per controller; runs that did not settle within the horizon
+        (the grey line) are drawn at it with open markers.
+
+    Examples
+    --------
+    >>> from elevator_analysis.verification.fixed_time import fixed_time_experiment
+    >>> fig = plot_physical_times(fixed_time_experiment(quick=True))   # doctest: +SKIP
+    """
+    fig, ax = figure_axes(ax, name="the physical-plant times", figsize=(7.0, 4.2))
     horizon = result.settings["physical_duration"]
     for label, curve in result.physical.items():
         color = CONTROLLER_COLORS.get(label, "tab:blue")

@@ -1,5 +1,7 @@
-"""Figures of reference profiles: the paper's Fig. 2, optimised profiles, rope-flexible
-comparison and the trip-time / comfort trade-off. Every function returns a Figure."""
+"""Figures of reference profiles: the paper's Fig. 2, optimised profiles, the rope-flexible
+optimum and its comparison with the rigid one, ride quality and the trip-time / comfort
+trade-off. Every function returns a Figure; ``ax=`` draws into Axes you give (see
+:func:`elevator_analysis.plots.figure_axes`)."""
 
 from __future__ import annotations
 
@@ -7,9 +9,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from elevator_analysis.plots import new_figure
+from elevator_analysis.plots import figure_axes, new_figure
 
-__all__ = ["QUANTITIES", "plot_profiles", "plot_flexible_comparison", "plot_pareto"]
+__all__ = ["QUANTITIES", "plot_profiles", "plot_flexible_comparison", "plot_pareto",
+           "plot_flexible_optimum", "plot_ride_quality"]
 
 
 QUANTITIES = {"position": "position [m]", "velocity": "velocity [m/s]",
@@ -19,7 +22,7 @@ QUANTITIES = {"position": "position [m]", "velocity": "velocity [m/s]",
 
 def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
                   styles: Sequence[dict] | None = None,
-                  quantities: Sequence[str] = ("velocity", "acceleration")):
+                  quantities: Sequence[str] = ("velocity", "acceleration"), ax=None):
     """Velocity (top) and acceleration (bottom) of several profiles (the paper's Fig. 2).
 
     Parameters
@@ -35,6 +38,9 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
     quantities : sequence of str
         Rows, top to bottom, from :data:`QUANTITIES` (``"position"``, ``"velocity"``,
         ``"acceleration"``, ``"jerk"``).
+    ax : matplotlib.axes.Axes or sequence of Axes, optional
+        One Axes per quantity, of one figure, to draw into (the title goes on the first);
+        a new figure by default.
 
     Returns
     -------
@@ -57,8 +63,10 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
     if bad or not quantities:
         raise ValueError(f"unknown quantity {bad[0]!r}; choose from {list(QUANTITIES)}" if bad
                          else "quantities must name at least one of " + str(list(QUANTITIES)))
-    fig, axes = new_figure(len(quantities), 1, figsize=(8.0, 1.5 + 2.0 * len(quantities)),
-                           sharex=True, squeeze=False)
+    own = ax is None
+    fig, axes = figure_axes(ax, len(quantities), 1, name="the profile figure",
+                            figsize=(8.0, 1.5 + 2.0 * len(quantities)), sharex=True,
+                            squeeze=False)
     axes = axes[:, 0]
     styles = list(styles) if styles is not None else [{}] * len(profiles)
     for prof, st in zip(profiles, styles, strict=True):
@@ -74,8 +82,10 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
     axes[0].legend(fontsize=8, loc="upper right")
-    if title:
+    if title and own:
         fig.suptitle(title)
+    elif title:
+        axes[0].set_title(title, fontsize=10)
     return fig
 
 
@@ -98,6 +108,17 @@ def plot_flexible_comparison(rigid_response: dict, flexible_response: dict, *,
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from elevator_analysis.profiles.flexible import car_response
+    >>> from elevator_analysis.profiles.reference import scurve
+    >>> rigid = scurve(5.0, 2.5, 1.5, 1.0)
+    >>> r = car_response(rigid, h=2e-3, dwell=1.0)
+    >>> fig = plot_flexible_comparison(r, r, a_limit=1.5, rigid_duration=rigid.duration,
+    ...                                flexible_duration=rigid.duration)
+    >>> len(fig.axes)
+    2
     """
     fig, (ax, az) = new_figure(1, 2, figsize=(10.0, 4.0), width_ratios=[2.0, 1.0])
     for resp, T, label, color in ((rigid_response, rigid_duration, "rigid optimum",
@@ -134,10 +155,19 @@ def plot_pareto(front: np.ndarray, *, paper_points: Sequence[tuple] = (),
         Rows ``(a_max, T_ipopt[, T_closed_form])``.
     paper_points : sequence of (a_max, T, label)
         Extra points (e.g. the paper's profiles).
+    title : str
+        The axes' title.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from elevator_analysis.profiles.reference import min_time
+    >>> front = [(a, min_time(13.2, 2.5, a, 1.0)) for a in (0.8, 1.2, 1.5)]
+    >>> plot_pareto(front).axes[0].get_xlabel()
+    'acceleration limit a_max [m/s²]'
     """
     fig, ax = new_figure(figsize=(6.5, 4.0))
     front = np.asarray(front, float)
@@ -151,4 +181,105 @@ def plot_pareto(front: np.ndarray, *, paper_points: Sequence[tuple] = (),
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
+    return fig
+
+
+def plot_flexible_optimum(optimum, *, ax=None):
+    """The rope-flexible optimum: the car's acceleration and the sheave's, with the limits.
+
+    Solid: the acceleration felt in the car, ẍ2, at the optimiser's substeps (its model of the
+    rope); dashed: the sheave rim's acceleration; black dashed: ± the car's comfort limit;
+    dotted: the arrival.
+
+    Parameters
+    ----------
+    optimum : FlexibleOptimum
+        From :func:`elevator_analysis.profiles.flexible.optimal_flexible_profile`.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (a new figure by default).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from elevator_analysis.profiles.flexible import optimal_flexible_profile
+    >>> opt = optimal_flexible_profile(5.0, n=150, passes=1)
+    >>> plot_flexible_optimum(opt).axes[0].get_ylabel()
+    'acceleration [m/s²]'
+    """
+    fig, a = figure_axes(ax, name="the flexible optimum", figsize=(8.0, 4.0))
+    t = np.asarray(optimum.t)
+    a.plot(t, optimum.profile.acceleration(t), color="tab:gray", ls="--", lw=1.0,
+           label="sheave rim s̈")
+    a.plot(t, optimum.car_acceleration, color="tab:blue", lw=1.2, label="car ẍ2 (NLP model)")
+    limit = optimum.settings.get("a_car_max")
+    if limit is not None:
+        for sign in (1, -1):
+            a.axhline(sign * limit, color="k", ls="--", lw=0.8)
+    a.axvline(optimum.duration, color="k", ls=":", lw=0.8)
+    a.set_xlabel("time [s]")
+    a.set_ylabel("acceleration [m/s²]")
+    a.set_title(f"{optimum.profile.name}: {optimum.profile.distance:.4g} m in "
+                f"{optimum.duration:.4g} s, residual vibration "
+                f"{optimum.residual_vibration:.2g} m/s²", fontsize=10)
+    a.grid(True, alpha=0.3)
+    a.legend(fontsize=8)
+    return fig
+
+
+def plot_ride_quality(quality, *, ax=None):
+    """A trip's acceleration, raw and low-passed, with its ride-quality measures.
+
+    Grey: the acceleration measured; blue: low-passed (the signal of ``max |a|``, a95 and the
+    vibration); dashed: ± the a95 of the acceleration and deceleration plateaus; dotted: the
+    start and end of motion.
+
+    Parameters
+    ----------
+    quality : RideQuality
+        From :func:`elevator_analysis.profiles.ride.ride_quality` (which keeps the trip).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into (a new figure by default).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        The measures carry no trip (built by hand, not by ``ride_quality``).
+
+    Examples
+    --------
+    >>> from elevator_analysis.profiles.reference import paper_profile, ride_quality
+    >>> fig = plot_ride_quality(ride_quality(paper_profile("comfort")))
+    >>> [line.get_label() for line in fig.axes[0].get_lines()][:2]
+    ['acceleration', 'low-passed']
+    """
+    signals = quality.signals
+    if signals is None:
+        raise ValueError("these ride-quality measures carry no trip to draw: use the result "
+                         "of ride_quality(...)")
+    fig, a = figure_axes(ax, name="the ride quality", figsize=(8.0, 4.0))
+    t = signals["t"][0]
+    a.plot(t, signals["acceleration"][0], color="0.7", lw=0.8, label="acceleration")
+    a.plot(t, signals["acceleration_lowpassed"][0], color="tab:blue", lw=1.2,
+           label="low-passed")
+    for level, label in ((quality.a95_acceleration, "a95 acceleration"),
+                         (-quality.a95_deceleration, "a95 deceleration")):
+        if np.isfinite(level):
+            a.axhline(level, color="tab:red", ls="--", lw=0.9, label=label)
+    for x in (quality.motion_start, quality.motion_end):
+        if np.isfinite(x):
+            a.axvline(x, color="k", ls=":", lw=0.8)
+    a.set_xlabel("time [s]")
+    a.set_ylabel(f"acceleration [{signals['acceleration'][1]}]")
+    a.set_title(f"max |a| {quality.max_acceleration:.3g} m/s², max |jerk| "
+                f"{quality.max_jerk:.3g} m/s³, a95 {quality.a95:.3g} m/s², residual "
+                f"{quality.residual_vibration_pp:.2g} m/s² pp", fontsize=10)
+    a.grid(True, alpha=0.3)
+    a.legend(fontsize=8)
     return fig

@@ -47,6 +47,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from elevator_analysis._tabular import Tabular
 from elevator_analysis.errors import check_range
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.model.plant import coupled_state_matrices
@@ -90,8 +91,14 @@ def car_rope_coefficients(params: ElevatorParams, car_position) -> tuple[np.ndar
 
 
 @dataclass(frozen=True, eq=False)
-class FlexibleOptimum:
+class FlexibleOptimum(Tabular):
     """Result of :func:`optimal_flexible_profile`.
+
+    ``to_pandas()`` / ``to_csv()`` give one row per RK4 substep time ``t`` [s]: the car
+    acceleration ``car_acceleration`` (NLP model) and the sheave rim's ``sheave_position``
+    [m], ``sheave_velocity`` [m/s], ``sheave_acceleration`` [m/s²] and ``sheave_jerk``
+    [m/s³] (``attrs`` hold :meth:`to_dict` and the settings). :meth:`plot` draws the car's and
+    the sheave's acceleration with the comfort limit.
 
     Attributes
     ----------
@@ -109,6 +116,12 @@ class FlexibleOptimum:
         Limits and options used.
     stats : dict
         ``ipopt_status``, ``solve_time`` [s] (all passes), ``iterations``, ``passes``.
+
+    Examples
+    --------
+    >>> opt = optimal_flexible_profile(5.0, n=150, passes=1)
+    >>> "rigid optimum" in repr(opt), list(opt.to_pandas().columns)[:2]
+    (True, ['t', 'car_acceleration'])
     """
 
     profile: Profile
@@ -125,9 +138,51 @@ class FlexibleOptimum:
         return self.profile.duration
 
     def to_dict(self) -> dict:
-        """Scalar results (JSON-friendly)."""
+        """Scalar results (JSON-friendly).
+
+        Returns
+        -------
+        dict
+            ``duration`` [s], ``max_car_acceleration``, ``residual_vibration`` [m/s²] and
+            the :attr:`stats`.
+        """
         return {"duration": self.duration, "max_car_acceleration": self.max_car_acceleration,
                 "residual_vibration": self.residual_vibration, **self.stats}
+
+    def __repr__(self) -> str:
+        st = self.stats
+        rigid = st.get("rigid_duration")
+        solve = (f"; IPOPT {st.get('ipopt_status', '?')}, {st.get('passes', '?')} passes, "
+                 f"{st['solve_time']:.3g} s" if "solve_time" in st else "")
+        return (f"FlexibleOptimum(duration {self.duration:.4g} s"
+                + (f" (rigid optimum {rigid:.4g} s)" if rigid is not None else "")
+                + f", max |car acceleration| {self.max_car_acceleration:.4g} m/s², residual "
+                f"vibration {self.residual_vibration:.3g} m/s²{solve})")
+
+    def _table(self) -> tuple[dict, dict]:
+        t, p = self.t, self.profile
+        return ({"t": (t, "s"), "car_acceleration": (self.car_acceleration, "m/s²"),
+                 "sheave_position": (p.position(t), "m"), "sheave_velocity": (p.velocity(t), "m/s"),
+                 "sheave_acceleration": (p.acceleration(t), "m/s²"),
+                 "sheave_jerk": (p.jerk(t), "m/s³")},
+                {**self.to_dict(), "settings": dict(self.settings)})
+
+    def plot(self, ax=None):
+        """The car's acceleration (NLP model) and the sheave's, with the comfort limit.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (a new figure by default).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            :func:`elevator_analysis.plots.plot_flexible_optimum` of this optimum.
+        """
+        from elevator_analysis.plots.profiles import plot_flexible_optimum
+
+        return plot_flexible_optimum(self, ax=ax)
 
 
 class FlexibleProblem:

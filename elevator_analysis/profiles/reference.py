@@ -10,7 +10,8 @@
   (:meth:`Profile.velocity_jumps`).
 * :func:`scurve` / :func:`min_time` — the exact, continuous, minimum-time 7-segment
   jerk-limited rest-to-rest profile for ``(distance, v_max, a_max, j_max)``, all four regimes.
-* :func:`ride_quality` — ISO 18738-1 style measures from any sampled acceleration signal.
+* :func:`ride_quality` — ISO 18738-1 style measures from any sampled acceleration signal, a
+  :class:`Profile` or a simulation result.
 
 Examples
 --------
@@ -439,7 +440,7 @@ class Profile:
         return {k: (v, SAMPLE_UNITS[k]) for k, v in self.sample(h).items()}
 
     def plot(self, quantities: Sequence[str] = ("position", "velocity", "acceleration", "jerk"),
-             *, h: float = 2e-3, title: str | None = None):
+             *, h: float = 2e-3, title: str | None = None, ax=None):
         """Position, velocity, acceleration and jerk over ``[0, t_end]``, one panel each.
 
         Parameters
@@ -450,6 +451,8 @@ class Profile:
             Sample step of the curves [s].
         title : str, optional
             Figure title (default: name, distance and duration).
+        ax : matplotlib.axes.Axes or sequence of Axes, optional
+            One Axes per quantity, of one figure, to draw into; a new figure by default.
 
         Returns
         -------
@@ -466,7 +469,7 @@ class Profile:
         if title is None:
             title = (f"{self.name}: {self.distance:.6g} m in {self.duration:.4g} s "
                      f"(run to t_end = {self.t_end:.4g} s)")
-        return plot_profiles([self], h=h, quantities=quantities, title=title)
+        return plot_profiles([self], h=h, quantities=quantities, title=title, ax=ax)
 
     def __repr__(self) -> str:
         lim = self.limits()

@@ -9,19 +9,29 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 from elevator_analysis._jitcache import compiled
+from elevator_analysis._tabular import Tabular
 from elevator_analysis.errors import check_range
 
 __all__ = ["RideQuality", "ride_quality", "ride_rows"]
 
 
+def _measure(unit: str):
+    return field(metadata={"unit": unit})
+
+
 @dataclass(frozen=True)
-class RideQuality(Mapping):
+class RideQuality(Tabular, Mapping):
     """Ride-quality measures of one trip (see :func:`ride_quality`); also a read-only mapping.
+
+    Its keys are the measures below (:meth:`units` gives each one's unit). ``to_pandas()`` /
+    ``to_csv()`` give one row of them (``attrs`` hold the settings of the measurement), so
+    several trips concatenate into one table. :meth:`plot` draws the trip's acceleration with
+    the measures, for a result of :func:`ride_quality` (which keeps the trip it measured).
 
     Attributes
     ----------
@@ -51,19 +61,24 @@ class RideQuality(Mapping):
     >>> rq = ride_quality(s["t"], s["acceleration"], s["velocity"])
     >>> rq["max_velocity"] == rq.max_velocity, len(rq.to_dict()) == len(rq)
     (True, True)
+    >>> repr(rq)[:59]
+    'RideQuality(max |a| 1.2 m/s², max |jerk| 1.03 m/s³, a95 1.2'
+    >>> rq.units()["max_jerk"], list(rq.to_pandas().columns) == list(rq)
+    ('m/s³', True)
     """
 
-    max_acceleration: float
-    max_jerk: float
-    a95: float
-    a95_acceleration: float
-    a95_deceleration: float
-    vibration_pp: float
-    residual_vibration_pp: float
-    max_velocity: float
-    flight_time: float
-    motion_start: float
-    motion_end: float
+    max_acceleration: float = _measure("m/s²")
+    max_jerk: float = _measure("m/s³")
+    a95: float = _measure("m/s²")
+    a95_acceleration: float = _measure("m/s²")
+    a95_deceleration: float = _measure("m/s²")
+    vibration_pp: float = _measure("m/s²")
+    residual_vibration_pp: float = _measure("m/s²")
+    max_velocity: float = _measure("m/s")
+    flight_time: float = _measure("s")
+    motion_start: float = _measure("s")
+    motion_end: float = _measure("s")
+    _trip: dict | None = field(default=None, init=False, repr=False, compare=False)
 
     def __getitem__(self, key: str) -> float:
         if key not in self._keys():
@@ -78,7 +93,66 @@ class RideQuality(Mapping):
 
     @classmethod
     def _keys(cls) -> tuple[str, ...]:
-        return tuple(f.name for f in fields(cls))
+        return tuple(f.name for f in fields(cls) if f.init)
+
+    @classmethod
+    def units(cls) -> dict[str, str]:
+        """The unit of every measure.
+
+        Returns
+        -------
+        dict of str to str
+            ``{measure: unit}``, in the order of the keys.
+        """
+        return {f.name: f.metadata["unit"] for f in fields(cls) if f.init}
+
+    def __repr__(self) -> str:
+        return (f"RideQuality(max |a| {self.max_acceleration:.3g} m/s², max |jerk| "
+                f"{self.max_jerk:.3g} m/s³, a95 {self.a95:.3g} m/s², vibration "
+                f"{self.vibration_pp:.3g} m/s² pp, residual {self.residual_vibration_pp:.3g} "
+                f"m/s² pp, max v {self.max_velocity:.3g} m/s, flight {self.flight_time:.3g} s)")
+
+    def _table(self) -> tuple[dict, dict]:
+        settings = dict((self._trip or {}).get("settings", {}))
+        return {k: ([float(getattr(self, k))], u) for k, u in self.units().items()}, settings
+
+    @property
+    def signals(self) -> dict[str, tuple[np.ndarray, str]] | None:
+        """The trip measured: ``{name: (array, unit)}`` of ``t``, ``acceleration``, the
+        low-passed ``acceleration_lowpassed`` and ``velocity``; None for measures built by
+        hand."""
+        if self._trip is None:
+            return None
+        trip = self._trip
+        t, a = trip["t"], trip["a"]
+        st = trip["settings"]
+        sos, zi, pad = _filter_args(t.size, 1.0 / trip["h"], st["lowpass_hz"],
+                                    st["filter_order"])
+        return {"t": (t, "s"), "acceleration": (a, "m/s²"),
+                "acceleration_lowpassed": (_filtfilt(sos, zi, pad, a), "m/s²"),
+                "velocity": (trip["v"], "m/s")}
+
+    def plot(self, ax=None):
+        """The trip's acceleration, raw and low-passed, with the measures marked.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (a new figure by default).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            :func:`elevator_analysis.plots.plot_ride_quality` of these measures.
+
+        Raises
+        ------
+        ValueError
+            The measures were not made by :func:`ride_quality` (no trip to draw).
+        """
+        from elevator_analysis.plots.profiles import plot_ride_quality
+
+        return plot_ride_quality(self, ax=ax)
 
     def to_dict(self) -> dict[str, float]:
         """Plain ``{name: value}`` dictionary.
@@ -402,14 +476,51 @@ def _ride_run(t, a, v, h, lp_sos, lp_zi, lp_pad, j_sos, j_zi, j_pad, plateau_fra
     out[10] = t[i1] if moving else math.nan
 
 
-def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
+def _trip_of(t, a, v, h, arrival_time):
+    """``(t, a, v, arrival_time)`` of what :func:`ride_quality` was given: arrays, a
+    :class:`~elevator_analysis.profiles.reference.Profile` or a simulation result."""
+    is_profile = callable(getattr(t, "sample", None)) and hasattr(t, "duration")
+    is_result = all(hasattr(t, k) for k in ("t", "a_car", "v_car"))
+    if not (is_profile or is_result):
+        if a is None:
+            raise ValueError("ride_quality needs the acceleration a [m/s²] with the times t, "
+                             "or a Profile or a simulation result in place of t")
+        if h is not None:
+            raise ValueError("h (the sample period of a Profile) does not apply to arrays: "
+                             "they are measured at their own times t")
+        return t, a, v, arrival_time
+    what = "a Profile" if is_profile else "a simulation result"
+    if a is not None or v is not None:
+        raise ValueError(f"ride_quality of {what} takes no a or v: they come from it")
+    if is_profile:
+        s = t.sample(1e-3 if h is None else h)
+        return (s["t"], s["acceleration"], s["velocity"],
+                t.duration if arrival_time is None else arrival_time)
+    if h is not None:
+        raise ValueError("h (the sample period of a Profile) does not apply to a simulation "
+                         "result: it is measured at its own samples")
+    if t.a_car is None or t.v_car is None:
+        raise ValueError("the simulation result's signals are not stored "
+                         "(store_signals=False): there is no car acceleration to measure")
+    if arrival_time is None:
+        arrival_time = getattr(getattr(getattr(t, "case", None), "profile", None), "duration",
+                               None)
+    return t.t, t.a_car, t.v_car, arrival_time
+
+
+def ride_quality(t, a=None, v=None, *, h: float | None = None,
+                 lowpass_hz: float | None = 10.0,
                  jerk_lowpass_hz: float | None = 5.0, plateau_fraction: float = 0.9,
                  speed_threshold: float = 0.01, cruise_fraction: float = 0.995,
                  cruise_guard: float = 0.5, arrival_time: float | None = None,
                  filter_order: int = 2) -> RideQuality:
     """Ride-quality measures in the manner of ISO 18738-1 from a sampled acceleration.
 
-    Works on a simulated car (noisy, h = 1 ms) as well as on a profile sampled finely. Samples
+    Works on a simulated car (noisy, h = 1 ms) as well as on a profile sampled finely, given
+    as arrays ``(t, a, v)``, as a :class:`~elevator_analysis.profiles.reference.Profile`
+    (sampled every ``h``, its own acceleration and velocity, arrival at its ``duration``) or
+    as a simulation result (its car acceleration ``a_car`` and speed ``v_car``, arrival at the
+    end of its case's profile: the measures of the simulator's ``ride_*`` metrics). Samples
     must be increasing in time; a non-uniform grid is linearly resampled at its median step.
     Filters are zero-phase Butterworth low-passes of order ``filter_order``, applied forwards
     and backwards as ``scipy.signal.sosfiltfilt`` applies them (odd extension, steady-state
@@ -451,12 +562,15 @@ def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
 
     Parameters
     ----------
-    t : array_like
-        Sample times [s], increasing.
-    a : array_like
-        Acceleration [m/s²] at ``t`` (e.g. the car acceleration ẍ2).
+    t : array_like, Profile or SimulationResult
+        Sample times [s], increasing; or a profile or a simulation result to measure (then
+        without ``a`` and ``v``).
+    a : array_like, optional
+        Acceleration [m/s²] at ``t`` (e.g. the car acceleration ẍ2); needed with times.
     v : array_like, optional
         Velocity [m/s] at ``t``.
+    h : float, optional
+        Sample period [s] of a profile (1 ms by default); only for a profile.
     lowpass_hz, jerk_lowpass_hz : float or None
         Low-pass cut-offs [Hz]; ``None`` disables the filter.
     plateau_fraction : float
@@ -475,7 +589,14 @@ def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
     Returns
     -------
     RideQuality
-        Frozen dataclass, also a mapping (``rq["a95"]``) with ``.to_dict()``.
+        Frozen dataclass, also a mapping (``rq["a95"]``) with ``.to_dict()``, ``.plot()``
+        and ``.to_pandas()``.
+
+    Raises
+    ------
+    ValueError
+        Bad samples or settings; ``a`` missing with times, or ``a``/``v`` given with a
+        profile or a result.
 
     Examples
     --------
@@ -484,7 +605,10 @@ def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
     >>> rq = ride_quality(s["t"], s["acceleration"], s["velocity"])
     >>> round(rq.max_velocity, 3), round(rq.a95, 2), round(rq.flight_time, 2)
     (2.5, 1.2, 8.28)
+    >>> round(ride_quality(paper_profile("comfort")).a95, 2)           # the profile itself
+    1.2
     """
+    t, a, v, arrival_time = _trip_of(t, a, v, h, arrival_time)
     t = np.asarray(t, dtype=float).ravel()
     a = np.asarray(a, dtype=float).ravel()
     if t.size < 3 or a.shape != t.shape:
@@ -519,7 +643,15 @@ def ride_quality(t, a, v=None, *, lowpass_hz: float | None = 10.0,
                                      cruise_guard)[:-1],
               math.nan if arrival_time is None else float(arrival_time),
               _settle(lowpass_hz), out)
-    return RideQuality(*(float(x) for x in out))
+    rq = RideQuality(*(float(x) for x in out))
+    settings = {"lowpass_hz": lowpass_hz, "jerk_lowpass_hz": jerk_lowpass_hz,
+                "plateau_fraction": plateau_fraction, "speed_threshold": speed_threshold,
+                "cruise_fraction": cruise_fraction, "cruise_guard": cruise_guard,
+                "arrival_time": None if arrival_time is None else float(arrival_time),
+                "filter_order": filter_order}
+    object.__setattr__(rq, "_trip", {"t": t.copy(), "a": a.copy(), "v": v.copy(), "h": h,
+                                     "settings": settings})
+    return rq
 
 
 def _settle(lowpass_hz: float | None) -> float:

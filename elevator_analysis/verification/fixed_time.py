@@ -615,6 +615,18 @@ class FixedTimeResult:
         """``T1 + T`` [s] of the ideal loop (``T1`` with the ideal loop's ``d_max``)."""
         return self.bounds.total_time
 
+    def __repr__(self) -> str:
+        e = np.concatenate([np.ravel(cv.initial_errors) for cv in self.ideal.values()]) \
+            if self.ideal else np.zeros(0)
+        span = f" {e.min():g}-{e.max():g} m/s" if e.size else ""
+        inside = ""
+        if "fosmc-obs" in self.ideal:
+            ok = self.within_bound("fosmc-obs")
+            inside = f", fosmc-obs within it at {int(ok.sum())}/{ok.size} points"
+        return (f"FixedTimeResult(ideal loop: {len(self.ideal)} laws, initial errors{span}; "
+                f"bound T1 + T = {self.bound:.3g} s{inside}; {len(self.observer)} observers, "
+                f"{len(self.physical)} physical-plant controllers)")
+
     @property
     def horizon(self) -> float:
         """Length of the ideal-loop run [s]."""
@@ -743,8 +755,13 @@ class FixedTimeResult:
                          "band_m_s": self.settings.get("band")})
         return df
 
-    def plot(self):
+    def plot(self, ax=None):
         """Settling and reaching time against the initial error, with the bounds.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw into (a new figure by default).
 
         Returns
         -------
@@ -753,7 +770,7 @@ class FixedTimeResult:
         """
         from elevator_analysis.plots.bounds import plot_convergence_times
 
-        return plot_convergence_times(self)
+        return plot_convergence_times(self, ax=ax)
 
 
 #: α0 of the integer-order reduction in the quick experiment (its kernel builds fast).

@@ -197,11 +197,9 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
 
 def _bandwidth_note(ctx) -> str:
     """The controllers' common bandwidth set against the model section's advice."""
-    import math
-
     from elevator_analysis.controllers.gains import BANDWIDTH_FRACTION, rope_anti_resonance
 
-    f_ar = rope_anti_resonance(ctx.params) / (2 * math.pi)
+    f_ar = rope_anti_resonance(ctx.params)
     text = (f"All five controllers share the design bandwidth f_c = "
             f"{BANDWIDTH_FRACTION * f_ar:.2f} Hz, {BANDWIDTH_FRACTION:g} × the lowest rope "
             f"anti-resonance over the paper's payloads ({f_ar:.2f} Hz).")

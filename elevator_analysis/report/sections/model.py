@@ -143,7 +143,7 @@ def build(ctx) -> Section:
 
     # --- pole-zero
     pz = pole_zero_data(p0, payloads, 0.0, "Te_to_v_sheave")
-    sec.figure("model_pole_zero", plot_pole_zero_map(p0, rows=pz),
+    sec.figure("model_pole_zero", plot_pole_zero_map(pz),
                caption=f"Poles (×) and zeros (○) of T_e → v_sheave, coupled model, payload 0 "
                        f"to {Q:g} kg, bottom landing")
 
