@@ -121,7 +121,7 @@ class ResonancePair(Tabular):
     zeros_hz, poles_hz : tuple of float
         Natural frequencies of all complex zero and pole pairs [Hz], ascending.
     payload : float
-        Payload [kg]; ``car_position`` [m].
+        Payload [kg].
     car_position : float
         Car position above the bottom landing [m].
     params : ElevatorParams, optional

@@ -34,8 +34,8 @@ By domain (the names of :data:`__all__`):
   :func:`figure_format`, :data:`FIGURE_FORMATS`, :data:`CONTROLLER_COLORS`,
   :data:`CONTROLLER_LABELS`.
 
-The domain functions are imported on first use (``import elevator_analysis.plots`` loads
-matplotlib's :class:`~matplotlib.figure.Figure` only).
+The domain modules are imported on first use of one of their names (``import
+elevator_analysis.plots`` loads only matplotlib's figure and axes).
 
 Examples
 --------
