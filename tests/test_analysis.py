@@ -239,13 +239,11 @@ def test_plots_return_figures():
     assert all(isinstance(f, Figure) for f in figs)
 
 
-def test_report_section_metrics_and_cache():
-    from elevator_analysis.report import ReportContext
+def test_report_section_metrics_and_cache(quick_sections, quick_context):
     from elevator_analysis.report.document import FigureBlock, Table
-    from elevator_analysis.report.sections.model import build
 
-    ctx = ReportContext(quick=True)
-    sec = build(ctx)
+    ctx = quick_context
+    sec = quick_sections["model"]
     assert sec.id == "model"
     for key in ("car_mode_hz_empty_bottom", "antiresonance_hz", "resonance_hz",
                 "max_recommended_bandwidth_hz"):

@@ -357,13 +357,12 @@ def test_realistic_example_elevator_loads_with_rope_mass_and_drives():
 
 
 # ------------------------------------------------------------------ study and section
-def test_drive_section_sentences_follow_from_its_rows():
-    from elevator_analysis.report import ReportContext
-    from elevator_analysis.report.sections import SECTION_IDS, available_sections
+def test_drive_section_sentences_follow_from_its_rows(quick_sections):
+    from elevator_analysis.report.sections import SECTION_IDS
     from elevator_analysis.robustness.drive_study import EFFECTS, PAPER_THREE
 
     assert "drive" in SECTION_IDS
-    sec = available_sections()["drive"](ReportContext(quick=True))
+    sec = quick_sections["drive"]
     assert sec.id == "drive" and sec.title == "The drive as built"
     m = sec.metrics
     assert m["diverged_runs"] == 0

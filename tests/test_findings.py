@@ -13,6 +13,7 @@ import pytest
 from elevator_analysis.report import findings as fd
 from elevator_analysis.report.document import Section, Table
 from elevator_analysis.report.findings import findings_section
+from elevator_analysis.report.sections import SECTION_IDS
 
 # a number as the report prints it: 4.53, -0.13, 3.13e+05, 0.0005518 (not the 4 of k4 or
 # the 1 of T1, which follow a letter)
@@ -203,12 +204,9 @@ def test_model_finding_prints_the_numbers_as_the_model_section_does():
     assert _numbers(text) == ["4.53", "3.85", "4.53", "2.39", "0.80"]
 
 
-@pytest.mark.parametrize("sid", ["model"])
-def test_a_built_section_carries_its_findings(sid):
-    from elevator_analysis.report import ReportContext
-    from elevator_analysis.report.sections import available_sections
-
-    sec = available_sections()[sid](ReportContext(quick=True))
+@pytest.mark.parametrize("sid", SECTION_IDS)
+def test_a_built_section_carries_its_findings(sid, quick_sections):
+    sec = quick_sections[sid]
     assert sec.findings and all(f.section == sid for f in sec.findings)
     text = "\n".join(b.markdown for b in sec.blocks if hasattr(b, "markdown"))
     text += "\n".join(t.format_cell(v) for b in sec.blocks if isinstance(b, Table)

@@ -4,16 +4,12 @@ from __future__ import annotations
 
 import pytest
 
-from elevator_analysis.report import ReportContext
 from elevator_analysis.report.document import FigureBlock, Table
-from elevator_analysis.report.sections.profiles import build
 
 
 @pytest.fixture(scope="module")
-def section():
-    ctx = ReportContext(quick=True)
-    sec = build(ctx)
-    return sec, ctx
+def section(quick_sections, quick_context):
+    return quick_sections["profiles"], quick_context
 
 
 def test_section_contents(section):

@@ -17,7 +17,7 @@ from elevator_analysis.cli import main
 from elevator_analysis.controllers.factory import controller
 from elevator_analysis.controllers.speed import CONTROLLER_NAMES
 from elevator_analysis.plots import CONTROLLER_LABELS
-from elevator_analysis.plots.simulation import MAX_POINTS, envelope, plot_case
+from elevator_analysis.plots.simulation import MAX_POINTS, band, envelope, plot_case, switches
 from elevator_analysis.profiles.reference import SAMPLE_UNITS, paper_profile, scurve
 from elevator_analysis.robustness.sweep import (
     METRIC_COLUMN_UNITS,
@@ -134,19 +134,23 @@ def test_a_diverged_run_plots_and_says_when():
     y = fig.axes[0].get_lines()[0].get_ydata()
     assert y.size <= MAX_POINTS and np.isnan(y[-1]) and np.isfinite(y[0])
     assert f"diverged at t = {r.divergence_time:g} s" in repr(r)
-    assert len(b.plot().axes) == 3
+    # speed, error, torque; the error and torque panels split when one run chatters
+    assert len(b.plot().axes) == (3 if switches(b[0]) == switches(b[1]) else 5)
 
 
 def test_batch_plot_overlays_every_run(batch):
     fig = batch.plot()
     assert _ylabels(fig) == ["rim speed [m/s]", "error v_ref − v_sheave [m/s]", "torque [N·m]"]
-    # one curve per run on the error panel; labels name run, case and controller
-    err = fig.axes[1].get_lines()
-    assert len(err) == len(batch)
-    assert [ln.get_label() for ln in err] == [
-        f"run {i}: {batch.cases[i].name}, pismc" for i in range(len(batch))]
-    for i, ln in enumerate(err):
-        np.testing.assert_array_equal(ln.get_ydata(), batch[i].error)
+    # one band per chattering run on the error panel, named by run, case and controller,
+    # with the run's own bin means as its line
+    labels = [f"run {i}: {batch.cases[i].name}, pismc" for i in range(len(batch))]
+    assert all(switches(batch[i]) for i in range(len(batch)))
+    bands = fig.axes[1].collections
+    assert [c.get_gid() for c in bands] == [f"{k}:band" for k in labels]
+    means = [ln for ln in fig.axes[1].get_lines() if ln.get_gid().endswith(":mean")]
+    for i, ln in enumerate(means):
+        np.testing.assert_array_equal(ln.get_ydata(), band(batch[i].t, batch[i].error)[3])
+    assert [t.get_text() for t in fig.legends[0].get_texts()] == labels + ["reference"]
     # one dashed reference curve per distinct reference signal among the runs
     refs = {tuple(np.round(batch[i].v_ref, 12)) for i in range(len(batch))}
     drawn = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "--"]
@@ -165,22 +169,28 @@ def test_comparison_result_is_still_the_dict(comparison):
 def test_comparison_plot_one_case_is_the_report_figure(comparison):
     fig = comparison.plot(case=4)
     ref = plot_case(comparison, 4)              # what the report draws
+    # the sign-switching FOSMC and PISMC chatter: errors and torques split in two rows
     assert _ylabels(fig) == _ylabels(ref) == ["rim speed [m/s]", "error v_ref − v_sheave [m/s]",
+                                              "error v_ref − v_sheave [m/s]", "torque [N·m]",
                                               "torque [N·m]"]
     assert [ax.get_title() for ax in fig.axes] == [ax.get_title() for ax in ref.axes]
     for a, b in zip(fig.axes, ref.axes, strict=True):
-        assert [ln.get_label() for ln in a.get_lines()] == [ln.get_label() for ln in b.get_lines()]
-    labels = [ln.get_label() for ln in fig.axes[2].get_lines()]
-    assert sorted(labels) == sorted(CONTROLLER_LABELS[n] for n in CONTROLLER_NAMES)
-    assert labels[-1] == "FOSMC + Obs"          # the observer-based controller on top
+        assert [ln.get_gid() for ln in a.get_lines()] == [ln.get_gid() for ln in b.get_lines()]
+    drawn = {str(a.get_gid()).split(":")[0] for ax in fig.axes
+             for a in (*ax.get_lines(), *ax.collections)}
+    assert drawn >= set(CONTROLLER_NAMES)
+    assert sorted(t.get_text() for t in fig.legends[0].get_texts()) == sorted(
+        [CONTROLLER_LABELS[n] for n in CONTROLLER_NAMES] + ["reference"])
+    order = [ln.get_gid().split(":")[0] for ln in fig.axes[0].get_lines() if ln.get_gid()]
+    assert order[-1] == "fosmc-obs"             # the observer-based controller on top
 
 
 def test_comparison_plot_all_cases_side_by_side(comparison):
     fig = comparison.plot(panels=("speed", "torque"))
-    assert len(fig.axes) == 2 * 2               # 2 panels x 2 cases
+    assert len(fig.axes) == 3 * 2               # speed, torque split in two, x 2 cases
     titles = [ax.get_title() for ax in fig.axes]
     assert titles[0].startswith("case 1") and titles[1].startswith("case 4")
-    assert all(ax.get_xlabel() == "time [s]" for ax in fig.axes[2:])
+    assert all(ax.get_xlabel() == "time [s]" for ax in fig.axes[-2:])
     with pytest.raises(ValueError, match="no results for case 7"):
         comparison.plot(case=7)
 
@@ -192,7 +202,7 @@ def test_sweep_plot_distributions(sweep):
     titles = [ax.get_title() for ax in fig.axes]
     assert titles == ["rim-speed RMSE [m/s]", "car-speed RMSE [m/s]", "peak |torque| [N·m]",
                       "car peak |jerk| [m/s³]"]
-    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["FOSMC + Obs", "PISMC"]
+    assert [t.get_text() for t in fig.axes[0].get_xticklabels()] == ["FOSMC\n+ Obs", "PISMC"]
     ecdf = res.plot("ecdf", "car_rmse")
     assert ecdf.axes[0].get_xlabel() == "car-speed RMSE [m/s]"
     steps = ecdf.axes[0].get_lines()

@@ -5,14 +5,12 @@ from __future__ import annotations
 import numpy as np
 
 from elevator_analysis.plots.simulation import envelope
-from elevator_analysis.report import ReportContext
 from elevator_analysis.report.document import FigureBlock, Table
-from elevator_analysis.report.sections.comparison import build
 
 
-def test_quick_comparison_section():
-    ctx = ReportContext(quick=True)
-    sec = build(ctx)
+def test_quick_comparison_section(quick_sections, quick_context):
+    ctx = quick_context
+    sec = quick_sections["comparison"]
     figures = [b.name for b in sec.blocks if isinstance(b, FigureBlock)]
     tables = [b.name for b in sec.blocks if isinstance(b, Table)]
     assert all(n.startswith("comparison_") for n in figures + tables)

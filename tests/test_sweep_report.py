@@ -9,8 +9,8 @@ from elevator_analysis.report import ReportContext
 from elevator_analysis.report.document import FigureBlock, Table
 
 
-def test_quick_section_names_and_metrics():
-    sec = robustness.build(ReportContext(quick=True))
+def test_quick_section_names_and_metrics(quick_sections):
+    sec = quick_sections["robustness"]
     assert sec.id == "robustness"
     names = [b.name for b in sec.blocks if isinstance(b, FigureBlock | Table)]
     assert names and all(n.startswith("robustness_") for n in names)

@@ -13,7 +13,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import (
+    CONTROLLER_COLORS,
+    CONTROLLER_LABELS,
+    legend_outside,
+    new_figure,
+)
 
 __all__ = ["plot_convergence_times", "plot_observer_times", "plot_physical_times"]
 
@@ -83,7 +88,7 @@ def plot_convergence_times(result):
     ax.set_ylabel("convergence time [s]")
     ax.set_title(f"Ideal loop (nominal model, no saturation, h = {result.settings['h']:g} s, "
                  f"band {result.settings['band']:g} m/s)", fontsize=10)
-    ax.legend(fontsize=8, loc="upper left")
+    legend_outside(fig, ncols=2)
     ax.grid(True, which="both", alpha=0.3)
     return fig
 
@@ -105,7 +110,7 @@ def plot_observer_times(result):
     ax.set_xlabel("initial estimation error |D̂(0) − D| [m/s²]")
     ax.set_ylabel("time to |D̂ − D| ≤ band [s]")
     ax.set_title("Observer on the nominal model (constant D)")
-    ax.legend(fontsize=8, loc="center left")
+    legend_outside(fig, ncols=2)
     ax.grid(True, which="both", alpha=0.3)
     return fig
 
@@ -129,6 +134,6 @@ def plot_physical_times(result):
     ax.set_ylabel("time to |e| ≤ band [s]")
     ax.set_title(f"Physical plant (h = 1 ms, |T_e| ≤ limit, ropes), band "
                  f"{result.settings['physical_band']:g} m/s; grey line: horizon")
-    ax.legend(fontsize=8)
+    legend_outside(fig, ncols=2)
     ax.grid(True, which="both", alpha=0.3)
     return fig

@@ -27,7 +27,7 @@ from elevator_analysis.model.analysis import (
     pole_zero_data,
 )
 from elevator_analysis.model.params import ElevatorParams
-from elevator_analysis.plots import new_figure
+from elevator_analysis.plots import legend_outside, new_figure
 
 __all__ = ["plot_bode_comparison", "plot_pole_zero_map", "plot_rope_resonance_map"]
 
@@ -82,7 +82,7 @@ def plot_bode_comparison(data: FrequencyComparison | ElevatorParams | None = Non
         ax_m.set_ylabel(f"|G| [dB re 1 {unit}]")
         ax_p.set_ylabel("phase [deg]")
         ax_p.set_xlabel("frequency [Hz]")
-    axes[0, 0].legend(loc="lower left", fontsize=8)
+    legend_outside(fig, axes[:1, 0], ncols=2)
     axes[0, 0].annotate(f"anti-resonance {rp.antiresonance_hz:.2f} Hz\n"
                         f"resonance {rp.resonance_hz:.2f} Hz",
                         xy=(0.98, 0.97), xycoords="axes fraction", ha="right", va="top",
@@ -199,7 +199,8 @@ def plot_rope_resonance_map(data: RopeResonanceMap) -> Figure:
     ax_f.plot([], [], color="k", ls="--", label="counterweight-side rope mode")
     ax_f.set_ylabel("natural frequency [Hz]")
     ax_f.set_ylim(bottom=0.0)
-    ax_f.legend(fontsize=7, loc="upper center", title="payload", title_fontsize=7)
+    legend_outside(fig, [ax_f], ncols=min(n + 2, 7), title="payload (colour) and mode (line)",
+                   title_fontsize=8)
     ax_f.set_title(f"Rope modes over the travel ({data.model} model)", fontsize=10)
     ax_s.set_ylabel("car-rope share of the strain energy [-]")
     ax_s.set_ylim(-0.02, 1.02)

@@ -13,7 +13,12 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
-from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import (
+    CONTROLLER_COLORS,
+    CONTROLLER_LABELS,
+    legend_outside,
+    new_figure,
+)
 
 __all__ = ["plot_fronts"]
 
@@ -48,13 +53,13 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
         if not front:
             continue
         ax.plot([p["torque_variation"] for p in front], [p["rmse"] for p in front], "-",
-                color=color, lw=0.8, alpha=0.5)
+                color=color, lw=0.8, alpha=0.5, gid=f"{name}:training")
         held = sorted((p for p in front if p.get("held_out_rmse") is not None
                        and not p.get("held_out_diverged")),
                       key=lambda p: p["held_out_torque_variation"])
         ax.plot([p["held_out_torque_variation"] for p in held],
                 [p["held_out_rmse"] for p in held], "o-", color=color, ms=3.5, lw=1.2,
-                label=f"{label} (held out; thin: training)")
+                gid=name, label=label)
     for b in budgets:
         ax.axvline(b, color="0.4", ls=":", lw=0.8)
     ax.set_xscale("log")
@@ -62,7 +67,8 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
     ax.set_xlabel("mean torque total variation [N·m]")
     ax.set_ylabel("mean rim-speed RMSE [m/s]")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(fig, where="right upper", title="held out (markers);\ntraining (thin)",
+                   title_fontsize=8)
     if title:
         ax.set_title(title)
     return fig

@@ -7,7 +7,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from elevator_analysis.plots import new_figure
+from elevator_analysis.plots import legend_outside, new_figure
 
 __all__ = ["QUANTITIES", "plot_profiles", "plot_flexible_comparison", "plot_pareto"]
 
@@ -73,7 +73,7 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
         ax.set_ylabel(QUANTITIES[q])
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
-    axes[0].legend(fontsize=8, loc="upper right")
+    legend_outside(fig, axes[:1], ncols=min(len(profiles), 4))
     if title:
         fig.suptitle(title)
     return fig
@@ -120,7 +120,7 @@ def plot_flexible_comparison(rigid_response: dict, flexible_response: dict, *,
     az.set_title("residual vibration")
     for a in (ax, az):
         a.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(fig, [ax], ncols=2)
     return fig
 
 
@@ -150,5 +150,5 @@ def plot_pareto(front: np.ndarray, *, paper_points: Sequence[tuple] = (),
     ax.set_ylabel("minimum trip time [s]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(fig, ncols=2)
     return fig

@@ -18,7 +18,12 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import (
+    CONTROLLER_COLORS,
+    CONTROLLER_LABELS,
+    legend_outside,
+    new_figure,
+)
 
 __all__ = ["METRIC_LABELS", "box_plots", "ecdf_plot", "sensitivity_plot", "tuning_plot",
            "before_after_ecdf"]
@@ -43,6 +48,11 @@ def _controllers(rows: Sequence[Mapping]) -> list[str]:
     return sorted(names, key=lambda n: (order.index(n) if n in order else 99, n))
 
 
+def _tick(name: str) -> str:
+    """A controller's label for a tick under a box or bar: two lines before " + "."""
+    return CONTROLLER_LABELS.get(name, name).replace(" + ", "\n+ ")
+
+
 def _values(rows: Sequence[Mapping], name: str, metric: str) -> np.ndarray:
     v = np.array([float(r[metric]) for r in rows
                   if r["controller"] == name and not int(r.get("diverged", 0))])
@@ -53,6 +63,10 @@ def box_plots(rows: Sequence[Mapping], metrics: Sequence[str] = ("rmse", "car_rm
               "peak_torque", "ride_peak_jerk"), *, log: Sequence[str] = ("rmse", "car_rmse")):
     """Box plots of several metrics, one box per controller (runs that did not diverge).
 
+    The boxes are filled with the controllers' colours; every median is a black line with a
+    white edge, so that it shows on any fill. A controller's name is broken before " + "
+    under its box, so that neighbours never overlap.
+
     Parameters
     ----------
     rows : sequence of dict
@@ -62,18 +76,25 @@ def box_plots(rows: Sequence[Mapping], metrics: Sequence[str] = ("rmse", "car_rm
     log : sequence of str
         Metrics drawn on a logarithmic axis.
     """
+    import matplotlib.patheffects as pe
+
     names = _controllers(rows)
-    fig, axes = new_figure(1, len(metrics), figsize=(3.2 * len(metrics), 3.6), squeeze=False)
+    fig, axes = new_figure(1, len(metrics), figsize=(3.2 * len(metrics), 3.9), squeeze=False)
+    median = {"color": "black", "lw": 1.6,
+              "path_effects": [pe.Stroke(linewidth=3.2, foreground="white"), pe.Normal()]}
     for ax, metric in zip(axes[0], metrics, strict=True):
         data = [_values(rows, n, metric) for n in names]
         keep = [i for i, d in enumerate(data) if d.size]
         bp = ax.boxplot([data[i] for i in keep], whis=(5, 95), showfliers=True,
-                        patch_artist=True, widths=0.6)
+                        patch_artist=True, widths=0.6, medianprops=median,
+                        flierprops={"markersize": 4})
         for patch, i in zip(bp["boxes"], keep, strict=True):
             patch.set_facecolor(CONTROLLER_COLORS.get(names[i], "tab:gray"))
             patch.set_alpha(0.55)
-        ax.set_xticks(range(1, len(keep) + 1),
-                      [CONTROLLER_LABELS.get(names[i], names[i]) for i in keep], fontsize=8)
+            patch.set_gid(names[i])
+        for line, i in zip(bp["medians"], keep, strict=True):
+            line.set_gid(f"{names[i]}:median")
+        ax.set_xticks(range(1, len(keep) + 1), [_tick(names[i]) for i in keep], fontsize=8)
         ax.set_title(METRIC_LABELS.get(metric, metric), fontsize=9)
         if metric in log and all(np.all(data[i] > 0) for i in keep):
             ax.set_yscale("log")
@@ -88,7 +109,8 @@ def _ecdf(ax, rows: Sequence[Mapping], name: str, metric: str, label: str, **kw)
     v = np.sort(np.where(np.isfinite(v), v, np.inf))
     p = np.arange(1, v.size + 1) / max(v.size, 1)
     fin = np.isfinite(v)
-    ax.step(v[fin], p[fin], where="post", color=CONTROLLER_COLORS.get(name), label=label, **kw)
+    ax.step(v[fin], p[fin], where="post", color=CONTROLLER_COLORS.get(name), label=label,
+            gid=name, **kw)
 
 
 def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True):
@@ -104,7 +126,7 @@ def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True
         ax.set_xscale("log")
     ax.set_ylim(0, 1.02)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, loc="lower right")
+    legend_outside(fig, where="right upper")
     return fig
 
 
@@ -115,13 +137,13 @@ def sensitivity_plot(rows: Sequence[Mapping], parameter: str = "payload", metric
     for name in _controllers(rows):
         sel = [r for r in rows if r["controller"] == name and not int(r.get("diverged", 0))]
         ax.scatter([float(r[parameter]) for r in sel], [float(r[metric]) for r in sel], s=8,
-                   alpha=0.6, color=CONTROLLER_COLORS.get(name),
+                   alpha=0.6, color=CONTROLLER_COLORS.get(name), gid=name,
                    label=CONTROLLER_LABELS.get(name, name))
     ax.set_xlabel(f"{parameter} [{unit}]")
     ax.set_ylabel(METRIC_LABELS.get(metric, metric))
     ax.set_yscale("log")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(fig, where="right upper")
     return fig
 
 
@@ -144,13 +166,13 @@ def tuning_plot(results: Mapping[str, object]):
         ax.bar(x - 0.2, before, 0.4, color=colors, alpha=0.35, edgecolor="k",
                label="default gains")
         ax.bar(x + 0.2, after, 0.4, color=colors, edgecolor="k", label="tuned gains")
-        ax.set_xticks(x, [CONTROLLER_LABELS.get(n, n) for n in names], fontsize=8)
+        ax.set_xticks(x, [_tick(n) for n in names], fontsize=8)
         ax.set_ylabel("mean rim-speed RMSE [m/s]")
         ax.set_title(title, fontsize=9)
         if all(v > 0 for v in before + after):
             ax.set_yscale("log")
         ax.grid(True, axis="y", which="both", alpha=0.3)
-        ax.legend(fontsize=8)
+    legend_outside(fig, axes[0, :1], ncols=2)
     return fig
 
 
@@ -170,5 +192,5 @@ def before_after_ecdf(default_rows: Sequence[Mapping], tuned_rows: Sequence[Mapp
         ax.set_ylabel("fraction of runs ≤ x")
         ax.set_ylim(0, 1.02)
         ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].legend(fontsize=7, loc="lower right")
+    legend_outside(fig, axes[0, :1], where="right upper", fontsize=7)
     return fig

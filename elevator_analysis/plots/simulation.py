@@ -19,10 +19,16 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
+from elevator_analysis.plots import (
+    CONTROLLER_COLORS,
+    CONTROLLER_LABELS,
+    legend_outside,
+    new_figure,
+)
 
 __all__ = ["plot_runs", "PANELS", "plot_case", "plot_cases", "plot_error_bars",
-           "plot_reductions", "plot_disturbance_estimate", "plot_car_vs_sheave", "envelope"]
+           "plot_reductions", "plot_disturbance_estimate", "plot_car_vs_sheave", "envelope",
+           "band", "switches", "BAND_SAMPLES", "BAND_FRACTION", "SWITCHING_RATIO"]
 
 
 def _label(name: str) -> str:
@@ -78,7 +84,7 @@ def _plot(ax, t, y, **kw):
     ax.plot(*envelope(t, y), **kw)
 
 
-PANELS = ("speed", "car_speed", "error", "car_error", "torque", "disturbance")
+PANELS = ("speed", "car_speed", "error", "car_error", "torque", "disturbance", "rope_speed")
 """Named panels of :func:`plot_runs`; any other signal name of ``result.signals`` (e.g.
 ``"x_car"``, ``"a_car"``, ``"s"``) is a panel of its own."""
 
@@ -90,8 +96,25 @@ _PANEL_SPEC = {
     "car_error": ("car-speed errors", "error v_ref − v_car", "car_error", False),
     "torque": ("drive torques", "torque", "torque", False),
     "disturbance": ("lumped disturbance", "D̂ (dashed: true D)", "d_hat", False),
+    "rope_speed": ("rope stretch rate", "v_sheave − v_car", "rope_speed", False),
 }
-_LEGEND_MAX = 12     # more runs than this: no legend (it would hide the curves)
+_LEGEND_MAX = 12     # more runs than this in a column: no legend (it would outgrow the figure)
+
+BAND_SAMPLES = 10
+"""A switching run is drawn as the min–max band of its signal over bins of at least this
+many samples (and at most :data:`MAX_POINTS` ``// 2`` bins), with the bins' mean as a line."""
+
+BAND_FRACTION = 0.02
+"""In a panel with several runs, a run whose median min–max band (see :func:`band`) is
+wider than this fraction of the panel's range is drawn as that band and its mean line; at
+2 % the band is a few pixels thick and would otherwise hide the lines under it."""
+
+SWITCHING_RATIO = 0.5
+"""A run *switches* (chatters) when the median min–max band of its torque over those bins
+exceeds this fraction of the spread (1st to 99th percentile) of its bin means: the
+sample-rate switching is then larger than the torque's actual course. A sign-switching law
+with a switching gain of a few thousand N·m gives ratios above 1; a smooth law, a boundary
+layer or an observer-based law with a small switching gain gives 0.2 or less."""
 
 
 def _signals(r) -> dict:
@@ -101,23 +124,140 @@ def _signals(r) -> dict:
     return r.signals
 
 
-def _panel(ax, runs: Mapping[str, object], panel: str, letter: str) -> None:
-    """Draw one panel of :func:`plot_runs` on ``ax`` (units from ``result.signals``)."""
-    first = _signals(next(iter(runs.values())))
+def _series(r, name: str):
+    """``(values, unit)`` of signal ``name`` of run ``r`` (``rope_speed`` is derived)."""
+    sig = _signals(r)
+    if name == "rope_speed":
+        return sig["v_sheave"][0] - sig["v_car"][0], sig["v_sheave"][1]
+    return sig[name]
+
+
+def _bins(t, y):
+    """Bin edges shared by :func:`band` and :func:`switches`: ``(t, y)`` reshaped to
+    ``(bins, m)`` rows of ``m >= BAND_SAMPLES`` samples (the tail shorter than a bin is
+    dropped)."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float)
+    m = _bin_size(t.size)
+    bins = t.size // m
+    return t[: bins * m].reshape(bins, m), y[: bins * m].reshape(bins, m)
+
+
+def _bin_size(n: int) -> int:
+    """Samples per band bin for a signal of ``n`` samples."""
+    return max(BAND_SAMPLES, -(-n // (MAX_POINTS // 2)))
+
+
+def band(t, y):
+    """Running band of ``y``: per bin of samples (see :data:`BAND_SAMPLES`), its time
+    centre, minimum, maximum and mean.
+
+    Parameters
+    ----------
+    t, y : array_like
+        Sample times [s] and values; NaN samples (a diverged run) are left out, a bin of
+        NaN only stays NaN.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(t_mid, low, high, mean)``, one value per bin.
+
+    Examples
+    --------
+    >>> t = np.arange(100) * 1e-3
+    >>> tm, lo, hi, mean = band(t, np.where(np.arange(100) % 2, 1.0, -1.0))
+    >>> tm.size, float(lo.min()), float(hi.max()), float(abs(mean).max())
+    (10, -1.0, 1.0, 0.0)
+    """
+    tt, yy = _bins(t, y)
+    if not yy.size:
+        return (np.asarray(t, float), np.asarray(y, float), np.asarray(y, float),
+                np.asarray(y, float))
+    ok = np.isfinite(yy)
+    count = ok.sum(axis=1)
+    empty = count == 0
+    low = np.where(ok, yy, np.inf).min(axis=1)
+    high = np.where(ok, yy, -np.inf).max(axis=1)
+    mean = np.where(ok, yy, 0.0).sum(axis=1) / np.maximum(count, 1)
+    for v in (low, high, mean):
+        v[empty] = np.nan
+    return tt.mean(axis=1), low, high, mean
+
+
+def switches(r) -> bool:
+    """Whether run ``r`` chatters: its torque's sample-rate switching dominates its course.
+
+    See :data:`SWITCHING_RATIO`. Such a run is drawn as a translucent band (and, where it
+    shares a panel with smooth runs whose scale it would flatten, on a panel of its own).
+
+    Parameters
+    ----------
+    r : SimulationResult
+        A run with its signals stored.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import compare, paper_cases
+    >>> res = compare({1: paper_cases(h=2e-3, duration=2.0)[1]}, ride=False)
+    >>> {name: switches(r) for (_, name), r in res.items()}["fosmc"]
+    True
+    """
+    _, low, high, mean = band(r.t, _series(r, "torque")[0])
+    ok = np.isfinite(mean)
+    if ok.sum() < 2:
+        return False
+    width = float(np.median(high[ok] - low[ok]))
+    course = float(np.subtract(*np.percentile(mean[ok], [99, 1])))
+    return width > SWITCHING_RATIO * max(course, 1e-12)
+
+
+def _panel_spec(panel: str, first) -> tuple:
     if panel in _PANEL_SPEC:
-        title, quantity, name, reference = _PANEL_SPEC[panel]
-    elif panel in first:
-        title, quantity, name, reference = panel, panel, panel, False
-    else:
-        raise ValueError(f"unknown panel {panel!r}; choose from {list(PANELS)} or a signal "
-                         f"name: {list(first)}")
+        return _PANEL_SPEC[panel]
+    if panel in _signals(first):
+        return panel, panel, panel, False
+    raise ValueError(f"unknown panel {panel!r}; choose from {list(PANELS)} or a signal "
+                     f"name: {list(_signals(first))}")
+
+
+def _draw(ax, runs: Mapping[str, object], panel: str, title: str, colors: Mapping[str, str],
+          fontsize: float = 10) -> dict[str, tuple]:
+    """Draw ``runs`` on one panel of :func:`plot_runs`; return ``{label: (colour, drawn as
+    a band)}``.
+
+    With more than one run, a run whose signal here has a sample-rate band wider than
+    :data:`BAND_FRACTION` of the panel's range is drawn as that translucent band with its
+    mean as a thin line, underneath the other runs' lines; the reference is dashed on top.
+    """
+    first = next(iter(runs.values()))
+    _, quantity, name, reference = _panel_spec(panel, first)
     many = len(runs) > _LEGEND_MAX
-    lw = 0.5 if many else {"torque": 0.6, "speed": 0.9, "car_speed": 0.9}.get(panel, 0.7)
+    lw = 0.5 if many else {"torque": 0.7, "speed": 0.9, "car_speed": 0.9}.get(panel, 0.8)
+    bands = {label: band(r.t, _series(r, name)[0]) for label, r in runs.items()}
+    lows = [np.nanmin(b[1]) for b in bands.values() if np.isfinite(b[1]).any()]
+    highs = [np.nanmax(b[2]) for b in bands.values() if np.isfinite(b[2]).any()]
+    span = (max(highs) - min(lows)) if lows else 0.0
+    drawn = {}
     for label, r in runs.items():
-        sig = _signals(r)
+        y = _series(r, name)[0]
+        color = colors[label]
+        tm, low, high, mean = bands[label]
+        ok = np.isfinite(mean)
+        width = float(np.median(high[ok] - low[ok])) if ok.any() else 0.0
         if panel == "disturbance":
-            _plot(ax, r.t, sig["d_true"][0], color="0.3", lw=0.8, ls="--")
-        _plot(ax, r.t, sig[name][0], color=_color(label), lw=lw, label=_label(label))
+            _plot(ax, r.t, _series(r, "d_true")[0], color="0.3", lw=0.8, ls="--", zorder=2)
+        drawn[label] = (color, len(runs) > 1 and width > BAND_FRACTION * span)
+        if drawn[label][1]:
+            ax.fill_between(tm, low, high, color=color, alpha=0.3, lw=0, zorder=1,
+                            gid=f"{label}:band")
+            ax.plot(tm, mean, color=color, lw=0.8, zorder=1.5, gid=f"{label}:mean")
+        else:
+            _plot(ax, r.t, y, color=color, lw=lw, zorder=2, gid=label, label=_label(label))
     if reference:
         refs: list = []
         for r in runs.values():
@@ -125,18 +265,63 @@ def _panel(ax, runs: Mapping[str, object], panel: str, letter: str) -> None:
             if not any(v is w or np.array_equal(v, w, equal_nan=True) for w in refs):
                 refs.append(v)
         for i, v in enumerate(refs):
-            _plot(ax, first["t"][0], v, color=_color("reference"), lw=1.0, ls="--",
+            _plot(ax, first.t, v, color=_color("reference"), lw=1.0, ls="--", zorder=3,
                   label="reference" if i == 0 else None)
-    ax.set_ylabel(f"{quantity} [{first[name][1]}]")
-    ax.set_title(f"({letter}) {title}")
-    if not many:
-        ax.legend(loc="upper right", fontsize=8)
+    ax.set_ylabel(f"{quantity} [{_series(first, name)[1]}]")
+    ax.set_title(title, fontsize=fontsize)
+    ax.grid(True, alpha=0.3)
+    return drawn
+
+
+def _legend(fig, drawn: Mapping[str, tuple], panels, width_ms: float) -> None:
+    """One legend below the axes: each run once (``drawn``: label -> (colour, drawn as a
+    band somewhere)), a shaded swatch with a line for a run drawn as a band."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles, texts = [], []
+    for k, (color, banded) in drawn.items():
+        line = Line2D([], [], color=color, lw=1.0)
+        handles.append((Patch(color=color, alpha=0.3, lw=0), line) if banded else line)
+        texts.append(_label(k))
+    if any(p in _PANEL_SPEC and _PANEL_SPEC[p][3] for p in panels):
+        handles.append(Line2D([], [], color=_color("reference"), lw=1.0, ls="--"))
+        texts.append("reference")
+    from matplotlib.legend_handler import HandlerTuple
+
+    legend_outside(fig, handles=handles, labels=texts, ncols=min(len(texts), 4),
+                   handler_map={tuple: HandlerTuple(ndivide=1)},
+                   title=(f"shaded: min–max per {width_ms:.3g} ms; line: its mean"
+                          if any(b for _, b in drawn.values()) else None),
+                   title_fontsize=8)
+
+
+def _rows(columns, panels, switching) -> list[tuple[str, str]]:
+    """The figure's rows: ``(panel, group)``, group ``"all"``, ``"smooth"`` or
+    ``"switching"``. A panel without a reference is split in two rows when some column has
+    both switching and smooth runs: the chattering band would flatten the smooth traces."""
+    mixed = any(len({switching[(j, k)] for k in col}) == 2
+                for j, col in enumerate(columns.values()))
+    out = []
+    for p in panels:
+        reference = _PANEL_SPEC.get(p, (None, None, None, False))[3]
+        out += ([(p, "smooth"), (p, "switching")] if mixed and not reference else
+                [(p, "all")])
+    return out
 
 
 def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]],
               panels: Sequence[str] = ("speed", "error", "torque"), *,
               title: str | None = None, grid: bool = False):
     """Signals of several runs overlaid, one panel per row (the case figures' layout).
+
+    A run whose torque chatters (:func:`switches`: a sign-switching law sampled at h) is
+    drawn as a translucent min–max band with its mean as a thin line, underneath the smooth
+    runs' lines. When switching and smooth runs are plotted together, each panel without a
+    reference (errors, torques, ...) is split into two rows, the smooth runs and the
+    switching runs, each on its own scale, so every trace is visible at the scale that
+    matters; the speed panels keep all runs together (every run follows the reference).
+    The legend sits below the axes.
 
     Parameters
     ----------
@@ -147,8 +332,9 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
     panels : sequence of str
         Rows, top to bottom: ``"speed"`` (rim speed and reference), ``"car_speed"`` (car
         speed and reference), ``"error"`` (``v_ref − v_sheave``), ``"car_error"``,
-        ``"torque"``, ``"disturbance"`` (estimate D̂, true D dashed), or the name of any
-        signal in ``result.signals``. Units come from ``result.signals``.
+        ``"torque"``, ``"disturbance"`` (estimate D̂, true D dashed), ``"rope_speed"``
+        (``v_sheave − v_car``, the rope's stretch rate), or the name of any signal in
+        ``result.signals``. Units come from ``result.signals``.
     title : str, optional
         Figure title.
     grid : bool
@@ -157,8 +343,8 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
     Returns
     -------
     matplotlib.figure.Figure
-        ``len(panels)`` rows of axes (times the number of columns), time [s] on the bottom
-        row; no pyplot state.
+        One row of axes per panel (two for a split panel) times the number of columns,
+        time [s] on the bottom row; no pyplot state.
 
     Raises
     ------
@@ -169,7 +355,8 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
     --------
     >>> from elevator_analysis.simulation.simulator import compare, paper_cases
     >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ride=False)
-    >>> fig = plot_runs({name: r for (_, name), r in res.items()}, ["speed", "torque"])
+    >>> fig = plot_runs({name: r for (_, name), r in res.items() if name != "fosmc"},
+    ...                 ["speed", "torque"])
     >>> [ax.get_ylabel() for ax in fig.axes]
     ['rim speed [m/s]', 'torque [N·m]']
     """
@@ -179,19 +366,50 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
     panels = list(panels)
     if not panels:
         raise ValueError("panels must name at least one panel")
+    for col in columns.values():
+        for p in panels:
+            _panel_spec(p, next(iter(col.values())))
+    switching = {(j, k): switches(r) for j, col in enumerate(columns.values())
+                 for k, r in col.items()}
+    rows = _rows(columns, panels, switching)
     ncol = len(columns)
-    fig, axes = new_figure(len(panels), ncol,
+    fig, axes = new_figure(len(rows), ncol,
                            figsize=(8.0 if ncol == 1 else 4.2 * ncol + 0.5,
-                                    2.5 * len(panels) + 1.0),
+                                    1.8 * len(rows) + 1.5),
                            sharex="col", squeeze=False)
+    letters = "abcdefghijklmnopqrstuvwxyz"
+    size = 10 if ncol == 1 else 8.5
+    drawn: dict[str, tuple] = {}
     for j, (heading, col) in enumerate(columns.items()):
-        for i, panel in enumerate(panels):
-            _panel(axes[i, j], col, panel, "abcdefghijklmnopqrstuvwxyz"[i % 26])
+        flags = {k: switching[(j, k)] for k in col}
+        # a controller keeps its colour; any other label the i-th colour of the cycle
+        colors = {k: _color(k) or f"C{i % 10}" for i, k in enumerate(col)}
+        for i, (panel, group) in enumerate(rows):
+            ax = axes[i, j]
+            sel = {k: r for k, r in col.items()
+                   if group == "all" or flags[k] == (group == "switching")}
+            name = _panel_spec(panel, next(iter(col.values())))[0]
+            if group == "switching":
+                name += ", switching laws (own scale)"
+            heading_i = f"({letters[i % 26]}) {name}"
+            if not sel:
+                ax.set_title(heading_i, fontsize=size)
+                ax.text(0.5, 0.5, "no run of this kind", ha="center", va="center",
+                        transform=ax.transAxes, color="0.4")
+                ax.set_yticks([])
+                continue
+            for k, (color, banded) in _draw(ax, sel, panel, heading_i, colors, size).items():
+                was = drawn.get(k, (color, False))
+                drawn[k] = (was[0], was[1] or banded)
         axes[-1, j].set_xlabel("time [s]")
         if heading is not None:
-            axes[0, j].set_title(f"{heading}\n{axes[0, j].get_title()}")
+            axes[0, j].set_title(f"{heading}\n{axes[0, j].get_title()}", fontsize=size)
     if title:
         fig.suptitle(title)
+    if all(len(c) <= _LEGEND_MAX for c in columns.values()):
+        t = np.asarray(next(iter(next(iter(columns.values())).values())).t, dtype=float)
+        width = _bin_size(t.size) * float(t[1] - t[0]) if t.size > 1 else 0.0
+        _legend(fig, drawn, panels, 1e3 * width)
     return fig
 
 
@@ -287,8 +505,8 @@ def plot_error_bars(rows: Sequence[Mapping], *, car: bool = False):
         ax.set_yscale("log")
         ax.set_ylabel(f"{'car ' if car else ''}{metric.upper()} [m/s]")
         ax.grid(axis="y", which="both", alpha=0.3)
-    axes[0].legend(fontsize=8)
     fig.suptitle(("car" if car else "rim") + "-speed tracking errors (log scale)")
+    legend_outside(fig, axes[:1], ncols=min(len(names), 5))
     return fig
 
 
@@ -312,8 +530,8 @@ def plot_reductions(reduction_rows: Sequence[Mapping]):
     ax.set_ylabel("reduction [%]")
     ax.set_ylim(min(0.0, np.nanmin(ours) - 5), 105)
     ax.axhline(0, color="k", lw=0.6)
-    ax.legend(fontsize=8, loc="lower right")
     ax.set_title("reduction of the tracking error by FOSMC + observer")
+    legend_outside(fig, where="right upper")
     return fig
 
 
@@ -328,34 +546,40 @@ def plot_disturbance_estimate(results: Mapping[tuple, object], name: str = "fosm
         Controller whose observer is shown.
     """
     runs = {c: r for (c, n), r in results.items() if n == name}
-    fig, axes = new_figure(len(runs), 1, figsize=(8.0, 2.2 * len(runs) + 0.6), sharex=True,
+    fig, axes = new_figure(len(runs), 1, figsize=(8.0, 1.9 * len(runs) + 1.0), sharex=True,
                            squeeze=False)
     for ax, (case, r) in zip(axes[:, 0], runs.items(), strict=True):
         _plot(ax, r.t, r.d_true, color="0.3", lw=0.8, label="true D")
-        _plot(ax, r.t, r.d_hat, color=_color(name), lw=0.8, ls="--", label="estimate D̂")
+        _plot(ax, r.t, r.d_hat, color=_color(name), lw=0.8, ls="--", gid=name,
+              label="estimate D̂")
         ax.set_ylabel(f"case {case}\n[m/s²]")
-        ax.legend(loc="upper right", fontsize=7)
+        ax.grid(True, alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")
     fig.suptitle(f"lumped disturbance D and its FASMO estimate ({_label(name)})")
+    legend_outside(fig, axes[:1, 0])
     return fig
 
 
 def plot_car_vs_sheave(results: Mapping[tuple, object], case):
     """Car speed against rim speed for each controller of one case (the rope's effect).
 
-    Top: the car-speed error ``v_ref − v_car`` (what passengers feel); bottom: the rope
-    speed difference ``v_sheave − v_car``.
+    Top: the car-speed error ``v_ref − v_car`` (what passengers feel); bottom: the rope's
+    stretch rate ``v_sheave − v_car``. Drawn by :func:`plot_runs` (panels ``"car_error"``
+    and ``"rope_speed"``), so a switching run is a band on a panel of its own.
+
+    Parameters
+    ----------
+    results : mapping
+        ``{(case, controller): SimulationResult}``.
+    case
+        The case key to plot.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
     runs = _of_case(results, case)
-    fig, axes = new_figure(2, 1, figsize=(8.0, 5.0), sharex=True)
-    for name, r in runs.items():
-        _plot(axes[0], r.t, r.v_ref - r.v_car, color=_color(name), lw=0.7,
-              label=_label(name))
-        _plot(axes[1], r.t, r.v_sheave - r.v_car, color=_color(name), lw=0.7,
-              label=_label(name))
-    axes[0].set_ylabel("v_ref − v_car [m/s]")
-    axes[1].set_ylabel("v_sheave − v_car [m/s]")
-    axes[1].set_xlabel("time [s]")
-    axes[0].legend(loc="upper right", fontsize=8)
-    fig.suptitle(f"case {case}: car speed against sheave speed")
-    return fig
+    if not runs:
+        raise ValueError(f"no results for case {case!r}")
+    return plot_runs(runs, ("car_error", "rope_speed"),
+                     title=f"case {case}: car speed against sheave speed")
