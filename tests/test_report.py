@@ -12,7 +12,7 @@ import pytest
 
 from elevator_analysis.cli import main
 from elevator_analysis.plots import new_figure
-from elevator_analysis.report.document import Section
+from elevator_analysis.report.document import FigureBlock, Section, Table, Text
 from elevator_analysis.report.render import FigureWriter, write_outputs
 from elevator_analysis.report.sections import SECTION_IDS
 
@@ -61,6 +61,85 @@ def test_no_placeholder_or_nan_text_on_the_page(quick_report):
     html = (out / "index.html").read_text()
     for marker in ("TODO", "TBD", "XXX", "lorem"):
         assert marker not in html
+
+
+def _open_details_before(html: str, pos: int) -> int:
+    """How many <details> are open (not yet closed) at position ``pos`` of ``html``."""
+    head = html[:pos]
+    return head.count("<details") - head.count("</details>")
+
+
+def test_long_and_secondary_tables_fold_with_their_csv_in_the_summary(quick_report,
+                                                                      quick_sections):
+    from elevator_analysis.report.render import FOLD_ROWS
+
+    out, _ = quick_report
+    html = (out / "index.html").read_text()
+    md = (out / "report.md").read_text()
+    folded = visible = 0
+    for sec in quick_sections.values():
+        for b in sec.blocks:
+            if not isinstance(b, Table):
+                continue
+            at = html.index(f'<table id="table-{b.name}"')
+            if len(b.rows) > FOLD_ROWS or b.fold:
+                folded += 1
+                start = html.rindex("<details", 0, at)
+                summary = html[start:at]
+                assert f'id="fold-{b.name}"' in summary
+                assert f'href="tables/{b.name}.csv"' in summary and f"{len(b.rows)} rows" in summary
+                line = next(x for x in md.splitlines() if f"tables/{b.name}.csv" in x)
+                assert line.startswith("<details><summary>"), b.name
+            else:
+                visible += 1
+                assert _open_details_before(html, at) == 0, b.name
+    assert folded >= 8 and visible >= 10
+
+
+def test_findings_and_every_sections_headline_stay_visible(quick_report, quick_sections):
+    out, _ = quick_report
+    html = (out / "index.html").read_text()
+    summary = html.split('<section id="summary">')[1].split("</section>")[0]
+    assert "<details" not in summary and summary.count("<li>") >= 5
+    for sid, sec in quick_sections.items():
+        body = html.split(f'<section id="{sid}">')[1].split("</section>")[0]
+        figures = [b for b in sec.blocks if isinstance(b, FigureBlock)]
+        # a section with figures shows at least one of them unfolded, and its first paragraph
+        assert not figures or any(not f.fold for f in figures), sid
+        for f in figures:
+            assert (_open_details_before(body, body.index(f'id="fig-{f.name}"')) > 0) == f.fold
+        assert _open_details_before(body, body.index("<p>")) == 0, sid
+
+
+def test_text_columns_are_left_and_number_columns_right_aligned(quick_report):
+    out, _ = quick_report
+    html = (out / "index.html").read_text()
+    table = html.split('<table id="table-comparison_errors"')[1].split("</table>")[0]
+    heads = re.findall(r"<th( class=\"num\")?>([^<]*)</th>", table)
+    assert [h for cls, h in heads if not cls] == ["controller"]
+    assert {h for cls, h in heads if cls} >= {"case", "MAE [m/s]", "RMSE [m/s]"}
+    md = (out / "report.md").read_text()
+    line = md.split("| case | controller | MAE [m/s]")[1].splitlines()[1]
+    assert line.startswith("|---:|:---|---:|")
+
+
+def test_dominance_is_a_matrix_of_shares(quick_sections):
+    sec = quick_sections["comparison"]
+    table = next(b for b in sec.blocks if isinstance(b, Table)
+                 and b.name == "comparison_dominance")
+    names = [row[0] for row in table.rows]
+    assert table.columns[1:-1] == [f"dominated by {n}" for n in names]
+    shares = sec.metrics["fair"]["dominance"]
+    for i, a in enumerate(names):
+        for j, b in enumerate(names):
+            cell = table.rows[i][1 + j]
+            if a == b:
+                assert cell == ""
+            else:
+                assert cell == shares[a][b]
+                assert table.format_cell(cell) == f"{100 * shares[a][b]:.0f} %"
+    text = " ".join(b.markdown for b in sec.blocks if isinstance(b, Text))
+    assert "front dominates" not in text          # the matrix, not a sentence per pair
 
 
 def _section(name="s", fig_names=("a",)):

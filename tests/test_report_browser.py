@@ -1,5 +1,6 @@
-"""End-to-end: the quick report renders in headless Chromium, every figure loads, and the
-page logs no console errors.
+"""End-to-end: the quick report renders in headless Chromium, every figure loads, the
+page logs no console errors, and the page is at most half as tall as before it folded its
+long tables and secondary figures.
 
 Chromium comes from Debian's ``chromium`` and ``chromium-driver`` packages (``.ci/run``
 installs them). The test skips only when they are not installed, and says so.
@@ -19,6 +20,14 @@ pytestmark = pytest.mark.browser
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 CHROMEDRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+
+WINDOW = (1400, 1000)
+"""Browser window [px]: a desktop width (the page's body is capped at 70 rem inside it)."""
+
+BASELINE_HEIGHT_PX = 37731
+"""Height of the quick report's page before it folded long tables and secondary figures,
+measured by :func:`page_height` in this harness (headless Debian Chromium 150, window
+1400 × 1000) on 2026-12-20 at revision 7cbe6d6. The page must stay at most half of it."""
 
 
 def _require_browser():
@@ -62,7 +71,8 @@ def driver():
     opts.binary_location = CHROMIUM
     for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic",
                 "--no-first-run", "--disable-background-networking",
-                "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage"):
+                "--disable-component-update", "--disable-sync", "--disable-dev-shm-usage",
+                f"--window-size={WINDOW[0]},{WINDOW[1]}"):
         opts.add_argument(arg)
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     drv = webdriver.Chrome(service=Service(CHROMEDRIVER), options=opts)
@@ -100,3 +110,27 @@ def test_page_has_no_external_resources(report_dir):
     for marker in ("http://", "https://", "//cdn"):
         for attr in ("src=", "href="):
             assert f'{attr}"{marker}' not in html, f"external resource {attr}{marker}"
+
+
+def page_height(driver, url: str) -> int:
+    """Full height [px] of the page at ``url`` once every image has loaded (an image's
+    height is known only then: the page gives none)."""
+    driver.set_window_size(*WINDOW)
+    driver.get(url)
+    driver.execute_script(
+        "return Promise.all(Array.from(document.images).map(i => i.complete ? 1 : "
+        "new Promise(r => { i.onload = i.onerror = r; })));")
+    return int(driver.execute_script("return document.documentElement.scrollHeight;"))
+
+
+def test_the_page_is_at_most_half_as_tall_as_before(driver, served):
+    height = page_height(driver, served)
+    assert driver.execute_script("return window.innerWidth;") == WINDOW[0]
+    assert height <= BASELINE_HEIGHT_PX / 2, (
+        f"the page is {height} px tall at {WINDOW[0]} px, more than half of "
+        f"{BASELINE_HEIGHT_PX} px")
+    # unfolding every <details> shows everything the page holds: much taller again, so the
+    # folds, not lost content, made the page short
+    driver.execute_script("document.querySelectorAll('details').forEach(d => d.open = true);")
+    unfolded = int(driver.execute_script("return document.documentElement.scrollHeight;"))
+    assert unfolded > 1.5 * height

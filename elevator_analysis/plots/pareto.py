@@ -45,7 +45,7 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
     -------
     matplotlib.figure.Figure
     """
-    fig, ax = new_figure(figsize=(7.5, 5.0))
+    fig, ax = new_figure(figsize=(8.0, 4.4))
     for name, entry in fronts["controllers"].items():
         color = CONTROLLER_COLORS.get(name, _EXTRA_COLORS.get(name))
         label = CONTROLLER_LABELS.get(name, _EXTRA_LABELS.get(name, name))

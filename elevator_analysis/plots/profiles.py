@@ -57,7 +57,7 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
     if bad or not quantities:
         raise ValueError(f"unknown quantity {bad[0]!r}; choose from {list(QUANTITIES)}" if bad
                          else "quantities must name at least one of " + str(list(QUANTITIES)))
-    fig, axes = new_figure(len(quantities), 1, figsize=(8.0, 1.5 + 2.0 * len(quantities)),
+    fig, axes = new_figure(len(quantities), 1, figsize=(8.0, 1.5 + 1.7 * len(quantities)),
                            sharex=True, squeeze=False)
     axes = axes[:, 0]
     styles = list(styles) if styles is not None else [{}] * len(profiles)

@@ -375,7 +375,7 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
     ncol = len(columns)
     fig, axes = new_figure(len(rows), ncol,
                            figsize=(8.0 if ncol == 1 else 4.2 * ncol + 0.5,
-                                    1.8 * len(rows) + 1.5),
+                                    1.6 * len(rows) + 1.5),
                            sharex="col", squeeze=False)
     letters = "abcdefghijklmnopqrstuvwxyz"
     size = 10 if ncol == 1 else 8.5

@@ -128,9 +128,10 @@ def _reproducibility_section(info: dict, timings: dict, quick: bool) -> Section:
     cmd = "elevator-analysis report" + (" --quick" if quick else "")
     sec.text(f"Command: `{cmd}`")
     sec.table("versions", ["item", "value"], [[k, v] for k, v in info.items()],
-              caption="Software versions and revision")
+              caption="Software versions and revision", fold=True)
     sec.table("section_timings", ["section", "wall time [s]"],
-              [[k, v] for k, v in timings.items()], caption="Time spent per section")
+              [[k, v] for k, v in timings.items()], caption="Time spent per section",
+              fold=True)
     sec.metrics = {"section_seconds": timings}
     return sec
 

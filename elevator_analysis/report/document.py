@@ -26,9 +26,20 @@ __all__ = ["Text", "FigureBlock", "Table", "Section", "Block", "Finding"]
 class Text:
     """Prose in a Markdown subset: paragraphs, ``- `` bullet lists, ``**bold**``,
     ``*italic*``, ```code```, ``### sub-headings`` and links within the page,
-    ``[text](#anchor)``."""
+    ``[text](#anchor)``.
+
+    Attributes
+    ----------
+    markdown : str
+        The text.
+    fold : str
+        If given, the page shows only this summary line and the reader unfolds the text
+        (``<details>``): for derivations and discussions behind a section's headline
+        results.
+    """
 
     markdown: str
+    fold: str = ""
 
 
 @dataclass
@@ -43,11 +54,15 @@ class FigureBlock:
         The figure; it is closed once written.
     caption : str
         Caption shown under the figure.
+    fold : bool
+        Fold the figure on the page (``<details>``, its caption the summary line): for the
+        figures behind a section's headline results.
     """
 
     name: str
     figure: Any
     caption: str = ""
+    fold: bool = False
 
 
 @dataclass
@@ -67,6 +82,10 @@ class Table:
         Caption shown above the table.
     float_format : str
         Format for floats on the page.
+    fold : bool
+        Fold the table on the page even when it is short (a table of more than
+        :data:`~elevator_analysis.report.render.FOLD_ROWS` rows always folds): for the
+        settings and checks behind a section's headline results.
     """
 
     name: str
@@ -74,6 +93,7 @@ class Table:
     rows: list[list[Any]]
     caption: str = ""
     float_format: str = "{:.4g}"
+    fold: bool = False
 
     def format_cell(self, value: Any) -> str:
         if isinstance(value, bool):
@@ -165,16 +185,16 @@ class Section:
             self.findings.append(Finding(text, self.id))
         return self
 
-    def text(self, markdown: str) -> Section:
-        self.blocks.append(Text(markdown))
+    def text(self, markdown: str, fold: str = "") -> Section:
+        self.blocks.append(Text(markdown, fold))
         return self
 
-    def figure(self, name: str, figure, caption: str = "") -> Section:
-        self.blocks.append(FigureBlock(name, figure, caption))
+    def figure(self, name: str, figure, caption: str = "", fold: bool = False) -> Section:
+        self.blocks.append(FigureBlock(name, figure, caption, fold))
         return self
 
-    def table(self, name: str, columns, rows, caption: str = "", float_format="{:.4g}"
-              ) -> Section:
+    def table(self, name: str, columns, rows, caption: str = "", float_format="{:.4g}",
+              fold: bool = False) -> Section:
         self.blocks.append(Table(name, list(columns), [list(r) for r in rows], caption,
-                                 float_format))
+                                 float_format, fold))
         return self

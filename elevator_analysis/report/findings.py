@@ -30,7 +30,7 @@ from elevator_analysis.report.document import Finding, Section
 
 __all__ = ["SUMMARY_ID", "findings_section", "model_finding", "fair_finding",
            "paper_setup_finding", "fixed_time_finding", "premise_finding",
-           "profile_finding", "robustness_finding"]
+           "profile_finding", "robustness_finding", "dominance_headline"]
 
 SUMMARY_ID = "summary"
 """Anchor of the Findings block (``<section id="summary">``)."""
@@ -160,6 +160,39 @@ def fair_finding(rows: Sequence[Mapping[str, Any]], hypervolume: Mapping[str, fl
         text += (f" The paper's {_label(ours)} wins within "
                  + ", ".join(f"{w['budget']:.3g}" for w in won) + " N·m.")
     return text
+
+
+def dominance_headline(shares: Mapping[str, Mapping[str, float]]) -> str:
+    """The one line under the dominance matrix: which fronts dominate another entirely.
+
+    Parameters
+    ----------
+    shares : mapping
+        ``shares[a][b]``, the share of front ``a``'s points that front ``b`` dominates
+        (:func:`~elevator_analysis.robustness.pareto.dominance_shares`).
+
+    Returns
+    -------
+    str
+        One sentence, computed from ``shares``.
+
+    Examples
+    --------
+    >>> dominance_headline({"a": {"b": 1.0}, "b": {"a": 0.0}})
+    "Fronts that dominate all of another's points: b's over a's."
+    >>> dominance_headline({"a": {"b": 0.5}, "b": {"a": 0.25}})
+    "No front dominates all of another's points; the matrix gives each pair's share."
+    """
+    whole: dict[str, list[str]] = {}
+    for a, row in shares.items():
+        for b, share in row.items():
+            if share == 1.0:
+                whole.setdefault(b, []).append(a)
+    if not whole:
+        return "No front dominates all of another's points; the matrix gives each pair's share."
+    parts = [f"{_label(b)}'s over " + ", ".join(f"{_label(a)}'s" for a in losers)
+             for b, losers in whole.items()]
+    return "Fronts that dominate all of another's points: " + "; ".join(parts) + "."
 
 
 def paper_setup_finding(rows: Sequence[Mapping[str, Any]], mae_reductions: Sequence[float],

@@ -14,7 +14,8 @@ from pathlib import Path
 from elevator_analysis.io import atomic_path, atomic_write_text, to_jsonable
 from elevator_analysis.report.document import FigureBlock, Section, Table, Text
 
-__all__ = ["write_figure", "FigureWriter", "render_html", "render_markdown", "write_outputs"]
+__all__ = ["write_figure", "FigureWriter", "render_html", "render_markdown", "write_outputs",
+           "FOLD_ROWS"]
 
 _CSS = """
 body{font-family:-apple-system,Segoe UI,Helvetica,Arial,sans-serif;max-width:70rem;margin:0 auto;
@@ -24,9 +25,12 @@ nav.toc{background:#f5f5f7;padding:.5rem 1.5rem;border-radius:6px}
 figure{margin:1.5rem 0;text-align:center}figure img{max-width:100%;height:auto}
 figcaption{font-size:.9rem;color:#444}
 table{border-collapse:collapse;margin:1rem 0;font-size:.9rem}
-th,td{border:1px solid #ccc;padding:.25rem .6rem;text-align:right}
-th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}
+th,td{border:1px solid #ccc;padding:.25rem .6rem;text-align:left;vertical-align:top}
+th{background:#f0f0f0}td.num,th.num{text-align:right;font-variant-numeric:tabular-nums}
 caption{caption-side:top;text-align:left;font-weight:600;padding:.3rem 0}
+details.fold{margin:.5rem 0;padding:.1rem .6rem;border-left:3px solid #ccd}
+details.fold>summary{cursor:pointer;font-weight:600}
+details.fold>summary .note{font-weight:400;color:#555}
 code{background:#f3f3f3;padding:0 .2rem;border-radius:3px}
 .settings{font-size:.85rem;color:#333}
 """
@@ -239,30 +243,72 @@ def _markdown_to_html(md: str) -> str:
     return "\n".join(out)
 
 
+FOLD_ROWS = 12
+"""A table with more rows than this is folded on the page (``<details>``): its summary
+line is the caption, the number of rows and the link to its CSV."""
+
+_BLANK = {"", "-", "–", "—"}
+
+
+def _numeric_columns(t: Table) -> list[bool]:
+    """Whether each column holds numbers only (blanks and dashes aside): those are
+    right-aligned, text columns left-aligned."""
+    import numbers
+
+    def number(v) -> bool:
+        return isinstance(v, numbers.Number) and not isinstance(v, bool)
+
+    return [any(number(row[j]) for row in t.rows)
+            and all(number(row[j]) or (isinstance(row[j], str) and row[j].strip() in _BLANK)
+                    for row in t.rows)
+            for j in range(len(t.columns))]
+
+
+def _fold_summary(t: Table, csv: str) -> str:
+    return (f'{_inline_html(t.caption or t.name)} <span class="note">({len(t.rows)} rows; '
+            f"{csv})</span>")
+
+
 def _table_html(t: Table) -> str:
-    head = "".join(f"<th>{html.escape(c)}</th>" for c in t.columns)
+    num = _numeric_columns(t)
+
+    def cls(j: int) -> str:
+        return ' class="num"' if num[j] else ""
+
+    head = "".join(f"<th{cls(j)}>{html.escape(c)}</th>" for j, c in enumerate(t.columns))
     body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(t.format_cell(v))}</td>" for v in row) + "</tr>"
+        "<tr>" + "".join(f"<td{cls(j)}>{html.escape(t.format_cell(v))}</td>"
+                         for j, v in enumerate(row)) + "</tr>"
         for row in t.rows
     )
-    cap = f"<caption>{_inline_html(t.caption)}</caption>" if t.caption else ""
-    return (f'<table id="table-{t.name}">{cap}<thead><tr>{head}</tr></thead>'
-            f"<tbody>{body}</tbody></table>"
-            f'<p class="settings"><a href="tables/{t.name}.csv">CSV</a></p>')
+    csv = f'<a href="tables/{t.name}.csv">CSV</a>'
+    folded = t.fold or len(t.rows) > FOLD_ROWS
+    cap = f"<caption>{_inline_html(t.caption)}</caption>" if t.caption and not folded else ""
+    table = (f'<table id="table-{t.name}">{cap}<thead><tr>{head}</tr></thead>'
+             f"<tbody>{body}</tbody></table>")
+    if folded:
+        return (f'<details class="fold" id="fold-{t.name}"><summary>{_fold_summary(t, csv)}'
+                f"</summary>{table}</details>")
+    return table + f'<p class="settings">{csv}</p>'
 
 
 def _table_md(t: Table) -> str:
     def esc(s: str) -> str:
         return s.replace("|", "\\|")
 
+    num = _numeric_columns(t)
+    folded = t.fold or len(t.rows) > FOLD_ROWS
     lines = []
-    if t.caption:
+    if folded:
+        lines.append("<details><summary>" + _fold_summary(t, f'<a href="tables/{t.name}.csv">'
+                                                            "CSV</a>") + "</summary>\n")
+    elif t.caption:
         lines.append(f"**{t.caption}**\n")
     lines.append("| " + " | ".join(esc(c) for c in t.columns) + " |")
-    lines.append("|" + "---|" * len(t.columns))
+    lines.append("|" + "".join("---:|" if n else ":---|" for n in num))
     for row in t.rows:
         lines.append("| " + " | ".join(esc(t.format_cell(v)) for v in row) + " |")
-    lines.append(f"\n[CSV](tables/{t.name}.csv)")
+    lines.append("\n</details>" if folded else f"\n[CSV](tables/{t.name}.csv)")
     return "\n".join(lines)
 
 
@@ -288,17 +334,21 @@ def render_html(title: str, sections: list[Section], figure_files: dict[str, str
         parts.append(f'<section id="{s.id}"><h2>{html.escape(s.title)}</h2>')
         for b in s.blocks:
             if isinstance(b, Text):
-                parts.append(_markdown_to_html(b.markdown))
+                body = _markdown_to_html(b.markdown)
+                parts.append(f'<details class="fold"><summary>{_inline_html(b.fold)}</summary>'
+                             f"{body}</details>" if b.fold else body)
             elif isinstance(b, Table):
                 parts.append(_table_html(b))
             elif isinstance(b, FigureBlock):
                 png = figure_files[b.name]
                 svg = png[:-4] + ".svg"
-                parts.append(
+                fig_html = (
                     f'<figure id="fig-{b.name}"><img src="{png}" alt="{html.escape(b.caption)}">'
                     f"<figcaption>{_inline_html(b.caption)} "
                     f'(<a href="{svg}">SVG</a>)</figcaption></figure>'
                 )
+                parts.append(f'<details class="fold"><summary>Figure: {_inline_html(b.caption)}'
+                             f'</summary>{fig_html}</details>' if b.fold else fig_html)
         if s.settings:
             items = "".join(f"<li>{_inline_html(x)}</li>" for x in _settings_lines(s.settings))
             parts.append(f'<details class="settings"><summary>Settings used</summary>'
@@ -315,12 +365,17 @@ def render_markdown(title: str, sections: list[Section], figure_files: dict[str,
     for s in sections:
         lines += ["", f'<a id="{s.id}"></a>', "", f"## {s.title}", ""]
         for b in s.blocks:
-            if isinstance(b, Text):
+            if isinstance(b, Text) and b.fold:
+                lines += [f"<details><summary>{_inline_html(b.fold)}</summary>", "",
+                          b.markdown.strip(), "", "</details>", ""]
+            elif isinstance(b, Text):
                 lines += [b.markdown.strip(), ""]
             elif isinstance(b, Table):
                 lines += [_table_md(b), ""]
             elif isinstance(b, FigureBlock):
-                lines += [f"![{b.caption}]({figure_files[b.name]})", "", f"*{b.caption}*", ""]
+                image = [f"![{b.caption}]({figure_files[b.name]})", "", f"*{b.caption}*", ""]
+                lines += ([f"<details><summary>Figure: {_inline_html(b.caption)}</summary>", "",
+                           *image, "</details>", ""] if b.fold else image)
         if s.settings:
             lines += ["Settings used:", ""] + [f"- {x}" for x in _settings_lines(s.settings)]
     return "\n".join(lines) + "\n"

@@ -117,7 +117,8 @@ def build(ctx) -> Section:
     sec.text(f"For the designed gains Eq. 55 gives {b_obs.sliding_time:.3g} s, "
              f"{b_obs.sliding_time / b_obs.sliding_time_integer:.2g}× the tight "
              f"integer-order value {b_obs.sliding_time_integer:.3g} s.")
-    sec.text(THEORY)
+    heading, argument = THEORY.split("\n", 1)
+    sec.text(argument, fold=heading.removeprefix("### "))
     ctx.progress("bounds: fixed-time experiment")
     ft = fixed_time_experiment(params=params, quick=quick)
     ctx.progress("bounds: observer residual in the physical loop")
@@ -164,7 +165,8 @@ def build(ctx) -> Section:
               "peak < k4.", float_format="{:.3g}")
     fo = ft.observer["fasmo"]
     sec.figure("bounds_observer", plot_observer_times(ft),
-               "Observer settling time against the initial estimation error, with T_d.")
+               "Observer settling time against the initial estimation error, with T_d.",
+               fold=True)
     sec.text(
         f"### Observer\nFASMO's settling time stays at or below "
         f"{np.nanmax(fo.settling_time):.3g} s for initial errors {fo.initial_errors[0]:g} … "
@@ -173,7 +175,8 @@ def build(ctx) -> Section:
         f"{b0.observer_time / max(np.nanmax(fo.settling_time), 1e-9):.0f}× larger. "
         + _observer_constants_text(b0))
     sec.figure("bounds_physical", plot_physical_times(ft),
-               "Settling time after a speed step at brake release in the physical plant.")
+               "Settling time after a speed step at brake release in the physical plant.",
+               fold=True)
     phys_lines = []
     for name, cv in ft.physical.items():
         p_phys = growth_exponent(cv.initial_errors, cv.settling_time, decades=10.0)
@@ -208,7 +211,7 @@ def build(ctx) -> Section:
               f"against the numpy simulator, case 2 (325 kg, comfort), {dur:g} s. Units are "
               "m/s, m and N·m (torque as a 50 ms moving average). The tolerance is "
               "2.5·k4·h: two independently chattering sampled loops differ by up to 2·k4·h. "
-              "The tests show the difference falls linearly with h.")
+              "The tests show the difference falls linearly with h.", fold=True)
 
     # Lyapunov checks
     ctx.progress("bounds: Lyapunov multistart")

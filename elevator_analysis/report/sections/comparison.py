@@ -124,6 +124,11 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
     return "\n".join(lines)
 
 
+def _panels(fig) -> str:
+    """The panels of a figure as its axes' titles say them: "(a) speed tracking, ..."."""
+    return ", ".join(ax.get_title().split("\n")[-1] for ax in fig.axes if ax.get_title())
+
+
 def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
     """The same comparison with a boundary layer φ = k4·h on every switching function.
 
@@ -161,12 +166,11 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
               "Rim-speed and car-speed errors with a boundary layer φ = k4·h on every "
               "controller, and the torque total variation with and without it.")
     last = list(cases)[-1]
-    sec.figure(f"comparison_case{last}_boundary_layer",
-               plot_case(bl_results, last, title=f"case {last} with a boundary layer "
-                                                 f"φ = k4·h, h = {h * 1e3:g} ms"),
-               f"Case {last} with the boundary layer on every controller: (a) rim speed, "
-               "(b) rim-speed errors, (c) torques. Compare with the sign-switching figure "
-               "above.")
+    fig = plot_case(bl_results, last, title=f"case {last} with a boundary layer φ = k4·h, "
+                                            f"h = {h * 1e3:g} ms")
+    sec.figure(f"comparison_case{last}_boundary_layer", fig,
+               f"Case {last} with the boundary layer on every controller: {_panels(fig)}. "
+               "Compare with the sign-switching figure above.", fold=True)
     sec.table("comparison_boundary_layer_reductions",
               ["case", "metric", "FOSMC + Obs versus", "ours with φ [%]", "paper [%]"],
               [[r["case"], r["metric"].upper(), r["versus"], r["ours"],
@@ -287,9 +291,11 @@ def build(ctx) -> Section:
     fig_cases = (1, 4) if ctx.quick else (1, 2, 3, 4)
     paper_fig = {1: 3, 2: 5, 3: 7, 4: 9}
     for c in fig_cases:
-        sec.figure(f"comparison_case{c}", plot_case(results, c),
-                   f"Case {c} (the paper's Fig. {paper_fig[c]}): (a) rim speed against the "
-                   "reference, (b) rim-speed tracking errors, (c) drive torques.")
+        fig = plot_case(results, c)
+        sec.figure(f"comparison_case{c}", fig,
+                   f"Case {c} (the paper's Fig. {paper_fig[c]}): {_panels(fig)}. A shaded band "
+                   "is the min–max of a chattering signal over a few samples, its line the "
+                   "mean.", fold=c != fig_cases[-1])
     sec.figure("comparison_error_bars", plot_error_bars(rows),
                "MAE and RMSE of the rim-speed error per case (the paper's Figs. 4, 6, 8, 10; "
                "log scale).")
@@ -314,18 +320,22 @@ def build(ctx) -> Section:
     sec.figure("comparison_reductions", plot_reductions(red),
                "Our reductions (computed) beside the paper's (reported).")
     d_max = max(float(np.nanmax(np.abs(r.d_true))) for r in results.values())
-    sec.text(_discussion(rows, red, h, d_max, ctx.params))
+    headline, reasons = _discussion(rows, red, h, d_max, ctx.params).split("\n- ", 1)
+    sec.text(headline)
+    sec.text("- " + reasons, fold="The reasons: plant, gains, trend with load and speed, "
+                                  "sampled loop, what passengers feel")
 
     boundary_layer = _boundary_layer_variant(ctx, sec, cases, h, rows)
     user_rows = _user_cases(ctx, sec)
 
     sec.figure("comparison_disturbance", plot_disturbance_estimate(results),
                "The FASMO estimate D̂ against the true lumped disturbance D = a_sheave − "
-               "(−(H/J) v + (R/J) u) of the simulated plant, in m/s².")
+               "(−(H/J) v + (R/J) u) of the simulated plant, in m/s².", fold=True)
     sec.figure("comparison_car_vs_sheave", plot_car_vs_sheave(results, 4),
                f"Case 4 ({cases[4].payload:g} kg, fast): the car-speed error and the rope "
                "speed difference "
-               "v_sheave − v_car: the elastic rope between the controlled sheave and the car.")
+               "v_sheave − v_car: the elastic rope between the controlled sheave and the car.",
+               fold=True)
     gains = _gain_rows(ctx.params)
     sec.text(_bandwidth_note(ctx))
     if gains:

@@ -58,7 +58,8 @@ def build(ctx) -> Section:
               "The drives compared: the ideal drive, each effect of the realistic drive "
               "alone, all together (the realistic drive), and all together with the FASMO "
               "observers started from the weighed load (`observer_pre_torque`; it changes "
-              "only the two controllers with an observer).", float_format="{:.4g}")
+              "only the two controllers with an observer).", float_format="{:.4g}",
+              fold=True)
     sec.table("drive_effects_default", _COLUMNS, _rows(effect_table(out["rows"], "default")),
               "How each effect moves each metric, default gains: means over the four cases "
               "(rollback: the largest of the four).", float_format="{:.3g}")

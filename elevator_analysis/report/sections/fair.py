@@ -15,9 +15,9 @@ from __future__ import annotations
 import math
 
 from elevator_analysis.plots.pareto import plot_fronts
+from elevator_analysis.report.findings import dominance_headline
 from elevator_analysis.robustness.pareto import (
     SEARCH_FACTOR,
-    dominance_sentence,
     dominance_shares,
     effort_budgets,
     equal_effort_sentence,
@@ -29,6 +29,13 @@ from elevator_analysis.robustness.pareto import (
 )
 
 __all__ = ["add_fair_comparison"]
+
+
+class _Share(float):
+    """A share in [0, 1], shown on the page as a percentage (the CSV keeps the fraction)."""
+
+    def __format__(self, spec: str) -> str:
+        return f"{100 * float(self):.0f} %" if self == self else "–"
 
 
 def add_fair_comparison(ctx, sec) -> dict:
@@ -89,19 +96,21 @@ def add_fair_comparison(ctx, sec) -> dict:
     hv, ref = hypervolumes(fronts)
     shares = dominance_shares(fronts)
     sec.table("comparison_dominance",
-              ["front", "hypervolume [decades²]",
-               *[f"share dominated by {n}" for n in names]],
-              [[a, hv[a], *["" if a == b else shares[a][b] for b in names]] for a in names],
-              "Hypervolume of each front's held-out points in (log10 RMSE, log10 torque "
-              f"variation), reference point ({10 ** ref[0]:.3g} m/s, {10 ** ref[1]:.3g} N·m) "
-              "for all, and the share of each front's points that another front dominates.",
-              float_format="{:.3g}")
+              ["points of the front of", *[f"dominated by {b}" for b in names],
+               "hypervolume [decades²]"],
+              [[a, *["" if a == b else _Share(shares[a][b]) for b in names], hv[a]]
+               for a in names],
+              "Dominance: row A, column B is the share of A's held-out points that some "
+              "held-out point of B dominates (no worse in RMSE and in torque variation, "
+              "better in one). Last column: the hypervolume of A's held-out points in "
+              f"(log10 RMSE, log10 torque variation), reference point ({10 ** ref[0]:.3g} m/s,"
+              f" {10 ** ref[1]:.3g} N·m) for all.", float_format="{:.3g}")
     sec.figure("comparison_fronts", plot_fronts(fronts, budgets=budgets),
                "Pareto fronts: held-out rim-speed RMSE against held-out torque total "
                "variation (markers), training front (thin lines); dotted: the budgets.")
     lines = [equal_effort_sentence([r for r in rows if r["budget"] == b]) for b in budgets]
     lines.append(hypervolume_sentence(hv, ref))
-    lines.append(dominance_sentence(shares))
+    lines.append(dominance_headline(shares))
     sec.text("\n".join(f"- {s}" for s in lines if s))
     return {"budgets": budgets, "equal_effort": rows, "hypervolume": hv,
             "reference_point": list(ref), "dominance": shares,

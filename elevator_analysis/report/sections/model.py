@@ -145,7 +145,7 @@ def build(ctx) -> Section:
     pz = pole_zero_data(p0, payloads, 0.0, "Te_to_v_sheave")
     sec.figure("model_pole_zero", plot_pole_zero_map(p0, rows=pz),
                caption=f"Poles (×) and zeros (○) of T_e → v_sheave, coupled model, payload 0 "
-                       f"to {Q:g} kg, bottom landing")
+                       f"to {Q:g} kg, bottom landing", fold=True)
 
     # --- rope-resonance map
     rmap = rope_resonance_map(p0, positions, payloads)

@@ -83,7 +83,7 @@ def build(ctx) -> Section:
         "the flattened text's typos), rounded constants included.")
     fig = plot_profiles(list(paper.values()), title="Paper profiles (Fig. 2)")
     sec.figure("profiles_paper", fig, "The paper's reference profiles, Eq. (68) and (69): "
-               "velocity and acceleration (the equivalent of its Fig. 2).")
+               "velocity and acceleration (the equivalent of its Fig. 2).", fold=True)
     jump_rows = []
     for name, prof in paper.items():
         for t_b, jump in prof.velocity_jumps():
@@ -105,7 +105,7 @@ def build(ctx) -> Section:
     sec.table("profiles_jumps", ["profile", "breakpoint [s]", "velocity jump [m/s]"],
               [r for r in jump_rows if abs(r[2]) > 1e-12] or jump_rows,
               caption="Velocity jumps v(t⁺) − v(t⁻) of the literal profiles (nonzero ones)",
-              float_format="{:.4g}")
+              float_format="{:.4g}", fold=True)
 
     # ------------------------------------------------------------ optimised profiles
     trip_rows, optimised = [], {}
@@ -250,7 +250,7 @@ def build(ctx) -> Section:
     sec.figure("profiles_pareto", fig, "Minimum trip time for the comfort travel as the "
                "acceleration limit varies (IPOPT, with the closed form dotted). Beyond "
                f"√(v_max j_max) = {a_reach:.3f} m/s² the acceleration limit is never reached "
-               "(the jerk limit sets the time), so the curve is flat.")
+               "(the jerk limit sets the time), so the curve is flat.", fold=True)
     metrics["section_seconds_optimisation"] = time.perf_counter() - t0
     sec.metrics = metrics
     # the same three drives, trip times and car accelerations as the table above

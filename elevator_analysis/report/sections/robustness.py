@@ -108,7 +108,7 @@ def build(ctx) -> Section:
         "the runs that did not. Runs are simulated in chunks, each one batch simulation.")
     sec.table("robustness_distributions", ["parameter", "distribution", "unit", "meaning"],
               [[r["name"], r["distribution"], r["unit"], r["meaning"]]
-               for r in unc.describe()], caption="Uncertain parameters")
+               for r in unc.describe()], caption="Uncertain parameters", fold=True)
     ctx.progress(f"robustness: Monte Carlo, {st['runs']} runs x {len(CONTROLLERS)} "
                  "controllers")
     t0 = time.perf_counter()
@@ -125,9 +125,9 @@ def build(ctx) -> Section:
     sec.figure("robustness_ecdf_rmse", ecdf_plot(res.rows, "rmse"),
                "Empirical CDF of the rim-speed RMSE; a curve ending below 1 shows failures.")
     sec.figure("robustness_ecdf_car_rmse", ecdf_plot(res.rows, "car_rmse"),
-               "Empirical CDF of the car-speed RMSE (what passengers feel).")
+               "Empirical CDF of the car-speed RMSE (what passengers feel).", fold=True)
     sec.figure("robustness_payload", sensitivity_plot(res.rows, "payload", "rmse"),
-               "Rim-speed RMSE against the sampled payload.")
+               "Rim-speed RMSE against the sampled payload.", fold=True)
     metrics = {"runs": st["runs"], "seconds": round(mc_seconds, 2),
                "controllers": {k: {"failure_rate": v["failure_rate"],
                                    "rmse_median": v["rmse"]["median"],
@@ -203,7 +203,8 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
                 r["held_out_torque_variation"],
                 ", ".join(f"{k} = {v:.4g}" for k, v in gains[r["controller"]].items())]
                for r in rows if r["controller"] in names],
-              caption=f"The front points used: best held-out point within {budget:.3g} N·m")
+              caption=f"The front points used: best held-out point within {budget:.3g} N·m",
+              fold=True)
     sec.table("robustness_front_summary", _summary_columns(), _summary_rows(summary),
               caption=f"Monte Carlo at the front points: the first {n} draws of the sweep "
                       "above")
