@@ -1,18 +1,19 @@
-#!/usr/bin/env python3
-# %% [markdown]
-# # elevator-analysis: the Python API tour, with figures
-#
-# The README's "Python API in ten lines", cell by cell, plus what a result gives back:
-# a short `repr`, `.plot()` (a `matplotlib.figure.Figure`, never shown here: saved),
-# `.to_pandas()` and `.to_csv()`.
-#
-# Run it as a script (`python examples/api_tour.py`) or open it as a notebook (the `# %%`
-# cells are the percent format of Jupytext, VS Code and Spyder). Settings come from the
-# environment:
-#
-# - `EA_TOUR_OUT`: directory for the figures and CSV files (default: a new temporary one);
-# - `EA_TOUR_H`: sample period of the simulations [s] (default 0.001, the paper's);
-#   the test of this script uses a coarse 0.005.
+"""
+The Python API tour, with figures
+=================================
+
+The README's "Python API in ten lines", step by step, plus what a result gives back: a short
+```repr```, ```.plot()``` (a :class:`matplotlib.figure.Figure`, never shown: saved with
+``ea.save_figure``), ``.to_pandas()`` and ``.to_csv()``.
+
+Run it as a script (``python examples/api_tour.py``); its ``# %%`` cells also open as a
+notebook (the percent format of Jupytext, VS Code and Spyder). Settings come from the
+environment:
+
+- ``EA_TOUR_OUT``: directory for the figures and CSV files (default: a new temporary one);
+- ``EA_TOUR_H``: sample period of the simulations [s] (default 0.001, the paper's); the
+  test of this script and the documentation's gallery use a coarse 0.005.
+"""
 
 # %%
 import os
@@ -26,8 +27,9 @@ OUT.mkdir(parents=True, exist_ok=True)
 H = float(os.environ.get("EA_TOUR_H", "1e-3"))
 print(f"figures and tables go to {OUT} (h = {H * 1e3:g} ms)")
 
-# %% [markdown]
-# ## The elevator and its modes
+# %%
+# The elevator and its modes
+# --------------------------
 # The nominal elevator with five passengers; the coupled model's modes at the bottom landing.
 
 # %%
@@ -35,11 +37,12 @@ params = ea.ElevatorParams().with_passengers(5)            # nominal elevator, 5
 modes = ea.modal_table(params, car_position=0.0)            # coupled model, bottom landing
 print([(m.name, round(m.frequency_hz, 2)) for m in modes])
 
-# %% [markdown]
-# ## One closed-loop run
-# The paper's case 2 with FOSMC + observer on the physical plant. The result's `repr` names
-# the case, the controller and the key metrics; `.plot()` draws speed tracking, car speed,
-# tracking error and torque; `panels=` picks other signals (any of `result.signals`).
+# %%
+# One closed-loop run
+# -------------------
+# The paper's case 2 with FOSMC + observer on the physical plant. The result's ``repr`` names
+# the case, the controller and the key metrics; ``.plot()`` draws speed tracking, car speed,
+# tracking error and torque; ``panels=`` picks other signals (any of ``result.signals``).
 
 # %%
 case = ea.paper_cases(h=H)[2]                               # the paper's case 2
@@ -50,9 +53,9 @@ result.to_csv(OUT / "case2.csv")                            # t, v_ref, v_sheave
 ea.save_figure(result.plot(), OUT / "case2.png")
 ea.save_figure(result.plot(["disturbance", "x_car"]), OUT / "case2_disturbance.png")
 
-# %% [markdown]
-# With pandas installed (`pip install 'elevator-analysis[pandas]'`) the signals are a
-# DataFrame, one row per sample, with the units in `attrs`.
+# %%
+# With pandas installed (``pip install 'elevator-analysis[pandas]'``) the signals are a
+# DataFrame, one row per sample, with the units in ``attrs``.
 
 # %%
 try:
@@ -63,11 +66,12 @@ else:
     print(df[["t", "v_ref", "v_sheave", "torque"]].describe().loc[["mean", "max"]])
     print(df.attrs["units"]["torque"])
 
-# %% [markdown]
-# ## The paper's comparison
-# Four cases × three controllers in one batched time loop. `compare` returns a dict
-# `{(case, controller): SimulationResult}` with `.plot()` (every case side by side, or one
-# with `case=`) and `.to_pandas()` (one row per run).
+# %%
+# The paper's comparison
+# ----------------------
+# Four cases × five controllers in one batched time loop. ``compare`` returns a dict
+# ``{(case, controller): SimulationResult}`` with ``.plot()`` (every case side by side, or one
+# with ``case=``) and ``.to_pandas()`` (one row per run).
 
 # %%
 results = ea.compare(ea.paper_cases(h=H))
@@ -82,9 +86,10 @@ except ModuleNotFoundError as exc:
 else:
     print(table.pivot(index="case", columns="controller", values="rmse"))
 
-# %% [markdown]
-# ## A minimum-time trip (CasADi + IPOPT)
-# A `Profile`'s `repr` gives its duration, distance and peaks; `.plot()` its position,
+# %%
+# A minimum-time trip (CasADi + IPOPT)
+# ------------------------------------
+# A ``Profile``'s ``repr`` gives its duration, distance and peaks; ``.plot()`` its position,
 # velocity, acceleration and jerk.
 
 # %%
@@ -93,8 +98,9 @@ print(trip)
 print(trip.duration)                                                  # s
 ea.save_figure(trip.plot(), OUT / "trip.png")
 
-# %% [markdown]
-# ## Fixed-time bounds
+# %%
+# Fixed-time bounds
+# -----------------
 
 # %%
 print(ea.settling_bounds(ea.controller("fosmc-obs"), d_max=0.72))

@@ -152,6 +152,23 @@ def test_tick_labels_of_an_axis_never_overlap(figures):
     assert not bad, "\n".join(bad)
 
 
+def test_axis_labels_never_overlap_another_axes_labels(figures):
+    bad = []
+    for name, fig in figures.items():
+        renderer = fig.canvas.get_renderer()
+        boxes = []
+        for i, ax in enumerate(fig.axes):
+            for label in (ax.xaxis.label, ax.yaxis.label):
+                if label.get_visible() and label.get_text():
+                    boxes.append((i, label.get_text(), label.get_window_extent(renderer)))
+        for a in range(len(boxes)):
+            for b in range(a + 1, len(boxes)):
+                if boxes[a][0] != boxes[b][0] and _overlap(boxes[a][2], boxes[b][2]) > 0:
+                    bad.append(f"{name}: {boxes[a][1]!r} (axes {boxes[a][0]}) and "
+                               f"{boxes[b][1]!r} (axes {boxes[b][0]})")
+    assert not bad, "\n".join(bad)
+
+
 def _luminance(rgba) -> float:
     def lin(c):
         return c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4

@@ -267,7 +267,7 @@ def _draw(ax, runs: Mapping[str, object], panel: str, title: str, colors: Mappin
         for i, v in enumerate(refs):
             _plot(ax, first.t, v, color=_color("reference"), lw=1.0, ls="--", zorder=3,
                   label="reference" if i == 0 else None)
-    ax.set_ylabel(f"{quantity} [{_series(first, name)[1]}]")
+    ax.set_ylabel(f"{quantity} [{_series(first, name)[1]}]", fontsize=9)
     ax.set_title(title, fontsize=fontsize)
     ax.grid(True, alpha=0.3)
     return drawn
@@ -375,7 +375,7 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
     ncol = len(columns)
     fig, axes = new_figure(len(rows), ncol,
                            figsize=(8.0 if ncol == 1 else 4.2 * ncol + 0.5,
-                                    1.6 * len(rows) + 1.5),
+                                    1.9 * len(rows) + 1.5),
                            sharex="col", squeeze=False)
     letters = "abcdefghijklmnopqrstuvwxyz"
     size = 10 if ncol == 1 else 8.5

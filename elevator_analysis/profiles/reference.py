@@ -657,7 +657,7 @@ def scurve(distance: float, v_max: float, a_max: float, j_max: float, *,
     (i) both limits reached: ``tj = a/j``, ``ta = v/a − a/j``, ``tv = (D − v(2tj+ta))/v``;
     (ii) a_max not reached (``v j < a²``): ``tj = sqrt(v/j)``, ``ta = 0``;
     (iii) v_max not reached: peak speed ``v_p`` solves ``v_p² + (a²/j) v_p − a D = 0``,
-    ``tj = a/j``, ``ta = v_p/a − a/j``, ``tv = 0`` (needs ``D ≥ 2a³/j²``);
+          ``tj = a/j``, ``ta = v_p/a − a/j``, ``tv = 0`` (needs ``D ≥ 2a³/j²``);
     (iv) neither: ``tj = (D/(2j))^(1/3)``, ``ta = tv = 0``.
 
     Parameters

@@ -91,7 +91,7 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
         f"{', as in the paper' if len(best) == len(cases) else ', unlike the paper'}; the size "
         "differs, and it is not meant to match:",
         "- **Different plant.** The paper publishes no plant values; ours is "
-        + ("the spec's illustrative 1600 kg, 2.5 m/s elevator" if params is None
+        + ("the toolkit's illustrative 1600 kg, 2.5 m/s elevator" if params is None
            or params == ElevatorParams() else
            f"the configured elevator (rated load {params.rated_load:g} kg)")
         + ". The simulated plant is the *physical* "
@@ -277,7 +277,7 @@ def build(ctx) -> Section:
                     "plant": "physical coupled plant, exact ZOH, stiffness following the car"}
     sec.text(
         "### The paper's setup: sign switching, designed gains\n"
-        "The paper's four cases (spec §7: empty car and 325 kg on the comfort profile, "
+        "The paper's four cases (empty car and 325 kg on the comfort profile, "
         "325 kg and 1300 kg on the fast profile), each run with FOSMC + FASMO observer, "
         "FOSMC alone and PISMC, all twelve in one batched simulation of the physical "
         f"rope-elastic plant, sampled at h = {h * 1e3:g} ms with a zero-order-hold torque, "
@@ -315,8 +315,8 @@ def build(ctx) -> Section:
               [[r["case"], r["metric"].upper(), r["versus"], r["ours"],
                 "" if r["paper"] is None else r["paper"]] for r in red],
               "Reduction of MAE/RMSE by FOSMC + observer, 100 (theirs − ours)/theirs. Ours are "
-              "computed; the paper's are its reported values (Sun et al. 2024, §5.2, restated "
-              "in spec §7), reference data, not a target.", float_format="{:.2f}")
+              "computed; the paper's are its reported values (Sun et al. 2024, §5.2), "
+              "reference data, not a target.", float_format="{:.2f}")
     sec.figure("comparison_reductions", plot_reductions(red),
                "Our reductions (computed) beside the paper's (reported).")
     d_max = max(float(np.nanmax(np.abs(r.d_true))) for r in results.values())

@@ -1,4 +1,4 @@
-"""Report section "drive": the drive as built (issue 15).
+"""Report section "drive": the drive as built (docs: theory/drive).
 
 All five controllers on the paper's four cases with the realistic drive
 (:func:`~elevator_analysis.simulation.drive.realistic_drive`) and with each of its effects alone, at
@@ -42,7 +42,7 @@ def build(ctx) -> Section:
         "torque acts at once. A gearless drive as built has a sin/cos encoder whose speed is "
         "a count difference, a current loop that lags, a computation delay, and a "
         "load-weighing device that sets the pre-torque held at brake release "
-        "(`ea.Drive`, spec §10). Here all five controllers run the paper's four cases "
+        "(`ea.Drive`). Here all five controllers run the paper's four cases "
         f"(h = {h * 1e3:g} ms) with each effect of `ea.realistic_drive()` alone and all "
         "together, in one batched time loop. The rim and car RMSE, the torque variation, "
         "the largest rollback after brake release (the car displacement against the travel "

@@ -1,4 +1,5 @@
-"""The fair comparison that leads the report's "comparison" section (issue 12).
+"""The fair comparison that leads the report's "comparison" section (docs: theory/laws,
+equal freedoms).
 
 Every controller tuned to its best by the same rule (:mod:`elevator_analysis.robustness.pareto`),
 compared as Pareto fronts of held-out rim-speed RMSE against torque total variation: the

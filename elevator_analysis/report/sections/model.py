@@ -89,7 +89,7 @@ def build(ctx) -> Section:
     rows = [[r["name"], r["symbol"], r["value"], r["unit"], r["range"]]
             for r in ctx.params.describe()]
     sec.table("model_parameters", ["parameter", "symbol", "value", "unit", "valid range"],
-              rows, caption="Elevator parameters (spec §2 defaults unless configured)")
+              rows, caption="Elevator parameters (the nominal elevator's unless configured)")
 
     # --- modes
     coupled = modal_table(p0, 0.0, "coupled")

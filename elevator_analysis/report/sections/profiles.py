@@ -32,10 +32,10 @@ from elevator_analysis.report.findings import profile_finding
 __all__ = ["build"]
 
 COMFORT_LIMIT = 1.5
-"""Passenger comfort limit on |a| [m/s²] (spec §3)."""
+"""Passenger comfort limit on |a| [m/s²] (docs: theory/profiles, the comfort limit)."""
 
 PAPER_LIMITS = {"comfort": (2.5, 1.2, 1.0), "fast": (4.0, 1.5, 1.3)}
-"""(v_max [m/s], a_max [m/s²], jerk [m/s³]) of the paper's profiles (spec §3)."""
+"""(v_max [m/s], a_max [m/s²], jerk [m/s³]) of the paper's profiles (docs: theory/profiles)."""
 
 
 def _jerk_energy(prof) -> float:
@@ -79,8 +79,9 @@ def build(ctx) -> Section:
     sec.text(
         "The paper drives its four cases with two speed profiles, Eq. (68) (*comfort*, "
         "p = 0.5) and Eq. (69) (*fast*, q = 0.65), both arriving at 8.566 s and simulated for "
-        "10 s. They are reproduced literally from the specification's tables (which correct "
-        "the flattened text's typos), rounded constants included.")
+        "10 s. They are reproduced literally, piece by piece, rounded constants included "
+        "(the paper's extracted text garbles some of them; the documentation's theory notes "
+        "give the tables).")
     fig = plot_profiles(list(paper.values()), title="Paper profiles (Fig. 2)")
     sec.figure("profiles_paper", fig, "The paper's reference profiles, Eq. (68) and (69): "
                "velocity and acceleration (the equivalent of its Fig. 2).", fold=True)

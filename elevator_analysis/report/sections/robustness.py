@@ -6,7 +6,7 @@ the designed gains; then the first 100 of the same draws with each controller at
 point of the shipped Pareto fronts (:func:`~elevator_analysis.robustness.pareto.
 shipped_fronts`) within the smallest torque-variation budget at which every controller has a
 point, the first budget of the fair comparison's equal-effort table. No tuning is run here
-(the fronts ship with the package; issue 12 found the old 20-evaluation tuning unfair).
+(the fronts ship with the package: a short tuning of a few evaluations would not be fair).
 Quick report: :data:`QUICK`: 20 runs, and the same 20 draws at the front points, at h = 2 ms.
 A ``ctx.config["robustness"]`` mapping overrides these keys (the ``[robustness]`` table of the
 TOML configuration; ``tuned_runs`` is the number of draws run at the front points, 0 for
