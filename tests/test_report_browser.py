@@ -80,8 +80,17 @@ def driver():
     drv.quit()
 
 
+def _settled_images(driver) -> None:
+    """Wait until every image of the page has loaded or failed (its size is known only then,
+    and a slow server under load may still be sending the last figures)."""
+    driver.execute_script(
+        "return Promise.all(Array.from(document.images).map(i => i.complete ? 1 : "
+        "new Promise(r => { i.onload = i.onerror = r; })));")
+
+
 def test_every_figure_loads_and_no_console_errors(driver, served, report_dir):
     driver.get(served)
+    _settled_images(driver)
     state = driver.execute_script(
         "return Array.from(document.images).map(i => "
         "({src: i.getAttribute('src'), ok: i.complete && i.naturalWidth > 0}));"
@@ -117,9 +126,7 @@ def page_height(driver, url: str) -> int:
     height is known only then: the page gives none)."""
     driver.set_window_size(*WINDOW)
     driver.get(url)
-    driver.execute_script(
-        "return Promise.all(Array.from(document.images).map(i => i.complete ? 1 : "
-        "new Promise(r => { i.onload = i.onerror = r; })));")
+    _settled_images(driver)
     return int(driver.execute_script("return document.documentElement.scrollHeight;"))
 
 

@@ -7,10 +7,10 @@ rows of :func:`~elevator_analysis.simulation.simulator.comparison_rows`) and ret
 Examples
 --------
 >>> from elevator_analysis.simulation.simulator import compare, paper_cases
->>> res = compare({1: paper_cases(h=5e-3, duration=2.0)[1]}, ride=False)
->>> fig = plot_case(res, 1)
+>>> res = compare({1: paper_cases(h=2e-3, duration=2.0)[1]}, ride=False)
+>>> fig = plot_case(res, 1)          # FOSMC and PISMC chatter: errors and torques split
 >>> len(fig.axes)
-3
+5
 """
 
 from __future__ import annotations
@@ -354,11 +354,13 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
     Examples
     --------
     >>> from elevator_analysis.simulation.simulator import compare, paper_cases
-    >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ride=False)
-    >>> fig = plot_runs({name: r for (_, name), r in res.items() if name != "fosmc"},
-    ...                 ["speed", "torque"])
+    >>> res = compare({1: paper_cases(h=2e-3, duration=2.0)[1]}, ride=False)
+    >>> fig = plot_runs({name: r for (_, name), r in res.items()}, ["speed", "torque"])
+    >>> [ax.get_title() for ax in fig.axes]              # doctest: +NORMALIZE_WHITESPACE
+    ['(a) speed tracking', '(b) drive torques',
+     '(c) drive torques, switching laws (own scale)']
     >>> [ax.get_ylabel() for ax in fig.axes]
-    ['rim speed [m/s]', 'torque [N·m]']
+    ['rim speed [m/s]', 'torque [N·m]', 'torque [N·m]']
     """
     columns = dict(runs) if grid else {None: runs}
     if not columns or any(not col for col in columns.values()):
