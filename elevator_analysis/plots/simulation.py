@@ -101,8 +101,9 @@ _PANEL_SPEC = {
 _LEGEND_MAX = 12     # more runs than this in a column: no legend (it would outgrow the figure)
 
 BAND_SAMPLES = 10
-"""A switching run is drawn as the min–max band of its signal over bins of at least this
-many samples (and at most :data:`MAX_POINTS` ``// 2`` bins), with the bins' mean as a line."""
+"""A run drawn as a band (see :data:`BAND_FRACTION`) shows the min–max of its signal over
+bins of at least this many samples (and at most :data:`MAX_POINTS` ``// 2`` bins), with the
+bins' mean as a line; :func:`switches` reads its torque over the same bins."""
 
 BAND_FRACTION = 0.02
 """In a panel with several runs, a run whose median min–max band (see :func:`band`) is
@@ -133,9 +134,8 @@ def _series(r, name: str):
 
 
 def _bins(t, y):
-    """Bin edges shared by :func:`band` and :func:`switches`: ``(t, y)`` reshaped to
-    ``(bins, m)`` rows of ``m >= BAND_SAMPLES`` samples (the tail shorter than a bin is
-    dropped)."""
+    """The bins of :func:`band`: ``(t, y)`` reshaped to ``(bins, m)`` rows of
+    ``m >= BAND_SAMPLES`` samples (the tail shorter than a bin is dropped)."""
     t = np.asarray(t, dtype=float)
     y = np.asarray(y, dtype=float)
     m = _bin_size(t.size)
@@ -315,13 +315,14 @@ def plot_runs(runs: Mapping[str, object] | Mapping[object, Mapping[str, object]]
               title: str | None = None, grid: bool = False):
     """Signals of several runs overlaid, one panel per row (the case figures' layout).
 
-    A run whose torque chatters (:func:`switches`: a sign-switching law sampled at h) is
-    drawn as a translucent min–max band with its mean as a thin line, underneath the smooth
-    runs' lines. When switching and smooth runs are plotted together, each panel without a
-    reference (errors, torques, ...) is split into two rows, the smooth runs and the
-    switching runs, each on its own scale, so every trace is visible at the scale that
-    matters; the speed panels keep all runs together (every run follows the reference).
-    The legend sits below the axes.
+    In a panel of several runs, a run whose signal visibly chatters (its min–max band over
+    a few samples wider than :data:`BAND_FRACTION` of the panel's range) is drawn as that
+    translucent band with its mean as a thin line, under the other runs' lines. When runs
+    whose torque chatters (:func:`switches`: a sign-switching law sampled at h) are plotted
+    with smooth ones, each panel without a reference (errors, torques, ...) is split into
+    two rows, the smooth runs and the switching runs, each on its own scale, so every trace
+    is visible at the scale that matters; the speed panels keep all runs together (every
+    run follows the reference). The legend sits below the axes.
 
     Parameters
     ----------
