@@ -21,11 +21,11 @@ ROOT = DOCS.parent
 sys.path.insert(0, str(ROOT))          # document the checkout's package, not another install
 sys.path.insert(0, str(DOCS / "_ext"))  # ea_docs: the gallery's scraper and the reference check
 
-# The gallery's scripts read their settings from the environment: a coarse sample period
-# keeps the whole build under about two minutes, and their figures go to the folder that
-# ea_docs' scraper watches.
+# The gallery's scripts read their settings from the environment: a sample period of 2 ms
+# (the quick report's; at 5 ms the designed PI is unstable) keeps the whole build under about
+# two minutes, and their figures go to the folder that ea_docs' scraper watches.
 os.environ.setdefault("MPLBACKEND", "Agg")
-os.environ["EA_TOUR_H"] = os.environ.get("EA_DOCS_H", "0.005")
+os.environ["EA_TOUR_H"] = os.environ.get("EA_DOCS_H", "0.002")
 os.environ["EA_TOUR_OUT"] = str(DOCS / "_build" / "gallery_figures")
 
 import elevator_analysis  # noqa: E402
