@@ -20,7 +20,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullLocator
 
-from elevator_analysis.plots import figure_axes
+from elevator_analysis.plots import figure_axes, legend_outside
 
 __all__ = ["plot_bode_comparison", "plot_pole_zero_map", "plot_rope_resonance_map",
            "plot_mode_shapes", "plot_resonance_pair", "plot_bandwidth_limit"]
@@ -84,7 +84,7 @@ def plot_bode_comparison(data, *, ax=None) -> Figure:
         ax_m.set_ylabel(f"|G| [dB re 1 {unit}]")
         ax_p.set_ylabel("phase [deg]")
         ax_p.set_xlabel("frequency [Hz]")
-    axes[0, 0].legend(loc="lower left", fontsize=8)
+    legend_outside(fig, axes[:1, 0], ncols=2)
     axes[0, 0].annotate(f"anti-resonance {rp.antiresonance_hz:.2f} Hz\n"
                         f"resonance {rp.resonance_hz:.2f} Hz",
                         xy=(0.98, 0.97), xycoords="axes fraction", ha="right", va="top",
@@ -136,7 +136,10 @@ def plot_resonance_pair(data, *, ax=None) -> Figure:
     a.set_title(f"{label}: payload {rp.payload:g} kg, car at {rp.car_position:g} m",
                 fontsize=10)
     a.grid(True, which="both", alpha=0.3)
-    a.legend(fontsize=8)
+    if ax is None:
+        legend_outside(fig, [a], ncols=2)
+    else:
+        a.legend(fontsize=8)
     return fig
 
 
@@ -246,7 +249,8 @@ def plot_rope_resonance_map(data, *, ax=None) -> Figure:
     ax_f.plot([], [], color="k", ls="--", label="counterweight-side rope mode")
     ax_f.set_ylabel("natural frequency [Hz]")
     ax_f.set_ylim(bottom=0.0)
-    ax_f.legend(fontsize=7, loc="upper center", title="payload", title_fontsize=7)
+    legend_outside(fig, [ax_f], ncols=min(n + 2, 7), title="payload (colour) and mode (line)",
+                   title_fontsize=8)
     ax_f.set_title(f"Rope modes over the travel ({data.model} model)", fontsize=10)
     ax_s.set_ylabel("car-rope share of the strain energy [-]")
     ax_s.set_ylim(-0.02, 1.02)
@@ -302,7 +306,10 @@ def plot_mode_shapes(table, *, ax=None) -> Figure:
              if hasattr(table, "payload") else "")
     a.set_title(f"Mode shapes ({model} model{where})" if model else "Mode shapes", fontsize=10)
     a.grid(True, axis="y", alpha=0.3)
-    a.legend(fontsize=8)
+    if ax is None:
+        legend_outside(fig, [a], ncols=2)
+    else:
+        a.legend(fontsize=8)
     return fig
 
 
@@ -348,5 +355,8 @@ def plot_bandwidth_limit(limit, *, ax=None) -> Figure:
     a.set_ylabel("frequency [Hz]")
     a.set_title("Speed-loop bandwidth allowed by the rope anti-resonance", fontsize=10)
     a.grid(True, alpha=0.3)
-    a.legend(fontsize=8)
+    if ax is None:
+        legend_outside(fig, [a], ncols=2)
+    else:
+        a.legend(fontsize=8)
     return fig

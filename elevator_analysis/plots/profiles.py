@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from elevator_analysis.plots import figure_axes, new_figure
+from elevator_analysis.plots import figure_axes, legend_outside, new_figure
 
 __all__ = ["QUANTITIES", "plot_profiles", "plot_flexible_comparison", "plot_pareto",
            "plot_flexible_optimum", "plot_ride_quality"]
@@ -65,7 +65,7 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
                          else "quantities must name at least one of " + str(list(QUANTITIES)))
     own = ax is None
     fig, axes = figure_axes(ax, len(quantities), 1, name="the profile figure",
-                            figsize=(8.0, 1.5 + 2.0 * len(quantities)), sharex=True,
+                            figsize=(8.0, 1.5 + 1.7 * len(quantities)), sharex=True,
                             squeeze=False)
     axes = axes[:, 0]
     styles = list(styles) if styles is not None else [{}] * len(profiles)
@@ -81,7 +81,10 @@ def plot_profiles(profiles: Sequence, *, h: float = 2e-3, title: str = "",
         ax.set_ylabel(QUANTITIES[q])
         ax.grid(True, alpha=0.3)
     axes[-1].set_xlabel("time [s]")
-    axes[0].legend(fontsize=8, loc="upper right")
+    if own:
+        legend_outside(fig, axes[:1], ncols=min(len(profiles), 4))
+    else:
+        axes[0].legend(fontsize=8, loc="upper right")
     if title and own:
         fig.suptitle(title)
     elif title:
@@ -141,7 +144,7 @@ def plot_flexible_comparison(rigid_response: dict, flexible_response: dict, *,
     az.set_title("residual vibration")
     for a in (ax, az):
         a.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(fig, [ax], ncols=2)
     return fig
 
 
@@ -180,7 +183,7 @@ def plot_pareto(front: np.ndarray, *, paper_points: Sequence[tuple] = (),
     ax.set_ylabel("minimum trip time [s]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    legend_outside(fig, ncols=2)
     return fig
 
 
@@ -225,7 +228,10 @@ def plot_flexible_optimum(optimum, *, ax=None):
                 f"{optimum.duration:.4g} s, residual vibration "
                 f"{optimum.residual_vibration:.2g} m/s²", fontsize=10)
     a.grid(True, alpha=0.3)
-    a.legend(fontsize=8)
+    if ax is None:
+        legend_outside(fig, [a], ncols=2)
+    else:
+        a.legend(fontsize=8)
     return fig
 
 
@@ -281,5 +287,8 @@ def plot_ride_quality(quality, *, ax=None):
                 f"{quality.max_jerk:.3g} m/s³, a95 {quality.a95:.3g} m/s², residual "
                 f"{quality.residual_vibration_pp:.2g} m/s² pp", fontsize=10)
     a.grid(True, alpha=0.3)
-    a.legend(fontsize=8)
+    if ax is None:
+        legend_outside(fig, [a], ncols=2)
+    else:
+        a.legend(fontsize=8)
     return fig

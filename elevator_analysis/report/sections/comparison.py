@@ -91,7 +91,7 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
         f"{', as in the paper' if len(best) == len(cases) else ', unlike the paper'}; the size "
         "differs, and it is not meant to match:",
         "- **Different plant.** The paper publishes no plant values; ours is "
-        + ("the spec's illustrative 1600 kg, 2.5 m/s elevator" if params is None
+        + ("the toolkit's illustrative 1600 kg, 2.5 m/s elevator" if params is None
            or params == ElevatorParams() else
            f"the configured elevator (rated load {params.rated_load:g} kg)")
         + ". The simulated plant is the *physical* "
@@ -122,6 +122,11 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
         "rim-speed controllers damps, limits what they give the car.",
     ]
     return "\n".join(lines)
+
+
+def _panels(fig) -> str:
+    """The panels of a figure as its axes' titles say them: "(a) speed tracking, ..."."""
+    return ", ".join(ax.get_title().split("\n")[-1] for ax in fig.axes if ax.get_title())
 
 
 def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
@@ -161,12 +166,11 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
               "Rim-speed and car-speed errors with a boundary layer φ = k4·h on every "
               "controller, and the torque total variation with and without it.")
     last = list(cases)[-1]
-    sec.figure(f"comparison_case{last}_boundary_layer",
-               plot_case(bl_results, last, title=f"case {last} with a boundary layer "
-                                                 f"φ = k4·h, h = {h * 1e3:g} ms"),
-               f"Case {last} with the boundary layer on every controller: (a) rim speed, "
-               "(b) rim-speed errors, (c) torques. Compare with the sign-switching figure "
-               "above.")
+    fig = plot_case(bl_results, last, title=f"case {last} with a boundary layer φ = k4·h, "
+                                            f"h = {h * 1e3:g} ms")
+    sec.figure(f"comparison_case{last}_boundary_layer", fig,
+               f"Case {last} with the boundary layer on every controller: {_panels(fig)}. "
+               "Compare with the sign-switching figure above.", fold=True)
     sec.table("comparison_boundary_layer_reductions",
               ["case", "metric", "FOSMC + Obs versus", "ours with φ [%]", "paper [%]"],
               [[r["case"], r["metric"].upper(), r["versus"], r["ours"],
@@ -271,7 +275,7 @@ def build(ctx) -> Section:
                     "plant": "physical coupled plant, exact ZOH, stiffness following the car"}
     sec.text(
         "### The paper's setup: sign switching, designed gains\n"
-        "The paper's four cases (spec §7: empty car and 325 kg on the comfort profile, "
+        "The paper's four cases (empty car and 325 kg on the comfort profile, "
         "325 kg and 1300 kg on the fast profile), each run with FOSMC + FASMO observer, "
         "FOSMC alone and PISMC, all twelve in one batched simulation of the physical "
         f"rope-elastic plant, sampled at h = {h * 1e3:g} ms with a zero-order-hold torque, "
@@ -285,9 +289,11 @@ def build(ctx) -> Section:
     fig_cases = (1, 4) if ctx.quick else (1, 2, 3, 4)
     paper_fig = {1: 3, 2: 5, 3: 7, 4: 9}
     for c in fig_cases:
-        sec.figure(f"comparison_case{c}", plot_case(results, c),
-                   f"Case {c} (the paper's Fig. {paper_fig[c]}): (a) rim speed against the "
-                   "reference, (b) rim-speed tracking errors, (c) drive torques.")
+        fig = plot_case(results, c)
+        sec.figure(f"comparison_case{c}", fig,
+                   f"Case {c} (the paper's Fig. {paper_fig[c]}): {_panels(fig)}. A shaded band "
+                   "is the min–max of a chattering signal over a few samples, its line the "
+                   "mean.", fold=c != fig_cases[-1])
     sec.figure("comparison_error_bars", plot_error_bars(rows),
                "MAE and RMSE of the rim-speed error per case (the paper's Figs. 4, 6, 8, 10; "
                "log scale).")
@@ -307,23 +313,27 @@ def build(ctx) -> Section:
               [[r["case"], r["metric"].upper(), r["versus"], r["ours"],
                 "" if r["paper"] is None else r["paper"]] for r in red],
               "Reduction of MAE/RMSE by FOSMC + observer, 100 (theirs − ours)/theirs. Ours are "
-              "computed; the paper's are its reported values (Sun et al. 2024, §5.2, restated "
-              "in spec §7), reference data, not a target.", float_format="{:.2f}")
+              "computed; the paper's are its reported values (Sun et al. 2024, §5.2), "
+              "reference data, not a target.", float_format="{:.2f}")
     sec.figure("comparison_reductions", plot_reductions(red),
                "Our reductions (computed) beside the paper's (reported).")
     d_max = max(float(np.nanmax(np.abs(r.d_true))) for r in results.values())
-    sec.text(_discussion(rows, red, h, d_max, ctx.params))
+    headline, reasons = _discussion(rows, red, h, d_max, ctx.params).split("\n- ", 1)
+    sec.text(headline)
+    sec.text("- " + reasons, fold="The reasons: plant, gains, trend with load and speed, "
+                                  "sampled loop, what passengers feel")
 
     boundary_layer = _boundary_layer_variant(ctx, sec, cases, h, rows)
     user_rows = _user_cases(ctx, sec)
 
     sec.figure("comparison_disturbance", plot_disturbance_estimate(results),
                "The FASMO estimate D̂ against the true lumped disturbance D = a_sheave − "
-               "(−(H/J) v + (R/J) u) of the simulated plant, in m/s².")
+               "(−(H/J) v + (R/J) u) of the simulated plant, in m/s².", fold=True)
     sec.figure("comparison_car_vs_sheave", plot_car_vs_sheave(results, 4),
                f"Case 4 ({cases[4].payload:g} kg, fast): the car-speed error and the rope "
                "speed difference "
-               "v_sheave − v_car: the elastic rope between the controlled sheave and the car.")
+               "v_sheave − v_car: the elastic rope between the controlled sheave and the car.",
+               fold=True)
     gains = _gain_rows(ctx.params)
     sec.text(_bandwidth_note(ctx))
     if gains:

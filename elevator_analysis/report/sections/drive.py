@@ -1,4 +1,4 @@
-"""Report section "drive": the drive as built (issue 15).
+"""Report section "drive": the drive as built (docs: theory/drive).
 
 All five controllers on the paper's four cases with the realistic drive
 (:func:`~elevator_analysis.simulation.drive.realistic_drive`) and with each of its effects alone, at
@@ -42,7 +42,7 @@ def build(ctx) -> Section:
         "torque acts at once. A gearless drive as built has a sin/cos encoder whose speed is "
         "a count difference, a current loop that lags, a computation delay, and a "
         "load-weighing device that sets the pre-torque held at brake release "
-        "(`ea.Drive`, spec §10). Here all five controllers run the paper's four cases "
+        "(`ea.Drive`). Here all five controllers run the paper's four cases "
         f"(h = {h * 1e3:g} ms) with each effect of `ea.realistic_drive()` alone and all "
         "together, in one batched time loop. The rim and car RMSE, the torque variation, "
         "the largest rollback after brake release (the car displacement against the travel "
@@ -58,7 +58,8 @@ def build(ctx) -> Section:
               "The drives compared: the ideal drive, each effect of the realistic drive "
               "alone, all together (the realistic drive), and all together with the FASMO "
               "observers started from the weighed load (`observer_pre_torque`; it changes "
-              "only the two controllers with an observer).", float_format="{:.4g}")
+              "only the two controllers with an observer).", float_format="{:.4g}",
+              fold=True)
     sec.table("drive_effects_default", _COLUMNS, _rows(effect_table(out["rows"], "default")),
               "How each effect moves each metric, default gains: means over the four cases "
               "(rollback: the largest of the four).", float_format="{:.3g}")

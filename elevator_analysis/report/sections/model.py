@@ -89,7 +89,7 @@ def build(ctx) -> Section:
     rows = [[r["name"], r["symbol"], r["value"], r["unit"], r["range"]]
             for r in ctx.params.describe()]
     sec.table("model_parameters", ["parameter", "symbol", "value", "unit", "valid range"],
-              rows, caption="Elevator parameters (spec §2 defaults unless configured)")
+              rows, caption="Elevator parameters (the nominal elevator's unless configured)")
 
     # --- modes
     coupled = modal_table(p0, 0.0, "coupled")
@@ -145,7 +145,7 @@ def build(ctx) -> Section:
     pz = pole_zero_data(p0, payloads, 0.0, "Te_to_v_sheave")
     sec.figure("model_pole_zero", plot_pole_zero_map(pz),
                caption=f"Poles (×) and zeros (○) of T_e → v_sheave, coupled model, payload 0 "
-                       f"to {Q:g} kg, bottom landing")
+                       f"to {Q:g} kg, bottom landing", fold=True)
 
     # --- rope-resonance map
     rmap = rope_resonance_map(p0, positions, payloads)
