@@ -116,42 +116,6 @@ def _public_objects():
 
 PUBLIC = _public_objects()
 
-#: Public objects whose docstring fails a check today and is left to the branch that owns the
-#: module. A strict xfail: once the docstring passes, the entry must be removed.
-PENDING: dict[str, str] = {
-    "elevator_analysis.plots.pareto.plot_fronts":
-        "public in ea.plots; sections left to the owner of plots/pareto.py",
-    "elevator_analysis.plots.robustness.before_after_ecdf":
-        "public in ea.plots; sections left to the owner of plots/robustness.py",
-    "elevator_analysis.plots.robustness.box_plots":
-        "public in ea.plots; sections left to the owner of plots/robustness.py",
-    "elevator_analysis.plots.robustness.ecdf_plot":
-        "public in ea.plots; sections left to the owner of plots/robustness.py",
-    "elevator_analysis.plots.robustness.sensitivity_plot":
-        "public in ea.plots; sections left to the owner of plots/robustness.py",
-    "elevator_analysis.plots.robustness.tuning_plot":
-        "public in ea.plots; sections left to the owner of plots/robustness.py",
-    "elevator_analysis.plots.simulation.envelope":
-        "public in ea.plots; sections left to the owner of plots/simulation.py",
-    "elevator_analysis.plots.simulation.plot_car_vs_sheave":
-        "public in ea.plots; sections left to the owner of plots/simulation.py",
-    "elevator_analysis.plots.simulation.plot_case":
-        "public in ea.plots; sections left to the owner of plots/simulation.py",
-    "elevator_analysis.plots.simulation.plot_cases":
-        "public in ea.plots; sections left to the owner of plots/simulation.py",
-    "elevator_analysis.plots.simulation.plot_disturbance_estimate":
-        "public in ea.plots; sections left to the owner of plots/simulation.py",
-    "elevator_analysis.plots.simulation.plot_error_bars":
-        "public in ea.plots; sections left to the owner of plots/simulation.py",
-    "elevator_analysis.plots.simulation.plot_reductions":
-        "public in ea.plots; sections left to the owner of plots/simulation.py",
-}
-
-
-def _params(rows):
-    return [pytest.param(*row, marks=pytest.mark.xfail(strict=True, reason=PENDING[row[0]]))
-            if row[0] in PENDING else row for row in rows]
-
 
 def test_public_api_is_not_empty():
     """Guard: a broken walk would make every check below pass vacuously."""
@@ -160,7 +124,7 @@ def test_public_api_is_not_empty():
     assert len(PUBLIC) > 150  # 200-odd names and methods today; a collapse is a bug
 
 
-@pytest.mark.parametrize("path, obj, kind", _params(PUBLIC), ids=[p for p, _, _ in PUBLIC])
+@pytest.mark.parametrize("path, obj, kind", PUBLIC, ids=[p for p, _, _ in PUBLIC])
 def test_numpydoc_valid(path, obj, kind):
     result = numpydoc_validate.validate(path)
     checks = METHOD_CHECKS if kind == "method" else set(CHECKS)

@@ -16,8 +16,8 @@ from collections.abc import Mapping, Sequence
 from elevator_analysis.plots import (
     CONTROLLER_COLORS,
     CONTROLLER_LABELS,
+    figure_axes,
     legend_outside,
-    new_figure,
 )
 
 __all__ = ["plot_fronts"]
@@ -26,26 +26,53 @@ _EXTRA_COLORS = {"pismc-obs": "tab:purple", "pi": "tab:orange"}
 _EXTRA_LABELS = {"pismc-obs": "PISMC + Obs", "pi": "PI"}
 
 
-def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | None = None):
+def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | None = None,
+                ax=None):
     """Rim-speed RMSE against torque total variation of every front, log-log.
 
     Each controller's held-out points (markers joined in order of effort) and its training
     front (thin line, the objectives the optimiser saw); vertical dotted lines mark the
-    torque-variation ``budgets`` of the equal-effort comparison.
+    torque-variation ``budgets`` of the equal-effort comparison. A held-out point whose run
+    diverged is left out.
 
     Parameters
     ----------
-    fronts : mapping
-        The JSON contract of ``tune --pareto`` (``{"controllers": {name: {"front": [...]}}}``).
+    fronts : Fronts or mapping
+        The JSON contract of ``tune --pareto`` (``{"controllers": {name: {"front": [...]}}}``),
+        e.g. :func:`~elevator_analysis.controllers.fronts.shipped_fronts`; each point has
+        ``rmse`` [m/s] and ``torque_variation`` [N·m], and their ``held_out_`` values.
     budgets : sequence of float
         Torque-variation budgets [N·m] to mark.
     title : str, optional
+        Title of the axes (none by default).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into, its legend inside it; a new figure, with the legend to the right
+        of the axes, by default.
 
     Returns
     -------
     matplotlib.figure.Figure
+        One log-log Axes; the lines' ``gid`` is the controller's name (held-out points) or
+        ``"<name>:training"``.
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers.fronts import shipped_fronts
+    >>> fig = plot_fronts(shipped_fronts(), budgets=[2e5])
+    >>> [line.get_gid() for line in fig.axes[0].lines][:2]
+    ['fosmc-obs:training', 'fosmc-obs']
+    >>> fig.axes[0].get_xscale(), fig.axes[0].get_yscale()
+    ('log', 'log')
+
+    Into one panel of a figure of your own:
+
+    >>> from elevator_analysis.plots import new_figure
+    >>> fig, (left, right) = new_figure(1, 2)
+    >>> plot_fronts(shipped_fronts(), ax=right) is fig
+    True
     """
-    fig, ax = new_figure(figsize=(8.0, 4.4))
+    own = ax is None
+    fig, ax = figure_axes(ax, name="the Pareto fronts", figsize=(8.0, 4.4))
     for name, entry in fronts["controllers"].items():
         color = CONTROLLER_COLORS.get(name, _EXTRA_COLORS.get(name))
         label = CONTROLLER_LABELS.get(name, _EXTRA_LABELS.get(name, name))
@@ -67,8 +94,11 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
     ax.set_xlabel("mean torque total variation [N·m]")
     ax.set_ylabel("mean rim-speed RMSE [m/s]")
     ax.grid(True, which="both", alpha=0.3)
-    legend_outside(fig, where="right upper", title="held out (markers);\ntraining (thin)",
-                   title_fontsize=8)
+    legend_title = "held out (markers);\ntraining (thin)"
+    if own:
+        legend_outside(fig, where="right upper", title=legend_title, title_fontsize=8)
+    else:
+        ax.legend(fontsize=8, title=legend_title, title_fontsize=8)
     if title:
         ax.set_title(title)
     return fig

@@ -22,6 +22,7 @@ import numpy as np
 from elevator_analysis.plots import (
     CONTROLLER_COLORS,
     CONTROLLER_LABELS,
+    figure_axes,
     legend_outside,
     new_figure,
 )
@@ -52,6 +53,25 @@ torque keeps its band) — this keeps the PNG/SVG small and fast to write."""
 
 def envelope(t, y, max_points: int = MAX_POINTS):
     """``(t, y)`` reduced to the min/max of ``max_points // 2`` bins (unchanged if short).
+
+    Each bin keeps its lowest and its highest sample, in time order, so a chattering signal
+    keeps its band; NaN samples (a diverged run) are passed over, and a bin of NaN only
+    stays a gap.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times [s], increasing.
+    y : array_like
+        Sample values (any unit), one per time.
+    max_points : int
+        Most points returned; a signal of at most this many samples is returned as it is.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(t, y)``: ``2 * (max_points // 2)`` points, or the input as float arrays. The
+        samples after the last whole bin are dropped.
 
     Examples
     --------
@@ -425,12 +445,33 @@ def plot_case(results: Mapping[tuple, object], case, *, title: str | None = None
     results : mapping
         ``{(case, controller): SimulationResult}`` as returned by
         :func:`~elevator_analysis.simulation.simulator.compare`.
-    case
-        The case key to plot.
+    case : hashable
+        The case key to plot (a key of the cases given to ``compare``).
     title : str, optional
-        Figure title (default: the case name, payload and profile).
+        Figure title (default: the case key, payload [kg], profile and sample period [ms]).
     panels : sequence of str
         Rows of the figure, see :func:`plot_runs`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        :func:`plot_runs` of the case's runs, the observer-based FOSMC drawn last (on top).
+
+    Raises
+    ------
+    ValueError
+        No results for ``case``.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import compare, paper_cases
+    >>> res = compare({4: paper_cases(h=5e-3, duration=1.0)[4]}, ["fosmc-obs", "pismc"],
+    ...               ride=False)
+    >>> fig = plot_case(res, 4, panels=["speed", "torque"])
+    >>> fig.get_suptitle()
+    'case 4: 1300 kg, paper fast, h = 5 ms'
+    >>> [ax.get_title() for ax in fig.axes]       # PISMC chatters at 5 ms: its own panel
+    ['(a) speed tracking', '(b) drive torques', '(c) drive torques, switching laws (own scale)']
     """
     runs = _of_case(results, case)
     if not runs:
@@ -468,6 +509,15 @@ def plot_cases(results: Mapping[tuple, object], cases: Sequence | None = None,
     ------
     ValueError
         A case key without results.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import compare, paper_cases
+    >>> cases = paper_cases(h=5e-3, duration=1.0)
+    >>> res = compare({1: cases[1], 4: cases[4]}, ["fosmc-obs", "pismc"], ride=False)
+    >>> fig = plot_cases(res, panels=["speed"])
+    >>> fig.get_suptitle(), [ax.get_title().splitlines()[0] for ax in fig.axes]
+    ('2 cases × 2 controllers', ['case 1', 'case 4'])
     """
     keys = list(dict.fromkeys(c for c, _ in results)) if cases is None else list(cases)
     if len(keys) == 1:
@@ -488,9 +538,25 @@ def plot_error_bars(rows: Sequence[Mapping], *, car: bool = False):
     Parameters
     ----------
     rows : sequence of dict
-        Rows of :func:`~elevator_analysis.simulation.simulator.comparison_rows`.
+        Rows of :func:`~elevator_analysis.simulation.simulator.comparison_rows`: ``case``,
+        ``controller`` and the errors ``mae``, ``rmse``, ``car_mae``, ``car_rmse`` [m/s].
     car : bool
         Plot the car-speed errors instead of the rim-speed errors.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two panels, MAE and RMSE on logarithmic axes, one group of bars per case and one bar
+        per controller, in the order of ``rows``.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import compare, comparison_rows, paper_cases
+    >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ["fosmc-obs", "pismc"],
+    ...               ride=False)
+    >>> fig = plot_error_bars(comparison_rows(res), car=True)
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['car MAE [m/s]', 'car RMSE [m/s]']
     """
     cases = list(dict.fromkeys(r["case"] for r in rows))
     names = list(dict.fromkeys(r["controller"] for r in rows))
@@ -513,19 +579,46 @@ def plot_error_bars(rows: Sequence[Mapping], *, car: bool = False):
     return fig
 
 
-def plot_reductions(reduction_rows: Sequence[Mapping]):
+def plot_reductions(reduction_rows: Sequence[Mapping], *, ax=None):
     """Our reductions of MAE/RMSE [%] by FOSMC + observer next to the paper's.
+
+    One pair of bars per row: ours (computed) and the paper's (reported; none where the
+    paper gives no value).
 
     Parameters
     ----------
     reduction_rows : sequence of dict
-        Rows of :func:`~elevator_analysis.simulation.simulator.reductions`.
+        Rows of :func:`~elevator_analysis.simulation.simulator.reductions`: ``case``,
+        ``metric``, ``versus`` and the reductions ``ours`` and ``paper`` [%] (``paper`` may
+        be None).
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw into, its legend inside it; a new figure, with the legend to the right
+        of the axes, by default.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One Axes, reduction [%] per case, metric and benchmark.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import compare, paper_cases, reductions
+    >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]},
+    ...               ["fosmc-obs", "fosmc", "pismc"], ride=False)
+    >>> fig = plot_reductions(reductions(res))
+    >>> len(fig.axes[0].get_xticks()), [t.get_text() for t in fig.legends[0].get_texts()]
+    (4, ['ours (computed)', 'paper (reported)'])
+    >>> from elevator_analysis.plots import new_figure
+    >>> fig, ax = new_figure()
+    >>> plot_reductions(reductions(res), ax=ax) is fig, ax.get_legend() is not None
+    (True, True)
     """
+    own = ax is None
     labels = [f"{r['case']}\n{r['metric'].upper()} vs\n{_label(r['versus'])}"
               for r in reduction_rows]
     ours = [r["ours"] for r in reduction_rows]
     paper = [np.nan if r["paper"] is None else r["paper"] for r in reduction_rows]
-    fig, ax = new_figure(1, 1, figsize=(10.0, 4.0))
+    fig, ax = figure_axes(ax, name="the reductions", figsize=(10.0, 4.0))
     x = np.arange(len(labels))
     ax.bar(x - 0.2, ours, 0.4, color="tab:red", label="ours (computed)")
     ax.bar(x + 0.2, paper, 0.4, color="0.6", label="paper (reported)")
@@ -534,7 +627,10 @@ def plot_reductions(reduction_rows: Sequence[Mapping]):
     ax.set_ylim(min(0.0, np.nanmin(ours) - 5), 105)
     ax.axhline(0, color="k", lw=0.6)
     ax.set_title("reduction of the tracking error by FOSMC + observer")
-    legend_outside(fig, where="right upper")
+    if own:
+        legend_outside(fig, where="right upper")
+    else:
+        ax.legend(fontsize=8)
     return fig
 
 
@@ -544,11 +640,36 @@ def plot_disturbance_estimate(results: Mapping[tuple, object], name: str = "fosm
     Parameters
     ----------
     results : mapping
-        ``{(case, controller): SimulationResult}``.
+        ``{(case, controller): SimulationResult}`` as returned by
+        :func:`~elevator_analysis.simulation.simulator.compare`.
     name : str
-        Controller whose observer is shown.
+        Controller whose observer is shown (one with an observer, e.g. ``"fosmc-obs"`` or
+        ``"pismc-obs"``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per case run with ``name``, top to bottom: D (solid) and D̂ (dashed)
+        [m/s²] against time [s].
+
+    Raises
+    ------
+    ValueError
+        No run of controller ``name`` in ``results``.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import compare, paper_cases
+    >>> cases = paper_cases(h=5e-3, duration=1.0)
+    >>> res = compare({1: cases[1], 4: cases[4]}, ["fosmc-obs"], ride=False)
+    >>> fig = plot_disturbance_estimate(res)
+    >>> len(fig.axes), [t.get_text() for t in fig.legends[0].get_texts()]
+    (2, ['true D', 'estimate D̂'])
     """
     runs = {c: r for (c, n), r in results.items() if n == name}
+    if not runs:
+        raise ValueError(f"no runs of controller {name!r}; the results have "
+                         f"{sorted({n for _, n in results})}")
     fig, axes = new_figure(len(runs), 1, figsize=(8.0, 1.9 * len(runs) + 1.0), sharex=True,
                            squeeze=False)
     for ax, (case, r) in zip(axes[:, 0], runs.items(), strict=True):
@@ -573,13 +694,29 @@ def plot_car_vs_sheave(results: Mapping[tuple, object], case):
     Parameters
     ----------
     results : mapping
-        ``{(case, controller): SimulationResult}``.
-    case
-        The case key to plot.
+        ``{(case, controller): SimulationResult}`` as returned by
+        :func:`~elevator_analysis.simulation.simulator.compare`.
+    case : hashable
+        The case key to plot (a key of the cases given to ``compare``).
 
     Returns
     -------
     matplotlib.figure.Figure
+        Both panels [m/s] against time [s], each split in two where switching and smooth
+        runs meet.
+
+    Raises
+    ------
+    ValueError
+        No results for ``case``.
+
+    Examples
+    --------
+    >>> from elevator_analysis.simulation.simulator import compare, paper_cases
+    >>> res = compare({4: paper_cases(h=5e-3, duration=1.0)[4]}, ["fosmc-obs"], ride=False)
+    >>> fig = plot_car_vs_sheave(res, 4)
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['error v_ref − v_car [m/s]', 'v_sheave − v_car [m/s]']
     """
     runs = _of_case(results, case)
     if not runs:
