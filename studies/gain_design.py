@@ -38,7 +38,7 @@ from elevator_analysis.controllers.gains import (
     rope_anti_resonance,
     save_gains,
 )
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.io import atomic_write_text
 from elevator_analysis.model.params import ElevatorParams
 

@@ -13,8 +13,8 @@ import pytest
 
 from elevator_analysis.controllers.factory import controller
 from elevator_analysis.controllers.observer import FASMO, ObserverGains
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.controllers.speed import (
-    CONTROLLER_NAMES,
     FOSMC,
     PI,
     PISMC,

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from elevator_analysis.controllers._gainbase import DEFAULT_GAINS_PATH
 from elevator_analysis.controllers.factory import controller
 from elevator_analysis.controllers.gains import (
     PAPER_CASE_LIMITS,
@@ -29,7 +30,9 @@ P = ElevatorParams()
 
 
 def test_stored_defaults_equal_the_procedure():
-    # exact: the procedure rounds to 4 significant digits and the stored values are its output
+    # exact: the procedure rounds to 4 significant digits and the stored file is its output
+    # (regenerate it with ``python tests/test_gains.py --write``)
+    assert json.loads(DEFAULT_GAINS_PATH.read_text()) == gain_set_to_dict(design_gains(P))
     assert gain_set_to_dict(default_gains()) == gain_set_to_dict(design_gains(P))
     # and the dataclass defaults are the no-observer FOSMC, PISMC and observer sets
     d = default_gains()
@@ -191,3 +194,12 @@ def test_observer_switching_gain_never_exceeds_the_benchmarks():
 
     gs = design_gains(bandwidth_hz=0.01)
     assert gs["fosmc-obs"]["gains"].switching_gain <= gs["fosmc"]["gains"].switching_gain
+
+
+if __name__ == "__main__":      # python tests/test_gains.py --write: the stored defaults
+    import sys
+
+    if sys.argv[1:] != ["--write"]:
+        raise SystemExit("usage: python tests/test_gains.py --write")
+    save_gains(DEFAULT_GAINS_PATH, design_gains(P))
+    print(f"wrote {DEFAULT_GAINS_PATH}")

@@ -21,7 +21,7 @@ import elevator_analysis._kernels as _kernels
 from elevator_analysis.cli import main
 from elevator_analysis.controllers.factory import controller
 from elevator_analysis.controllers.observer import FASMO
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.errors import SimulationDivergedError
 from elevator_analysis.model.plant import SampledPlant
 from elevator_analysis.simulation.cases import Case, Disturbance, Noise

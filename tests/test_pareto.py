@@ -13,7 +13,7 @@ import pytest
 
 import elevator_analysis.robustness.pareto as pareto
 from elevator_analysis.controllers.factory import controller
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.robustness.pareto import (
     BOUNDARY_LAYER_RANGE,
     SEARCH_FACTOR,

@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 from elevator_analysis.cli import main
 from elevator_analysis.controllers.factory import controller
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.plots import CONTROLLER_LABELS
 from elevator_analysis.plots.simulation import MAX_POINTS, envelope, plot_case
 from elevator_analysis.profiles.reference import SAMPLE_UNITS, paper_profile, scurve

@@ -22,7 +22,7 @@ import dataclasses
 import math
 
 from elevator_analysis.cli._common import add_backend_argument, print_json, progress
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.simulation.drive import DRIVE_NAMES
 
 __all__ = ["register", "run_simulate", "run_compare"]

@@ -1,25 +1,29 @@
 """The speed controllers and the observer: their gains, the design procedure and the factory.
 
-- ``speed``: ``FOSMC``, ``PISMC``, ``PI``, ``controller(name)``; ``observer``: ``FASMO``.
-  These are thin faces: each per-sample law is written once, in ``elevator_analysis._kernels``.
+- ``registry``: the one list of controllers (``ControllerSpec``, ``CONTROLLER_NAMES``).
+- ``gain_classes``: the gains dataclasses of the laws and of the observer.
+- ``speed``: ``FOSMC``, ``PISMC``, ``PI``; ``observer``: ``FASMO``; ``factory``:
+  ``controller(name)``. These are thin faces: each per-sample law is written once, in
+  ``elevator_analysis._kernels``.
 - ``gains``: the one design procedure for every controller, gain files.
 """
 
 
 from elevator_analysis._lazy import lazy_exports
 
-# the names of the former module of this name, imported on first use
+# the package's public names, each imported from its module on first use
 _EXPORTS = {
-    "FOSMCGains": "speed",
-    "PISMCGains": "speed",
-    "PIGains": "speed",
+    "FOSMCGains": "gain_classes",
+    "PISMCGains": "gain_classes",
+    "PIGains": "gain_classes",
     "SpeedController": "speed",
     "FOSMC": "speed",
     "PISMC": "speed",
     "PI": "speed",
     "controller": "factory",
-    "CONTROLLER_NAMES": "speed",
-    "ObserverGains": "observer",
+    "CONTROLLER_NAMES": "registry",
+    "ControllerSpec": "registry",
+    "ObserverGains": "gain_classes",
     "FASMO": "observer",
     "PAPER_CASE_LIMITS": "gains",
     "DisturbanceBound": "gains",

@@ -8,27 +8,60 @@ Private module (control-laws area). :class:`GainsBase` gives every gain dataclas
 * :meth:`GainsBase.to_dict` / :meth:`GainsBase.from_dict` (JSON/TOML-friendly round trip);
 * equality by value (arrays compared element-wise), :meth:`GainsBase.replace`.
 
-Field metadata is made by :func:`gain`.
+Field metadata is made by :func:`gain`. The defaults of the toolkit's gain classes are not
+typed in their fields: :func:`designed_defaults` fills them from the stored designed gains,
+``data/default_gains.json`` (the output of
+:func:`~elevator_analysis.controllers.gains.design_gains` for the nominal elevator; a test
+checks that they are equal, and ``python tests/test_gains.py --write`` regenerates it).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 from collections.abc import Mapping
+from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["GainsBase", "gain"]
+__all__ = ["GainsBase", "gain", "designed_defaults", "stored_gain_set", "DEFAULT_GAINS_PATH"]
+
+DEFAULT_GAINS_PATH = Path(__file__).resolve().parent.parent / "data" / "default_gains.json"
+"""The stored designed gains of the five controllers (a gains file)."""
 
 
-def gain(default: float, symbol: str, unit: str, low: float | None, high: float | None, *,
-         low_inclusive: bool = False, high_inclusive: bool = False):
-    """A dataclass field with its paper symbol, unit and valid range (``None``: unbounded)."""
-    return dataclasses.field(default=default, metadata={
-        "symbol": symbol, "unit": unit, "low": low, "high": high,
-        "low_inclusive": low_inclusive, "high_inclusive": high_inclusive,
-    })
+@lru_cache(maxsize=1)
+def stored_gain_set() -> dict[str, dict[str, dict[str, float]]]:
+    """The plain dict of :data:`DEFAULT_GAINS_PATH`, ``{name: {"gains": {...}, "observer":
+    {...}}}`` (read once per process; callers must not modify it)."""
+    return json.loads(DEFAULT_GAINS_PATH.read_text())
+
+
+def gain(symbol: str, unit: str, low: float | None, high: float | None, *,
+         low_inclusive: bool = False, high_inclusive: bool = False,
+         default: float | None = None):
+    """A dataclass field with its paper symbol, unit and valid range (``None``: unbounded).
+
+    Without ``default`` the field takes its value from :func:`designed_defaults`.
+    """
+    return dataclasses.field(
+        default=dataclasses.MISSING if default is None else default,
+        metadata={"symbol": symbol, "unit": unit, "low": low, "high": high,
+                  "low_inclusive": low_inclusive, "high_inclusive": high_inclusive})
+
+
+def designed_defaults(controller: str, block: str = "gains"):
+    """Class decorator, applied below ``@dataclass``: every gain field without a default takes
+    the stored designed value of ``controller``'s ``block`` (:func:`stored_gain_set`)."""
+    def decorate(cls):
+        stored = stored_gain_set()[controller][block]
+        for name, f in list(vars(cls).items()):
+            if isinstance(f, dataclasses.Field) and f.default is dataclasses.MISSING:
+                f.default = stored[name]
+        return cls
+    return decorate
 
 
 def _range_text(md: Mapping[str, Any]) -> str:

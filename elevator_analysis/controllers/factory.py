@@ -11,18 +11,12 @@ import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from elevator_analysis.controllers import registry
 from elevator_analysis.controllers.fronts import gains_from_front_argument
-from elevator_analysis.controllers.gains import default_gains, designed_gain_set, load_gains
+from elevator_analysis.controllers.gains import designed_gain_set, load_gains
 from elevator_analysis.controllers.observer import FASMO, ObserverGains
-from elevator_analysis.controllers.speed import (
-    CONTROLLER_NAMES,
-    FOSMC,
-    GAINS_CLASSES,
-    OBSERVER_NAMES,
-    PI,
-    PISMC,
-    SpeedController,
-)
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
+from elevator_analysis.controllers.speed import SpeedController
 from elevator_analysis.model.params import ElevatorParams
 
 __all__ = ["controller", "designed_controllers"]
@@ -63,9 +57,13 @@ def controller(name: str, *, gains=None, observer_gains=None,
 
     Parameters
     ----------
-    name : {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
-        FOSMC with the FASMO observer, FOSMC alone (paper benchmark 1), PISMC (benchmark 2),
-        PISMC with the FASMO observer (the ablation), the industrial PI baseline.
+    name : str
+        A name of the controller registry
+        (:data:`~elevator_analysis.controllers.registry.REGISTRY`): ``"fosmc-obs"`` (FOSMC
+        with the FASMO observer), ``"fosmc"`` (paper benchmark 1), ``"pismc"`` (benchmark 2),
+        ``"pismc-obs"`` (PISMC with the FASMO observer, the ablation), ``"pi"`` (the
+        industrial PI baseline), or one added by
+        :func:`~elevator_analysis.controllers.registry.register`.
     gains : FOSMCGains, PISMCGains, PIGains, mapping or path, optional
         The controller's gains (a mapping of field names, missing ones taking the designed
         defaults), or a gains file (JSON/TOML,
@@ -108,11 +106,10 @@ def controller(name: str, *, gains=None, observer_gains=None,
     ...
     ValueError: unknown controller 'lqr'; valid names: ['fosmc-obs', 'fosmc', 'pismc', ...]
     """
-    if name not in CONTROLLER_NAMES:
-        raise ValueError(f"unknown controller {name!r}; valid names: {list(CONTROLLER_NAMES)}")
-    base = default_gains()[name]
-    ctrl_cls = GAINS_CLASSES[name]
-    has_observer = name in OBSERVER_NAMES
+    listed = registry.spec(name)
+    base = listed.default_gains()
+    ctrl_cls = listed.gains_class
+    has_observer = listed.has_observer
     if point is not None or max_torque_variation is not None or (
             isinstance(gains, (str, os.PathLike)) and os.fspath(gains).lower().endswith(".json")):
         front = gains_from_front_argument(name, gains, point, max_torque_variation)
@@ -126,7 +123,8 @@ def controller(name: str, *, gains=None, observer_gains=None,
         if observer_gains is None:
             observer_gains = entry.get("observer")
     if not has_observer and observer_gains is not None:
-        raise ValueError(f"observer_gains only apply to {list(OBSERVER_NAMES)}, not {name!r}")
+        observed = [s.name for s in registry.specs() if s.has_observer]
+        raise ValueError(f"observer_gains only apply to {observed}, not {name!r}")
     classes = (ctrl_cls, ObserverGains) if has_observer else (ctrl_cls,)
     parts = _split_overrides(name, overrides, classes)
     g = _coerce(gains, ctrl_cls, "gains", base["gains"])
@@ -138,11 +136,9 @@ def controller(name: str, *, gains=None, observer_gains=None,
         if parts[1]:
             og = og.replace(**parts[1])
         obs = FASMO(og, design=design)
-    if name == "pi":
-        return PI(g, design=design)
-    if name.startswith("pismc"):
-        return PISMC(g, design=design, observer=obs)
-    return FOSMC(g, observer=obs, design=design)
+    block = listed.block_class()(g, design=design, **({"observer": obs} if has_observer else {}))
+    block.name = name
+    return block
 
 
 def designed_controllers(params: ElevatorParams | None = None,

@@ -51,7 +51,8 @@ inner rate (reaching law, observer, PI proportional gain) at ``N ω_c``, every s
    FASMO takes exactly FOSMC + FASMO's observer gains.
 
 All values are rounded to 4 significant digits. :func:`default_gains` returns the stored
-defaults (a test checks that they equal ``design_gains()``).
+defaults, ``data/default_gains.json`` (a test checks that they equal ``design_gains()``;
+``python tests/test_gains.py --write`` regenerates the file after a change of the procedure).
 
 Gain files
 ----------
@@ -82,12 +83,10 @@ from typing import Any
 
 import numpy as np
 
-from elevator_analysis.controllers.observer import ObserverGains
-from elevator_analysis.controllers.speed import (
-    CONTROLLER_NAMES,
-    GAINS_CLASSES,
-    OBSERVER_NAMES,
+from elevator_analysis.controllers import registry
+from elevator_analysis.controllers.gain_classes import (
     FOSMCGains,
+    ObserverGains,
     PIGains,
     PISMCGains,
 )
@@ -332,12 +331,13 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
     w_fast = separation * w_c
     # observer residual; never more than the whole disturbance the observer compensates
     d_res = min(d_rate_max / w_fast, d_max)
-    fosmc = dict(surface_weight=1.0, surface_order=a0,
+    fosmc = dict(surface_weight=1.0, surface_order=a0, boundary_layer=0.0,
                  low_power_gain=rd(0.5 * k_eq * error_scale ** (1 - a1)), low_power_exponent=a1,
                  high_power_gain=rd(0.5 * k_eq * error_scale ** (1 - a2)),
                  high_power_exponent=a2, reaching_gain=rd(w_fast / math.sqrt(error_scale)))
     # PISMC: s = e + ω_c ∫e (the same surface rate), reaching λ s at the same N ω_c
-    pismc = dict(proportional_gain=1.0, integral_gain=w_c, reaching_gain=rd(w_fast))
+    pismc = dict(proportional_gain=1.0, integral_gain=w_c, reaching_gain=rd(w_fast),
+                 boundary_layer=0.0)
     phi_hi, phi_lo = 2.0, 0.5
     beta = rd(w_fast / d_res ** (phi_hi - 1))
     gamma = rd(w_fast * (d_res / 10) ** (1 - phi_lo))
@@ -392,63 +392,23 @@ def designed_gain_set(params: ElevatorParams | None = None) -> dict[str, dict[st
     return _designed_gain_set(params)
 
 
-_DEFAULT_OBSERVER = {
-    # the one observer of "fosmc-obs" and "pismc-obs" (design_gains gives both the same)
-    "error_high_gain": 55.12, "error_low_gain": 10.72, "error_linear_gain": 39.86,
-    "error_high_exponent": 2.0, "error_low_exponent": 0.5, "estimate_high_gain": 55.12,
-    "estimate_low_gain": 10.72, "estimate_linear_gain": 39.86, "estimate_high_exponent": 2.0,
-    "estimate_low_exponent": 0.5, "adaptation_rate": 7.972, "adaptive_gain_initial": 0.0}
-
-_DEFAULTS: dict[str, dict[str, dict[str, float]]] = {
-    # design_gains(ElevatorParams()) — stored so that building a controller costs nothing;
-    # tests/test_gains.py checks that these equal the procedure's output.
-    "fosmc-obs": {
-        "gains": {"surface_weight": 1.0, "surface_order": 0.8, "low_power_gain": 0.2632,
-                   "low_power_exponent": 0.5, "high_power_gain": 26.32,
-                   "high_power_exponent": 1.5, "reaching_gain": 398.6, "switching_gain": 0.8678,
-                   "boundary_layer": 0.0},
-        "observer": _DEFAULT_OBSERVER,
-    },
-    "fosmc": {
-        "gains": {"surface_weight": 1.0, "surface_order": 0.8, "low_power_gain": 0.2632,
-                   "low_power_exponent": 0.5, "high_power_gain": 26.32,
-                   "high_power_exponent": 1.5, "reaching_gain": 398.6, "switching_gain": 38.11,
-                   "boundary_layer": 0.0},
-    },
-    "pismc": {
-        "gains": {"proportional_gain": 1.0, "integral_gain": 7.972, "switching_gain": 38.11,
-                   "boundary_layer": 0.0, "reaching_gain": 39.86},
-    },
-    "pismc-obs": {
-        "gains": {"proportional_gain": 1.0, "integral_gain": 7.972, "switching_gain": 0.8678,
-                   "boundary_layer": 0.0, "reaching_gain": 39.86},
-        "observer": _DEFAULT_OBSERVER,
-    },
-    "pi": {
-        "gains": {"proportional_gain": 39.86, "integral_gain": 317.8},
-    },
-}
-
-
-@lru_cache(maxsize=1)
-def _default_gain_set() -> dict[str, dict[str, Any]]:
-    return gains_from_dict(_DEFAULTS)
-
-
 def default_gains() -> dict[str, dict[str, Any]]:
-    """The stored defaults (= ``design_gains()`` for the nominal elevator), as a gain set.
+    """The default gains of every registered controller, as a gain set.
+
+    For the built-in controllers these are the stored designed gains
+    (``data/default_gains.json``, equal to ``design_gains()`` for the nominal elevator).
 
     Returns
     -------
     dict
-        Gain set ``{name: {"gains": ..., "observer": ...}}`` of the five controllers.
+        Gain set ``{name: {"gains": ..., "observer": ...}}``, in registry order.
 
     Examples
     --------
     >>> default_gains()["fosmc"]["gains"].switching_gain
     38.11
     """
-    return {name: dict(entry) for name, entry in _default_gain_set().items()}
+    return {s.name: s.default_gains() for s in registry.specs()}
 
 
 # --------------------------------------------------------------------- tables and files
@@ -468,7 +428,7 @@ def gains_table(gain_set: Mapping[str, Mapping[str, Any]] | None = None) -> list
     Examples
     --------
     >>> rows = gains_table()
-    >>> {r["controller"] for r in rows} == set(CONTROLLER_NAMES)
+    >>> {r["controller"] for r in rows} == set(registry.CONTROLLER_NAMES)
     True
     """
     gs = default_gains() if gain_set is None else gain_set
@@ -512,10 +472,10 @@ def gain_set_to_dict(gain_set: Mapping[str, Mapping[str, Any]]) -> dict[str, Any
 
 
 def _entry_classes(name: str):
-    if name not in CONTROLLER_NAMES:
-        raise ValueError(f"unknown controller {name!r} in gains; valid: {list(CONTROLLER_NAMES)}")
-    return {"gains": GAINS_CLASSES[name],
-            **({"observer": ObserverGains} if name in OBSERVER_NAMES else {})}
+    if name not in registry.REGISTRY:
+        raise ValueError(f"unknown controller {name!r} in gains; valid: "
+                         f"{list(registry.REGISTRY)}")
+    return registry.spec(name).blocks
 
 
 def gains_from_dict(d: Mapping[str, Any]):
@@ -551,12 +511,12 @@ def gains_from_dict(d: Mapping[str, Any]):
     if not isinstance(d, Mapping) or not d:
         raise ValueError("gains must be a non-empty mapping")
     keys = set(d)
-    if not keys & set(CONTROLLER_NAMES):
+    if not keys & set(registry.REGISTRY):
         for cls in (PISMCGains, FOSMCGains, ObserverGains):
             if keys <= set(cls.field_names()):
                 return cls.from_dict(d)
         raise ValueError(f"unknown controller or gain names {sorted(keys)}: give controller "
-                         f"names {list(CONTROLLER_NAMES)} or the fields of one gains class")
+                         f"names {list(registry.REGISTRY)} or the fields of one gains class")
     out: dict[str, dict[str, Any]] = {}
     for name, entry in d.items():
         classes = _entry_classes(name)
@@ -566,10 +526,9 @@ def gains_from_dict(d: Mapping[str, Any]):
         if bad:
             raise ValueError(f"unknown block {bad[0]!r} for {name!r}; valid: {list(classes)}")
         built = {}
+        defaults = registry.spec(name).default_values()
         for block, cls in classes.items():
-            fields = entry.get(block, {})
-            if name in _DEFAULTS:
-                fields = {**_DEFAULTS[name][block], **dict(fields)}
+            fields = {**defaults[block], **dict(entry.get(block, {}))}
             cls.from_dict(fields)
             built[block] = cls(**fields)
         out[name] = built

@@ -71,77 +71,16 @@ loop both call it on the records this class keeps.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 import elevator_analysis._kernels as K
-from elevator_analysis.controllers._gainbase import GainsBase, gain
+from elevator_analysis.controllers.gain_classes import ObserverGains
 from elevator_analysis.model.params import ElevatorParams
 
 __all__ = ["ObserverGains", "FASMO"]
 
 _TINY = 1e-300  # keeps the semi-implicit denominator positive when s = 0 and Θ̂ = 0
-
-
-@dataclass(frozen=True, eq=False)
-class ObserverGains(GainsBase):
-    """Gains of the FASMO observer (paper Eq. 32–34), each a float or a (B,) array.
-
-    Attributes
-    ----------
-    error_high_gain : float
-        ``β1`` [s⁻¹·(m/s)^(1−ϕ1)], > 0: high-power gain of the auxiliary error loop (32).
-    error_low_gain : float
-        ``γ1`` [s⁻¹·(m/s)^(1−φ1)], > 0: low-power gain of the auxiliary error loop.
-    error_linear_gain : float
-        ``α1`` [s⁻¹], > 0: linear gain of the auxiliary error loop.
-    error_high_exponent : float
-        ``ϕ1`` [-], > 1.
-    error_low_exponent : float
-        ``φ1`` [-], in (0, 1).
-    estimate_high_gain : float
-        ``β2`` [s⁻¹·(m/s²)^(1−ϕ2)], > 0: high-power gain of the estimate update (33).
-    estimate_low_gain : float
-        ``γ2`` [s⁻¹·(m/s²)^(1−φ2)], > 0: low-power gain of the estimate update.
-    estimate_linear_gain : float
-        ``α2`` [s⁻¹], > 0: linear gain (the observer bandwidth for small errors).
-    estimate_high_exponent : float
-        ``ϕ2`` [-], > 1.
-    estimate_low_exponent : float
-        ``φ2`` [-], in (0, 1).
-    adaptation_rate : float
-        ``ϑ`` [s⁻¹], > 0: rate of the adaptive switching gain, ``Θ̂̇ = ϑ|s_o|`` (34).
-    adaptive_gain_initial : float
-        ``Θ̂(0)`` [m/s³], ≥ 0.
-
-    The defaults are the project's designed gains for the nominal elevator
-    (:func:`elevator_analysis.controllers.gains.design_gains`; the β1, γ1, α1 loop only shapes the
-    diagnostic ``e_o``).
-
-    Examples
-    --------
-    >>> g = ObserverGains()
-    >>> g.estimate_high_exponent > 1 > g.estimate_low_exponent
-    True
-    >>> ObserverGains(estimate_low_exponent=1.2)
-    Traceback (most recent call last):
-    ...
-    ValueError: estimate_low_exponent (φ2) must be in (0, 1) -, got 1.2
-    """
-
-    error_high_gain: float = gain(55.12, "β1", "s^-1·(m/s)^(1-ϕ1)", 0.0, None)
-    error_low_gain: float = gain(10.72, "γ1", "s^-1·(m/s)^(1-φ1)", 0.0, None)
-    error_linear_gain: float = gain(39.86, "α1", "s^-1", 0.0, None)
-    error_high_exponent: float = gain(2.0, "ϕ1", "-", 1.0, None)
-    error_low_exponent: float = gain(0.5, "φ1", "-", 0.0, 1.0)
-    estimate_high_gain: float = gain(55.12, "β2", "s^-1·(m/s²)^(1-ϕ2)", 0.0, None)
-    estimate_low_gain: float = gain(10.72, "γ2", "s^-1·(m/s²)^(1-φ2)", 0.0, None)
-    estimate_linear_gain: float = gain(39.86, "α2", "s^-1", 0.0, None)
-    estimate_high_exponent: float = gain(2.0, "ϕ2", "-", 1.0, None)
-    estimate_low_exponent: float = gain(0.5, "φ2", "-", 0.0, 1.0)
-    adaptation_rate: float = gain(7.972, "ϑ", "s^-1", 0.0, None)
-    adaptive_gain_initial: float = gain(0.0, "Θ̂(0)", "m/s³", 0.0, None, low_inclusive=True)
 
 
 class FASMO:

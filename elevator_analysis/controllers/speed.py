@@ -91,147 +91,22 @@ their defaults come from :func:`elevator_analysis.controllers.gains.design_gains
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 import elevator_analysis._kernels as K
-from elevator_analysis.controllers._gainbase import GainsBase, gain
+from elevator_analysis.controllers._gainbase import GainsBase
+from elevator_analysis.controllers.gain_classes import FOSMCGains, PIGains, PISMCGains
 from elevator_analysis.controllers.observer import FASMO
 from elevator_analysis.fractional.operators import FractionalOperator
 from elevator_analysis.model.params import GRAVITY, ElevatorParams
 
-__all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "FOSMC", "PISMC", "PI",
-            "CONTROLLER_NAMES"]
-
-CONTROLLER_NAMES = ("fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi")
-"""Names accepted by :func:`controller`."""
-
-OBSERVER_NAMES = ("fosmc-obs", "pismc-obs")
-"""The names of the controllers with the FASMO observer."""
+__all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "FOSMC", "PISMC", "PI"]
 
 # floor of |s| in k/max(|s|, φ): small enough never to matter, large enough that k/_TINY
 # stays finite for any gain below 1e100 (so k·s/max(|s|, φ) is 0, not inf·0, at s = 0)
 _TINY = 1e-200
-
-
-@dataclass(frozen=True, eq=False)
-class FOSMCGains(GainsBase):
-    """Gains of the fractional-order sliding-mode controller (paper Eq. 53, 57–59).
-
-    Attributes
-    ----------
-    surface_weight : float
-        ``ρ`` [-], > 0: weight of the fractional integral in the surface (the units of
-        ``ρ I^{α0} g``, m/s, sit in ``k1`` and ``k2``).
-    surface_order : float
-        ``α0`` [-], in (0, 1): order of the Riemann–Liouville integral (scalar only).
-    low_power_gain : float
-        ``k1`` [(m/s)^(1−α1)·s^(−α0)], > 0.
-    low_power_exponent : float
-        ``α1`` [-], in (0, 1).
-    high_power_gain : float
-        ``k2`` [(m/s)^(1−α2)·s^(−α0)], > 0.
-    high_power_exponent : float
-        ``α2`` [-], > 1.
-    reaching_gain : float
-        ``k3`` [(m/s)^(−1/2)·s⁻¹], > 0: gain of ``|s|^{1/2} s`` in the reaching law.
-    switching_gain : float
-        ``k4`` [m/s²], > 0: gain of ``sgn(s)``; must exceed the disturbance it faces.
-    boundary_layer : float
-        ``φ`` [m/s], ≥ 0: ``sgn(s)`` → ``sat(s/φ)``; 0 (default) is the paper's ``sgn``.
-
-    Examples
-    --------
-    >>> FOSMCGains().surface_order
-    0.8
-    >>> FOSMCGains(high_power_exponent=0.9)
-    Traceback (most recent call last):
-    ...
-    ValueError: high_power_exponent (α2) must be in (1, inf) -, got 0.9
-    """
-
-    surface_weight: float = gain(1.0, "ρ", "-", 0.0, None)
-    surface_order: float = gain(0.8, "α0", "-", 0.0, 1.0)
-    low_power_gain: float = gain(0.2632, "k1", "(m/s)^(1-α1)·s^-α0", 0.0, None)
-    low_power_exponent: float = gain(0.5, "α1", "-", 0.0, 1.0)
-    high_power_gain: float = gain(26.32, "k2", "(m/s)^(1-α2)·s^-α0", 0.0, None)
-    high_power_exponent: float = gain(1.5, "α2", "-", 1.0, None)
-    reaching_gain: float = gain(398.6, "k3", "(m/s)^-1/2·s^-1", 0.0, None)
-    switching_gain: float = gain(38.11, "k4", "m/s²", 0.0, None)
-    boundary_layer: float = gain(0.0, "φ", "m/s", 0.0, None, low_inclusive=True)
-
-    def _check_relations(self) -> None:
-        if isinstance(self.surface_order, np.ndarray):
-            raise ValueError("surface_order (α0) must be a scalar: the fractional operator "
-                             "has one order for the whole batch")
-
-
-@dataclass(frozen=True, eq=False)
-class PISMCGains(GainsBase):
-    """Gains of the PI sliding-mode controller (project's form, spec §6).
-
-    Attributes
-    ----------
-    proportional_gain : float
-        ``k_p`` [-], > 0: weight of ``e`` in ``s = k_p e + k_i ∫e dt``.
-    integral_gain : float
-        ``k_i`` [s⁻¹], > 0. On the surface ``ė = −(k_i/k_p) e``.
-    switching_gain : float
-        ``K`` [m/s²], > 0: gain of ``sgn(s)``; must exceed ``|D|`` (without observer).
-    boundary_layer : float
-        ``φ`` [m/s], ≥ 0: ``sgn(s)`` → ``sat(s/φ)``; 0 (default) is pure ``sgn``.
-    reaching_gain : float
-        ``λ`` [s⁻¹], ≥ 0: gain of the continuous reaching term ``λ s`` (the counterpart of
-        FOSMC's ``k3|s|^{1/2}s``); on the nominal model ``ṡ = −k_p(K sat(s/φ) + λ s + D − D̂)``.
-
-    Examples
-    --------
-    >>> PISMCGains(integral_gain=-1)
-    Traceback (most recent call last):
-    ...
-    ValueError: integral_gain (k_i) must be in (0, inf) s^-1, got -1.0
-    """
-
-    proportional_gain: float = gain(1.0, "k_p", "-", 0.0, None)
-    integral_gain: float = gain(7.972, "k_i", "s^-1", 0.0, None)
-    switching_gain: float = gain(38.11, "K", "m/s²", 0.0, None)
-    boundary_layer: float = gain(0.0, "φ", "m/s", 0.0, None, low_inclusive=True)
-    reaching_gain: float = gain(39.86, "λ", "s^-1", 0.0, None, low_inclusive=True)
-
-
-@dataclass(frozen=True, eq=False)
-class PIGains(GainsBase):
-    """Gains of the industrial PI speed controller (issue 12).
-
-    The law is ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(weighed payload)`` on the
-    rim-speed error ``e``, with conditional-integration anti-windup.
-
-    Attributes
-    ----------
-    proportional_gain : float
-        ``k_p`` [s⁻¹], > 0: the speed loop's bandwidth on the design model.
-    integral_gain : float
-        ``k_i`` [s⁻²], ≥ 0.
-
-    Examples
-    --------
-    >>> PIGains(proportional_gain=10.0).proportional_gain
-    10.0
-    >>> PIGains(integral_gain=-1)
-    Traceback (most recent call last):
-    ...
-    ValueError: integral_gain (k_i) must be in [0, inf) s^-2, got -1.0
-    """
-
-    proportional_gain: float = gain(39.86, "k_p", "s^-1", 0.0, None)
-    integral_gain: float = gain(317.8, "k_i", "s^-2", 0.0, None, low_inclusive=True)
-
-
-GAINS_CLASSES = {"fosmc-obs": FOSMCGains, "fosmc": FOSMCGains, "pismc": PISMCGains,
-                 "pismc-obs": PISMCGains, "pi": PIGains}
-"""The gains class of each controller name."""
 
 
 def _as_batch(x, B: int) -> np.ndarray:

@@ -8,17 +8,20 @@ errors, torques, MAE/RMSE bars), ``bounds`` (fixed-time experiment), ``robustnes
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 from matplotlib.figure import Figure
 
+from elevator_analysis.controllers.registry import by_name
+
 __all__ = ["new_figure", "CONTROLLER_COLORS", "CONTROLLER_LABELS", "FIGURE_FORMATS",
            "figure_format", "save_figure"]
 
-CONTROLLER_COLORS = {"fosmc-obs": "tab:red", "fosmc": "tab:blue", "pismc": "tab:green",
-                     "pismc-obs": "tab:purple", "pi": "tab:orange", "reference": "black"}
-CONTROLLER_LABELS = {"fosmc-obs": "FOSMC + Obs", "fosmc": "FOSMC", "pismc": "PISMC",
-                     "pismc-obs": "PISMC + Obs", "pi": "PI", "reference": "reference"}
+CONTROLLER_COLORS: Mapping[str, str] = by_name("colour", {"reference": "black"})
+"""Matplotlib colour of each controller (the registry's ``colour``) and of the reference."""
+CONTROLLER_LABELS: Mapping[str, str] = by_name("label", {"reference": "reference"})
+"""Legend label of each controller (the registry's ``label``) and of the reference."""
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(8.0, 4.5), **kwargs):

@@ -17,9 +17,6 @@ from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_fi
 
 __all__ = ["plot_fronts"]
 
-_EXTRA_COLORS = {"pismc-obs": "tab:purple", "pi": "tab:orange"}
-_EXTRA_LABELS = {"pismc-obs": "PISMC + Obs", "pi": "PI"}
-
 
 def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | None = None):
     """Rim-speed RMSE against torque total variation of every front, log-log.
@@ -42,8 +39,8 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
     """
     fig, ax = new_figure(figsize=(7.5, 5.0))
     for name, entry in fronts["controllers"].items():
-        color = CONTROLLER_COLORS.get(name, _EXTRA_COLORS.get(name))
-        label = CONTROLLER_LABELS.get(name, _EXTRA_LABELS.get(name, name))
+        color = CONTROLLER_COLORS.get(name)
+        label = CONTROLLER_LABELS.get(name, name)
         front = sorted(entry["front"], key=lambda p: p["torque_variation"])
         if not front:
             continue

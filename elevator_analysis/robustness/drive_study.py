@@ -32,7 +32,7 @@ from typing import Any
 import numpy as np
 
 from elevator_analysis.controllers.factory import controller
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES, REGISTRY
 from elevator_analysis.simulation.cases import paper_cases
 from elevator_analysis.simulation.drive import Drive, realistic_drive
 
@@ -106,8 +106,8 @@ def shipped_fronts_path_exists() -> bool:
 
 
 def _label(name: str) -> str:
-    return {"fosmc-obs": "FOSMC + observer", "fosmc": "FOSMC", "pismc": "PISMC",
-            "pismc-obs": "PISMC + observer", "pi": "PI"}.get(name, name)
+    entry = REGISTRY.get(name)
+    return name if entry is None else entry.phrase
 
 
 def _best(rows: Sequence[Mapping], effect: str, gains: str, names: Sequence[str], case

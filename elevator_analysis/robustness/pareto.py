@@ -72,6 +72,7 @@ from typing import Any
 
 import numpy as np
 
+from elevator_analysis.controllers import registry
 from elevator_analysis.controllers.fronts import (  # noqa: F401 - re-exported
     Fronts,
     _held,
@@ -122,21 +123,10 @@ pymoo needs finite objectives)."""
 
 # ----------------------------------------------------------------- the declared table
 # kind: "loop" (log-uniform within SEARCH_FACTOR of the designed value) or "layer" (φ rule)
-_CTRL_SMC = ("switching_gain", "boundary_layer")
-_OBSERVER = ("error_linear_gain", "estimate_linear_gain")
-SEARCH_SPACE: dict[str, tuple[str, ...]] = {
-    "fosmc-obs": ("low_power_gain", "high_power_gain", "reaching_gain", *_CTRL_SMC,
-                  *_OBSERVER),
-    "fosmc": ("low_power_gain", "high_power_gain", "reaching_gain", *_CTRL_SMC),
-    "pismc": ("integral_gain", "reaching_gain", *_CTRL_SMC),
-    "pismc-obs": ("integral_gain", "reaching_gain", *_CTRL_SMC, *_OBSERVER),
-    "pi": ("proportional_gain", "integral_gain"),
-}
-"""Fields searched per controller (names as
-:func:`~elevator_analysis.controllers.factory.controller`
-accepts them). ``boundary_layer`` follows the φ rule, every other field the loop-gain rule
-(module docstring). Listed for the five controllers of spec §6; the ones the running code
-lacks are skipped."""
+SEARCH_SPACE: Mapping[str, tuple[str, ...]] = registry.by_name("search")
+"""Fields searched per controller (the registry's ``search``; names as
+:func:`~elevator_analysis.controllers.factory.controller` accepts them). ``boundary_layer``
+follows the φ rule, every other field the loop-gain rule (module docstring)."""
 
 
 @dataclass(frozen=True)
@@ -239,10 +229,8 @@ def available_controllers() -> tuple[tuple[str, ...], tuple[str, ...]]:
     >>> {"fosmc-obs", "fosmc", "pismc"} <= set(tunable)
     True
     """
-    from elevator_analysis.controllers.speed import CONTROLLER_NAMES
-
-    return (tuple(n for n in SEARCH_SPACE if n in CONTROLLER_NAMES),
-            tuple(n for n in SEARCH_SPACE if n not in CONTROLLER_NAMES))
+    return (tuple(n for n in SEARCH_SPACE if n in registry.REGISTRY),
+            tuple(n for n in SEARCH_SPACE if n not in registry.REGISTRY))
 
 
 def _accepted_gains(name: str) -> tuple[dict, dict]:
@@ -832,12 +820,9 @@ def dominance_shares(fronts: Mapping[str, Any]) -> dict[str, dict[str, float]]:
 
 
 # ----------------------------------------------------------------- sentences
-_LABEL = {"fosmc-obs": "FOSMC + observer", "fosmc": "FOSMC", "pismc": "PISMC",
-          "pismc-obs": "PISMC + observer", "pi": "PI"}
-
-
 def _label(name: str) -> str:
-    return _LABEL.get(name, name)
+    entry = registry.REGISTRY.get(name)
+    return name if entry is None else entry.phrase
 
 
 def equal_effort_sentence(rows: Sequence[Mapping[str, Any]]) -> str:

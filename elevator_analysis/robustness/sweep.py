@@ -49,7 +49,7 @@ from typing import Any
 import numpy as np
 
 from elevator_analysis.backend import warm_up
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.errors import ElevatorAnalysisError
 from elevator_analysis.io import atomic_write_text
 from elevator_analysis.model.params import ElevatorParams

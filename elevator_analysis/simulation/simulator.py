@@ -42,7 +42,8 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 import elevator_analysis._kernels as K
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES, PI, SpeedController
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
+from elevator_analysis.controllers.speed import PI, SpeedController
 from elevator_analysis.errors import SimulationDivergedError
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.model.plant import DEFAULT_GRID_STEP, SampledPlant

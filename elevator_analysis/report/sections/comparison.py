@@ -25,7 +25,7 @@ import time
 
 import numpy as np
 
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.plots.simulation import (
     plot_car_vs_sheave,
