@@ -6,15 +6,17 @@ Every per-sample law of the toolkit lives here, and nowhere else:
   (``FractionalOperator`` ``"soe"``);
 * :func:`observer_step`, FASMO (spec §5);
 * :func:`control_step`, the speed controllers FOSMC, PISMC (each with or without the
-  observer) and the industrial PI (spec §6, issue 12);
+  observer) and the industrial PI (spec §6);
 * :func:`drive_step`, the drive between the controller and the motor;
 * :func:`plant_step`, the sampled plant (exact ZOH on the interpolated stiffness tables);
 * :func:`run_batch`, the time loop: one run per iteration of a ``numba.prange`` loop.
 
 State and parameters of a run are **records** of numpy structured arrays (one element per
-run; the dtypes are defined below), so a law reads ``c.k4`` or writes ``c.memory``. The
-operators' variable-length rows are per-run rows of 2-D arrays. A run's numbers depend on
-its own records only, so a batch equals its runs one by one, bit for bit, by construction.
+run; the dtypes are defined below): one run is one :data:`RUN_DTYPE` record whose nested
+records are its controller, observer, plant, drive, running metrics and divergence checks,
+so a law reads ``f.k4`` or writes ``p.integral``. The fractional operators' variable-length
+rows are per-run rows of a 4-D array. A run's numbers depend on its own records only, so a
+batch equals its runs one by one, bit for bit, by construction.
 
 With ``NUMBA_DISABLE_JIT=1`` the same source runs as plain Python (numpy ``recarray``
 records have the same attribute access), for debugging and coverage.
@@ -56,21 +58,43 @@ PI = 2
 """``kind`` of the industrial PI speed controller."""
 
 # -------------------------------------------------------------------------- record types
-CONTROLLER_DTYPE = np.dtype([
-    ("kind", np.int64), ("has_observer", np.int64), ("operator_derivative", np.int64),
-    # gains (FOSMC: ρk1, ρk2, α1, α2, k3, k4, φ; PISMC: k_p, k_i, k_i/k_p, K, φ, λ;
-    # PI: k_p, k_i)
-    ("k1", np.float64), ("k2", np.float64), ("p1", np.float64), ("p2", np.float64),
-    ("k3", np.float64), ("k4", np.float64), ("phi", np.float64), ("lam", np.float64),
-    # nominal model: H/J [1/s], J/R [N·m per m/s²]; PI: J_eq/R [kg·m], weighed T_g [N·m]
-    ("a", np.float64), ("inv_b", np.float64), ("inertia_ff", np.float64),
-    ("pre_torque", np.float64),
-    ("tmax", np.float64), ("h", np.float64), ("inv_h", np.float64),
-    # state
-    ("u", np.float64), ("active", np.float64), ("memory", np.float64), ("s", np.float64),
-    ("d_hat", np.float64), ("u_unsat", np.float64),
+FOSMC_DTYPE = np.dtype([
+    # ρk1, ρk2 [(m/s)^(1−α) s^−α0], α1, α2, k3, k4, φ (≥ 1e-200), 1: D^{1−α0} by its own
+    # operator, the last ρ I^{α0} g [m/s]
+    ("rho_k1", np.float64), ("rho_k2", np.float64), ("alpha1", np.float64),
+    ("alpha2", np.float64), ("k3", np.float64), ("k4", np.float64), ("phi", np.float64),
+    ("operator_derivative", np.int64), ("integral", np.float64),
 ], align=True)
-"""One run's speed controller: gains, nominal model and state."""
+"""FOSMC's gains and state (spec §6)."""
+
+PISMC_DTYPE = np.dtype([
+    # k_p, k_i [1/s], k_i/k_p [1/s], K [m/s²], φ (≥ 1e-200), λ [1/s], ∫e dt [m]
+    ("k_p", np.float64), ("k_i", np.float64), ("k_i_over_k_p", np.float64),
+    ("switching", np.float64), ("phi", np.float64), ("lam", np.float64),
+    ("integral", np.float64),
+], align=True)
+"""PISMC's gains and state (spec §6)."""
+
+PI_DTYPE = np.dtype([
+    # k_p [1/s], k_i [1/s²], ∫e dt [m]
+    ("k_p", np.float64), ("k_i", np.float64), ("integral", np.float64),
+], align=True)
+"""The industrial PI's gains and state."""
+
+CONTROLLER_DTYPE = np.dtype([
+    ("kind", np.int64), ("has_observer", np.int64),
+    # the nominal model: H/J_n [1/s], J_n/R [N·m per m/s²], the feed-forward torque [N·m]
+    ("a", np.float64), ("inv_b", np.float64), ("gravity", np.float64),
+    ("tmax", np.float64), ("h", np.float64), ("inv_h", np.float64),
+    # state: the torque, 1 while integrating (anti-windup), the sliding variable, D̂, the
+    # torque before saturation
+    ("u", np.float64), ("active", np.float64), ("s", np.float64), ("d_hat", np.float64),
+    ("u_unsat", np.float64),
+    # the law's own record (the one of ``kind`` is used) and its operators' sizes
+    ("fosmc", FOSMC_DTYPE), ("pismc", PISMC_DTYPE), ("pi", PI_DTYPE),
+    ("nexp", np.int64, (2,)), ("nrows", np.int64, (2,)),
+], align=True)
+"""One run's speed controller: its kind, nominal model, state and law record."""
 
 OBSERVER_DTYPE = np.dtype([
     ("c_v", np.float64), ("c_vp", np.float64), ("b", np.float64), ("h", np.float64),
@@ -86,15 +110,22 @@ OBSERVER_DTYPE = np.dtype([
 ], align=True)
 """One run's FASMO observer: its sampled gains and state."""
 
+Z_X_CWT, Z_V_CWT, Z_X_CAR, Z_V_CAR, Z_THETA, Z_OMEGA, Z_A_CAR, Z_A_RIM = range(8)
+"""Indices of a plant's ``z``: counterweight position and speed, car position and speed,
+sheave angle and speed (the state ``x``); after a step, the net torque and then the car and
+rim accelerations at the sample instant."""
+
 PLANT_DTYPE = np.dtype([
     ("radius", np.float64), ("inv_smoothing", np.float64), ("coulomb", np.float64),
     ("gravity0", np.float64), ("gravity1", np.float64),
     ("l1s", np.float64), ("l2s", np.float64), ("inv_du", np.float64), ("offset", np.float64),
     ("last", np.float64), ("row0", np.int64),
+    ("z", np.float64, (8,)), ("zn", np.float64, (8,)),
 ], align=True)
 """One run's plant: ``R`` [m], ``1/ω_s`` [s/rad], ``T_c`` [N·m], the gravity torque
 ``T_g0 + T_g1·x_car`` [N·m, N·m/m], rope lengths at the bottom landing [m], the grid map
-``c = ln(L1/L2)/Δu − u0/Δu``, the last interval and the first table row of the run."""
+``c = ln(L1/L2)/Δu − u0/Δu``, the last interval and the first table row of the run; its
+state ``z`` (:data:`Z_X_CWT` …) and a work row."""
 
 DELAY_SLOTS = 16
 """Slots of the drive's delay line
@@ -123,13 +154,13 @@ METRICS_DTYPE = np.dtype([
     ("sum_abs_ec", np.float64), ("sum_sq_ec", np.float64), ("max_e", np.float64),
     ("final_e", np.float64), ("max_u", np.float64), ("tv", np.float64),
     ("u_prev", np.float64), ("n_sat", np.float64), ("sum_sq_d", np.float64),
-    # issue 15: travel direction (±1), largest displacement against it [m], the last car
-    # position [m], peak |jerk| [m/s³] over samples 1 … jerk_end, the last a_car [m/s²]
+    # travel direction (±1), largest displacement against it [m], the last car position
+    # [m], peak |jerk| [m/s³] over samples 1 … jerk_end, the last a_car [m/s²]
     ("direction", np.float64), ("rollback", np.float64), ("final_x", np.float64),
     ("jerk_end", np.int64), ("start_jerk", np.float64), ("a_prev", np.float64),
     ("inv_h", np.float64),
 ], align=True)
-"""Running sums of one run (:data:`~elevator_analysis.simulation._metrics.METRIC_NAMES`)."""
+"""Running sums of one run, reduced to its metrics after the loop."""
 
 CHECK_DTYPE = np.dtype([
     ("speed_bound", np.float64), ("pos_lo", np.float64), ("pos_hi", np.float64),
@@ -142,10 +173,24 @@ CHECK_DTYPE = np.dtype([
 CAUSES = ("", "d_hat", "torque", "speed_nonfinite", "speed", "state", "stretch", "position")
 """Divergence causes by ``code``, in the order they are looked for at a sample."""
 
+RUN_DTYPE = np.dtype([
+    ("ctrl", CONTROLLER_DTYPE), ("obs", OBSERVER_DTYPE), ("plant", PLANT_DTYPE),
+    ("drive", DRIVE_DTYPE), ("met", METRICS_DTYPE), ("chk", CHECK_DTYPE),
+    ("profile", np.int64),
+], align=True)
+"""One run of the time loop: the records of its blocks, its metrics and checks, and the
+index of its reference among the batch's distinct ones."""
+
 LOGGED = ("v_sheave", "v_meas", "v_car", "x_car", "a_car", "a_sheave", "torque", "d_hat",
           "d_true", "s")
 """The signals the loop logs, in the order of its log slots (they must be the ``"loop"``
 signals of :data:`elevator_analysis.simulation.results.SIGNALS`, in order; a test checks it)."""
+
+(LOG_V_SHEAVE, LOG_V_MEAS, LOG_V_CAR, LOG_X_CAR, LOG_A_CAR, LOG_A_SHEAVE, LOG_TORQUE,
+ LOG_D_HAT, LOG_D_TRUE, LOG_S) = (LOGGED.index(n) for n in (
+     "v_sheave", "v_meas", "v_car", "x_car", "a_car", "a_sheave", "torque", "d_hat",
+     "d_true", "s"))
+"""The log slot of each signal of :data:`LOGGED`."""
 
 
 def records(dtype: np.dtype, n: int) -> np.recarray:
@@ -274,63 +319,69 @@ def observer_batch(obs, v_meas, u_prev, out):
 
 # -------------------------------------------------------------------------- controllers
 @law
-def _fosmc(c, ops, nexp, nrows, v_ref, a_ref, v_meas, d_hat):
-    """FOSMC (spec §6): the torque before saturation and ``e``."""
+def _fosmc(c, f, ops, v_ref, a_ref, v_meas):
+    """FOSMC (spec §6): the acceleration-level command [m/s²] and ``e``."""
     e = v_ref - v_meas
     ae = abs(e)
-    g2 = power(ae, c.p2)
-    g1 = power(ae, c.p1)
-    ge = math.copysign(c.k2 * g2 + c.k1 * g1, e) * c.active
-    i_now = soe_step(ops[0, 0], ops[0, 1], ops[0, 2], nexp[0], nrows[0], ge)   # ρ I^{α0} g
-    if c.operator_derivative:
+    g2 = power(ae, f.alpha2)
+    g1 = power(ae, f.alpha1)
+    ge = math.copysign(f.rho_k2 * g2 + f.rho_k1 * g1, e) * c.active
+    nexp, nrows = c.nexp, c.nrows
+    i_now = soe_step(ops[0, 0], ops[0, 1], ops[0, 2], nexp[0], nrows[0], ge)  # ρ I^{α0} g
+    if f.operator_derivative:
         dg = soe_step(ops[1, 0], ops[1, 1], ops[1, 2], nexp[1], nrows[1], ge)
     else:
-        dg = (i_now - c.memory) * c.inv_h          # ρ D^{1−α0} g(e), GL-exact
-        c.memory = i_now
+        dg = (i_now - f.integral) * c.inv_h       # ρ D^{1−α0} g(e), GL-exact
+        f.integral = i_now
     s = e + i_now
     r = abs(s)
-    sw = (c.k4 / _max(r, c.phi) + c.k3 * math.sqrt(r)) * s     # k4 sgn(s) + k3|s|^{1/2}s
+    sw = (f.k4 / _max(r, f.phi) + f.k3 * math.sqrt(r)) * s     # k4 sgn(s) + k3|s|^{1/2}s
     c.s = s
-    return (c.a * v_meas + a_ref + dg + sw - d_hat) * c.inv_b, e
+    return c.a * v_meas + a_ref + dg + sw, e
 
 
 @law
-def _pismc(c, v_ref, a_ref, v_meas, d_hat):
-    """PISMC (spec §6) with the reaching term ``λ s``: the torque before saturation and ``e``."""
+def _pismc(c, p, v_ref, a_ref, v_meas):
+    """PISMC (spec §6) with the reaching term ``λ s``: the acceleration-level command and
+    ``e``."""
     e = v_ref - v_meas
-    c.memory += (c.h * e) * c.active              # ∫e dt
-    s = c.k1 * e + c.k2 * c.memory
+    p.integral += (c.h * e) * c.active            # ∫e dt
+    s = p.k_p * e + p.k_i * p.integral
     c.s = s
-    acc = c.a * v_meas + a_ref + c.k3 * e + c.k4 / _max(abs(s), c.phi) * s
-    if c.lam != 0.0:
-        acc += c.lam * s
-    return (acc - d_hat) * c.inv_b, e
+    acc = c.a * v_meas + a_ref + p.k_i_over_k_p * e + p.switching / _max(abs(s), p.phi) * s
+    if p.lam != 0.0:
+        acc += p.lam * s
+    return acc, e
 
 
 @law
-def _pi(c, v_ref, a_ref, v_meas):
-    """Industrial PI: ``(J_eq/R)(a_ref + k_p e + k_i ∫e) + T_g(weighed)``, and ``e``."""
+def _pi(c, q, v_ref, a_ref, v_meas):
+    """Industrial PI: the acceleration-level command ``a_ref + k_p e + k_i ∫e`` and ``e``."""
     e = v_ref - v_meas
-    c.memory += (c.h * e) * c.active              # ∫e dt
+    q.integral += (c.h * e) * c.active            # ∫e dt
     c.s = e
-    return c.inertia_ff * (a_ref + c.k1 * e + c.k2 * c.memory) + c.pre_torque, e
+    return a_ref + q.k_p * e + q.k_i * q.integral, e
 
 
 @law
-def control_step(c, o, ops, nexp, nrows, v_ref, a_ref, v_meas, u_applied):
+def control_step(c, o, ops, v_ref, a_ref, v_meas, u_applied):
     """One sample of a speed controller (with its observer): the saturated torque [N·m].
 
-    The observer is fed ``u_applied``, the torque the drive applied over the last sample.
-    Saturation at ``±tmax`` with conditional integration: the next sample's integrand is
-    frozen when the error pushes further into saturation (``(u_unsat − u)·e > 0``).
+    The law's acceleration-level command ``acc`` becomes the torque on the nominal model,
+    ``u = (J_n/R)(acc − D̂) + T_g,n`` (``inv_b = J_n/R``, ``gravity = T_g,n``), in this one
+    place for every law. The observer is fed ``u_applied``, the torque the drive applied over
+    the last sample. Saturation at ``±tmax`` with conditional integration: the next sample's
+    integrand is frozen when the error pushes further into saturation
+    (``(u_unsat − u)·e > 0``).
     """
     d_hat = observer_step(o, v_meas, u_applied) if c.has_observer else 0.0
     if c.kind == FOSMC:
-        u_unsat, e = _fosmc(c, ops, nexp, nrows, v_ref, a_ref, v_meas, d_hat)
+        acc, e = _fosmc(c, c.fosmc, ops, v_ref, a_ref, v_meas)
     elif c.kind == PISMC:
-        u_unsat, e = _pismc(c, v_ref, a_ref, v_meas, d_hat)
+        acc, e = _pismc(c, c.pismc, v_ref, a_ref, v_meas)
     else:
-        u_unsat, e = _pi(c, v_ref, a_ref, v_meas)
+        acc, e = _pi(c, c.pi, v_ref, a_ref, v_meas)
+    u_unsat = (acc - d_hat) * c.inv_b + c.gravity
     u = min(u_unsat, c.tmax) if u_unsat == u_unsat else u_unsat
     u = max(u, -c.tmax) if u == u else u
     c.active = 1.0 if (u_unsat - u) * e <= 0.0 else 0.0
@@ -341,11 +392,11 @@ def control_step(c, o, ops, nexp, nrows, v_ref, a_ref, v_meas, u_applied):
 
 
 @jit
-def control_batch(ctrl, obs, ops, nexp, nrows, v_ref, a_ref, v_meas, u_applied, out):
+def control_batch(ctrl, obs, ops, v_ref, a_ref, v_meas, u_applied, out):
     """:func:`control_step` for every run of ``ctrl`` (the block classes' ``step``)."""
     for b in range(ctrl.shape[0]):
-        out[b] = control_step(ctrl[b], obs[b], ops[b], nexp[b], nrows[b], v_ref[b], a_ref[b],
-                              v_meas[b], u_applied[b])
+        out[b] = control_step(ctrl[b], obs[b], ops[b], v_ref[b], a_ref[b], v_meas[b],
+                              u_applied[b])
 
 
 # ------------------------------------------------------------------------------ drive
@@ -377,17 +428,18 @@ def drive_step(d, u_cmd):
 
 
 @law
-def measure(p, d, z, noise, has_noise):
+def measure(p, d, noise, has_noise):
     """The rim speed ``R θ̇`` [m/s] and the speed the controller sees [m/s].
 
     The ideal encoder sees ``R θ̇``; an encoder of ``N`` counts/rev rounds ``θ`` to the
     nearest count ``n`` and sees ``(n_k − n_{k−1}) R (2π/N)/h``, optionally through its
     low-pass. ``noise`` is added when ``has_noise``.
     """
-    v = z[5] * p.radius
+    z = p.z
+    v = z[Z_OMEGA] * p.radius
     vm = v
     if d.counts_per_rad > 0.0:
-        n = math.floor(z[4] * d.counts_per_rad + 0.5)
+        n = math.floor(z[Z_THETA] * d.counts_per_rad + 0.5)
         vm = (n - d.count) * d.speed_quantum
         d.count = n
         if d.filter_a > 0.0:
@@ -400,17 +452,19 @@ def measure(p, d, z, noise, has_noise):
 
 # ------------------------------------------------------------------------------ plant
 @law
-def plant_step(p, z, zn, table, dtable, torque, external):
+def plant_step(p, table, dtable, torque, external):
     """Hold ``torque`` and ``external`` [N·m] over one sample: exact ZOH on the interpolated
     stiffness grid (:class:`~elevator_analysis.model.plant.SampledPlant`).
 
     The load ``T_g0 + T_g1·x_car + T_c tanh(θ̇/ω_s) + T_ext`` is held at its sample value.
-    Afterwards ``z[6]`` and ``z[7]`` hold the car and rim accelerations at the sample instant.
+    Afterwards ``z[Z_A_CAR]`` and ``z[Z_A_RIM]`` hold the car and rim accelerations at the
+    sample instant.
     """
-    pos = z[2]
-    load = math.tanh(z[5] * p.inv_smoothing) * p.coulomb + (p.gravity0 + p.gravity1 * pos)
+    z, zn = p.z, p.zn
+    pos = z[Z_X_CAR]
+    load = math.tanh(z[Z_OMEGA] * p.inv_smoothing) * p.coulomb + (p.gravity0 + p.gravity1 * pos)
     load += external
-    z[6] = torque - load
+    z[Z_A_CAR] = torque - load      # the held net torque: the input column of the table rows
     c = math.log((p.l1s + pos) / (p.l2s - pos)) * p.inv_du + p.offset
     # the node, clipped in floating point first (NaN to 0) so it is always in range
     cc = c if c > 0.0 else 0.0
@@ -429,10 +483,10 @@ def plant_step(p, z, zn, table, dtable, torque, external):
 
 
 @jit
-def plant_batch(plant, z, zn, table, dtable, torque, external):
-    """:func:`plant_step` for every run (``z``, ``zn``: (B, 8))."""
+def plant_batch(plant, table, dtable, torque, external):
+    """:func:`plant_step` for every run of ``plant``."""
     for b in range(plant.shape[0]):
-        plant_step(plant[b], z[b], zn[b], table, dtable, torque[b], external[b])
+        plant_step(plant[b], table, dtable, torque[b], external[b])
 
 
 # ------------------------------------------------------------------------ the sample
@@ -443,30 +497,31 @@ def _log(logs, slot, j, k, value):
 
 
 @law
-def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, p, z, zn, table, dtable, d, m, chk, ext,
-           logs, slot):
+def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, run, table, dtable, ext, logs, slot):
     """Steps 4–6 of sample ``k`` of one run, from the controller's command ``u_cmd``.
 
     Returns True while the run is sound (else its ``chk`` record says when and why).
     """
+    p, d, m, chk = run.plant, run.drive, run.met, run.chk
+    z = p.z
     tq = drive_step(d, u_cmd)
-    v_car = z[3]
-    x_car = z[2]
-    plant_step(p, z, zn, table, dtable, tq, ext)
-    a_car = z[6]
-    a_sh = z[7]
+    v_car = z[Z_V_CAR]
+    x_car = z[Z_X_CAR]
+    plant_step(p, table, dtable, tq, ext)
+    a_car = z[Z_A_CAR]
+    a_sh = z[Z_A_RIM]
     # true lumped disturbance on the run's nominal model (spec §4): D = a_sheave − (−a v + b u)
     d_true = (v_s * m.a_nom + a_sh) - m.b_nom * tq
-    _log(logs, slot, 0, k, v_s)
-    _log(logs, slot, 1, k, v_m)
-    _log(logs, slot, 2, k, v_car)
-    _log(logs, slot, 3, k, x_car)
-    _log(logs, slot, 4, k, a_car)
-    _log(logs, slot, 5, k, a_sh)
-    _log(logs, slot, 6, k, tq)
-    _log(logs, slot, 7, k, d_hat)
-    _log(logs, slot, 8, k, d_true)
-    _log(logs, slot, 9, k, s)
+    _log(logs, slot, LOG_V_SHEAVE, k, v_s)
+    _log(logs, slot, LOG_V_MEAS, k, v_m)
+    _log(logs, slot, LOG_V_CAR, k, v_car)
+    _log(logs, slot, LOG_X_CAR, k, x_car)
+    _log(logs, slot, LOG_A_CAR, k, a_car)
+    _log(logs, slot, LOG_A_SHEAVE, k, a_sh)
+    _log(logs, slot, LOG_TORQUE, k, tq)
+    _log(logs, slot, LOG_D_HAT, k, d_hat)
+    _log(logs, slot, LOG_D_TRUE, k, d_true)
+    _log(logs, slot, LOG_S, k, s)
     # running metrics
     e = v_ref - v_s
     ec = v_ref - v_car
@@ -512,12 +567,12 @@ def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, p, z, zn, table, dtable, d, m, c
         if not finite:
             code = 5
         else:
-            th = p.radius * z[4]
-            delta = max(abs(th - z[0]), abs(th - z[2]))
+            th = p.radius * z[Z_THETA]
+            delta = max(abs(th - z[Z_X_CWT]), abs(th - z[Z_X_CAR]))
             if delta > chk.stretch_bound:
                 code, value = 6, delta
-            elif z[2] < chk.pos_lo or z[2] > chk.pos_hi:
-                code, value = 7, z[2]
+            elif z[Z_X_CAR] < chk.pos_lo or z[Z_X_CAR] > chk.pos_hi:
+                code, value = 7, z[Z_X_CAR]
     if code:
         chk.k = k
         chk.code = code
@@ -527,19 +582,20 @@ def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, p, z, zn, table, dtable, d, m, c
 
 
 @jit
-def run_one(k0, k1, c, o, ops, nexp, nrows, p, z, zn, table, dtable, d, m, chk, vref, aref,
-            noise, ext, logs, slot):
+def run_one(k0, k1, run, ops, table, dtable, vref, aref, noise, ext, logs, slot):
     """Samples ``[k0, k1)`` of one run's time loop (``vref``, ``aref``: its reference, (N,));
     a run that has diverged (``chk.k ≥ 0``) is not stepped."""
-    if chk.k >= 0:
+    if run.chk.k >= 0:
         return
+    c, o = run.ctrl, run.obs
+    p, d = run.plant, run.drive
     has_noise = noise.shape[0] > 0
     has_ext = ext.shape[0] > 0
     for k in range(k0, k1):
-        v_s, v_m = measure(p, d, z, noise[k] if has_noise else 0.0, has_noise)
-        u_cmd = control_step(c, o, ops, nexp, nrows, vref[k], aref[k], v_m, d.u_applied)
-        if not finish(k, u_cmd, v_s, v_m, vref[k], c.d_hat, c.s, p, z, zn, table, dtable,
-                      d, m, chk, ext[k] if has_ext else 0.0, logs, slot):
+        v_s, v_m = measure(p, d, noise[k] if has_noise else 0.0, has_noise)
+        u_cmd = control_step(c, o, ops, vref[k], aref[k], v_m, d.u_applied)
+        if not finish(k, u_cmd, v_s, v_m, vref[k], c.d_hat, c.s, run, table, dtable,
+                      ext[k] if has_ext else 0.0, logs, slot):
             for j in range(logs.shape[0]):
                 for kk in range(k, logs.shape[1]):
                     logs[j, kk] = np.nan
@@ -547,66 +603,74 @@ def run_one(k0, k1, c, o, ops, nexp, nrows, p, z, zn, table, dtable, d, m, chk, 
 
 
 @compiled(nogil=True, error_model="numpy", parallel=True)
-def run_batch(k0, k1, ctrl, obs, ops, nexp, nrows, plant, z, zn, table, dtable, drive, met,
-              chk, vref, aref, profile, noise, ext, logs, slot):
+def run_batch(k0, k1, runs, ops, tables, reference, inputs, logs, slot):
     """Samples ``[k0, k1)`` of every run of the batch, one run per iteration of a ``prange``
     loop (:func:`run_one`).
 
-    Per-run arrays have the run as their first axis: ``ops`` (B, 2, 3, rows) the two
-    operators' state, decay and weights, ``z``/``zn`` (B, 8), ``noise``/``ext`` (B, N) or
-    (B, 0), ``logs`` (B, slots, N or 0); ``vref``/``aref`` (P, N) are the distinct
-    references and ``profile`` (B,) each run's.
+    ``runs`` (B,) :data:`RUN_DTYPE`; ``ops`` (B, 2, 3, rows) the two operators' state, decay
+    and weights of each run; ``tables`` the plant's node matrices and their differences
+    ``(table, dtable)``; ``reference`` the distinct references ``(vref, aref)``, (P, N) each
+    (``runs.profile`` picks a run's); ``inputs`` the measurement noise and the external
+    torque ``(noise, ext)``, (B, N) or (B, 0) each; ``logs`` (B, slots, N or 0) and ``slot``
+    the log slot of each signal of :data:`LOGGED` (−1: not logged).
     """
-    for r in numba.prange(ctrl.shape[0]):
-        q = profile[r]
-        run_one(k0, k1, ctrl[r], obs[r], ops[r], nexp[r], nrows[r], plant[r], z[r], zn[r], table,
-                dtable, drive[r], met[r], chk[r], vref[q], aref[q], noise[r], ext[r],
+    table, dtable = tables
+    vref, aref = reference
+    noise, ext = inputs
+    for r in numba.prange(runs.shape[0]):
+        run = runs[r]
+        q = run.profile
+        run_one(k0, k1, run, ops[r], table, dtable, vref[q], aref[q], noise[r], ext[r],
                 logs[r], slot)
 
 
 @jit
-def run_serial(k0, k1, ctrl, obs, ops, nexp, nrows, plant, z, zn, table, dtable, drive, met,
-               chk, vref, aref, profile, noise, ext, logs, slot):
+def run_serial(k0, k1, runs, ops, tables, reference, inputs, logs, slot):
     """:func:`run_batch` in one thread: for a single run (no thread pool to start) and in
     processes that must stay fork-safe."""
-    for r in range(ctrl.shape[0]):
-        q = profile[r]
-        run_one(k0, k1, ctrl[r], obs[r], ops[r], nexp[r], nrows[r], plant[r], z[r], zn[r], table,
-                dtable, drive[r], met[r], chk[r], vref[q], aref[q], noise[r], ext[r],
+    table, dtable = tables
+    vref, aref = reference
+    noise, ext = inputs
+    for r in range(runs.shape[0]):
+        run = runs[r]
+        q = run.profile
+        run_one(k0, k1, run, ops[r], table, dtable, vref[q], aref[q], noise[r], ext[r],
                 logs[r], slot)
 
 
 @jit
-def sample_measure(k, plant, drive, z, noise, v_s, v_m):
+def sample_measure(k, runs, noise, v_s, v_m):
     """Step 1 of sample ``k`` for every run (the path of a controller written in Python)."""
     has_noise = noise.shape[1] > 0
-    for r in range(plant.shape[0]):
-        v_s[r], v_m[r] = measure(plant[r], drive[r], z[r], noise[r, k] if has_noise else 0.0,
+    for r in range(runs.shape[0]):
+        run = runs[r]
+        v_s[r], v_m[r] = measure(run.plant, run.drive, noise[r, k] if has_noise else 0.0,
                                  has_noise)
 
 
 @jit
-def sample_control(ctrl, obs, ops, nexp, nrows, mask, v_ref, a_ref, v_m, drive, u, d_hat, s):
+def sample_control(runs, ops, mask, v_ref, a_ref, v_m, u, d_hat, s):
     """Steps 2–3 for the runs of the toolkit's controllers (``mask``) of the Python path."""
-    for r in range(ctrl.shape[0]):
+    for r in range(runs.shape[0]):
         if mask[r]:
-            u[r] = control_step(ctrl[r], obs[r], ops[r], nexp[r], nrows[r], v_ref[r], a_ref[r],
-                                v_m[r], drive[r].u_applied)
-            d_hat[r] = ctrl[r].d_hat
-            s[r] = ctrl[r].s
+            run = runs[r]
+            c = run.ctrl
+            u[r] = control_step(c, run.obs, ops[r], v_ref[r], a_ref[r], v_m[r],
+                                run.drive.u_applied)
+            d_hat[r] = c.d_hat
+            s[r] = c.s
 
 
 @jit
-def sample_finish(k, alive, u, v_s, v_m, v_ref, d_hat, s, plant, z, zn, table, dtable, drive,
-                  met, chk, ext, logs, slot):
+def sample_finish(k, alive, u, v_s, v_m, v_ref, d_hat, s, runs, tables, ext, logs, slot):
     """Steps 4–6 of sample ``k`` for every sound run of the Python path."""
+    table, dtable = tables
     has_ext = ext.shape[1] > 0
-    for r in range(plant.shape[0]):
+    for r in range(runs.shape[0]):
         if not alive[r]:
             continue
-        if not finish(k, u[r], v_s[r], v_m[r], v_ref[r], d_hat[r], s[r], plant[r], z[r],
-                      zn[r], table, dtable, drive[r], met[r], chk[r],
-                      ext[r, k] if has_ext else 0.0, logs[r], slot):
+        if not finish(k, u[r], v_s[r], v_m[r], v_ref[r], d_hat[r], s[r], runs[r], table,
+                      dtable, ext[r, k] if has_ext else 0.0, logs[r], slot):
             alive[r] = False
             for j in range(logs.shape[1]):
                 for kk in range(k, logs.shape[2]):

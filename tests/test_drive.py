@@ -194,11 +194,10 @@ def test_pi_gets_the_weighed_payload():
     case = dataclasses.replace(paper_cases(duration=0.2)[2],
                                drive=Drive(load_weighing_error=0.05))
     c = controller("pi")
-    simulate(case, c)
     p = case.params
     weighed = p.payload + 0.05 * p.rated_load
     want = (p.car_mass + weighed - p.counterweight_mass) * GRAVITY * p.sheave_radius
-    assert float(c.kernel_records()[0].pre_torque[0]) == pytest.approx(want, rel=1e-15)
+    assert float(c.prepare([case], case.h).ctrl.gravity[0]) == pytest.approx(want, rel=1e-15)
     assert case.drive.weighed_payload(p) == pytest.approx(405.0)
 
 

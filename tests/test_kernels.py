@@ -275,9 +275,7 @@ def test_block_classes_by_hand_reproduce_the_simulator(name):
     plant = SampledPlant([c.params], H, [[pos.min(), pos.max()]])
     plant.reset()
     ctrl = controller(name)
-    if name == "pi":
-        ctrl.weighed_payload = c.params.payload
-    ctrl.reset(1, H)
+    ctrl.reset(1, H, cases=[c])           # the PI weighs its case's payload
     noise, ext, limit = c.noise.sample(n), c.disturbance.torque(t), c.params.torque_limit
     torque = np.empty(n)
     for k in range(n):

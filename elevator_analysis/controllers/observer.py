@@ -75,6 +75,7 @@ import math
 import numpy as np
 
 import elevator_analysis._kernels as K
+from elevator_analysis.controllers._batch import batch_of, check_period
 from elevator_analysis.controllers.gain_classes import ObserverGains
 from elevator_analysis.model.params import ElevatorParams
 
@@ -147,29 +148,46 @@ class FASMO:
         self.batch_size = 0
         self.h = float("nan")
 
-    # ------------------------------------------------------------------ lifecycle
-    def reset(self, batch_size: int, h: float, v0=None) -> None:
-        """Start a new batch of ``batch_size`` runs sampled every ``h`` [s].
+    # ------------------------------------------------------------------ the records
+    def prepare(self, cases, h: float) -> np.recarray:
+        """The per-run records (:data:`._kernels.OBSERVER_DTYPE`) of this observer for a
+        batch, at brake release; the observer is not changed.
+
+        The first sample only records its measurement (there is no previous interval). A
+        run whose case's drive has ``observer_pre_torque`` starts from the disturbance the
+        weighed load's pre-torque balances, ``D̂_0 = −b T_pre``.
 
         Parameters
         ----------
-        batch_size : int
-            Number of independent runs ``B`` (≥ 1).
+        cases : sequence of Case, or int
+            One case per run, or a number of runs of no particular case.
         h : float
             Sample period [s], > 0.
-        v0 : array_like (B,) or float, optional
-            Rim speed [m/s] at the sample before the first :meth:`step`. If ``None`` the
-            first step only records its measurement and returns ``D̂ = 0`` (there is no
-            previous interval yet).
+
+        Returns
+        -------
+        numpy.recarray
+            (B,) fresh records.
+
+        Examples
+        --------
+        >>> FASMO().prepare(3, 1e-3).shape
+        (3,)
         """
-        B = int(batch_size)
-        if B < 1 or B != batch_size:
-            raise ValueError(f"batch_size must be a whole number >= 1, got {batch_size!r}")
-        if not (h > 0.0 and math.isfinite(h)):
-            raise ValueError(f"h must be in (0, inf) s, got {h!r}")
+        B, cases = batch_of(cases)
+        h = check_period(h)
+        rec = self._records(B, h, None)
+        if cases is not None:
+            b = self.design.control_gain
+            for r, case in enumerate(cases):
+                d = case.drive
+                if d.observer_pre_torque:
+                    rec.d_hat[r] = -b * d.weighed_torque(case.params)
+        return rec
+
+    def _records(self, B: int, h: float, v0) -> np.recarray:
         self.gains.check_batch(B)
         g, p = self.gains, self.design
-        self.batch_size, self.h = B, float(h)
         a = p.viscous_friction / p.sheave_inertia
         b = p.control_gain
         decay = math.exp(-a * h)
@@ -201,7 +219,38 @@ class FASMO:
         o.known = o.d_hat + v_prev * (decay / hold)
         # h·Θ̂ (+ tiny so that the denominator stays positive)
         o.theta_h = h * np.asarray(g.adaptive_gain_initial) + _TINY
-        self._rec = rec
+        return rec
+
+    # ------------------------------------------------------------------ by hand
+    def reset(self, batch_size: int, h: float, v0=None, *, cases=None) -> None:
+        """Start a new batch of ``batch_size`` runs sampled every ``h`` [s] for :meth:`step`.
+
+        Parameters
+        ----------
+        batch_size : int
+            Number of independent runs ``B`` (≥ 1).
+        h : float
+            Sample period [s], > 0.
+        v0 : array_like (B,) or float, optional
+            Rim speed [m/s] at the sample before the first :meth:`step`. If ``None`` the
+            first step only records its measurement and returns ``D̂ = 0`` (there is no
+            previous interval yet).
+        cases : sequence of Case, optional
+            The runs' cases (their drives may preset the estimate, as :meth:`prepare`
+            says); only without ``v0``.
+        """
+        B = int(batch_size)
+        if B < 1 or B != batch_size:
+            raise ValueError(f"batch_size must be a whole number >= 1, got {batch_size!r}")
+        h = check_period(h)
+        if cases is not None:
+            if v0 is not None or len(cases) != B:
+                raise ValueError("cases (batch_size of them) preset an observer that starts "
+                                 "without v0")
+            self._rec = self.prepare(cases, h)
+        else:
+            self._rec = self._records(B, h, v0)
+        self.batch_size, self.h = B, h
 
     @property
     def records(self) -> np.recarray:

@@ -90,47 +90,70 @@ their defaults come from :func:`elevator_analysis.controllers.gains.design_gains
 
 from __future__ import annotations
 
-import math
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 import elevator_analysis._kernels as K
+from elevator_analysis.controllers._batch import batch_of, check_period
 from elevator_analysis.controllers._gainbase import GainsBase
 from elevator_analysis.controllers.gain_classes import FOSMCGains, PIGains, PISMCGains
 from elevator_analysis.controllers.observer import FASMO
 from elevator_analysis.fractional.operators import FractionalOperator
 from elevator_analysis.model.params import GRAVITY, ElevatorParams
 
-__all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "FOSMC", "PISMC", "PI"]
+__all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "ControllerRecords", "FOSMC",
+           "PISMC", "PI"]
 
 # floor of |s| in k/max(|s|, φ): small enough never to matter, large enough that k/_TINY
 # stays finite for any gain below 1e100 (so k·s/max(|s|, φ) is 0, not inf·0, at s = 0)
 _TINY = 1e-200
 
 
-def _as_batch(x, B: int) -> np.ndarray:
-    return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
+class ControllerRecords(NamedTuple):
+    """The per-run records of a speed controller for one batch (:meth:`SpeedController.prepare`).
+
+    Attributes
+    ----------
+    ctrl : numpy.recarray
+        (B,) records of :data:`._kernels.CONTROLLER_DTYPE`: the law, its nominal model and
+        its state at brake release.
+    obs : numpy.recarray
+        (B,) records of :data:`._kernels.OBSERVER_DTYPE` (zeros without an observer).
+    ops : numpy.ndarray
+        (B, 2, 3, rows): state, decay and weights of the law's fractional operators.
+    """
+
+    ctrl: np.recarray
+    obs: np.recarray
+    ops: np.ndarray
 
 
 class SpeedController:
-    """Common face of the speed controllers (closed-loop block interface).
+    """Common face of the speed controllers.
+
+    A controller is a description of a law: its gains, its nominal model and its observer.
+    :meth:`prepare` returns the per-run records the simulator's compiled loop runs, without
+    changing the controller, so one controller object can be reused, shared between
+    threads, and gives the same result every time. :meth:`reset` and :meth:`step` step the
+    same law by hand, outside the simulator (studies and tests): they keep their own state
+    in the object.
 
     Attributes
     ----------
     name : str
-        One of :data:`CONTROLLER_NAMES`.
-    gains : FOSMCGains or PISMCGains
+        Its name in the controller registry
+        (:data:`~elevator_analysis.controllers.registry.CONTROLLER_NAMES`).
+    gains : FOSMCGains or PISMCGains or PIGains
         The law's gains.
     design : ElevatorParams
         Nominal model used by the law (``J``, ``H``, ``R``, ``torque_limit``).
     observer : FASMO or None
-        Disturbance observer (FOSMC + FASMO only).
+        Disturbance observer whose estimate the law compensates.
     last : dict of ndarray
         After each :meth:`step`: ``"s"`` sliding variable [m/s], ``"d_hat"`` observer estimate
         [m/s²] (zeros without observer), ``"torque_unsat"`` torque before saturation [N·m].
-        New arrays at every step (the zeros of a controller without observer are one shared
-        array): read or copy them, don't modify them.
+        New arrays at every step: read or copy them, don't modify them.
     """
 
     name: str = ""
@@ -152,9 +175,69 @@ class SpeedController:
         self.batch_size = 0
         self.h = float("nan")
         self.last: dict[str, np.ndarray] = {}
+        self._state: ControllerRecords | None = None
 
-    def reset(self, batch_size: int, h: float) -> None:
-        """Start ``batch_size`` independent loops sampled every ``h`` [s] (brake release).
+    # ---------------------------------------------------------------- the records
+    def prepare(self, cases, h: float) -> ControllerRecords:
+        """The per-run records of this controller for a batch, at brake release.
+
+        The controller is not changed. A run's records depend on that run's case only (the
+        PI's load-weighing signal is its case's weighed payload; an observer may start from
+        its case drive's pre-torque), so a batch equals its runs one by one.
+
+        Parameters
+        ----------
+        cases : sequence of Case, or int
+            One case per run, or a number of runs of no particular case (the design's
+            payload is weighed, no drive presets anything).
+        h : float
+            Sample period [s], > 0.
+
+        Returns
+        -------
+        ControllerRecords
+            ``(ctrl, obs, ops)``, fresh arrays.
+
+        Examples
+        --------
+        >>> from elevator_analysis.controllers.factory import controller
+        >>> rec = controller("fosmc-obs").prepare(2, 1e-3)
+        >>> rec.ctrl.shape, rec.ops.shape[:3]
+        ((2,), (2, 2, 3))
+        """
+        B, cases = batch_of(cases)
+        h = check_period(h)
+        self.gains.check_batch(B)
+        p = self.design
+        rec = K.records(K.CONTROLLER_DTYPE, B)
+        c = K.Fields(rec)
+        c.a = p.viscous_friction / p.sheave_inertia
+        c.inv_b = 1.0 / p.control_gain
+        c.tmax = float(p.torque_limit)
+        c.h, c.inv_h = h, 1.0 / h
+        c.has_observer = self.observer is not None
+        c.active = 1.0                              # 1: integrate, 0: frozen (anti-windup)
+        operators = self._law_fields(rec, B, h, cases)
+        # the two operator slots of each run: rows (state, decay, coef) of the longest one
+        rows = max([1] + [coef.shape[0] for _, coef, _ in operators])
+        ops = np.zeros((B, 2, 3, rows))
+        for j, (decay, coef, m) in enumerate(operators):
+            ops[:, j, 1, :decay.shape[0]] = decay
+            ops[:, j, 2, :coef.shape[0]] = coef
+            rec.nexp[:, j] = m
+            rec.nrows[:, j] = coef.shape[0]
+        if self.observer is not None:
+            obs = self.observer.prepare(B if cases is None else cases, h)
+        else:
+            obs = K.records(K.OBSERVER_DTYPE, B)
+        return ControllerRecords(rec, obs, ops)
+
+    def _law_fields(self, rec: np.recarray, B: int, h: float, cases) -> list:  # pragma: no cover
+        raise NotImplementedError
+
+    # ---------------------------------------------------------------- by hand
+    def reset(self, batch_size: int, h: float, cases=None) -> None:
+        """Start ``batch_size`` loops sampled every ``h`` [s] for :meth:`step` (by hand).
 
         Parameters
         ----------
@@ -162,90 +245,22 @@ class SpeedController:
             Number of runs ``B``, >= 1.
         h : float
             Sample period [s], > 0.
+        cases : sequence of Case, optional
+            The runs' cases (as :meth:`prepare` takes them), ``batch_size`` of them.
         """
         B = int(batch_size)
         if B < 1 or B != batch_size:
             raise ValueError(f"batch_size must be a whole number >= 1, got {batch_size!r}")
-        if not (h > 0.0 and math.isfinite(h)):
-            raise ValueError(f"h must be in (0, inf) s, got {h!r}")
-        self.gains.check_batch(B)
+        if cases is not None and len(cases) != B:
+            raise ValueError(f"cases must hold batch_size = {B} cases, got {len(cases)}")
+        self._state = self.prepare(B if cases is None else cases, h)
         self.batch_size, self.h = B, float(h)
-        if self.observer is not None:
-            self.observer.reset(B, h, v0=None)
+        if self.observer is not None:        # by hand, the law steps its observer's records
+            self.observer.reset(B, h, cases=cases)
         self.last = {"s": np.zeros(B), "d_hat": np.zeros(B), "torque_unsat": np.zeros(B)}
-        p = self.design
-        rec = K.records(K.CONTROLLER_DTYPE, B)
-        c = K.Fields(rec)
-        c.a = p.viscous_friction / p.sheave_inertia
-        c.inv_b = 1.0 / p.control_gain
-        c.tmax = float(p.torque_limit)
-        c.h, c.inv_h = float(h), 1.0 / h
-        c.has_observer = self.observer is not None
-        c.active = 1.0                              # 1: integrate, 0: frozen (anti-windup)
-        ops = self._law_fields(c, B, float(h))
-        self._ctrl = rec
-        # the two operator slots of each run: rows (state, decay, coef) of the longest one
-        rows = max([1] + [coef.shape[0] for _, coef, _ in ops])
-        self._ops = np.zeros((B, 2, 3, rows))
-        self._nexp = np.zeros((B, 2), dtype=np.int64)
-        self._nrows = np.zeros((B, 2), dtype=np.int64)
-        for j, (decay, coef, m) in enumerate(ops):
-            self._ops[:, j, 1, :decay.shape[0]] = decay
-            self._ops[:, j, 2, :coef.shape[0]] = coef
-            self._nexp[:, j] = m
-            self._nrows[:, j] = coef.shape[0]
-
-    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:  # pragma: no cover
-        raise NotImplementedError
-
-    def _observer_records(self) -> np.recarray:
-        if self.observer is not None:
-            return self.observer.records
-        return K.records(K.OBSERVER_DTYPE, self.batch_size)
-
-    def kernel_records(self) -> tuple:
-        """``(controller, observer, operators, n_exp, rows)``: the per-run records and arrays
-        that :func:`._kernels.control_step` updates (after :meth:`reset`).
-
-        ``controller`` and ``observer`` are ``recarray`` (B,) of
-        :data:`._kernels.CONTROLLER_DTYPE` and :data:`._kernels.OBSERVER_DTYPE` (zeros
-        without observer); ``operators`` (B, 2, 3, rows) the state, decay and weights of the
-        fractional operators; ``n_exp`` and ``rows`` (B, 2) their sizes.
-
-        Returns
-        -------
-        tuple
-            ``(controller, observer, operators, n_exp, rows)``.
-        """
-        return self._ctrl, self._observer_records(), self._ops, self._nexp, self._nrows
-
-    def load_records(self, ctrl, obs, ops) -> None:
-        """Take back the state of this controller's runs from a batch's records (the
-        simulator runs them in its own arrays); sets :attr:`last`.
-
-        Parameters
-        ----------
-        ctrl : numpy.recarray
-            (B,) records of ``CONTROLLER_DTYPE`` after the batch's run.
-        obs : numpy.recarray
-            (B,) records of ``OBSERVER_DTYPE``.
-        ops : numpy.ndarray
-            (B, 2, 3, rows) state, decay and weights of the fractional operators.
-        """
-        self._ctrl[:] = ctrl
-        if self.observer is not None:
-            self.observer.records[:] = obs
-        self._ops[...] = ops[:, :, :, :self._ops.shape[3]]
-        self.sync_last()
-
-    def sync_last(self) -> None:
-        """Set :attr:`last` (fresh arrays) from the law's state."""
-        c = K.Fields(self._ctrl)
-        self.last = {"s": np.array(c.s), "d_hat": np.array(c.d_hat),
-                     "torque_unsat": np.array(c.u_unsat)}
 
     def step(self, t: float, v_ref, a_ref, v_meas) -> np.ndarray:
-        """One sample of the law.
+        """One sample of the law, by hand (after :meth:`reset`).
 
         Parameters
         ----------
@@ -263,16 +278,22 @@ class SpeedController:
             observer (if any) is fed this controller's own last torque (the simulator feeds
             it the torque the drive applied).
         """
+        if self._state is None:
+            raise ValueError(f"reset the controller {self.name!r} before stepping it by hand")
         B = self.batch_size
 
         def batch(x):
             return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
 
-        ctrl, obs, ops, nexp, nrows = self.kernel_records()
+        ctrl, obs, ops = self._state
+        if self.observer is not None:
+            obs = self.observer.records
         u = np.empty(B)
-        K.control_batch(ctrl, obs, ops, nexp, nrows, batch(v_ref), batch(a_ref),
-                        batch(v_meas), np.array(K.Fields(ctrl).u), u)
-        self.sync_last()
+        K.control_batch(ctrl, obs, ops, batch(v_ref), batch(a_ref), batch(v_meas),
+                        np.array(K.Fields(ctrl).u), u)
+        c = K.Fields(ctrl)
+        self.last = {"s": np.array(c.s), "d_hat": np.array(c.d_hat),
+                     "torque_unsat": np.array(c.u_unsat)}
         return u
 
     def to_dict(self) -> dict[str, Any]:
@@ -330,22 +351,23 @@ class FOSMC(SpeedController):
         self.derivative = derivative
         self.name = "fosmc" if observer is None else "fosmc-obs"
 
-    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
+    def _law_fields(self, rec: np.recarray, B: int, h: float, cases) -> list:
         g = self.gains
         a0 = g.surface_order
         ops = [FractionalOperator(-a0, h, "soe", check_finite=False).kernel_arrays()]
         if self.derivative == "operator":
             ops.append(FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
                        .kernel_arrays())
-        c.kind = K.FOSMC
-        c.operator_derivative = self.derivative == "operator"
-        c.k1 = np.multiply(g.surface_weight, g.low_power_gain)      # ρ folded in
-        c.k2 = np.multiply(g.surface_weight, g.high_power_gain)
-        c.p1 = g.low_power_exponent
-        c.p2 = g.high_power_exponent
-        c.k3 = g.reaching_gain
-        c.k4 = g.switching_gain
-        c.phi = np.maximum(g.boundary_layer, _TINY)
+        rec.kind = K.FOSMC
+        f = K.Fields(rec["fosmc"])
+        f.operator_derivative = self.derivative == "operator"
+        f.rho_k1 = np.multiply(g.surface_weight, g.low_power_gain)      # ρ folded in
+        f.rho_k2 = np.multiply(g.surface_weight, g.high_power_gain)
+        f.alpha1 = g.low_power_exponent
+        f.alpha2 = g.high_power_exponent
+        f.k3 = g.reaching_gain
+        f.k4 = g.switching_gain
+        f.phi = np.maximum(g.boundary_layer, _TINY)
         return ops
 
 
@@ -382,30 +404,31 @@ class PISMC(SpeedController):
         super().__init__(gains, design, observer)
         self.name = "pismc" if observer is None else "pismc-obs"
 
-    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
+    def _law_fields(self, rec: np.recarray, B: int, h: float, cases) -> list:
         g = self.gains
-        c.kind = K.PISMC
-        c.k1 = g.proportional_gain
-        c.k2 = g.integral_gain
-        c.k3 = np.divide(g.integral_gain, g.proportional_gain)
-        c.k4 = g.switching_gain
-        c.phi = np.maximum(g.boundary_layer, _TINY)
-        c.lam = g.reaching_gain
+        rec.kind = K.PISMC
+        p = K.Fields(rec["pismc"])
+        p.k_p = g.proportional_gain
+        p.k_i = g.integral_gain
+        p.k_i_over_k_p = np.divide(g.integral_gain, g.proportional_gain)
+        p.switching = g.switching_gain
+        p.phi = np.maximum(g.boundary_layer, _TINY)
+        p.lam = g.reaching_gain
         return []
 
 
 class PI(SpeedController):
-    """Industrial PI speed controller: the baseline a real elevator drive ships (issue 12).
+    """Industrial PI speed controller: the baseline a real elevator drive ships.
 
     ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(m_w)`` on the rim-speed error
     ``e = v_ref − v``: a PI loop, the reference-acceleration feed-forward ``J_eq a_ref/R``
     and a gravity pre-torque from the load-weighing signal, with conditional-integration
     anti-windup like the sliding-mode laws. ``J_eq = J + R²(m_car + m_load + m_w)`` is the
     whole inertia reflected to the sheave on the **design** model. The load-weighing signal
-    ``m_w`` is each run's weighed payload (``weighed_payload``, set by the simulator from
-    the case's drive: the true payload plus its ``load_weighing_error``); the gravity
-    pre-torque is
-    ``(m_car,empty + m_w − m_cwt) g R`` on the design model.
+    ``m_w`` is each run's weighed payload, taken from its case's drive by :meth:`prepare`
+    (the true payload plus the drive's ``load_weighing_error``; the design's payload for a
+    run of no particular case); the gravity pre-torque is ``(m_car,empty + m_w − m_cwt) g R``
+    on the design model.
 
     Parameters
     ----------
@@ -413,12 +436,6 @@ class PI(SpeedController):
         Controller gains; defaults to :class:`PIGains`.
     design : ElevatorParams, optional
         Nominal elevator of the law (nominal by default).
-
-    Attributes
-    ----------
-    weighed_payload : ndarray (B,) or float
-        Load-weighing signal [kg] used by the next :meth:`reset` (default: the design's
-        payload; :func:`~elevator_analysis.simulation.simulator.simulate_batch` sets each case's).
 
     Examples
     --------
@@ -438,19 +455,22 @@ class PI(SpeedController):
         if not isinstance(gains, PIGains):
             raise ValueError(f"gains must be PIGains, got {type(gains).__name__}")
         super().__init__(gains, design, None)
-        self.weighed_payload = None
 
-    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
+    def _law_fields(self, rec: np.recarray, B: int, h: float, cases) -> list:
         g, p = self.gains, self.design
-        m_w = p.payload if self.weighed_payload is None else self.weighed_payload
-        m_w = np.broadcast_to(np.asarray(m_w, dtype=float), (B,))
+        if cases is None:
+            m_w = np.full(B, float(p.payload))
+        else:
+            m_w = np.array([c.drive.weighed_payload(c.params) for c in cases])
         R = p.sheave_radius
         reflected = p.car_total_mass - p.payload + p.counterweight_mass
-        c.kind = K.PI
-        c.k1 = g.proportional_gain
-        c.k2 = g.integral_gain
-        c.inertia_ff = (p.sheave_inertia + R * R * (reflected + m_w)) / R
-        c.pre_torque = (p.car_total_mass - p.payload + m_w - p.counterweight_mass) * GRAVITY * R
+        rec.kind = K.PI
+        q = K.Fields(rec["pi"])
+        q.k_p = g.proportional_gain
+        q.k_i = g.integral_gain
+        c = K.Fields(rec)
+        c.inv_b = (p.sheave_inertia + R * R * (reflected + m_w)) / R
+        c.gravity = (p.car_total_mass - p.payload + m_w - p.counterweight_mass) * GRAVITY * R
         return []
 
 

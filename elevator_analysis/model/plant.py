@@ -30,7 +30,7 @@ broadcasts over arrays of parameters so that the batch simulator uses the same l
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -42,6 +42,7 @@ if TYPE_CHECKING:
     import control
 
 __all__ = [
+    "PlantRecords",
     "STATE_NAMES",
     "OUTPUT_NAMES",
     "coupled_state_matrices",
@@ -60,6 +61,15 @@ OUTPUT_NAMES = ["v_sheave", "v_car", "a_car", "F_car_rope", "F_cwt_rope", "x_car
 """Output names: rim speed ``Rθ̇`` [m/s], car speed [m/s], car acceleration [m/s²], dynamic
 tension of the car rope ``k2 δ2 + c2 δ̇2`` [N], dynamic tension of the counterweight rope
 ``−(k1 δ1 + c1 δ̇1)`` [N] (tension above static), car position [m]."""
+
+
+class PlantRecords(NamedTuple):
+    """The plants of a batch (:meth:`SampledPlant.prepare`): the (B,) per-run records and the
+    node matrices and their differences that every run's row index points into."""
+
+    records: np.recarray
+    table: np.ndarray
+    dtable: np.ndarray
 
 
 def coupled_state_matrices(
@@ -474,8 +484,6 @@ class SampledPlant:
         rec.offset = self._offset
         rec.last = self._last
         rec.row0 = self._base
-        self._z = np.zeros((B, 8))
-        self._zn = np.zeros((B, 8))
 
     def _node_matrices(self, q: ElevatorParams, pos: np.ndarray) -> np.ndarray:
         """Table rows ``[[Φ, Γ, 0], [A_car, 0, 0], [R A_sheave, R/J, 0]]`` at positions."""
@@ -489,29 +497,53 @@ class SampledPlant:
         M[..., 7, 6] = q.sheave_radius / q.lumped_masses(pos)[2]
         return M
 
+    # ------------------------------------------------------------------ the records
+    @classmethod
+    def prepare(cls, cases, h: float, *, position_range=None,
+                grid_step: float = DEFAULT_GRID_STEP) -> PlantRecords:
+        """The per-run records and the shared tables of the plants of a batch of cases, at
+        rest at brake release (ropes at their static stretch, all speeds zero).
+
+        Parameters
+        ----------
+        cases : sequence of Case
+            One per run; each run's plant is its case's ``params``.
+        h : float
+            Sample period [s].
+        position_range : array of shape (B, 2), optional
+            Car positions [m] each run may visit (see the class).
+        grid_step : float
+            Maximal node spacing in ``u = ln(L1/L2)`` [-], in (0, 1].
+
+        Returns
+        -------
+        PlantRecords
+            ``(records, table, dtable)``: (B,) :data:`._kernels.PLANT_DTYPE` and the node
+            matrices and their differences (rows, 64) that :func:`._kernels.plant_step` reads.
+
+        Examples
+        --------
+        >>> from elevator_analysis.simulation.cases import Case
+        >>> rec, table, dtable = SampledPlant.prepare([Case("a"), Case("b", payload=800.0)],
+        ...                                           1e-3)
+        >>> rec.shape, table.shape == dtable.shape
+        ((2,), True)
+        """
+        plant = cls([c.params for c in cases], h, position_range, grid_step)
+        return PlantRecords(plant._rec, plant._table, plant._dtable)
+
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
         """Rest at brake release: ropes at their static stretch (δ = 0), all speeds zero."""
-        self._z[:] = 0.0
-        self._zn[:] = 0.0
+        self.z[:] = 0.0
+        self._rec.view(np.ndarray)["zn"] = 0.0
 
     @property
     def z(self) -> np.ndarray:
         """``(B, 8)``: state ``[x1, ẋ1, x2, ẋ2, θ, θ̇]`` in columns 0–5, then the net torque
-        of the last step / the outputs (car and rim acceleration) in columns 6–7."""
-        return self._z
-
-    def kernel_arrays(self) -> tuple:
-        """``(records, z, z_work, table, dtable)`` that :func:`._kernels.plant_step` updates:
-        the per-run records (:data:`._kernels.PLANT_DTYPE`), the state (B, 8), a work array
-        (B, 8), and the node matrices and their differences (rows, 64).
-
-        Returns
-        -------
-        tuple
-            ``(records, z, z_work, table, dtable)``.
-        """
-        return self._rec, self._z, self._zn, self._table, self._dtable
+        of the last step / the outputs (car and rim acceleration) in columns 6–7 (a view of
+        the records)."""
+        return self._rec.view(np.ndarray)["z"]
 
     @property
     def state(self) -> np.ndarray:
@@ -531,9 +563,9 @@ class SampledPlant:
         numpy.ndarray
             ``T_load`` [N·m], shape (B,).
         """
-        w = self.z[:, 5] * self.inv_smoothing
+        w = self.z[:, K.Z_OMEGA] * self.inv_smoothing
         rec = self._rec
-        out = (rec.gravity0 + rec.gravity1 * self.z[:, 2]) + self.coulomb * np.tanh(w)
+        out = (rec.gravity0 + rec.gravity1 * self.z[:, K.Z_X_CAR]) + self.coulomb * np.tanh(w)
         return out if external is None else out + external
 
     def step(self, torque, external=None):
@@ -560,7 +592,6 @@ class SampledPlant:
             return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
 
         ext = np.zeros(B) if external is None else batch(external)
-        K.plant_batch(self._rec, self._z, self._zn, self._table, self._dtable, batch(torque),
-                      ext)
-        z = self._z
-        return z[:, 6], z[:, 7]
+        K.plant_batch(self._rec, self._table, self._dtable, batch(torque), ext)
+        z = self.z
+        return z[:, K.Z_A_CAR], z[:, K.Z_A_RIM]

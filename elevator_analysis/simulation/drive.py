@@ -3,7 +3,7 @@
 The paper's loop (and the toolkit's default) has an ideal drive: the controller sees the
 rim speed itself (plus the case's optional Gaussian noise), and the torque it commands
 appears on the sheave at once. A real gearless drive differs in four ways that
-:class:`Drive` models, each optional (spec §10, issue 15):
+:class:`Drive` models, each optional (spec §10):
 
 * **Encoder.** The sheave angle is quantised to ``encoder_counts_per_rev`` counts (rounded to
   the nearest count, so that the start angle lies in the middle of a count); the measured
@@ -36,7 +36,7 @@ With ``observer_pre_torque`` the FASMO observers start from the weighed load's d
 instead of 0, the way a drive presets its speed controller's integrator at brake release.
 
 The observer of ``fosmc-obs`` and ``pismc-obs`` is fed the torque the drive **applied** over
-the last sample (the loop of issue 14), i.e. the delayed and lagged torque, as if the drive's
+the last sample, i.e. the delayed and lagged torque, as if the drive's
 measured currents gave it; it is not fed the raw command. ``NUMBA_DISABLE_JIT=1`` runs the
 same drive stage as plain Python, with the same numbers bit for bit.
 
@@ -260,6 +260,59 @@ class Drive:
         0.367879
         """
         return math.exp(-h / self.torque_time_constant) if self.torque_time_constant else 0.0
+
+    @staticmethod
+    def prepare(cases, h: float):
+        """The per-run drive records (:data:`._kernels.DRIVE_DTYPE`) of a batch of cases.
+
+        Each run's drive is its case's ``drive``, limited to its plant's ``torque_limit``;
+        the held pre-torque fills the lag and the delay line (brake release at t = 0).
+
+        Parameters
+        ----------
+        cases : sequence of Case
+            One per run.
+        h : float
+            Sample period [s].
+
+        Returns
+        -------
+        numpy.recarray
+            (B,) fresh records.
+
+        Examples
+        --------
+        >>> from elevator_analysis.simulation.cases import Case
+        >>> rec = Drive.prepare([Case("a"), Case("b", drive=realistic_drive())], 1e-3)
+        >>> rec.delay.tolist(), rec.has_lag.tolist()
+        ([0, 1], [0, 1])
+        """
+        import elevator_analysis._kernels as K  # the command line's --help needs no numba
+
+        cases = list(cases)
+        rec = K.records(K.DRIVE_DTYPE, len(cases))
+        for r, c in enumerate(cases):
+            d, limit = c.drive, float(c.params.torque_limit)
+            rec.limit[r] = limit
+            if d.is_ideal:
+                continue      # the paper's drive: saturation only (pre-torque acts on nothing)
+            held = min(max(d.held_torque(c.params), -limit), limit)
+            rec.u_applied[r] = held
+            if d.encoder_counts_per_rev:
+                N = float(d.encoder_counts_per_rev)
+                rec.counts_per_rad[r] = N / (2.0 * math.pi)
+                rec.speed_quantum[r] = c.params.sheave_radius * (2.0 * math.pi / N) / h
+                if d.speed_estimator == "filtered":
+                    rec.filter_a[r] = math.exp(-h / d.speed_filter_time_constant)
+            if d.torque_time_constant > 0.0:
+                a = d.lag_factor(h)
+                rec.has_lag[r] = 1
+                rec.lag_a[r] = a
+                rec.lag_mean[r] = d.torque_time_constant * (1.0 - a) / h
+                rec.lag_y[r] = held
+            rec.delay[r] = d.delay_samples
+            rec.line[r, :] = held
+        return rec
 
     def to_dict(self) -> dict:
         """Plain ``{field: value}`` (JSON- and TOML-friendly).

@@ -130,9 +130,20 @@ class SimulationResult:
     gains: dict
     design: Any
     t: np.ndarray
-    for _name in _SIGNALS:                 # one field per signal of SIGNALS
-        __annotations__[_name] = np.ndarray
-    del _name
+    # one field per "reference" and "loop" signal of SIGNALS, in its order (a test checks it);
+    # None when not stored
+    v_ref: np.ndarray | None
+    a_ref: np.ndarray | None
+    v_sheave: np.ndarray | None
+    v_meas: np.ndarray | None
+    v_car: np.ndarray | None
+    x_car: np.ndarray | None
+    a_car: np.ndarray | None
+    a_sheave: np.ndarray | None
+    torque: np.ndarray | None
+    d_hat: np.ndarray | None
+    d_true: np.ndarray | None
+    s: np.ndarray | None
     metrics: dict = field(default_factory=dict)
     diverged: bool = False
     divergence: str | None = None
