@@ -49,9 +49,15 @@ __all__ = ["compiled", "cache_root", "COMPILED_SOURCES"]
 
 _PACKAGE = Path(__file__).resolve().parent
 
-COMPILED_SOURCES: tuple[str, ...] = ("_kernels.py", "profiles/ride.py")
-"""The package's files (relative to the package folder) that hold compiled code; their
-contents name the cache folder."""
+_COMPILED_FOLDERS = ("_kernels",)
+_COMPILED_FILES = ("profiles/ride.py",)
+
+COMPILED_SOURCES: tuple[str, ...] = tuple(sorted(
+    [p.relative_to(_PACKAGE).as_posix() for folder in _COMPILED_FOLDERS
+     for p in (_PACKAGE / folder).glob("*.py")] + list(_COMPILED_FILES)))
+"""The package's files (relative to the package folder) that hold compiled code: every
+module of ``_kernels/`` and ``profiles/ride.py``; their contents name the cache folder (a
+test checks that every module defining a compiled function is one of them)."""
 
 _DIGEST = hashlib.sha256().digest_size
 _lock = threading.Lock()

@@ -109,3 +109,106 @@ def test_no_writable_place_compiles_without_a_cache(module, tmp_path):
     assert hits == 0
     assert len(notes) == 1 and "built afresh in every process" in notes[0], notes
     assert not (tmp_path / "cache").exists()
+
+
+# ------------------------------------------------------------ the cache rule
+def _compiled_functions():
+    """Every compiled function the package defines: ``(module name, name, dispatcher)``."""
+    import importlib
+    import pkgutil
+
+    import numba
+
+    import elevator_analysis
+
+    found = []
+    for info in pkgutil.walk_packages(elevator_analysis.__path__, "elevator_analysis."):
+        if info.name.endswith("__main__"):
+            continue                        # the command line itself, not a module of code
+        module = importlib.import_module(info.name)
+        for name, value in vars(module).items():
+            if (isinstance(value, numba.core.registry.CPUDispatcher)
+                    and value.py_func.__module__ == info.name):
+                found.append((info.name, name, value))
+    return found
+
+
+def test_every_module_with_compiled_code_is_covered_by_the_cache_hash():
+    # the rule: no cached compiled function may call compiled code of a file the hash of
+    # COMPILED_SOURCES does not cover (numba stamps a cached function with its own file)
+    if os.environ.get("NUMBA_DISABLE_JIT") == "1":
+        pytest.skip("nothing is compiled under NUMBA_DISABLE_JIT=1")
+    import numba
+
+    from elevator_analysis import _jitcache
+
+    package = Path(_jitcache.__file__).resolve().parent
+    covered = {str(package / rel) for rel in _jitcache.COMPILED_SOURCES}
+    functions = _compiled_functions()
+    files = {str(Path(d.py_func.__code__.co_filename).resolve()) for _, _, d in functions}
+    # guard: the walk found the laws, the loop and the ride quality
+    names = {name for _, name, _ in functions}
+    assert {"control_step", "run_batch", "observer_step", "plant_step"} <= names
+    assert str(package / "profiles" / "ride.py") in files
+    assert files <= covered, f"compiled code outside COMPILED_SOURCES: {files - covered}"
+    for module, name, d in functions:          # and every compiled callee it names
+        for ref in d.py_func.__code__.co_names:
+            callee = d.py_func.__globals__.get(ref)
+            if isinstance(callee, numba.core.registry.CPUDispatcher):
+                where = str(Path(callee.py_func.__code__.co_filename).resolve())
+                assert where in covered, (module, name, ref, where)
+
+
+_CALLER = '''
+import numpy as np
+import elevator_analysis._kernels as K
+from elevator_analysis.controllers.gain_classes import ObserverGains
+
+rec = K.records(K.OBSERVER_DTYPE, 1)
+K.observer_setup(rec, ObserverGains(), 1e-3, 0.32, 0.0104, explicit=False, auxiliary=False)
+out = np.empty(1)
+values = []
+for v in (0.0, 0.01, 0.03):                      # observer_batch (observer.py) calls
+    K.observer_batch(rec, np.array([v]), np.array([100.0]), out)   # power (common.py)
+    values.append(float(out[0]))
+print(repr(values))
+'''
+
+
+@pytest.mark.slow
+def test_editing_a_callee_in_another_file_recompiles_its_cached_caller(tmp_path):
+    # a copy of the package whose power() (in _kernels/common.py) is edited between two
+    # processes sharing one cache: the caller observer_batch (in _kernels/observer.py) must
+    # use the new callee, not its machine code cached by the first process
+    import shutil
+
+    import elevator_analysis
+
+    src = Path(elevator_analysis.__file__).resolve().parent
+    root = tmp_path / "tree"
+    shutil.copytree(src, root / "elevator_analysis",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    script = tmp_path / "caller.py"
+    script.write_text(_CALLER)
+    cache = tmp_path / "cache"
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_DISABLE_JIT"}
+    env.update(NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(root))
+
+    def run():
+        p = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
+                           text=True, timeout=600, cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+        return p.stdout.strip()
+
+    before = run()
+    assert _files(cache), "the first process cached its compiled code"
+    common = root / "elevator_analysis" / "_kernels" / "common.py"
+    text = common.read_text()
+    edited = text.replace("        return math.sqrt(x)\n", "        return 3.0 * math.sqrt(x)\n")
+    assert edited != text, "the line edited is no longer in common.py"
+    common.write_text(edited)
+    after = run()
+    assert after != before, "the cached caller kept the old callee"
+    common.write_text(text)
+    assert run() == before          # and the first version's cache is still valid
+    assert len({p.relative_to(cache).parts[0] for p in _files(cache)}) == 2

@@ -1,4 +1,4 @@
-"""The per-run compiled kernels (``_kernels.py``): a batch equals its runs one by one, the
+"""The per-run compiled kernels (``_kernels/``): a batch equals its runs one by one, the
 block classes reproduce the simulator, the observer sees the applied torque, divergence,
 the deprecated backend switches, ``NUMBA_DISABLE_JIT=1``, and a user's own controller.
 """

@@ -76,7 +76,7 @@ def _subpackages() -> list[str]:
 
 def test_walks_find_the_package():
     """Guard: an empty walk would make the checks below pass vacuously."""
-    assert "simulation/simulator.py" in _modules() and "_kernels.py" in _modules()
+    assert "simulation/simulator.py" in _modules() and "_kernels/control.py" in _modules()
     assert "controllers/" in _subpackages()
 
 

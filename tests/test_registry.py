@@ -39,6 +39,13 @@ def test_every_list_of_controllers_derives_from_the_registry():
         assert (controller(n).observer is not None) == s.has_observer
         assert type(controller(n)).__name__ == s.block.rpartition(":")[2]
     assert list(default_gains()) == list(names)
+    # the registry's laws are the kernels', and each controller runs the law it names
+    import elevator_analysis._kernels as K
+
+    assert registry.KINDS == K.KINDS
+    for n in names:
+        kind = controller(n).prepare(1, 1e-3).ctrl.kind[0]
+        assert K.KINDS[kind] == registry.spec(n).kind
     # the command line offers exactly the registry's names
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     simulate_cmd = sub.choices["simulate"]

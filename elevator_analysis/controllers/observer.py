@@ -70,8 +70,6 @@ loop both call it on the records this class keeps.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 import elevator_analysis._kernels as K
@@ -80,8 +78,6 @@ from elevator_analysis.controllers.gain_classes import ObserverGains
 from elevator_analysis.model.params import ElevatorParams
 
 __all__ = ["ObserverGains", "FASMO"]
-
-_TINY = 1e-300  # keeps the semi-implicit denominator positive when s = 0 and Θ̂ = 0
 
 
 class FASMO:
@@ -187,38 +183,11 @@ class FASMO:
 
     def _records(self, B: int, h: float, v0) -> np.recarray:
         self.gains.check_batch(B)
-        g, p = self.gains, self.design
-        a = p.viscous_friction / p.sheave_inertia
-        b = p.control_gain
-        decay = math.exp(-a * h)
-        hold = -math.expm1(-a * h) / a if a > 0 else h       # ∫_0^h e^{-aτ} dτ
-
-        def arr(x):
-            return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
-
+        p = self.design
         rec = K.records(K.OBSERVER_DTYPE, B)
-        o = K.Fields(rec)
-        o.c_v, o.c_vp, o.b, o.h = 1.0 / hold, decay / hold, float(b), float(h)
-        o.explicit = self.scheme == "explicit"
-        o.auxiliary = self.auxiliary
-        o.first = v0 is None
-        o.lin = 1.0 + h * g.estimate_linear_gain
-        o.ha = h * g.estimate_linear_gain
-        o.hb = h * g.estimate_high_gain
-        o.hg = h * g.estimate_low_gain
-        o.ph = g.estimate_high_exponent
-        o.pl = g.estimate_low_exponent
-        o.h2rate = h * h * g.adaptation_rate
-        o.a_lin = g.error_linear_gain
-        o.a_hb = g.error_high_gain
-        o.a_hg = g.error_low_gain
-        o.a_ph = np.asarray(g.error_high_exponent) - 1.0
-        o.a_pl = np.asarray(g.error_low_exponent) - 1.0
-        v_prev = np.zeros(B) if v0 is None else arr(v0)
-        # s = D̂ − D^m = D̂ − v/hold + (decay/hold) v_prev + b u_prev
-        o.known = o.d_hat + v_prev * (decay / hold)
-        # h·Θ̂ (+ tiny so that the denominator stays positive)
-        o.theta_h = h * np.asarray(g.adaptive_gain_initial) + _TINY
+        K.observer_setup(rec, self.gains, h, p.viscous_friction / p.sheave_inertia,
+                         float(p.control_gain), explicit=self.scheme == "explicit",
+                         auxiliary=self.auxiliary, v0=v0)
         return rec
 
     # ------------------------------------------------------------------ by hand
@@ -281,7 +250,7 @@ class FASMO:
     @property
     def adaptive_gain(self) -> np.ndarray:
         """Adaptive switching gain ``Θ̂`` [m/s³], shape (B,)."""
-        return (self._rec.theta_h - _TINY) / self.h
+        return (self._rec.theta_h - K.THETA_FLOOR) / self.h
 
     # ------------------------------------------------------------------ one sample
     def step(self, v_meas, u_prev) -> np.ndarray:

@@ -105,11 +105,6 @@ from elevator_analysis.model.params import GRAVITY, ElevatorParams
 __all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "ControllerRecords", "FOSMC",
            "PISMC", "PI"]
 
-# floor of |s| in k/max(|s|, φ): small enough never to matter, large enough that k/_TINY
-# stays finite for any gain below 1e100 (so k·s/max(|s|, φ) is 0, not inf·0, at s = 0)
-_TINY = 1e-200
-
-
 class ControllerRecords(NamedTuple):
     """The per-run records of a speed controller for one batch (:meth:`SpeedController.prepare`).
 
@@ -208,16 +203,12 @@ class SpeedController:
         B, cases = batch_of(cases)
         h = check_period(h)
         self.gains.check_batch(B)
-        p = self.design
         rec = K.records(K.CONTROLLER_DTYPE, B)
-        c = K.Fields(rec)
-        c.a = p.viscous_friction / p.sheave_inertia
-        c.inv_b = 1.0 / p.control_gain
-        c.tmax = float(p.torque_limit)
-        c.h, c.inv_h = h, 1.0 / h
-        c.has_observer = self.observer is not None
-        c.active = 1.0                              # 1: integrate, 0: frozen (anti-windup)
-        operators = self._law_fields(rec, B, h, cases)
+        a, inv_b, gravity = self._nominal(B, cases)
+        K.control_setup(rec, self._kind, a=a, inv_b=inv_b, gravity=gravity,
+                        torque_limit=self.design.torque_limit, h=h,
+                        has_observer=self.observer is not None)
+        operators = self._law_setup(rec, h)
         # the two operator slots of each run: rows (state, decay, coef) of the longest one
         rows = max([1] + [coef.shape[0] for _, coef, _ in operators])
         ops = np.zeros((B, 2, 3, rows))
@@ -232,7 +223,17 @@ class SpeedController:
             obs = K.records(K.OBSERVER_DTYPE, B)
         return ControllerRecords(rec, obs, ops)
 
-    def _law_fields(self, rec: np.recarray, B: int, h: float, cases) -> list:  # pragma: no cover
+    _kind: int = -1
+
+    def _nominal(self, B: int, cases) -> tuple:
+        """``(a, inv_b, gravity)``: the nominal model ``H/J`` [1/s], ``J/R`` [N·m per m/s²]
+        and no feed-forward torque [N·m] (the paper's information)."""
+        p = self.design
+        return p.viscous_friction / p.sheave_inertia, 1.0 / p.control_gain, 0.0
+
+    def _law_setup(self, rec: np.recarray, h: float) -> list:  # pragma: no cover
+        """Fill the law's record (:mod:`elevator_analysis._kernels`); returns the operators'
+        ``(decay, coef, n_exp)``."""
         raise NotImplementedError
 
     # ---------------------------------------------------------------- by hand
@@ -351,23 +352,16 @@ class FOSMC(SpeedController):
         self.derivative = derivative
         self.name = "fosmc" if observer is None else "fosmc-obs"
 
-    def _law_fields(self, rec: np.recarray, B: int, h: float, cases) -> list:
-        g = self.gains
-        a0 = g.surface_order
+    _kind = K.FOSMC
+
+    def _law_setup(self, rec: np.recarray, h: float) -> list:
+        a0 = self.gains.surface_order
         ops = [FractionalOperator(-a0, h, "soe", check_finite=False).kernel_arrays()]
         if self.derivative == "operator":
             ops.append(FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
                        .kernel_arrays())
-        rec.kind = K.FOSMC
-        f = K.Fields(rec["fosmc"])
-        f.operator_derivative = self.derivative == "operator"
-        f.rho_k1 = np.multiply(g.surface_weight, g.low_power_gain)      # ρ folded in
-        f.rho_k2 = np.multiply(g.surface_weight, g.high_power_gain)
-        f.alpha1 = g.low_power_exponent
-        f.alpha2 = g.high_power_exponent
-        f.k3 = g.reaching_gain
-        f.k4 = g.switching_gain
-        f.phi = np.maximum(g.boundary_layer, _TINY)
+        K.fosmc_setup(rec["fosmc"], self.gains,
+                      operator_derivative=self.derivative == "operator")
         return ops
 
 
@@ -404,16 +398,10 @@ class PISMC(SpeedController):
         super().__init__(gains, design, observer)
         self.name = "pismc" if observer is None else "pismc-obs"
 
-    def _law_fields(self, rec: np.recarray, B: int, h: float, cases) -> list:
-        g = self.gains
-        rec.kind = K.PISMC
-        p = K.Fields(rec["pismc"])
-        p.k_p = g.proportional_gain
-        p.k_i = g.integral_gain
-        p.k_i_over_k_p = np.divide(g.integral_gain, g.proportional_gain)
-        p.switching = g.switching_gain
-        p.phi = np.maximum(g.boundary_layer, _TINY)
-        p.lam = g.reaching_gain
+    _kind = K.PISMC
+
+    def _law_setup(self, rec: np.recarray, h: float) -> list:
+        K.pismc_setup(rec["pismc"], self.gains)
         return []
 
 
@@ -456,21 +444,21 @@ class PI(SpeedController):
             raise ValueError(f"gains must be PIGains, got {type(gains).__name__}")
         super().__init__(gains, design, None)
 
-    def _law_fields(self, rec: np.recarray, B: int, h: float, cases) -> list:
-        g, p = self.gains, self.design
+    _kind = K.PI
+
+    def _nominal(self, B: int, cases) -> tuple:
+        """``J_eq(m_w)/R`` and ``T_g(m_w)`` of each run's weighed payload ``m_w``."""
+        p = self.design
         if cases is None:
             m_w = np.full(B, float(p.payload))
         else:
             m_w = np.array([c.drive.weighed_payload(c.params) for c in cases])
         R = p.sheave_radius
         reflected = p.car_total_mass - p.payload + p.counterweight_mass
-        rec.kind = K.PI
-        q = K.Fields(rec["pi"])
-        q.k_p = g.proportional_gain
-        q.k_i = g.integral_gain
-        c = K.Fields(rec)
-        c.inv_b = (p.sheave_inertia + R * R * (reflected + m_w)) / R
-        c.gravity = (p.car_total_mass - p.payload + m_w - p.counterweight_mass) * GRAVITY * R
+        inv_b = (p.sheave_inertia + R * R * (reflected + m_w)) / R
+        gravity = (p.car_total_mass - p.payload + m_w - p.counterweight_mass) * GRAVITY * R
+        return p.viscous_friction / p.sheave_inertia, inv_b, gravity
+
+    def _law_setup(self, rec: np.recarray, h: float) -> list:
+        K.pi_setup(rec["pi"], self.gains)
         return []
-
-

@@ -291,27 +291,7 @@ class Drive:
 
         cases = list(cases)
         rec = K.records(K.DRIVE_DTYPE, len(cases))
-        for r, c in enumerate(cases):
-            d, limit = c.drive, float(c.params.torque_limit)
-            rec.limit[r] = limit
-            if d.is_ideal:
-                continue      # the paper's drive: saturation only (pre-torque acts on nothing)
-            held = min(max(d.held_torque(c.params), -limit), limit)
-            rec.u_applied[r] = held
-            if d.encoder_counts_per_rev:
-                N = float(d.encoder_counts_per_rev)
-                rec.counts_per_rad[r] = N / (2.0 * math.pi)
-                rec.speed_quantum[r] = c.params.sheave_radius * (2.0 * math.pi / N) / h
-                if d.speed_estimator == "filtered":
-                    rec.filter_a[r] = math.exp(-h / d.speed_filter_time_constant)
-            if d.torque_time_constant > 0.0:
-                a = d.lag_factor(h)
-                rec.has_lag[r] = 1
-                rec.lag_a[r] = a
-                rec.lag_mean[r] = d.torque_time_constant * (1.0 - a) / h
-                rec.lag_y[r] = held
-            rec.delay[r] = d.delay_samples
-            rec.line[r, :] = held
+        K.drive_setup(rec, cases, h)
         return rec
 
     def to_dict(self) -> dict:
