@@ -15,6 +15,10 @@ A configuration file has up to three tables, all optional::
     payload = 130.0
     profile = "comfort"
 
+    [controllers]         # cases files (simulate --cases): the controllers' information
+    information = "weighing"        # paper (default), nominal or weighing
+    design_payload = 800.0          # kg, of the nominal level (default half the rated load)
+
     [robustness]          # Monte Carlo settings of the report's robustness section
     runs = 200            # runs per controller
     seed = 2024
@@ -45,10 +49,11 @@ from elevator_analysis.model.params import ElevatorParams
 if TYPE_CHECKING:
     from elevator_analysis.simulation.cases import Case
 
-__all__ = ["load_config", "parse_config", "load_cases", "read_toml", "TOP_LEVEL_KEYS",
-           "SECTION_IDS"]
+__all__ = ["load_config", "parse_config", "load_cases", "load_controller_settings",
+           "read_toml", "TOP_LEVEL_KEYS", "SECTION_IDS"]
 
 TOP_LEVEL_KEYS = ("elevator", "report", "cases", "robustness")
+_CASES_FILE_KEYS = (*TOP_LEVEL_KEYS, "controllers")
 _REPORT_KEYS = {"quick": bool, "sections": list}
 _ROBUSTNESS_KEYS = {"runs": int, "seed": int, "h": float, "duration": float,
                     "chunk_size": int, "tuning_budget": int, "tuned_runs": int}
@@ -122,18 +127,56 @@ def _parse_robustness(table: Any, where: str) -> dict:
     return out
 
 
-def parse_config(data: dict, source: str = "<config>") -> dict:
+def _parse_controllers(table: Any, where: str, params: ElevatorParams) -> dict:
+    """``{"information": level, "design_payload": kg}`` of a ``[controllers]`` table (the
+    keys it has)."""
+    from elevator_analysis.controllers.information import (
+        LEVELS,
+        check_design_payload,
+        check_level,
+    )
+
+    if not isinstance(table, dict):
+        raise ValueError(f"{where} must be a table")
+    out = {}
+    for key, value in table.items():
+        if key not in ("information", "design_payload"):
+            raise _unknown(where, key, ["information", "design_payload"])
+        try:
+            if key == "information":
+                out[key] = check_level(value)
+            else:
+                out[key] = check_design_payload(params, value)
+        except ValueError as exc:
+            if key == "information":
+                raise ValueError(f"{where} information must be one of {list(LEVELS)}, got "
+                                 f"{value!r}") from None
+            raise ValueError(f"{where} {exc}") from None
+    return out
+
+
+def parse_config(data: dict, source: str = "<config>", *,
+                 allowed: tuple[str, ...] = TOP_LEVEL_KEYS) -> dict:
     """Validate a parsed TOML mapping.
+
+    Parameters
+    ----------
+    data : dict
+        The parsed TOML.
+    source : str
+        The file, for the messages.
+    allowed : tuple of str
+        The tables the file may have (a report configuration's by default).
 
     Returns
     -------
     dict
         ``{"params": ElevatorParams, "report": dict, "cases": dict or None,
-        "robustness": dict, "source": str}``.
+        "robustness": dict, "controllers": dict, "source": str}``.
     """
     for key in data:
-        if key not in TOP_LEVEL_KEYS:
-            raise _unknown(f"{source}:", key, TOP_LEVEL_KEYS)
+        if key not in allowed:
+            raise _unknown(f"{source}:", key, allowed)
     params = _parse_elevator(data.get("elevator", {}), f"{source}: [elevator]")
     report = _parse_report(data.get("report", {}), f"{source}: [report]")
     cases = None
@@ -142,8 +185,10 @@ def parse_config(data: dict, source: str = "<config>") -> dict:
 
         cases = cases_from_mapping(data["cases"], params=params, source=f"{source}: [cases]")
     robustness = _parse_robustness(data.get("robustness", {}), f"{source}: [robustness]")
+    controllers = _parse_controllers(data.get("controllers", {}), f"{source}: [controllers]",
+                                     params)
     return {"params": params, "report": report, "cases": cases, "robustness": robustness,
-            "source": source}
+            "controllers": controllers, "source": source}
 
 
 def read_toml(path: str | Path, what: str = "config") -> dict:
@@ -181,8 +226,9 @@ SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness", "drive
 def load_cases(path: str | Path) -> dict[str, Case]:
     """Read user-defined cases from a TOML file.
 
-    The file has ``[cases.NAME]`` tables (see :func:`cases_from_mapping`) and optionally an
-    ``[elevator]`` table of :class:`~elevator_analysis.model.params.ElevatorParams` fields. An
+    The file has ``[cases.NAME]`` tables (see :func:`cases_from_mapping`) and optionally a
+    ``[controllers]`` table (:func:`load_controller_settings`) and an ``[elevator]`` table of
+    :class:`~elevator_analysis.model.params.ElevatorParams` fields. An
     example ships as ``elevator_analysis/data/example_cases.toml``.
 
     Parameters
@@ -208,7 +254,43 @@ def load_cases(path: str | Path) -> dict[str, Case]:
     >>> list(cases)
     ['light-comfort', 'full-fast', 'gusty', 'short-hop']
     """
+    return _cases_file(path)["cases"]
+
+
+def _cases_file(path: str | Path) -> dict:
     data = read_toml(path, "cases")
     if "cases" not in data:
         raise ValueError(f"{path}: no [cases] table")
-    return parse_config(data, source=str(path))["cases"]
+    return parse_config(data, source=str(path), allowed=_CASES_FILE_KEYS)
+
+
+def load_controller_settings(path: str | Path) -> dict:
+    """The ``[controllers]`` table of a cases file: ``{"information", "design_payload"}``
+    (the keys it sets; see the module docstring), for
+    :func:`~elevator_analysis.controllers.factory.controller`.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The TOML cases file.
+
+    Returns
+    -------
+    dict
+        ``{}`` when the file has no ``[controllers]`` table.
+
+    Raises
+    ------
+    ValueError
+        As :func:`load_cases`, or for a bad ``[controllers]`` key or value (named).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "c.toml"
+    >>> _ = p.write_text('[cases.a]\\npayload = 325.0\\n[controllers]\\n'
+    ...                  'information = "nominal"\\n')
+    >>> load_controller_settings(p)
+    {'information': 'nominal'}
+    """
+    return dict(_cases_file(path)["controllers"])

@@ -193,7 +193,7 @@ def test_lag_step_response_is_the_analytic_first_order_solution():
 def test_pi_gets_the_weighed_payload():
     case = dataclasses.replace(paper_cases(duration=0.2)[2],
                                drive=Drive(load_weighing_error=0.05))
-    c = controller("pi")
+    c = controller("pi", information="weighing")
     p = case.params
     weighed = p.payload + 0.05 * p.rated_load
     want = (p.car_mass + weighed - p.counterweight_mass) * GRAVITY * p.sheave_radius

@@ -317,10 +317,11 @@ def test_every_shipped_point_reproduces_from_its_gains():
         if name not in CONTROLLER_NAMES:
             continue
         gains = [p["gains"] for p in entry["front"]]
+        level = st["information"][name]         # the level each front was tuned at
         tr = [pareto._summarise(m) for m in pareto._evaluate(name, gains, train,
-                                                             st["backend"])]
+                                                             st["backend"], level)]
         ho = [pareto._summarise(m) for m in pareto._evaluate(name, gains, held,
-                                                             st["backend"])]
+                                                             st["backend"], level)]
         for p, t, h in zip(entry["front"], tr, ho, strict=True):
             # same code, backend and cases: a run does not depend on the other runs of its
             # batch and the means are summed in the same order, so the numbers agree bit

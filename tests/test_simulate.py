@@ -287,7 +287,7 @@ def test_cli_simulate_json_and_csv(capsys, tmp_path):
                           "--controller", "fosmc-obs", "--json", "--csv", str(csv_path))
     assert code == 0 and "simulating" in err              # progress on stderr only
     d = json.loads(out)
-    assert set(d) == {"case", "controller", "gains", "metrics", "backend"}
+    assert set(d) == {"case", "controller", "gains", "information", "metrics", "backend"}
     assert d["controller"] == "fosmc-obs" and d["case"]["h"] == 0.004
     for key in ("mae", "rmse", "car_mae", "car_rmse", "peak_torque", "torque_variation"):
         assert isinstance(d["metrics"][key], float)

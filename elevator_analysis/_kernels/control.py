@@ -31,8 +31,9 @@ PI = KINDS.index("pi")
 
 CONTROLLER_DTYPE = np.dtype([
     ("kind", np.int64), ("has_observer", np.int64),
-    # the nominal model: H/J_n [1/s], J_n/R [N·m per m/s²], the feed-forward torque [N·m]
-    ("a", np.float64), ("inv_b", np.float64), ("gravity", np.float64),
+    # the nominal model: H/J_n [1/s], R/J_n [m/s² per N·m], J_n/R [N·m per m/s²], the
+    # feed-forward torque T_g,n [N·m]
+    ("a", np.float64), ("b", np.float64), ("inv_b", np.float64), ("gravity", np.float64),
     ("tmax", np.float64), ("h", np.float64), ("inv_h", np.float64),
     # state: the torque, 1 while integrating (anti-windup), the sliding variable, D̂, the
     # torque before saturation
@@ -46,15 +47,16 @@ CONTROLLER_DTYPE = np.dtype([
 
 
 
-def control_setup(rec, kind: int, *, a, inv_b, gravity, torque_limit: float, h: float,
+def control_setup(rec, kind: int, model, *, torque_limit: float, h: float,
                   has_observer: bool) -> None:
     """Fill the common part of (B,) controller records: the law's ``kind``, the nominal model
-    (``a = H/J_n`` [1/s], ``inv_b = J_n/R`` [N·m per m/s²], the feed-forward torque
-    ``gravity`` [N·m]; floats or (B,) arrays), the torque limit [N·m] and the sample period
-    ``h`` [s]; every run starts integrating (``active = 1``)."""
+    of its information level (``model``: ``a = H/J_n`` [1/s], ``b = R/J_n``, ``inv_b = J_n/R``
+    [N·m per m/s²], the feed-forward torque ``gravity = T_g,n`` [N·m], (B,) arrays, a
+    :class:`~elevator_analysis.controllers.information.NominalModel`), the torque limit [N·m]
+    and the sample period ``h`` [s]; every run starts integrating (``active = 1``)."""
     c = Fields(rec)
     c.kind = kind
-    c.a, c.inv_b, c.gravity = a, inv_b, gravity
+    c.a, c.b, c.inv_b, c.gravity = model.a, model.b, model.inv_b, model.gravity
     c.tmax = float(torque_limit)
     c.h, c.inv_h = float(h), 1.0 / h
     c.has_observer = has_observer
@@ -67,12 +69,12 @@ def control_step(c, o, ops, v_ref, a_ref, v_meas, u_applied):
 
     The law's acceleration-level command ``acc`` becomes the torque on the nominal model,
     ``u = (J_n/R)(acc − D̂) + T_g,n`` (``inv_b = J_n/R``, ``gravity = T_g,n``), in this one
-    place for every law. The observer is fed ``u_applied``, the torque the drive applied over
-    the last sample. Saturation at ``±tmax`` with conditional integration: the next sample's
-    integrand is frozen when the error pushes further into saturation
-    (``(u_unsat − u)·e > 0``).
+    place for every law. The observer works on the same model: it is fed
+    ``u_applied − T_g,n``, with ``u_applied`` the torque the drive applied over the last
+    sample. Saturation at ``±tmax`` with conditional integration: the next sample's integrand
+    is frozen when the error pushes further into saturation (``(u_unsat − u)·e > 0``).
     """
-    d_hat = observer_step(o, v_meas, u_applied) if c.has_observer else 0.0
+    d_hat = observer_step(o, v_meas, u_applied - c.gravity) if c.has_observer else 0.0
     if c.kind == FOSMC:
         acc, e = fosmc_step(c, c.fosmc, ops, v_ref, a_ref, v_meas)
     elif c.kind == PISMC:

@@ -31,7 +31,9 @@ __all__ = ["METRICS_DTYPE", "CHECK_DTYPE", "CAUSES", "RUN_DTYPE", "LOGGED", "LOG
            "run_serial", "sample_measure", "sample_control", "sample_finish"]
 
 METRICS_DTYPE = np.dtype([
-    ("a_nom", np.float64), ("b_nom", np.float64), ("sat_limit", np.float64),
+    # the controller's nominal model H/J_n, R/J_n, T_g,n (for d_true) and the torque limit
+    ("a_nom", np.float64), ("b_nom", np.float64), ("g_nom", np.float64),
+    ("sat_limit", np.float64),
     ("n", np.int64), ("sum_abs_e", np.float64), ("sum_sq_e", np.float64),
     ("sum_abs_ec", np.float64), ("sum_sq_ec", np.float64), ("max_e", np.float64),
     ("final_e", np.float64), ("max_u", np.float64), ("tv", np.float64),
@@ -96,8 +98,9 @@ def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, run, table, dtable, ext, logs, s
     plant_step(p, table, dtable, tq, ext)
     a_car = z[Z_A_CAR]
     a_sh = z[Z_A_RIM]
-    # true lumped disturbance on the run's nominal model (spec §4): D = a_sheave − (−a v + b u)
-    d_true = (v_s * m.a_nom + a_sh) - m.b_nom * tq
+    # true lumped disturbance on the controller's nominal model (spec §4, its information
+    # level): D_n = a_sheave − (−a v + b (u − T_g,n))
+    d_true = (v_s * m.a_nom + a_sh) - m.b_nom * (tq - m.g_nom)
     _log(logs, slot, LOG_V_SHEAVE, k, v_s)
     _log(logs, slot, LOG_V_MEAS, k, v_m)
     _log(logs, slot, LOG_V_CAR, k, v_car)

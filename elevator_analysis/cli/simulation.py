@@ -22,6 +22,7 @@ import dataclasses
 import math
 
 from elevator_analysis.cli._common import add_backend_argument, print_json, progress
+from elevator_analysis.controllers.information import LEVELS
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.simulation.drive import DRIVE_NAMES
 
@@ -52,6 +53,16 @@ def add_drive_argument(p: argparse.ArgumentParser, default_is_case: bool = True)
                         "weighing error)" + keep)
 
 
+def add_information_argument(p: argparse.ArgumentParser, default: str) -> None:
+    """Add ``--information paper|nominal|weighing``
+    (:mod:`elevator_analysis.controllers.information`)."""
+    p.add_argument("--information", choices=LEVELS, default=None,
+                   help="what every law knows of the elevator: paper (the sheave alone, no "
+                        "gravity feed-forward), nominal (the design elevator at half the "
+                        "rated load) or weighing (with the drive's weighed payload); "
+                        f"default: {default}")
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``simulate`` and ``compare`` commands."""
     p = sub.add_parser(
@@ -77,6 +88,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="write the figure of the run (speed, car speed, error, torque) to "
                         "FILE, PNG or SVG by its extension")
     add_drive_argument(p)
+    add_information_argument(p, "the --cases file's [controllers] information, else paper")
     add_backend_argument(p)
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.set_defaults(func=run_simulate)
@@ -89,6 +101,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "paper's.")
     add_backend_argument(c)
     add_drive_argument(c, default_is_case=False)
+    add_information_argument(c, "paper")
     c.add_argument("--h", type=_number, default=None, metavar="S",
                    help="sample period [s], in (0, 0.01] (default 0.001)")
     c.add_argument("--json", action="store_true",
@@ -159,7 +172,14 @@ def run_simulate(args: argparse.Namespace) -> int:
     case = _select_case(args)
     if args.csv:
         check_output_file(args.csv, "--csv")       # before the run, not after it
-    ctrl = controller(args.controller)
+    settings = {}
+    if args.cases:
+        from elevator_analysis.config import load_controller_settings
+
+        settings = load_controller_settings(args.cases)
+    if args.information is not None:
+        settings["information"] = args.information
+    ctrl = controller(args.controller, **settings)
     progress(f"simulating {case.name} ({case.payload:g} kg, {case.profile.name}, "
              f"h = {case.h * 1e3:g} ms, {case.duration:g} s) with {args.controller} ...")
     res = simulate(case, ctrl)
@@ -169,7 +189,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     _write_plot(res, args.plot)
     if args.json:
         print_json({"case": case.to_dict(), "controller": res.controller, "gains": res.gains,
-                    "metrics": res.metrics, "backend": res.backend})
+                    "information": res.information, "metrics": res.metrics,
+                    "backend": res.backend})
         return 0
     from elevator_analysis.simulation.results import METRIC_UNITS
 
@@ -196,7 +217,7 @@ def run_compare(args: argparse.Namespace) -> int:
         cases = {k: dataclasses.replace(c, drive=drive) for k, c in cases.items()}
     progress(f"simulating 4 cases x {len(CONTROLLER_NAMES)} controllers at "
              f"h = {cases[1].h * 1e3:g} ms, {args.drive or 'ideal'} drive ...")
-    res = compare(cases)
+    res = compare(cases, information=args.information)
     rows = comparison_rows(res)
     red = reductions(res)
     if args.csv_dir:

@@ -35,7 +35,7 @@ from elevator_analysis.cli._common import (
     print_json,
     progress,
 )
-from elevator_analysis.cli.simulation import add_drive_argument
+from elevator_analysis.cli.simulation import add_drive_argument, add_information_argument
 
 __all__ = ["register"]
 
@@ -81,6 +81,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(uniform, normal, lognormal, fixed; repeatable)")
     p.add_argument("--profile", choices=["comfort", "fast"], default="comfort")
     add_drive_argument(p, default_is_case=False)
+    add_information_argument(p, "paper")
     p.add_argument("--duration", type=positive_float, default=10.0, metavar="S",
                    help="simulated time per run [s] (default 10)")
     p.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
@@ -154,7 +155,8 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     spec = SweepSpec(controllers=controllers, seed=args.seed, uncertainty=uncertainty,
                      profile=args.profile, duration=args.duration, h=args.h,
                      chunk_size=args.chunk_size, gains=gains,
-                     drive=drive_by_name(args.drive or "ideal"))
+                     drive=drive_by_name(args.drive or "ideal"),
+                     information=args.information or "paper")
     if args.workers is not None and args.scheduler not in (None, "local"):
         raise ValueError("--workers applies to local processes or --scheduler local; a remote "
                          "Dask cluster has its own workers")

@@ -14,6 +14,7 @@ from typing import Any
 from elevator_analysis.controllers import registry
 from elevator_analysis.controllers.fronts import gains_from_front_argument
 from elevator_analysis.controllers.gains import designed_gain_set, load_gains
+from elevator_analysis.controllers.information import check_level
 from elevator_analysis.controllers.observer import FASMO, ObserverGains
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.controllers.speed import SpeedController
@@ -52,7 +53,8 @@ def _coerce(value, cls, what: str, base):
 
 def controller(name: str, *, gains=None, observer_gains=None,
                design: ElevatorParams | None = None, point: int | None = None,
-               max_torque_variation: float | None = None, **overrides) -> SpeedController:
+               max_torque_variation: float | None = None, information: str | None = None,
+               design_payload: float | None = None, **overrides) -> SpeedController:
     """Build a controller by name with the project's designed gains.
 
     Parameters
@@ -81,6 +83,14 @@ def controller(name: str, *, gains=None, observer_gains=None,
     max_torque_variation : float, optional
         With a front file: load the point with the lowest held-out rim-speed RMSE whose
         held-out torque variation is at most this [N·m].
+    information : {"paper", "nominal", "weighing"}, optional
+        What the law knows of the elevator: its nominal model and feed-forward torque, the
+        same for every controller (:mod:`~elevator_analysis.controllers.information`). By
+        default ``"paper"``, or, with a front file, the level the file states it was tuned
+        at (so a front point reproduces its stored values).
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level, in [0, 1.25 × rated load]; default half the
+        rated load.
     **overrides
         Individual gain fields, e.g. ``switching_gain=30.0`` or
         ``estimate_linear_gain=50.0`` (names are unique across the controller and observer
@@ -93,7 +103,8 @@ def controller(name: str, *, gains=None, observer_gains=None,
     Raises
     ------
     ValueError
-        Unknown name (listing the valid ones), unknown override, or invalid gains.
+        Unknown name (listing the valid ones), unknown override, unknown information level,
+        or invalid gains.
 
     Examples
     --------
@@ -101,12 +112,16 @@ def controller(name: str, *, gains=None, observer_gains=None,
     'fosmc'
     >>> controller("pismc", switching_gain=30.0).gains.switching_gain
     30.0
+    >>> controller("pi").information, controller("pi", information="weighing").information
+    ('paper', 'weighing')
     >>> controller("lqr")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
     ValueError: unknown controller 'lqr'; valid names: ['fosmc-obs', 'fosmc', 'pismc', ...]
     """
     listed = registry.spec(name)
+    if information is not None:
+        check_level(information)
     base = listed.default_gains()
     ctrl_cls = listed.gains_class
     has_observer = listed.has_observer
@@ -114,7 +129,9 @@ def controller(name: str, *, gains=None, observer_gains=None,
             isinstance(gains, (str, os.PathLike)) and os.fspath(gains).lower().endswith(".json")):
         front = gains_from_front_argument(name, gains, point, max_torque_variation)
         if front is not None:
-            gains, overrides = None, {**front, **overrides}
+            gains, overrides = None, {**front[0], **overrides}
+            if information is None:
+                information = front[1]
     if isinstance(gains, (str, os.PathLike)):
         entry = load_gains(gains).get(name)
         if entry is None:
@@ -135,8 +152,11 @@ def controller(name: str, *, gains=None, observer_gains=None,
         og = _coerce(observer_gains, ObserverGains, "observer_gains", base["observer"])
         if parts[1]:
             og = og.replace(**parts[1])
-        obs = FASMO(og, design=design)
-    block = listed.block_class()(g, design=design, **({"observer": obs} if has_observer else {}))
+    level = {"information": information or "paper", "design_payload": design_payload}
+    if has_observer:
+        obs = FASMO(og, design=design, **level)
+    block = listed.block_class()(g, design=design, **level,
+                                 **({"observer": obs} if has_observer else {}))
     block.name = name
     return block
 

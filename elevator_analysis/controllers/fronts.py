@@ -19,8 +19,8 @@ import numpy as np
 from elevator_analysis.controllers.gains import gains_from_dict
 
 __all__ = ["Fronts", "FRONT_METRICS", "is_front_file", "load_fronts", "shipped_fronts",
-           "shipped_fronts_path", "front_point", "front_gains", "gains_from_front_argument",
-           "best_within"]
+           "shipped_fronts_path", "front_point", "front_gains", "front_information",
+           "gains_from_front_argument", "best_within"]
 
 
 def is_front_file(data: Any) -> bool:
@@ -280,10 +280,21 @@ def _held(front: Sequence[Mapping]) -> np.ndarray:
     return np.array(pts, dtype=float).reshape(-1, 2)
 
 
+def front_information(fronts: Mapping[str, Any], name: str) -> str | None:
+    """The information level the fronts file says controller ``name`` was tuned at
+    (``settings["information"]``: one level, or one per controller), or None if it does
+    not say."""
+    info = fronts.get("settings", {}).get("information")
+    if isinstance(info, Mapping):
+        info = info.get(name)
+    return info if isinstance(info, str) else None
+
+
 def gains_from_front_argument(name: str, gains, point, max_torque_variation
-                              ) -> dict[str, float] | None:
+                              ) -> tuple[dict[str, float], str | None] | None:
     """What :func:`~elevator_analysis.controllers.factory.controller` loads from ``gains=FILE``:
-    the gains of the chosen front point if ``FILE`` is a front file, ``None`` if it is a
+    the gains of the chosen front point and the information level the file states for
+    ``name`` (:func:`front_information`) if ``FILE`` is a front file, ``None`` if it is a
     gains file (and no point was asked for).
 
     Raises
@@ -313,8 +324,9 @@ def gains_from_front_argument(name: str, gains, point, max_torque_variation
             raise ValueError(f"{path} is a Pareto-front file: give point=K (0 to "
                              f"{len(data['controllers'].get(name, {}).get('front', [])) - 1}) "
                              "or max_torque_variation=TV [N·m] to pick one of its points")
-        return dict(front_point(data, name, point=point,
-                                max_torque_variation=max_torque_variation)["gains"])
+        return (dict(front_point(data, name, point=point,
+                                 max_torque_variation=max_torque_variation)["gains"]),
+                front_information(data, name))
     try:
         gains_from_dict(data)
         is_gains = isinstance(data, Mapping)

@@ -75,6 +75,11 @@ import numpy as np
 import elevator_analysis._kernels as K
 from elevator_analysis.controllers._batch import batch_of, check_period
 from elevator_analysis.controllers.gain_classes import ObserverGains
+from elevator_analysis.controllers.information import (
+    check_design_payload,
+    check_level,
+    nominal_model,
+)
 from elevator_analysis.model.params import ElevatorParams
 
 __all__ = ["ObserverGains", "FASMO"]
@@ -88,8 +93,7 @@ class FASMO:
     gains : ObserverGains, optional
         Observer gains (scalars or (B,) arrays); defaults to :class:`ObserverGains`.
     design : ElevatorParams, optional
-        Nominal elevator giving ``a = H/J`` [1/s] and ``b = R/J`` [m/s² per N·m]; never the
-        true plant's values. Nominal by default.
+        Nominal elevator of the model; never the true plant's values. Nominal by default.
     scheme : {"semi-implicit", "explicit"}
         Discretisation of the estimate update (module docstring). ``"explicit"`` is the plain
         Euler step, offered only for comparison: it is locally unstable where
@@ -97,6 +101,12 @@ class FASMO:
     auxiliary : bool
         Also propagate the auxiliary error ``e_o`` of Eq. (32) (diagnostics only; it never
         changes ``D̂``).
+    information : {"paper", "nominal", "weighing"}
+        Its nominal model (:mod:`~elevator_analysis.controllers.information`): ``a = H/J_n``
+        [1/s] and ``b = R/J_n`` [m/s² per N·m], fed the applied torque minus ``T_g,n``; the
+        controller's. ``"paper"`` (default): ``J_n = J``, ``T_g,n = 0``.
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level; default half the rated load.
 
     Attributes
     ----------
@@ -130,7 +140,8 @@ class FASMO:
     """
 
     def __init__(self, gains: ObserverGains | None = None, design: ElevatorParams | None = None,
-                 *, scheme: str = "semi-implicit", auxiliary: bool = False):
+                 *, scheme: str = "semi-implicit", auxiliary: bool = False,
+                 information: str = "paper", design_payload: float | None = None):
         if gains is None:
             gains = ObserverGains()
         if not isinstance(gains, ObserverGains):
@@ -139,6 +150,8 @@ class FASMO:
             raise ValueError(f"scheme must be 'semi-implicit' or 'explicit', got {scheme!r}")
         self.gains = gains
         self.design = design if design is not None else ElevatorParams()
+        self.information = check_level(information)
+        self.design_payload = check_design_payload(self.design, design_payload)
         self.scheme = scheme
         self.auxiliary = bool(auxiliary)
         self.batch_size = 0
@@ -151,7 +164,7 @@ class FASMO:
 
         The first sample only records its measurement (there is no previous interval). A
         run whose case's drive has ``observer_pre_torque`` starts from the disturbance the
-        weighed load's pre-torque balances, ``D̂_0 = −b T_pre``.
+        weighed load's pre-torque balances on its nominal model, ``D̂_0 = −b (T_pre − T_g,n)``.
 
         Parameters
         ----------
@@ -172,22 +185,23 @@ class FASMO:
         """
         B, cases = batch_of(cases)
         h = check_period(h)
-        rec = self._records(B, h, None)
+        model = nominal_model(self.design, self.information, self.design_payload, cases, B)
+        rec = self._records(B, h, None, model)
         if cases is not None:
-            b = self.design.control_gain
             for r, case in enumerate(cases):
                 d = case.drive
                 if d.observer_pre_torque:
-                    rec.d_hat[r] = -b * d.weighed_torque(case.params)
+                    rec.d_hat[r] = -model.b[r] * (d.weighed_torque(case.params)
+                                                  - model.gravity[r])
         return rec
 
-    def _records(self, B: int, h: float, v0) -> np.recarray:
+    def _records(self, B: int, h: float, v0, model=None) -> np.recarray:
         self.gains.check_batch(B)
-        p = self.design
+        if model is None:
+            model = nominal_model(self.design, self.information, self.design_payload, None, B)
         rec = K.records(K.OBSERVER_DTYPE, B)
-        K.observer_setup(rec, self.gains, h, p.viscous_friction / p.sheave_inertia,
-                         float(p.control_gain), explicit=self.scheme == "explicit",
-                         auxiliary=self.auxiliary, v0=v0)
+        K.observer_setup(rec, self.gains, h, model.a, model.b,
+                         explicit=self.scheme == "explicit", auxiliary=self.auxiliary, v0=v0)
         return rec
 
     # ------------------------------------------------------------------ by hand
@@ -219,6 +233,8 @@ class FASMO:
             self._rec = self.prepare(cases, h)
         else:
             self._rec = self._records(B, h, v0)
+        self._gravity = nominal_model(self.design, self.information, self.design_payload,
+                                      cases, B).gravity
         self.batch_size, self.h = B, h
 
     @property
@@ -261,7 +277,8 @@ class FASMO:
         v_meas : ndarray (B,)
             Measured rim speed ``v_k`` [m/s].
         u_prev : ndarray (B,)
-            Torque ``u_{k-1}`` [N·m] applied (after saturation) over ``[t_{k-1}, t_k]``.
+            Torque ``u_{k-1}`` [N·m] applied (after saturation) over ``[t_{k-1}, t_k]``; the
+            observer takes ``u_{k-1} − T_g,n`` of its nominal model.
 
         Returns
         -------
@@ -272,7 +289,8 @@ class FASMO:
         v = np.broadcast_to(np.asarray(v_meas, dtype=float), (B,))
         u = np.broadcast_to(np.asarray(u_prev, dtype=float), (B,))
         out = np.empty(B)
-        K.observer_batch(self._rec, np.ascontiguousarray(v), np.ascontiguousarray(u), out)
+        K.observer_batch(self._rec, np.ascontiguousarray(v),
+                         np.ascontiguousarray(u - self._gravity), out)
         return out
 
     @property
@@ -282,4 +300,5 @@ class FASMO:
         return o.d_hat - o.corr - o.s
 
     def __repr__(self) -> str:
-        return f"FASMO(scheme={self.scheme!r}, batch_size={self.batch_size}, h={self.h:g})"
+        return (f"FASMO(scheme={self.scheme!r}, information={self.information!r}, "
+                f"batch_size={self.batch_size}, h={self.h:g})")

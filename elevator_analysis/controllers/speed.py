@@ -1,12 +1,19 @@
 r"""Speed controllers: FOSMC and PISMC (each with or without FASMO) and the PI (spec §6).
 
-Every controller follows the closed-loop block interface: ``reset(batch_size, h)``, then at
-each sample ``t_k = k h`` ``step(t, v_ref, a_ref, v_meas) -> torque`` on (B,) arrays, with
-``last = {"s", "d_hat", "torque_unsat"}`` afterwards. The law uses the **nominal** rim-speed
-model of spec §4 built from ``design`` (an :class:`~elevator_analysis.model.params.ElevatorParams`),
-never the true plant:
+A controller is a description of a law: gains, a design elevator, an information level and
+an optional observer. Its :meth:`~SpeedController.prepare` gives the per-run records the
+simulator's compiled loop runs (the controller is never changed); ``reset(batch_size, h)``
+and ``step(t, v_ref, a_ref, v_meas) -> torque`` on (B,) arrays step the same law by hand,
+with ``last = {"s", "d_hat", "torque_unsat"}`` afterwards. Every law works on the
+**nominal** rim-speed model of its information level
+(:mod:`~elevator_analysis.controllers.information`), built from ``design`` (an
+:class:`~elevator_analysis.model.params.ElevatorParams`), never the true plant:
 
-.. math:: \dot v_s = -a\,v_s + b\,T_e + D, \qquad a = H/J,\ b = R/J .
+.. math:: \dot v_s = -a\,v_s + b\,(T_e - T_{g,n}) + D, \qquad a = H/J_n,\ b = R/J_n ;
+
+each computes an acceleration-level command ``acc`` and the torque is
+``u = (1/b)(acc − D̂) + T_g,n`` for all of them. At the default ``"paper"`` level
+``J_n = J`` (sheave and rotor) and ``T_g,n = 0``: the laws as the paper writes them, below.
 
 FOSMC (paper Eq. 53, 57–59)
 ---------------------------
@@ -33,11 +40,12 @@ estimate for ``"pismc-obs"`` (zero for ``"pismc"``). The paper does not give its
 conventional form is the project's choice (the report says so). ``∫e`` is the backward
 rectangle sum ``h Σ e_j``.
 
-PI (the industrial baseline, issue 12)
---------------------------------------
-``u = (J_eq/R)(v̇_ref + k_p e + k_i ∫e dt) + T_g(m_w)``: a PI on the rim-speed error with the
-reference-acceleration feed-forward and a gravity pre-torque from the load-weighing signal
-``m_w`` (:class:`PI`), with the same anti-windup as the others and no switching term.
+PI (the industrial baseline)
+----------------------------
+``u = (1/b)(v̇_ref + k_p e + k_i ∫e dt) + T_g,n``: a PI on the rim-speed error with the
+reference-acceleration feed-forward (:class:`PI`), with the same anti-windup as the others
+and no switching term. At the ``"weighing"`` level this is the drive industry's PI,
+``(J_eq(m_w)/R)(…) + T_g(m_w)`` with the weighed payload ``m_w``.
 
 Switching function and chattering
 ---------------------------------
@@ -56,12 +64,13 @@ variation of all three drops by 100–7000× and their MAEs to about 1e-4 (FOSMC
 
 Brake release
 -------------
-No controller pre-torques (as in the paper): at the first sample the sheave feels the gravity
-imbalance, ``D = −b T_g`` (+21.2 m/s² for the empty car). FOSMC without observer and PISMC
-hold it because their switching gain exceeds the bound ``d_max`` of every paper case
+At the ``"paper"`` level no controller pre-torques (as in the paper): at the first sample the
+sheave feels the gravity imbalance, ``D = −b T_g`` (+21.2 m/s² for the empty car). At the
+other levels every law commands ``T_g,n`` at a brake release with zero error. At ``"paper"``
+FOSMC without observer and PISMC hold the imbalance because their switching gain exceeds the
+bound ``d_max`` of every paper case
 (:func:`elevator_analysis.controllers.gains.disturbance_bound`); FOSMC + FASMO relies on the
-observer's
-fixed-time convergence (tens of ms) with its small ``k4``.
+observer's fixed-time convergence (tens of ms) with its small ``k4``.
 
 Saturation and anti-windup
 --------------------------
@@ -98,9 +107,15 @@ import elevator_analysis._kernels as K
 from elevator_analysis.controllers._batch import batch_of, check_period
 from elevator_analysis.controllers._gainbase import GainsBase
 from elevator_analysis.controllers.gain_classes import FOSMCGains, PIGains, PISMCGains
+from elevator_analysis.controllers.information import (
+    NominalModel,
+    check_design_payload,
+    check_level,
+    nominal_model,
+)
 from elevator_analysis.controllers.observer import FASMO
 from elevator_analysis.fractional.operators import FractionalOperator
-from elevator_analysis.model.params import GRAVITY, ElevatorParams
+from elevator_analysis.model.params import ElevatorParams
 
 __all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "ControllerRecords", "FOSMC",
            "PISMC", "PI"]
@@ -154,7 +169,8 @@ class SpeedController:
     name: str = ""
 
     def __init__(self, gains: GainsBase, design: ElevatorParams | None,
-                 observer: FASMO | None = None):
+                 observer: FASMO | None = None, *, information: str | None = None,
+                 design_payload: float | None = None):
         self.gains = gains
         if observer is not None and not isinstance(observer, FASMO):
             raise ValueError(f"observer must be a FASMO or None, got {type(observer).__name__}")
@@ -165,7 +181,19 @@ class SpeedController:
         if observer is not None and observer.design != design:
             raise ValueError("the observer's design must be the controller's design (one "
                              "nominal model); build both with the same ElevatorParams")
+        if information is None:
+            information = observer.information if observer is not None else "paper"
+        if design_payload is None and observer is not None:
+            design_payload = observer.design_payload
         self.design = design
+        self.information = check_level(information)
+        self.design_payload = check_design_payload(design, design_payload)
+        if observer is not None and (observer.information, observer.design_payload) != (
+                self.information, self.design_payload):
+            raise ValueError("the observer's information must be the controller's (one "
+                             f"nominal model): the observer has {observer.information!r} at "
+                             f"{observer.design_payload:g} kg, the controller "
+                             f"{self.information!r} at {self.design_payload:g} kg")
         self.observer = observer
         self.batch_size = 0
         self.h = float("nan")
@@ -204,8 +232,7 @@ class SpeedController:
         h = check_period(h)
         self.gains.check_batch(B)
         rec = K.records(K.CONTROLLER_DTYPE, B)
-        a, inv_b, gravity = self._nominal(B, cases)
-        K.control_setup(rec, self._kind, a=a, inv_b=inv_b, gravity=gravity,
+        K.control_setup(rec, self._kind, self.nominal_model(B if cases is None else cases),
                         torque_limit=self.design.torque_limit, h=h,
                         has_observer=self.observer is not None)
         operators = self._law_setup(rec, h)
@@ -225,11 +252,28 @@ class SpeedController:
 
     _kind: int = -1
 
-    def _nominal(self, B: int, cases) -> tuple:
-        """``(a, inv_b, gravity)``: the nominal model ``H/J`` [1/s], ``J/R`` [N·m per m/s²]
-        and no feed-forward torque [N·m] (the paper's information)."""
-        p = self.design
-        return p.viscous_friction / p.sheave_inertia, 1.0 / p.control_gain, 0.0
+    def nominal_model(self, cases) -> NominalModel:
+        """The law's nominal model of each run at its information level
+        (:mod:`~elevator_analysis.controllers.information`).
+
+        Parameters
+        ----------
+        cases : sequence of Case, or int
+            The runs' cases (``"weighing"`` weighs their payloads), or a number of runs.
+
+        Returns
+        -------
+        NominalModel
+            ``(a, b, inv_b, gravity)``, (B,) arrays.
+
+        Examples
+        --------
+        >>> from elevator_analysis.controllers.factory import controller
+        >>> float(controller("pi", information="nominal").nominal_model(1).gravity[0])
+        0.0
+        """
+        B, cases = batch_of(cases)
+        return nominal_model(self.design, self.information, self.design_payload, cases, B)
 
     def _law_setup(self, rec: np.recarray, h: float) -> list:  # pragma: no cover
         """Fill the law's record (:mod:`elevator_analysis._kernels`); returns the operators'
@@ -311,7 +355,9 @@ class SpeedController:
                 "observer": None if self.observer is None else self.observer.gains.to_dict()}
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(name={self.name!r}, gains={self.gains!r})"
+        level = (f"information={self.information!r}" if self.information == "paper" else
+                 f"information={self.information!r}, design_payload={self.design_payload:g} kg")
+        return f"{type(self).__name__}(name={self.name!r}, {level}, gains={self.gains!r})"
 
 
 class FOSMC(SpeedController):
@@ -329,6 +375,13 @@ class FOSMC(SpeedController):
         equal the observer's design.
     derivative : {"difference", "operator"}
         How ``D^{1−α0} g`` is computed (module docstring).
+    information : {"paper", "nominal", "weighing"}, optional
+        What the law knows of the elevator: its nominal model and feed-forward torque
+        (:mod:`~elevator_analysis.controllers.information`). Default the observer's level,
+        else ``"paper"``.
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level (and of ``"weighing"`` for a run of no
+        particular case); default half the rated load (the observer's, with one).
 
     Examples
     --------
@@ -341,18 +394,20 @@ class FOSMC(SpeedController):
     ((2,), ['d_hat', 's', 'torque_unsat'])
     """
 
+    _kind = K.FOSMC
+
     def __init__(self, gains: FOSMCGains | None = None, observer: FASMO | None = None,
-                 design: ElevatorParams | None = None, *, derivative: str = "difference"):
+                 design: ElevatorParams | None = None, *, derivative: str = "difference",
+                 information: str | None = None, design_payload: float | None = None):
         gains = FOSMCGains() if gains is None else gains
         if not isinstance(gains, FOSMCGains):
             raise ValueError(f"gains must be FOSMCGains, got {type(gains).__name__}")
         if derivative not in ("difference", "operator"):
             raise ValueError(f"derivative must be 'difference' or 'operator', got {derivative!r}")
-        super().__init__(gains, design, observer)
+        super().__init__(gains, design, observer, information=information,
+                         design_payload=design_payload)
         self.derivative = derivative
         self.name = "fosmc" if observer is None else "fosmc-obs"
-
-    _kind = K.FOSMC
 
     def _law_setup(self, rec: np.recarray, h: float) -> list:
         a0 = self.gains.surface_order
@@ -377,6 +432,13 @@ class PISMC(SpeedController):
     observer : FASMO or None
         Disturbance observer whose ``D̂`` is compensated (``−D̂/b``): ``"pismc-obs"``, the
         ablation that separates the observer's contribution from the fractional surface's.
+    information : {"paper", "nominal", "weighing"}, optional
+        What the law knows of the elevator: its nominal model and feed-forward torque
+        (:mod:`~elevator_analysis.controllers.information`). Default the observer's level,
+        else ``"paper"``.
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level (and of ``"weighing"`` for a run of no
+        particular case); default half the rated load (the observer's, with one).
 
     Examples
     --------
@@ -390,15 +452,17 @@ class PISMC(SpeedController):
     True
     """
 
+    _kind = K.PISMC
+
     def __init__(self, gains: PISMCGains | None = None, design: ElevatorParams | None = None,
-                 observer: FASMO | None = None):
+                 observer: FASMO | None = None, *, information: str | None = None,
+                 design_payload: float | None = None):
         gains = PISMCGains() if gains is None else gains
         if not isinstance(gains, PISMCGains):
             raise ValueError(f"gains must be PISMCGains, got {type(gains).__name__}")
-        super().__init__(gains, design, observer)
+        super().__init__(gains, design, observer, information=information,
+                         design_payload=design_payload)
         self.name = "pismc" if observer is None else "pismc-obs"
-
-    _kind = K.PISMC
 
     def _law_setup(self, rec: np.recarray, h: float) -> list:
         K.pismc_setup(rec["pismc"], self.gains)
@@ -408,15 +472,15 @@ class PISMC(SpeedController):
 class PI(SpeedController):
     """Industrial PI speed controller: the baseline a real elevator drive ships.
 
-    ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(m_w)`` on the rim-speed error
-    ``e = v_ref − v``: a PI loop, the reference-acceleration feed-forward ``J_eq a_ref/R``
-    and a gravity pre-torque from the load-weighing signal, with conditional-integration
-    anti-windup like the sliding-mode laws. ``J_eq = J + R²(m_car + m_load + m_w)`` is the
-    whole inertia reflected to the sheave on the **design** model. The load-weighing signal
-    ``m_w`` is each run's weighed payload, taken from its case's drive by :meth:`prepare`
-    (the true payload plus the drive's ``load_weighing_error``; the design's payload for a
-    run of no particular case); the gravity pre-torque is ``(m_car,empty + m_w − m_cwt) g R``
-    on the design model.
+    A PI loop on the rim-speed error ``e = v_ref − v`` with the reference-acceleration
+    feed-forward, ``acc = a_ref + k_p e + k_i ∫e dt`` (no friction term), and the same
+    conditional-integration anti-windup as the sliding-mode laws. Like every law, its torque
+    is ``u = (J_n/R) acc + T_g,n`` on the nominal model of its information level: at
+    ``"weighing"`` that is ``(J_eq(m_w)/R)(a_ref + k_p e + k_i ∫e) + T_g(m_w)``, what real
+    drives ship, with ``J_eq = J + R²(m_car,empty + m_w + m_cwt)`` the whole inertia
+    reflected to the sheave and ``m_w`` each run's weighed payload (the true payload plus
+    the case drive's ``load_weighing_error``); at ``"paper"`` (the default, the sliding-mode
+    laws' information) ``(J/R) acc`` with no gravity term.
 
     Parameters
     ----------
@@ -424,12 +488,19 @@ class PI(SpeedController):
         Controller gains; defaults to :class:`PIGains`.
     design : ElevatorParams, optional
         Nominal elevator of the law (nominal by default).
+    information : {"paper", "nominal", "weighing"}, optional
+        What the law knows of the elevator: its nominal model and feed-forward torque
+        (:mod:`~elevator_analysis.controllers.information`). Default the observer's level,
+        else ``"paper"``.
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level (and of ``"weighing"`` for a run of no
+        particular case); default half the rated load (the observer's, with one).
 
     Examples
     --------
     >>> import numpy as np
     >>> from elevator_analysis.controllers.factory import controller
-    >>> c = controller("pi")
+    >>> c = controller("pi", information="nominal", design_payload=0.0)
     >>> c.reset(1, 1e-3)
     >>> u = c.step(0.0, np.zeros(1), np.zeros(1), np.zeros(1))   # at rest: the pre-torque
     >>> bool(np.isclose(u[0], c.design.gravity_torque))
@@ -438,26 +509,15 @@ class PI(SpeedController):
 
     name = "pi"
 
-    def __init__(self, gains: PIGains | None = None, design: ElevatorParams | None = None):
+    _kind = K.PI
+
+    def __init__(self, gains: PIGains | None = None, design: ElevatorParams | None = None, *,
+                 information: str | None = None, design_payload: float | None = None):
         gains = PIGains() if gains is None else gains
         if not isinstance(gains, PIGains):
             raise ValueError(f"gains must be PIGains, got {type(gains).__name__}")
-        super().__init__(gains, design, None)
-
-    _kind = K.PI
-
-    def _nominal(self, B: int, cases) -> tuple:
-        """``J_eq(m_w)/R`` and ``T_g(m_w)`` of each run's weighed payload ``m_w``."""
-        p = self.design
-        if cases is None:
-            m_w = np.full(B, float(p.payload))
-        else:
-            m_w = np.array([c.drive.weighed_payload(c.params) for c in cases])
-        R = p.sheave_radius
-        reflected = p.car_total_mass - p.payload + p.counterweight_mass
-        inv_b = (p.sheave_inertia + R * R * (reflected + m_w)) / R
-        gravity = (p.car_total_mass - p.payload + m_w - p.counterweight_mass) * GRAVITY * R
-        return p.viscous_friction / p.sheave_inertia, inv_b, gravity
+        super().__init__(gains, design, None, information=information,
+                         design_payload=design_payload)
 
     def _law_setup(self, rec: np.recarray, h: float) -> list:
         K.pi_setup(rec["pi"], self.gains)

@@ -77,7 +77,11 @@ def drive_effects() -> dict[str, Drive]:
 def _tuned_controllers(names: Sequence[str]) -> tuple[dict, float | None, list[str]]:
     """The fair-tuned controllers from the shipped fronts, the budget and notes."""
     try:
-        from elevator_analysis.controllers.fronts import front_point, shipped_fronts
+        from elevator_analysis.controllers.fronts import (
+            front_information,
+            front_point,
+            shipped_fronts,
+        )
         from elevator_analysis.robustness.pareto import effort_budgets
     except ImportError:                     # pragma: no cover - a build without pareto.py
         return {}, None, ["the code has no shipped fronts (elevator_analysis.robustness.pareto)"]
@@ -94,7 +98,8 @@ def _tuned_controllers(names: Sequence[str]) -> tuple[dict, float | None, list[s
             notes.append(f"{name}: no front in the shipped fronts file")
             continue
         gains = dict(front_point(fronts, name, max_torque_variation=budget)["gains"])
-        out[name] = controller(name, **gains)
+        # at the information level the front was tuned at
+        out[name] = controller(name, information=front_information(fronts, name), **gains)
     return out, budget, notes
 
 

@@ -400,8 +400,9 @@ def heldout_cases(h: float = 1e-3, duration: float = 10.0, params=None) -> list:
 
 # ----------------------------------------------------------------- evaluation
 def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequence,
-              backend: str | None) -> list[list[dict]]:
-    """``metrics[p][m]`` of gain set ``p`` on case ``m``: ONE batch simulation."""
+              backend: str | None, information: str = "paper") -> list[list[dict]]:
+    """``metrics[p][m]`` of gain set ``p`` on case ``m`` at an information level: ONE batch
+    simulation."""
     from elevator_analysis.controllers.factory import controller
     from elevator_analysis.robustness.sweep import _batch_metrics
     from elevator_analysis.simulation.simulator import simulate_batch
@@ -412,7 +413,7 @@ def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequen
     fixed = {k: v[0] for k, v in per_run.items() if np.all(v == v[0])}
     # scalar where every run agrees (α0 must be a scalar; the rest may be (B,) arrays)
     args = {k: (fixed[k] if k in fixed else v) for k, v in per_run.items()}
-    ctrl = controller(name, **args)
+    ctrl = controller(name, information=information, **args)
     batch = simulate_batch(list(cases) * P, ctrl, on_divergence="mark", ride=False,
                            store_signals=False)
     metrics = _batch_metrics(batch)
@@ -621,6 +622,8 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         "optimiser": "pymoo NSGA2", "seed": int(seed), "budget": int(budget),
         "population": int(population), "generations": n_gen, "h": float(h),
         "duration": float(duration), "backend": backend,
+        # every controller is tuned at the default information level
+        "information": {n: "paper" for n in out["controllers"]},
         "search_factor": SEARCH_FACTOR, "boundary_layer_range": list(BOUNDARY_LAYER_RANGE),
         "saturation_limit": SATURATION_LIMIT,
         "objectives": ["mean rim-speed RMSE [m/s]", "mean torque total variation [N·m]"],

@@ -180,6 +180,10 @@ class SweepSpec:
         The drive as built of every run (:class:`~elevator_analysis.simulation.drive.Drive`; default
         the ideal drive). Recorded in :meth:`to_dict` only when it is not the ideal one, so
         sweeps written before the drive existed still resume.
+    information : str or mapping
+        The controllers' information level
+        (:mod:`~elevator_analysis.controllers.information`): one for all (default
+        ``"paper"``), or ``{controller: level}`` (the others at ``"paper"``).
 
     Examples
     --------
@@ -198,6 +202,7 @@ class SweepSpec:
     chunk_size: int = 100
     backend: str | None = None
     drive: Drive = field(default_factory=Drive)
+    information: str | Mapping[str, str] = "paper"
 
     def __post_init__(self) -> None:
         from elevator_analysis.errors import check_range
@@ -243,6 +248,16 @@ class SweepSpec:
             raise ValueError(f"gains given for unknown controller {bad[0]!r}")
         if not isinstance(self.drive, Drive):
             raise ValueError(f"drive must be a Drive, got {self.drive!r}")
+        from elevator_analysis.controllers.information import check_level
+
+        if isinstance(self.information, Mapping):
+            bad = [k for k in self.information if k not in CONTROLLERS]
+            if bad:
+                raise ValueError(f"information given for unknown controller {bad[0]!r}")
+            for level in self.information.values():
+                check_level(level)
+        else:
+            check_level(self.information)
         if self.backend not in (None, "numpy", "numba"):
             raise ValueError(f"backend must be 'numpy', 'numba' or None, got {self.backend!r}")
 
@@ -266,7 +281,25 @@ class SweepSpec:
         }
         if self.drive != Drive():
             out["drive"] = self.drive.to_dict()
+        out["information"] = {n: self.level(n) for n in self.controllers}
         return out
+
+    def level(self, name: str) -> str:
+        """The information level of controller ``name`` in this sweep.
+
+        Parameters
+        ----------
+        name : str
+            A controller name.
+
+        Returns
+        -------
+        str
+            ``"paper"``, ``"nominal"`` or ``"weighing"``.
+        """
+        if isinstance(self.information, Mapping):
+            return self.information.get(name, "paper")
+        return self.information
 
 
 _ROPE_MASS_FIELDS = ("rope_linear_mass", "compensation_linear_mass")
@@ -413,6 +446,7 @@ def evaluate_chunk(spec: SweepSpec, controller_name: str, runs: Sequence[int]) -
     cases = build_cases(spec, samples)
     # gains designed for the sweep's nominal elevator (the stored defaults for the spec's one)
     ctrl = designed_controllers(spec.params, [controller_name],
+                                information=spec.level(controller_name),
                                 **dict(spec.gains.get(controller_name, {})))[controller_name]
     batch = simulate_batch(cases, ctrl, on_divergence="mark")
     return _result_rows(controller_name, samples, _batch_metrics(batch), spec.uncertainty)

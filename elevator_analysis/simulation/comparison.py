@@ -23,8 +23,8 @@ __all__ = ["compare", "comparison_rows", "reductions"]
 
 def compare(cases: Mapping | Sequence[Case] | None = None,
             names: Sequence[str] = CONTROLLER_NAMES, *,
-            controllers: Mapping[str, object] | None = None, **kwargs
-            ) -> ComparisonResult:
+            controllers: Mapping[str, object] | None = None, information: str | None = None,
+            **kwargs) -> ComparisonResult:
     """Run every case with every controller in **one** time loop.
 
     Parameters
@@ -36,6 +36,9 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
         Controllers by name (:func:`elevator_analysis.controllers.factory.controller`).
     controllers : mapping name → controller, optional
         Use these controller objects instead of building them by name.
+    information : {"paper", "nominal", "weighing"}, optional
+        The information level of the controllers built by name (default ``"paper"``;
+        :mod:`~elevator_analysis.controllers.information`).
     **kwargs
         Passed to :func:`simulate_batch`.
 
@@ -61,8 +64,11 @@ def compare(cases: Mapping | Sequence[Case] | None = None,
     if controllers is None:
         from elevator_analysis.controllers.factory import controller as make
 
-        controllers = {n: make(n) for n in names}
+        controllers = {n: make(n, information=information) for n in names}
     else:
+        if information is not None:
+            raise ValueError("information applies to the controllers compare builds by name; "
+                             "give the controller objects their own information")
         names = list(controllers)
     n = len(case_list)
     group = ControllerGroup([(controllers[name], n) for name in names])

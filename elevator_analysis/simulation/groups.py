@@ -144,13 +144,14 @@ class ControllerGroup:
                     self.last[key][sl] = value
         return u
 
-    def per_run(self) -> list[tuple[str, dict, object]]:
-        """``(name, gains dict, design)`` of each run's controller.
+    def per_run(self) -> list[tuple[str, dict, object, dict | None]]:
+        """``(name, gains dict, design, information)`` of each run's controller.
 
         Returns
         -------
         list of tuple
-            One ``(name, gains, design)`` per run, in batch order.
+            One ``(name, gains, design, information)`` per run, in batch order
+            (:func:`describe`).
         """
         out = []
         for c, n in self.parts:
@@ -169,8 +170,10 @@ def leaves(c, n: int, offset: int = 0) -> list[tuple[Any, int, int]]:
     return [(c, offset, offset + n)]
 
 
-def describe(c, n: int) -> list[tuple[str, dict, object]]:
-    """Per-run (name, gains, design) of a controller driving ``n`` runs."""
+def describe(c, n: int) -> list[tuple[str, dict, object, dict | None]]:
+    """Per-run ``(name, gains, design, information)`` of a controller driving ``n`` runs;
+    ``information`` is ``{"level", "design_payload"}`` for a toolkit controller (None for one
+    written in Python)."""
     if isinstance(c, ControllerGroup):
         return c.per_run()
     gains = getattr(c, "gains", None)
@@ -180,9 +183,12 @@ def describe(c, n: int) -> list[tuple[str, dict, object]]:
         gains = dict(gains, **{f"observer_{k}": v for k, v in observer.gains.to_dict().items()})
     name = getattr(c, "name", None) or type(c).__name__
     design = getattr(c, "design", None) or ElevatorParams()
+    level = getattr(c, "information", None)
+    info = (None if not isinstance(level, str) else
+            {"level": level, "design_payload": float(c.design_payload)})
     rows = []
     for i in range(n):
         g = {k: (v[i] if isinstance(v, list | np.ndarray) and len(v) == n else v)
              for k, v in gains.items()}
-        rows.append((name, g, design))
+        rows.append((name, g, design, info))
     return rows

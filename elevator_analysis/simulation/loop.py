@@ -158,7 +158,7 @@ class _Loop:
     slot: np.ndarray              # the log slot of each signal of K.LOGGED (−1: none)
     foreign: list                 # (block, lo, hi) of the controllers written in Python
     mask: np.ndarray              # (B,) runs of the toolkit's controllers
-    per_run: list                 # (name, gains, design) of each run's controller
+    per_run: list                 # (name, gains, design, information) of each run's controller
     x_end: np.ndarray
     stopped: np.ndarray
 
@@ -218,8 +218,12 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     run.drive = Drive.prepare(cases, h)
     run.profile = profile
     m = K.Fields(runs["met"])
-    m.a_nom = [d.viscous_friction / d.sheave_inertia for d in designs]
-    m.b_nom = [d.control_gain for d in designs]
+    # d_true on each controller's nominal model: the toolkit's, of its information level; a
+    # controller written in Python, its design's sheave alone (the paper's)
+    c = K.Fields(ctrl)
+    m.a_nom = np.where(mask, c.a, [d.viscous_friction / d.sheave_inertia for d in designs])
+    m.b_nom = np.where(mask, c.b, [d.control_gain for d in designs])
+    m.g_nom = np.where(mask, c.gravity, 0.0)
     # time at the limit counts against whichever clips first: the drive or the controller
     limit = np.array([c.params.torque_limit for c in cases])
     m.sat_limit = np.minimum(limit, [d.torque_limit for d in designs])
@@ -358,7 +362,7 @@ def _assemble(L: _Loop, on_divergence, ride, store_signals, elapsed) -> BatchRes
         signals = {k: v for k, v in signals.items() if k in ("v_ref", "a_ref")}
     return BatchResult(L.t, signals, metrics, diverged, messages, times, L.cases, names,
                        [p[1] for p in L.per_run], [p[2] for p in L.per_run], elapsed,
-                       backend="numba")
+                       backend="numba", information=[p[3] for p in L.per_run])
 
 
 def _deprecated_backend(backend) -> None:

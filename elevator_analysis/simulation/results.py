@@ -116,6 +116,10 @@ class SimulationResult:
         When divergence was detected [s].
     backend : str or None
         ``"numba"`` (kept so that JSON keys stay; the laws always run compiled).
+    information : dict or None
+        The controller's information level, ``{"level", "design_payload"}``
+        (:mod:`~elevator_analysis.controllers.information`; None for a controller written in
+        Python).
 
     Examples
     --------
@@ -149,6 +153,7 @@ class SimulationResult:
     divergence: str | None = None
     divergence_time: float | None = None
     backend: str | None = None
+    information: dict | None = None
 
     @property
     def params(self):
@@ -185,9 +190,9 @@ class SimulationResult:
 
     @property
     def settings(self) -> dict:
-        """Case, controller, gains and divergence flags (JSON-friendly)."""
+        """Case, controller, gains, information level and divergence flags (JSON-friendly)."""
         return {"case": self.case.to_dict(), "controller": self.controller,
-                "gains": self.gains, "diverged": self.diverged,
+                "gains": self.gains, "information": self.information, "diverged": self.diverged,
                 "divergence": self.divergence, "backend": self.backend}
 
     def to_dict(self) -> dict:
@@ -377,6 +382,8 @@ class BatchResult(Sequence):
         Wall time of the time loop [s].
     backend : str or None
         ``"numba"`` (kept so that JSON keys stay).
+    information : list of dict or None, optional
+        Each run's controller's information level (:attr:`SimulationResult.information`).
 
     Examples
     --------
@@ -390,7 +397,7 @@ class BatchResult(Sequence):
     """
 
     def __init__(self, t, signals, metrics, diverged, messages, times, cases, controllers,
-                 gains, designs, elapsed=float("nan"), backend=None):
+                 gains, designs, elapsed=float("nan"), backend=None, information=None):
         self.t = t
         self.signals = signals
         self.metrics = metrics
@@ -401,6 +408,8 @@ class BatchResult(Sequence):
         self.controllers = list(controllers)
         self.gains = list(gains)
         self.designs = list(designs)
+        self.information = list(information) if information is not None else [None] * len(
+            self.cases)
         self.elapsed = elapsed
         self.backend = backend
 
@@ -421,7 +430,8 @@ class BatchResult(Sequence):
             design=self.designs[i], t=self.t, **sig,
             metrics={k: float(v[i]) for k, v in self.metrics.items()},
             diverged=bool(self.diverged[i]), divergence=self.messages[i],
-            divergence_time=self.divergence_times[i], backend=self.backend)
+            divergence_time=self.divergence_times[i], backend=self.backend,
+            information=self.information[i])
 
     @property
     def failures(self) -> list[int]:

@@ -42,14 +42,14 @@ def _settings(ctx) -> dict:
     return base
 
 
-def _monte_carlo(ctx, st: dict, runs: int, gains=None, controllers=None):
+def _monte_carlo(ctx, st: dict, runs: int, gains=None, controllers=None, information="paper"):
     from elevator_analysis.robustness.distributions import Uncertainty
     from elevator_analysis.robustness.sweep import CONTROLLERS, SweepSpec, run_sweep
 
     spec = SweepSpec(seed=st["seed"], h=st["h"], duration=st["duration"],
                      chunk_size=st["chunk_size"], params=ctx.params, gains=gains or {},
                      uncertainty=Uncertainty.around(ctx.params),
-                     controllers=tuple(controllers or CONTROLLERS))
+                     controllers=tuple(controllers or CONTROLLERS), information=information)
     workers = max(1, min(2, os.cpu_count() or 1))
     return run_sweep(runs, spec, workers=workers)
 
@@ -155,6 +155,7 @@ def build(ctx) -> Section:
 def _front_points(ctx, sec: Section, st: dict, default) -> dict:
     """Monte Carlo with each controller at its best shipped front point within the smallest
     common torque-variation budget, on the first draws of ``default``."""
+    from elevator_analysis.controllers.fronts import front_information
     from elevator_analysis.model.params import ElevatorParams
     from elevator_analysis.plots.robustness import before_after_ecdf
     from elevator_analysis.robustness.pareto import (
@@ -179,7 +180,9 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
     ctx.progress(f"robustness: Monte Carlo at the front points, {n} runs x {len(names)} "
                  "controllers")
     t0 = time.perf_counter()
-    tuned = _monte_carlo(ctx, st, n, gains, names)
+    # each controller at the information level its front was tuned at
+    levels = {name: front_information(fronts, name) or "paper" for name in names}
+    tuned = _monte_carlo(ctx, st, n, gains, names, levels)
     seconds = time.perf_counter() - t0
     summary = tuned.summary()
     first = [r for r in default.rows if r["run"] < n]
