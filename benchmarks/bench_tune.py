@@ -38,7 +38,7 @@ def _bare_generation(name: str, population: int, h: float, duration: float) -> f
     x = sp.designed_x()[None, :].repeat(population, axis=0)
     sets = sp.gains(x)
     t0 = time.perf_counter()
-    pareto._evaluate(name, sets, train, None)
+    pareto._evaluate(name, sets, train)
     return time.perf_counter() - t0
 
 
@@ -78,8 +78,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", action="store_true")
     args = ap.parse_args(argv)
 
-    tunable, missing = pareto.available_controllers()
-    names = args.controllers or list(tunable)
+    names = args.controllers or list(pareto.SEARCH_SPACE)
     _bare_generation(names[0], 2, args.h, min(args.duration, 0.5))   # warm up (numba)
     bare = {n: _bare_generation(n, args.population, args.h, args.duration) for n in names}
     t0 = time.perf_counter()
@@ -90,8 +89,7 @@ def main(argv: list[str] | None = None) -> int:
     n_gen = args.budget // args.population
     out = {
         "budget": args.budget, "population": args.population, "h": args.h,
-        "duration": args.duration, "controllers": names, "missing": list(missing),
-        "backend": fronts["settings"]["backend"],
+        "duration": args.duration, "controllers": names,
         "tune_seconds": round(total, 2), "per_controller_seconds": per,
         "bare_generation_seconds": {n: round(v, 3) for n, v in bare.items()},
         "overhead_vs_bare_batches": {n: round(per[n] / ((n_gen + 1) * bare[n]), 3)
@@ -105,14 +103,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
-    print(f"tune --pareto, {args.budget} evaluations each, backend {out['backend']}: "
+    print(f"tune --pareto, {args.budget} evaluations each: "
           f"{total:.1f} s for {len(names)} controllers ({', '.join(names)})")
     for n in names:
         print(f"  {n:<10} {per[n]:7.1f} s, {out['front_points'][n]} front points; bare "
               f"generation {bare[n]:.3f} s, overhead ×{out['overhead_vs_bare_batches'][n]}")
     print(f"five controllers, EXTRAPOLATED from the mean of these {len(names)}: "
-          f"{out['five_controllers_seconds_extrapolated']} s (target <= 600 s)"
-          + (f"; not in this version: {', '.join(missing)}" if missing else ""))
+          f"{out['five_controllers_seconds_extrapolated']} s (target <= 600 s)")
     if not args.skip_report:
         print(f"report: fair comparison {out['fair_comparison_seconds']} s of the comparison "
               f"section's {out['comparison_section_seconds']} s (target <= 10 s)")

@@ -1,4 +1,4 @@
-"""The drive as built (issue 15): encoder, delay, current-loop lag, load weighing, rope mass,
+"""The drive as built: encoder, delay, current-loop lag, load weighing, rope mass,
 and the rollback / stop_error / start_jerk metrics."""
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The per-run compiled kernels (``_kernels/``): a batch equals its runs one by one, the
 block classes reproduce the simulator, the observer sees the applied torque, divergence,
-the deprecated backend switches, ``NUMBA_DISABLE_JIT=1``, and a user's own controller.
+``NUMBA_DISABLE_JIT=1``, and a user's own controller.
 """
 
 from __future__ import annotations
@@ -18,7 +18,6 @@ import pytest
 from test_simulate import unstable_observer_controller  # tests/ is on sys.path
 
 import elevator_analysis._kernels as _kernels
-from elevator_analysis.cli import main
 from elevator_analysis.controllers.factory import controller
 from elevator_analysis.controllers.observer import FASMO
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
@@ -329,33 +328,7 @@ def test_mark_mode_marks_only_the_diverged_run():
     assert np.isfinite(out[0].metrics["rmse"]) and np.isfinite(out[2].metrics["rmse"])
 
 
-# ------------------------------------------------------------ 4. deprecated switches
-def test_backend_keyword_is_accepted_with_a_deprecation_warning():
-    ref = simulate(case(duration=0.1), controller("pismc"), ride=False)
-    for name in ("numpy", "numba", "auto"):
-        with pytest.warns(DeprecationWarning, match="backend"):
-            r = simulate(case(duration=0.1), controller("pismc"), ride=False, backend=name)
-        assert np.array_equal(r.torque, ref.torque) and r.backend == "numba"
-
-
-def test_backend_environment_variable_is_ignored_with_a_deprecation_warning(monkeypatch):
-    ref = simulate(case(duration=0.1), controller("pi"), ride=False)
-    monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "numpy")
-    with pytest.warns(DeprecationWarning, match="ELEVATOR_ANALYSIS_BACKEND"):
-        r = simulate(case(duration=0.1), controller("pi"), ride=False)
-    assert np.array_equal(r.torque, ref.torque)
-
-
-def test_cli_backend_flag_is_accepted_with_one_note(capsys, monkeypatch):
-    monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "fortran")      # ignored too
-    code = main(["simulate", "--case", "1", "--controller", "pismc", "--h", "0.005",
-                 "--backend", "numpy", "--json"])
-    out, err = capsys.readouterr()
-    assert code == 0 and json.loads(out)["backend"] == "numba"
-    assert err.count("deprecated") == 1 and "Traceback" not in err
-
-
-# ------------------------------------------------------------ 5. plain Python
+# ------------------------------------------------------------ 4. plain Python
 def test_numba_disable_jit_runs_the_same_source_as_python():
     # the same laws interpreted: math's tanh/log/pow against numba's libm calls may differ
     # by an ulp per call; over 100 samples the loop amplifies it at most by its gains
@@ -377,7 +350,7 @@ def test_numba_disable_jit_runs_the_same_source_as_python():
     assert np.max(np.abs(np.array(torque) - ref)) <= 1e-9 * np.max(np.abs(ref))
 
 
-# ------------------------------------------------------------ 6. a user's controller
+# ------------------------------------------------------------ 5. a user's controller
 class ReadmeController:
     """Written from the README's "A controller of your own" section alone."""
 

@@ -18,7 +18,6 @@ from elevator_analysis.robustness.pareto import (
     BOUNDARY_LAYER_RANGE,
     SEARCH_FACTOR,
     SEARCH_SPACE,
-    available_controllers,
     best_within,
     dominance_sentence,
     dominance_shares,
@@ -40,19 +39,14 @@ POINT_KEYS = {"gains", "rmse", "torque_variation", "car_rmse", "held_out_rmse",
 # ---------------------------------------------------------------- the search-space rule
 def test_the_table_declares_the_five_controllers():
     assert set(SEARCH_SPACE) == {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
-    tunable, missing = available_controllers()
-    assert set(tunable) == set(CONTROLLER_NAMES) & set(SEARCH_SPACE)
-    assert set(tunable) | set(missing) == set(SEARCH_SPACE)
-    for name in missing:
-        with pytest.raises(ValueError, match="not in this version"):
-            search_space(name)
+    with pytest.raises(ValueError, match="unknown controller 'lqr'"):
+        search_space("lqr")
 
 
-@pytest.mark.parametrize("name", available_controllers()[0])
+@pytest.mark.parametrize("name", CONTROLLER_NAMES)
 def test_same_search_space_rule_for_every_controller(name):
     sp = search_space(name)
-    assert sorted([d.name for d in sp.dims] + [s.split(":")[0] for s in sp.skipped]) == sorted(
-        SEARCH_SPACE[name])
+    assert [d.name for d in sp.dims] == list(SEARCH_SPACE[name])
     for d in sp.dims:
         if d.kind == "loop":
             # a factor 30 either side of the designed value (or of N·ω_c if it is 0)
@@ -77,7 +71,7 @@ def test_same_search_space_rule_for_every_controller(name):
 
 
 def test_sliding_mode_laws_share_the_boundary_layer_and_observer_rules():
-    spaces = [search_space(n) for n in available_controllers()[0]]
+    spaces = [search_space(n) for n in CONTROLLER_NAMES]
     layers = {(d.low, d.high) for sp in spaces for d in sp.dims if d.kind == "layer"}
     assert len(layers) == 1
     for sp in spaces:
@@ -85,27 +79,17 @@ def test_sliding_mode_laws_share_the_boundary_layer_and_observer_rules():
             assert {"error_linear_gain", "estimate_linear_gain"} <= {d.name for d in sp.dims}
 
 
-def test_a_field_the_code_lacks_is_skipped_with_a_message():
-    sp = search_space("pismc")
-    if "reaching_gain" in sp.defaults:
-        pytest.skip("this version's PISMC has a reaching gain")
-    assert any(s.startswith("reaching_gain:") for s in sp.skipped)
-    rows = pareto.search_space_table(["pismc"])
-    assert any(r["gain"] == "reaching_gain" and "skipped" in r["range"] for r in rows)
-
-
 # ---------------------------------------------------------------- a small front end to end
 @pytest.fixture(scope="module")
 def small_fronts():
     # tiny budget, short rides, coarse h: the whole procedure, not its numbers
-    return tune_pareto(budget=12, population=4, seed=3, duration=0.6, h=2e-3,
-                       backend="numpy")
+    return tune_pareto(budget=12, population=4, seed=3, duration=0.6, h=2e-3)
 
 
 def test_small_front_contract_and_budget(small_fronts):
     fr = small_fronts
     assert set(fr) == {"controllers", "settings"}
-    assert set(fr["controllers"]) == set(available_controllers()[0])
+    assert set(fr["controllers"]) == set(CONTROLLER_NAMES)
     evals = {n: e["evaluations"] for n, e in fr["controllers"].items()}
     assert set(evals.values()) == {12}, evals          # the same budget for all
     st = fr["settings"]
@@ -130,8 +114,8 @@ def test_small_front_points_reproduce_from_their_gains(small_fronts):
         p = entry["front"][-1]
         # a single gain set, in a batch of its own: a run does not depend on the batch's
         # other runs, so the means agree to the round-off of the mean (1e-12 relative)
-        tr = pareto._summarise(pareto._evaluate(name, [p["gains"]], train, "numpy")[0])
-        ho = pareto._summarise(pareto._evaluate(name, [p["gains"]], held, "numpy")[0])
+        tr = pareto._summarise(pareto._evaluate(name, [p["gains"]], train)[0])
+        ho = pareto._summarise(pareto._evaluate(name, [p["gains"]], held)[0])
         assert tr["rmse"] == pytest.approx(p["rmse"], rel=1e-12)
         assert tr["torque_variation"] == pytest.approx(p["torque_variation"], rel=1e-12)
         assert ho["rmse"] == pytest.approx(p["held_out_rmse"], rel=1e-12)
@@ -145,10 +129,6 @@ def test_bad_budget_and_population():
         tune_pareto(["fosmc"], budget=12, population=3)
     with pytest.raises(ValueError, match="unknown controller"):
         tune_pareto(["lqr"], budget=8, population=4)
-    missing = available_controllers()[1]
-    if missing:
-        with pytest.raises(ValueError, match="none of the controllers asked for"):
-            tune_pareto([missing[0]], budget=8, population=4)
 
 
 def test_cli_tune_pareto_json_and_bad_input(tmp_path, capsys):
@@ -318,12 +298,10 @@ def test_every_shipped_point_reproduces_from_its_gains():
             continue
         gains = [p["gains"] for p in entry["front"]]
         level = st["information"][name]         # the level each front was tuned at
-        tr = [pareto._summarise(m) for m in pareto._evaluate(name, gains, train,
-                                                             st["backend"], level)]
-        ho = [pareto._summarise(m) for m in pareto._evaluate(name, gains, held,
-                                                             st["backend"], level)]
+        tr = [pareto._summarise(m) for m in pareto._evaluate(name, gains, train, level)]
+        ho = [pareto._summarise(m) for m in pareto._evaluate(name, gains, held, level)]
         for p, t, h in zip(entry["front"], tr, ho, strict=True):
-            # same code, backend and cases: a run does not depend on the other runs of its
+            # same code and cases: a run does not depend on the other runs of its
             # batch and the means are summed in the same order, so the numbers agree bit
             # for bit here; 1e-9 relative leaves room for another CPU/libm (numba and numpy
             # differ by ~6e-13 relative on the rim speed, benchmarks/README.md) and is

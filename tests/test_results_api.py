@@ -402,7 +402,7 @@ def test_api_tour_example_runs(tmp_path):
     script = root / "examples" / "api_tour.py"
     assert "# %%" in script.read_text()
     env = dict(os.environ, EA_TOUR_OUT=str(tmp_path), EA_TOUR_H="0.005",   # coarse: plumbing
-               ELEVATOR_ANALYSIS_BACKEND="numpy", MPLBACKEND="Agg",
+               MPLBACKEND="Agg",
                PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]))
     proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
                           text=True, timeout=600)

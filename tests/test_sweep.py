@@ -4,6 +4,7 @@ resume after an interruption, retries and error paths (no simulator needed)."""
 from __future__ import annotations
 
 import concurrent.futures as cf
+import dataclasses
 import functools
 import math
 import os
@@ -195,29 +196,25 @@ def test_resume_refuses_other_settings(tmp_path):
                   resume=True)
 
 
-def test_sweep_records_numba_and_resume_refuses_a_file_of_the_old_numpy_backend(tmp_path,
-                                                                               monkeypatch):
+def test_meta_file_records_the_information_and_resume_refuses_another_level(tmp_path):
     import json
 
     out = tmp_path / "s.csv"
-    monkeypatch.setenv("ELEVATOR_ANALYSIS_BACKEND", "numpy")       # ignored now
-    res = run_sweep(4, SPEC, run_fn=fake_run, workers=1, out=out)
-    assert res.spec.backend == "numba"
+    run_sweep(4, SPEC, run_fn=fake_run, workers=1, out=out)
     meta = out.with_name(out.name + ".meta.json")
-    assert json.loads(meta.read_text())["backend"] == "numba"
+    levels = json.loads(meta.read_text())["information"]
+    assert levels == {n: "paper" for n in SPEC.controllers}
     assert run_sweep(8, SPEC, run_fn=fake_run, workers=1, out=out, resume=True).computed == 12
-    # a file of the removed numpy backend (or from before backends: numpy too) is not
-    # completed with the compiled loop's round-off
-    doc = json.loads(meta.read_text())
-    for old in ({**doc, "backend": "numpy"}, {k: v for k, v in doc.items() if k != "backend"}):
-        meta.write_text(json.dumps(old))
-        with pytest.raises(ValueError, match="different settings"):
-            run_sweep(12, SPEC, run_fn=fake_run, workers=1, out=out, resume=True)
+    other = dataclasses.replace(SPEC, information="weighing")
+    with pytest.raises(ValueError, match="different settings"):
+        run_sweep(12, other, run_fn=fake_run, workers=1, out=out, resume=True)
 
 
-def test_sweep_spec_refuses_an_unknown_backend():
-    with pytest.raises(ValueError, match="backend"):
-        SweepSpec(backend="cuda")
+def test_sweep_spec_refuses_an_unknown_level():
+    with pytest.raises(ValueError, match=r"information must be one of \['paper'"):
+        SweepSpec(information="full")
+    with pytest.raises(ValueError, match="information given for unknown controller 'lqr'"):
+        SweepSpec(information={"lqr": "paper"})
 
 
 def test_failed_chunk_is_retried(tmp_path):

@@ -65,13 +65,6 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _backend_note(name: str | None) -> None:
-    """One stderr note when the deprecated ``--backend`` is given (it is ignored)."""
-    if name is not None:
-        print("elevator-analysis: note: --backend is deprecated and ignored; the laws always "
-              "run compiled by numba", file=sys.stderr)
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``elevator-analysis`` console script.
 
@@ -89,7 +82,6 @@ def main(argv: list[str] | None = None) -> int:
     prog = "elevator-analysis"
     signals: list[int] = []
     try:
-        _backend_note(getattr(args, "backend", None))
         with _signals_as_interrupt(signals):
             return int(args.func(args) or 0)
     except BrokenPipeError:

@@ -67,8 +67,3 @@ def progress(message: str) -> None:
     """Print a progress line on stderr (never stdout, which may carry JSON)."""
     print(message, file=sys.stderr, flush=True)
 
-
-def add_backend_argument(p) -> None:
-    """``--backend``: deprecated, accepted and ignored (``main`` prints one note)."""
-    p.add_argument("--backend", choices=("auto", "numpy", "numba"), default=None,
-                   help="deprecated and ignored: the laws always run compiled by numba")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from elevator_analysis.cli._common import add_backend_argument, progress
+from elevator_analysis.cli._common import progress
 
 __all__ = ["register"]
 
@@ -16,7 +16,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "(default: reports/).")
     p.add_argument("--out", default="reports", metavar="DIR",
                    help="output directory (default: reports)")
-    add_backend_argument(p)
     p.add_argument("--quick", action="store_true", help="reduced report in about 15 s")
     p.add_argument("--config", metavar="FILE", default=None,
                    help="TOML file describing the elevator and its cases")

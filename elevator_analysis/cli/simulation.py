@@ -21,7 +21,7 @@ import argparse
 import dataclasses
 import math
 
-from elevator_analysis.cli._common import add_backend_argument, print_json, progress
+from elevator_analysis.cli._common import print_json, progress
 from elevator_analysis.controllers.information import LEVELS
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.simulation.drive import DRIVE_NAMES
@@ -89,7 +89,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "FILE, PNG or SVG by its extension")
     add_drive_argument(p)
     add_information_argument(p, "the --cases file's [controllers] information, else paper")
-    add_backend_argument(p)
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
     p.set_defaults(func=run_simulate)
 
@@ -99,7 +98,6 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "observer and the PI (one batched time loop) and print MAE/RMSE [m/s] and "
                     "our reductions (against the paper's FOSMC and PISMC) next to the "
                     "paper's.")
-    add_backend_argument(c)
     add_drive_argument(c, default_is_case=False)
     add_information_argument(c, "paper")
     c.add_argument("--h", type=_number, default=None, metavar="S",
@@ -190,11 +188,11 @@ def run_simulate(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"case": case.to_dict(), "controller": res.controller, "gains": res.gains,
                     "information": res.information, "metrics": res.metrics,
-                    "backend": res.backend})
+                    "backend": "numba"})          # a key of the JSON contract
         return 0
     from elevator_analysis.simulation.results import METRIC_UNITS
 
-    print(f"{case.name}, {res.controller} ({res.backend} backend)")
+    print(f"{case.name}, {res.controller} (information {ctrl.information})")
     for key, value in res.metrics.items():
         print(f"  {key:22s} {value:12.6g} {METRIC_UNITS.get(key, '')}")
     return 0
@@ -228,8 +226,7 @@ def run_compare(args: argparse.Namespace) -> int:
         progress(f"signals written to {args.csv_dir}")
     _write_plot(res, args.plot)
     if args.json:
-        print_json({"results": rows, "reductions": red,
-                    "backend": next(iter(res.values())).backend})
+        print_json({"results": rows, "reductions": red})
         return 0
     print(f"{'case':>4} {'controller':>10} {'MAE [m/s]':>11} {'RMSE [m/s]':>11} "
           f"{'car MAE':>10} {'car RMSE':>10} {'peak T [N·m]':>12}")

@@ -28,7 +28,6 @@ import math
 import sys
 
 from elevator_analysis.cli._common import (
-    add_backend_argument,
     nonnegative_int,
     positive_float,
     positive_int,
@@ -48,7 +47,6 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_backend_argument(p)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -211,11 +209,8 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
                          f"{list(SEARCH_SPACE)} or 'all'")
     fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
                          population=args.population or POPULATION, h=args.h,
-                         duration=args.duration, backend=args.backend,
+                         duration=args.duration,
                          progress=None if args.quiet else progress)
-    for s in fronts["settings"]["skipped"]:
-        if not args.quiet:
-            progress(f"skipped {s}")
     path = save_fronts(args.out or "reports/fronts.json", fronts)
     if not args.quiet:
         progress(f"fronts written to {path}")

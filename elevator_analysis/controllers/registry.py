@@ -38,7 +38,7 @@ from elevator_analysis.controllers.gain_classes import (
 )
 
 __all__ = ["ControllerSpec", "REGISTRY", "CONTROLLER_NAMES", "OBSERVER_NAMES", "KINDS",
-           "spec", "specs", "names", "register", "unregister", "by_name"]
+           "spec", "specs", "register", "unregister", "by_name"]
 
 KINDS = ("fosmc", "pismc", "pi")
 """The laws of the kernels a controller can run (``ControllerSpec.kind``)."""
@@ -97,6 +97,10 @@ class ControllerSpec:
                              f"{self.gains_class!r}")
         if ":" not in self.block:
             raise ValueError(f"block of {self.name!r} must be 'module:Class', got {self.block!r}")
+        fields = {n for cls in self.blocks.values() for n in cls.field_names()}
+        bad = [f for f in self.search if f not in fields]
+        if bad:
+            raise ValueError(f"search of {self.name!r}: {bad[0]!r} is not a field of its gains")
 
     @property
     def blocks(self) -> dict[str, type]:
@@ -165,11 +169,6 @@ def spec(name: str) -> ControllerSpec:
 def specs() -> Iterator[ControllerSpec]:
     """Every registered controller, in registry order."""
     return iter(list(REGISTRY.values()))
-
-
-def names() -> tuple[str, ...]:
-    """The names of every registered controller (the built-in ones and any registered)."""
-    return tuple(REGISTRY)
 
 
 def register(entry: ControllerSpec) -> ControllerSpec:

@@ -157,7 +157,7 @@ def coupled_state_matrices(
 def _matrices(params: ElevatorParams, car_position: float, sheave_coupled: bool):
     k1, k2 = params.rope_stiffness(car_position)
     c1, c2 = params.rope_damping(car_position)
-    m_w, m_car, J = params.lumped_masses(car_position)    # rope masses lumped (issue 15)
+    m_w, m_car, J = params.lumped_masses(car_position)    # rope masses lumped
     return coupled_state_matrices(
         m_w, m_car, J, params.viscous_friction, params.sheave_radius, k1, k2, c1, c2,
         sheave_coupled=sheave_coupled,
@@ -271,7 +271,7 @@ def _continuous(params: ElevatorParams, car_position):
     k1 = EA / (params.counterweight_rope_length_start + p)
     k2 = EA / (params.car_rope_length_start - p)
     tau = params.rope_retardation_time
-    m_w, m_car, J = params.lumped_masses(p)               # rope masses lumped (issue 15)
+    m_w, m_car, J = params.lumped_masses(p)               # rope masses lumped
     return coupled_state_matrices(
         m_w, m_car, J, params.viscous_friction, params.sheave_radius, k1, k2, tau * k1,
         tau * k2)

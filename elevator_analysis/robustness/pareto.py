@@ -27,10 +27,9 @@ The search space (:data:`SEARCH_SPACE`, one table for every controller)
   ρ (``ρ g = ρ k1 sig + ρ k2 sig``) and PISMC's ``k_p`` (``s`` scaled by ``k_p`` is the
   same law with φ and λ rescaled).
 
-The table already lists the five controllers of spec §6 (``"pi"`` and ``"pismc-obs"`` and
-PISMC's reaching gain λ included); a controller or field that the running code does not
-have is skipped, and the skip is reported (:func:`search_space` ``.skipped``,
-:func:`available_controllers`).
+The searched fields are each controller's registry entry
+(:data:`~elevator_analysis.controllers.registry.REGISTRY`, ``search``); the registry checks
+that they are fields of its gains.
 
 The procedure (:func:`tune_pareto`)
 -----------------------------------
@@ -90,8 +89,7 @@ from elevator_analysis.io import atomic_write_text, to_jsonable
 __all__ = [
     "SEARCH_SPACE", "SEARCH_FACTOR", "BOUNDARY_LAYER_RANGE", "POPULATION", "DEFAULT_BUDGET",
     "SATURATION_LIMIT", "HV_REFERENCE_RMSE", "SearchDim", "SearchSpace", "search_space",
-    "search_space_table",
-    "available_controllers", "training_cases", "heldout_cases", "tune_pareto",
+    "search_space_table", "training_cases", "heldout_cases", "tune_pareto",
     "save_fronts", "load_fronts", "is_front_file", "front_point", "front_gains",
     "shipped_fronts", "shipped_fronts_path", "effort_budgets", "best_within",
     "equal_effort_table", "hypervolumes", "dominance_shares", "equal_effort_sentence",
@@ -188,15 +186,12 @@ class SearchSpace:
     ----------
     controller : str
     dims : tuple of SearchDim
-    skipped : tuple of str
-        Declared fields the running controller does not have, each with the reason.
     defaults : dict
         Every gain ``controller(name)`` accepts, at its designed value.
     """
 
     controller: str
     dims: tuple[SearchDim, ...]
-    skipped: tuple[str, ...]
     defaults: dict
 
     def gains(self, x: np.ndarray) -> list[dict[str, float]]:
@@ -218,19 +213,6 @@ class SearchSpace:
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds of the decision vector."""
         return (np.array([d.low for d in self.dims]), np.array([d.high for d in self.dims]))
-
-
-def available_controllers() -> tuple[tuple[str, ...], tuple[str, ...]]:
-    """``(tunable, missing)``: declared controllers the running code has, and those it lacks.
-
-    Examples
-    --------
-    >>> tunable, missing = available_controllers()
-    >>> {"fosmc-obs", "fosmc", "pismc"} <= set(tunable)
-    True
-    """
-    return (tuple(n for n in SEARCH_SPACE if n in registry.REGISTRY),
-            tuple(n for n in SEARCH_SPACE if n not in registry.REGISTRY))
 
 
 def _accepted_gains(name: str) -> tuple[dict, dict]:
@@ -279,7 +261,7 @@ def search_space(name: str) -> SearchSpace:
     Raises
     ------
     ValueError
-        ``name`` is not a declared controller, or the running code does not have it.
+        ``name`` is not a registered controller.
 
     Examples
     --------
@@ -287,18 +269,10 @@ def search_space(name: str) -> SearchSpace:
     >>> d = sp.dims[0]; d.name, round(math.exp(d.high) / d.designed, 6)
     ('low_power_gain', 30.0)
     """
-    if name not in SEARCH_SPACE:
-        raise ValueError(f"unknown controller {name!r}; declared: {list(SEARCH_SPACE)}")
-    tunable, _ = available_controllers()
-    if name not in tunable:
-        raise ValueError(f"controller {name!r} is declared in the search space but not in "
-                         "this version's CONTROLLER_NAMES; it is skipped")
+    registry.spec(name)
     values, meta = _accepted_gains(name)
-    dims, skipped = [], []
+    dims = []
     for field_name in SEARCH_SPACE[name]:
-        if field_name not in values:
-            skipped.append(f"{field_name}: not a field of {name!r} in this version")
-            continue
         md = meta[field_name]
         g0 = values[field_name]
         if field_name == "boundary_layer":
@@ -311,13 +285,12 @@ def search_space(name: str) -> SearchSpace:
         dims.append(SearchDim(field_name, md.get("symbol", ""), md.get("unit", ""), g0,
                               "loop", c - math.log(SEARCH_FACTOR), c + math.log(SEARCH_FACTOR),
                               centre))
-    return SearchSpace(name, tuple(dims), tuple(skipped), values)
+    return SearchSpace(name, tuple(dims), values)
 
 
 def search_space_table(names: Sequence[str] | None = None) -> list[dict[str, Any]]:
     """Rows ``{"controller", "gain", "symbol", "unit", "designed", "range"}`` of the search
-    spaces (for the docs and the report); skipped controllers and fields get a row whose
-    ``range`` says why.
+    spaces (for the docs and the report).
 
     Examples
     --------
@@ -325,21 +298,11 @@ def search_space_table(names: Sequence[str] | None = None) -> list[dict[str, Any
     >>> rows[0]["gain"], rows[0]["designed"]
     ('integral_gain', 7.972)
     """
-    tunable, _ = available_controllers()
     rows = []
     for name in (names or SEARCH_SPACE):
-        if name not in tunable:
-            rows.append({"controller": name, "gain": "", "symbol": "", "unit": "",
-                         "designed": math.nan, "range": "not in this version (skipped)"})
-            continue
-        sp = search_space(name)
-        for d in sp.dims:
+        for d in search_space(name).dims:
             rows.append({"controller": name, "gain": d.name, "symbol": d.symbol,
                          "unit": d.unit, "designed": d.designed, "range": d.range_text()})
-        for s in sp.skipped:
-            rows.append({"controller": name, "gain": s.split(":")[0], "symbol": "",
-                         "unit": "", "designed": math.nan,
-                         "range": "not in this version (skipped)"})
     return rows
 
 
@@ -400,7 +363,7 @@ def heldout_cases(h: float = 1e-3, duration: float = 10.0, params=None) -> list:
 
 # ----------------------------------------------------------------- evaluation
 def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequence,
-              backend: str | None, information: str = "paper") -> list[list[dict]]:
+              information: str = "paper") -> list[list[dict]]:
     """``metrics[p][m]`` of gain set ``p`` on case ``m`` at an information level: ONE batch
     simulation."""
     from elevator_analysis.controllers.factory import controller
@@ -463,7 +426,7 @@ def _revision() -> str:
     return "unknown"
 
 
-def _problem(name, sp, train, backend, budget, progress, archive_x, archive_m):
+def _problem(name, sp, train, budget, progress, archive_x, archive_m):
     """The pymoo problem of one controller: a generation is ONE batch simulation."""
     from pymoo.core.problem import Problem
 
@@ -474,7 +437,7 @@ def _problem(name, sp, train, backend, budget, progress, archive_x, archive_m):
 
         def _evaluate(self, X, out, *args, **kwargs):
             sets = sp.gains(X)
-            ms = [_summarise(m) for m in _evaluate(name, sets, train, backend)]
+            ms = [_summarise(m) for m in _evaluate(name, sets, train)]
             archive_x.extend(np.asarray(X, dtype=float))
             archive_m.extend(ms)
             out["F"] = np.array([[m["rmse"], m["torque_variation"]] for m in ms])
@@ -493,15 +456,13 @@ def _problem(name, sp, train, backend, budget, progress, archive_x, archive_m):
 
 def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUDGET,
                 seed: int = 0, population: int = POPULATION, h: float = 1e-3,
-                duration: float = 10.0, params=None, backend: str | None = None,
-                progress=None) -> dict[str, Any]:
+                duration: float = 10.0, params=None, progress=None) -> dict[str, Any]:
     """Pareto fronts of (rim-speed RMSE, torque total variation) per controller.
 
     Parameters
     ----------
     names : sequence of str, optional
-        Controllers (default every declared one the running code has; others are skipped
-        and listed in ``settings["skipped"]``).
+        Controllers (default every registered one).
     budget : int
         Candidate gain sets per controller, a multiple of ``population`` and at least twice
         it; the same for every controller.
@@ -513,8 +474,6 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         Sample period [s] and run length [s] of the training and held-out cases.
     params : ElevatorParams, optional
         Nominal elevator of the cases.
-    backend : {"numpy", "numba"}, optional
-        Where the laws run (recorded in the settings).
     progress : callable, optional
         Called with one line per generation.
 
@@ -542,21 +501,14 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
 
-    from elevator_analysis.backend import resolve_backend
     from elevator_analysis.errors import check_range
 
-    tunable, missing = available_controllers()
-    if names is None:
-        names = tunable
-    names = list(dict.fromkeys(names))
+    names = list(dict.fromkeys(SEARCH_SPACE if names is None else names))
     for n in names:
-        if n not in SEARCH_SPACE:
-            raise ValueError(f"unknown controller {n!r}; declared: {list(SEARCH_SPACE)}")
-    skipped = [f"{n}: not in this version's CONTROLLER_NAMES" for n in names if n in missing]
-    names = [n for n in names if n in tunable]
+        registry.spec(n)
     if not names:
-        raise ValueError(f"none of the controllers asked for is in this version "
-                         f"({'; '.join(skipped)}); tunable: {list(tunable)}")
+        raise ValueError(f"give at least one controller to tune; registered: "
+                         f"{list(SEARCH_SPACE)}")
     if int(population) != population or population < 4:
         raise ValueError(f"population must be a whole number >= 4, got {population!r}")
     if int(budget) != budget or budget < 2 * population or budget % population:
@@ -564,7 +516,6 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
                          f"least {2 * population} evaluations, got {budget!r}")
     check_range("h", h, "s", 0.0, 0.1)
     check_range("duration", duration, "s", 0.0, 3600.0)
-    backend = resolve_backend(backend)
     revision = _revision()                # the code that makes the fronts, before it runs
     n_gen = int(budget) // int(population)
     train = training_cases(h, duration, params)
@@ -576,12 +527,10 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         t0 = time.perf_counter()
         sp = search_space(name)
         spaces[name] = sp
-        skipped += [f"{name}.{s}" for s in sp.skipped]
         archive_x: list[np.ndarray] = []
         archive_m: list[dict] = []
 
-        problem = _problem(name, sp, train, backend, budget, progress, archive_x,
-                           archive_m)
+        problem = _problem(name, sp, train, budget, progress, archive_x, archive_m)
         rng = np.random.default_rng([int(seed), 12])
         lo, hi = sp.bounds
         init = rng.uniform(lo, hi, size=(int(population), len(sp.dims)))
@@ -601,7 +550,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         idx = [feasible[j] for j in _non_dominated(F)]
         idx.sort(key=lambda i: archive_m[i]["torque_variation"])
         gains = sp.gains(np.array([archive_x[i] for i in idx])) if idx else []
-        held_m = ([_summarise(m) for m in _evaluate(name, gains, held, backend)]
+        held_m = ([_summarise(m) for m in _evaluate(name, gains, held)]
                   if gains else [])
         front = []
         for i, g, hm in zip(idx, gains, held_m, strict=True):
@@ -621,7 +570,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     out["settings"] = {
         "optimiser": "pymoo NSGA2", "seed": int(seed), "budget": int(budget),
         "population": int(population), "generations": n_gen, "h": float(h),
-        "duration": float(duration), "backend": backend,
+        "duration": float(duration),
         # every controller is tuned at the default information level
         "information": {n: "paper" for n in out["controllers"]},
         "search_factor": SEARCH_FACTOR, "boundary_layer_range": list(BOUNDARY_LAYER_RANGE),
@@ -633,7 +582,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
                               "low": d.low, "high": d.high} for d in sp.dims]
                          for n, sp in spaces.items()},
         "training": [c.name for c in train], "heldout": [c.name for c in held],
-        "skipped": skipped, "seconds": timings,
+        "seconds": timings,
         "versions": {"elevator_analysis": _package_version(), "numpy": numpy.__version__,
                      "pymoo": pymoo.__version__},
         "revision": revision,

@@ -48,7 +48,6 @@ from typing import Any
 
 import numpy as np
 
-from elevator_analysis.backend import warm_up
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.errors import ElevatorAnalysisError
 from elevator_analysis.io import atomic_write_text
@@ -172,10 +171,6 @@ class SweepSpec:
         from :func:`elevator_analysis.robustness.tuning.load_tuned_gains`).
     chunk_size : int
         Runs per task (one batch simulation each), default 100.
-    backend : {"numpy", "numba"} or None
-        Deprecated: the laws always run compiled. The sweep records ``"numba"`` in its meta
-        file, so that a file written by the former numpy backend (whose round-off differs)
-        is not resumed with this one.
     drive : Drive
         The drive as built of every run (:class:`~elevator_analysis.simulation.drive.Drive`; default
         the ideal drive). Recorded in :meth:`to_dict` only when it is not the ideal one, so
@@ -200,7 +195,6 @@ class SweepSpec:
     params: ElevatorParams = field(default_factory=ElevatorParams)
     gains: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     chunk_size: int = 100
-    backend: str | None = None
     drive: Drive = field(default_factory=Drive)
     information: str | Mapping[str, str] = "paper"
 
@@ -258,8 +252,6 @@ class SweepSpec:
                 check_level(level)
         else:
             check_level(self.information)
-        if self.backend not in (None, "numpy", "numba"):
-            raise ValueError(f"backend must be 'numpy', 'numba' or None, got {self.backend!r}")
 
     def to_dict(self) -> dict:
         """JSON-serialisable settings (the identity checked on ``--resume``).
@@ -277,7 +269,6 @@ class SweepSpec:
             "params": {k: v for k, v in self.params.to_dict().items()
                        if not (k in _ROPE_MASS_FIELDS and v == 0.0)},
             "gains": {k: {g: _jsonable(v) for g, v in d.items()} for k, d in self.gains.items()},
-            "backend": self.backend,
         }
         if self.drive != Drive():
             out["drive"] = self.drive.to_dict()
@@ -816,9 +807,11 @@ def run_sweep(
         raise ValueError("resume needs an output file (out=/--out) to resume from")
     columns = sweep_columns(spec.uncertainty)
     check_support(spec)
-    # one backend for every worker, recorded in the meta file; numba's laws are compiled
-    # (or loaded) here once, so that local workers read the cache instead of compiling
-    spec = dataclasses.replace(spec, backend=warm_up(spec.backend))
+    # numba's laws are compiled (or loaded) here once, so that local workers read the cache
+    # instead of compiling
+    from elevator_analysis.simulation.loop import warm_up
+
+    warm_up()
     with contextlib.ExitStack() as stack:
         if out is not None:
             # the lock first: a second sweep on the same file fails at once, and an
@@ -971,7 +964,6 @@ def _run_sweep(indices, spec, executor, out, resume, columns, run_fn, retries, p
                     raise ValueError(f"--resume: {mp} is missing, so the settings of {target} "
                                      "cannot be checked; use another --out or drop --resume")
                 old = _read_meta(mp)
-                old.setdefault("backend", "numpy")     # files from before backends were numpy
                 if old != json.loads(meta):
                     raise ValueError(f"--resume: {target} was written with different settings"
                                      f" (see {mp}); use another --out or drop --resume")

@@ -30,7 +30,7 @@ appears on the sheave at once. A real gearless drive differs in four ways that
   ``max(0, payload + load_weighing_error · rated_load)``.
 
 With the ideal drive (``Drive()``: no encoder, no lag, no delay) the pre-torque acts on
-nothing (the first sample's command is applied at once), and the loop is today's bit for bit.
+nothing (the first sample's command is applied at once): the paper's loop.
 
 With ``observer_pre_torque`` the FASMO observers start from the weighed load's disturbance
 instead of 0, the way a drive presets its speed controller's integrator at brake release.

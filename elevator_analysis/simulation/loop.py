@@ -20,9 +20,7 @@ results.
 from __future__ import annotations
 
 import math
-import os
 import time as _time
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -42,7 +40,7 @@ from elevator_analysis.simulation.results import (
     SimulationResult,
 )
 
-__all__ = ["simulate", "simulate_batch", "ROPE_STRETCH_BOUND", "START_JERK_WINDOW"]
+__all__ = ["simulate", "simulate_batch", "warm_up", "ROPE_STRETCH_BOUND", "START_JERK_WINDOW"]
 
 assert K.LOGGED == LOOP_SIGNALS, "the loop's log slots must be sim_result.SIGNALS' loop signals"
 
@@ -362,24 +360,13 @@ def _assemble(L: _Loop, on_divergence, ride, store_signals, elapsed) -> BatchRes
         signals = {k: v for k, v in signals.items() if k in ("v_ref", "a_ref")}
     return BatchResult(L.t, signals, metrics, diverged, messages, times, L.cases, names,
                        [p[1] for p in L.per_run], [p[2] for p in L.per_run], elapsed,
-                       backend="numba", information=[p[3] for p in L.per_run])
-
-
-def _deprecated_backend(backend) -> None:
-    if backend is not None:
-        warnings.warn("backend= is deprecated and ignored: the laws always run compiled by "
-                      "numba (NUMBA_DISABLE_JIT=1 runs them as Python)", DeprecationWarning,
-                      stacklevel=3)
-    elif os.environ.get("ELEVATOR_ANALYSIS_BACKEND"):
-        warnings.warn("ELEVATOR_ANALYSIS_BACKEND is deprecated and ignored: the laws always "
-                      "run compiled by numba", DeprecationWarning, stacklevel=3)
+                       information=[p[3] for p in L.per_run])
 
 
 def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "raise",
                    grid_step: float = DEFAULT_GRID_STEP, ride: bool = True,
                    store_signals: bool = True,
-                   progress: Callable[[str], None] | None = None,
-                   backend: str | None = None) -> BatchResult:
+                   progress: Callable[[str], None] | None = None) -> BatchResult:
     """Simulate ``B = len(cases)`` closed loops in one time loop.
 
     The runs are independent: the compiled loop runs them in parallel (``numba.prange``),
@@ -411,8 +398,6 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
         bit for bit either way.
     progress : callable, optional
         Called with a message every second of simulated time.
-    backend : str, optional
-        Deprecated and ignored (a ``DeprecationWarning``): the laws always run compiled.
 
     Returns
     -------
@@ -434,7 +419,6 @@ def simulate_batch(cases: Sequence[Case], controller, *, on_divergence: str = "r
     >>> len(batch), batch[1].torque.shape
     (2, (501,))
     """
-    _deprecated_backend(backend)
     cases = _check_cases(cases, on_divergence)
     loop = _prepare(cases, controller, grid_step, ride, store_signals)
     elapsed = _run(loop, progress)
@@ -465,3 +449,19 @@ def simulate(case: Case, controller, **kwargs) -> SimulationResult:
     ['a_car', 'a_ref', 'a_sheave', 'car_error']
     """
     return simulate_batch([case], controller, **kwargs)[0]
+
+
+def warm_up() -> None:
+    """Compile (or load from the disk cache) the single-run time loop in this process.
+
+    A sweep calls it before it starts its worker processes, so that they load the compiled
+    code from the cache instead of each compiling it at once. It runs one 10 ms closed loop
+    (one run: no thread pool is started, so the process stays fork-safe).
+
+    Examples
+    --------
+    >>> warm_up()
+    """
+    from elevator_analysis.controllers.factory import controller
+
+    simulate(Case("warm-up", h=1e-3, duration=0.01), controller("fosmc-obs"), ride=False)

@@ -114,8 +114,6 @@ class SimulationResult:
         The divergence message.
     divergence_time : float or None
         When divergence was detected [s].
-    backend : str or None
-        ``"numba"`` (kept so that JSON keys stay; the laws always run compiled).
     information : dict or None
         The controller's information level, ``{"level", "design_payload"}``
         (:mod:`~elevator_analysis.controllers.information`; None for a controller written in
@@ -152,7 +150,6 @@ class SimulationResult:
     diverged: bool = False
     divergence: str | None = None
     divergence_time: float | None = None
-    backend: str | None = None
     information: dict | None = None
 
     @property
@@ -193,7 +190,7 @@ class SimulationResult:
         """Case, controller, gains, information level and divergence flags (JSON-friendly)."""
         return {"case": self.case.to_dict(), "controller": self.controller,
                 "gains": self.gains, "information": self.information, "diverged": self.diverged,
-                "divergence": self.divergence, "backend": self.backend}
+                "divergence": self.divergence}
 
     def to_dict(self) -> dict:
         """Metrics, their units and the settings (no signals), JSON-friendly.
@@ -351,7 +348,7 @@ class SimulationResult:
                       f"car_rmse={m.get('car_rmse', nan):.4g} m/s, "
                       f"peak_torque={m.get('peak_torque', nan):.5g} N·m")
         return (f"SimulationResult(case={case.name!r}, controller={self.controller!r}, {run}, "
-                f"{state}, backend={self.backend!r})")
+                f"{state})")
 
 
 class BatchResult(Sequence):
@@ -380,8 +377,6 @@ class BatchResult(Sequence):
         :class:`ElevatorParams`, of length B.
     elapsed : float
         Wall time of the time loop [s].
-    backend : str or None
-        ``"numba"`` (kept so that JSON keys stay).
     information : list of dict or None, optional
         Each run's controller's information level (:attr:`SimulationResult.information`).
 
@@ -397,7 +392,7 @@ class BatchResult(Sequence):
     """
 
     def __init__(self, t, signals, metrics, diverged, messages, times, cases, controllers,
-                 gains, designs, elapsed=float("nan"), backend=None, information=None):
+                 gains, designs, elapsed=float("nan"), information=None):
         self.t = t
         self.signals = signals
         self.metrics = metrics
@@ -411,7 +406,6 @@ class BatchResult(Sequence):
         self.information = list(information) if information is not None else [None] * len(
             self.cases)
         self.elapsed = elapsed
-        self.backend = backend
 
     def __len__(self) -> int:
         return len(self.cases)
@@ -430,8 +424,7 @@ class BatchResult(Sequence):
             design=self.designs[i], t=self.t, **sig,
             metrics={k: float(v[i]) for k, v in self.metrics.items()},
             diverged=bool(self.diverged[i]), divergence=self.messages[i],
-            divergence_time=self.divergence_times[i], backend=self.backend,
-            information=self.information[i])
+            divergence_time=self.divergence_times[i], information=self.information[i])
 
     @property
     def failures(self) -> list[int]:
@@ -515,7 +508,7 @@ class BatchResult(Sequence):
         from elevator_analysis._tabular import rows_frame
 
         rows, columns, units = self._table()
-        return rows_frame(rows, columns, units, {"backend": self.backend})
+        return rows_frame(rows, columns, units)
 
     def _labels(self, runs: Sequence[int]) -> list[str]:
         names = [self.controllers[i] for i in runs]
@@ -559,8 +552,7 @@ class BatchResult(Sequence):
 
     def __repr__(self) -> str:
         return (f"BatchResult(runs={len(self)}, samples={self.t.size}, "
-                f"diverged={int(np.sum(self.diverged))}, elapsed={self.elapsed:.3g} s, "
-                f"backend={self.backend!r})")
+                f"diverged={int(np.sum(self.diverged))}, elapsed={self.elapsed:.3g} s)")
 
 
 class ComparisonResult(dict):
