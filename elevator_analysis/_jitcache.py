@@ -50,14 +50,17 @@ __all__ = ["compiled", "cache_root", "COMPILED_SOURCES"]
 _PACKAGE = Path(__file__).resolve().parent
 
 _COMPILED_FOLDERS = ("_kernels",)
-_COMPILED_FILES = ("profiles/ride.py",)
+# the ride quality's kernels, and the one list of signals whose order the loop's log slots
+# (constants frozen into its machine code) come from
+_COMPILED_FILES = ("profiles/ride.py", "_quantities.py")
 
 COMPILED_SOURCES: tuple[str, ...] = tuple(sorted(
     [p.relative_to(_PACKAGE).as_posix() for folder in _COMPILED_FOLDERS
      for p in (_PACKAGE / folder).glob("*.py")] + list(_COMPILED_FILES)))
-"""The package's files (relative to the package folder) that hold compiled code: every
-module of ``_kernels/`` and ``profiles/ride.py``; their contents name the cache folder (a
-test checks that every module defining a compiled function is one of them)."""
+"""The package's files (relative to the package folder) that hold compiled code or values
+frozen into it: every module of ``_kernels/``, ``profiles/ride.py`` and ``_quantities.py``;
+their contents name the cache folder (tests check that every module defining a compiled
+function, and every module of the package a kernel module imports, is one of them)."""
 
 _DIGEST = hashlib.sha256().digest_size
 _lock = threading.Lock()

@@ -159,6 +159,29 @@ def test_every_module_with_compiled_code_is_covered_by_the_cache_hash():
                 assert where in covered, (module, name, ref, where)
 
 
+def test_every_module_a_kernel_imports_is_covered_by_the_cache_hash():
+    # numba freezes a compiled function's globals (the log slots, the law kinds) into its
+    # machine code: a module the kernels take values from must change the hash too
+    import ast
+
+    from elevator_analysis import _jitcache
+
+    package = Path(_jitcache.__file__).resolve().parent
+    covered = set(_jitcache.COMPILED_SOURCES)
+    for rel in [r for r in covered if r.startswith("_kernels/")]:
+        tree = ast.parse((package / rel).read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and (node.module or "").startswith(
+                    "elevator_analysis"):
+                name = node.module.removeprefix("elevator_analysis").lstrip(".")
+                if name == "_jitcache":
+                    continue                      # the compiler's settings, not a value
+                path = name.replace(".", "/")
+                target = f"{path}.py" if (package / f"{path}.py").exists() else \
+                    f"{path}/__init__.py"
+                assert target in covered, (rel, node.module)
+
+
 _CALLER = '''
 import numpy as np
 import elevator_analysis._kernels as K

@@ -17,14 +17,12 @@ import numpy as np
 import pytest
 from test_simulate import unstable_observer_controller  # tests/ is on sys.path
 
-import elevator_analysis._kernels as _kernels
 from elevator_analysis.controllers.factory import controller
 from elevator_analysis.controllers.observer import FASMO
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.errors import SimulationDivergedError
 from elevator_analysis.model.plant import SampledPlant
 from elevator_analysis.simulation.cases import Case, Disturbance, Noise
-from elevator_analysis.simulation.results import LOOP_SIGNALS, SIGNALS
 from elevator_analysis.simulation.simulator import ControllerGroup, simulate, simulate_batch
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -301,11 +299,6 @@ def test_the_observer_is_fed_the_torque_the_drive_applied():
     for k in range(1, r.t.size):
         d.append(obs.step(r.v_meas[k:k + 1], r.torque[k - 1:k])[0])
     assert np.array_equal(np.array(d), r.d_hat)
-
-
-def test_the_loop_logs_the_loop_signals_of_the_one_signal_list():
-    assert _kernels.LOGGED == LOOP_SIGNALS
-    assert [s.name for s in SIGNALS if s.source == "loop"] == list(LOOP_SIGNALS)
 
 
 # ------------------------------------------------------------ 3. divergence

@@ -24,6 +24,7 @@ from elevator_analysis._kernels.plant import (
     Z_X_CWT,
     plant_step,
 )
+from elevator_analysis._quantities import SIGNALS
 
 __all__ = ["METRICS_DTYPE", "CHECK_DTYPE", "CAUSES", "RUN_DTYPE", "LOGGED", "LOG_V_SHEAVE",
            "LOG_V_MEAS", "LOG_V_CAR", "LOG_X_CAR", "LOG_A_CAR", "LOG_A_SHEAVE", "LOG_TORQUE",
@@ -65,16 +66,16 @@ RUN_DTYPE = np.dtype([
 """One run of the time loop: the records of its blocks, its metrics and checks, and the
 index of its reference among the batch's distinct ones."""
 
-LOGGED = ("v_sheave", "v_meas", "v_car", "x_car", "a_car", "a_sheave", "torque", "d_hat",
-          "d_true", "s")
-"""The signals the loop logs, in the order of its log slots (they must be the ``"loop"``
-signals of :data:`elevator_analysis.simulation.results.SIGNALS`, in order; a test checks it)."""
+LOGGED = tuple(s.name for s in SIGNALS if s.source == "loop")
+"""The signals the loop logs, in the order of its log slots: the ``"loop"`` signals of the
+one list of signals (:data:`elevator_analysis._quantities.SIGNALS`)."""
 
 (LOG_V_SHEAVE, LOG_V_MEAS, LOG_V_CAR, LOG_X_CAR, LOG_A_CAR, LOG_A_SHEAVE, LOG_TORQUE,
  LOG_D_HAT, LOG_D_TRUE, LOG_S) = (LOGGED.index(n) for n in (
      "v_sheave", "v_meas", "v_car", "x_car", "a_car", "a_sheave", "torque", "d_hat",
      "d_true", "s"))
-"""The log slot of each signal of :data:`LOGGED`."""
+"""The log slot of each signal :func:`finish` logs (by name, so the list's order is free; a
+test checks that it logs every loop signal once)."""
 
 
 

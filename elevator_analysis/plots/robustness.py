@@ -18,23 +18,15 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
+from elevator_analysis._quantities import METRICS
 from elevator_analysis.plots import CONTROLLER_COLORS, CONTROLLER_LABELS, new_figure
 
 __all__ = ["METRIC_LABELS", "box_plots", "ecdf_plot", "sensitivity_plot", "tuning_plot",
            "before_after_ecdf"]
 
-METRIC_LABELS = {
-    "rmse": "rim-speed RMSE [m/s]",
-    "mae": "rim-speed MAE [m/s]",
-    "car_rmse": "car-speed RMSE [m/s]",
-    "car_mae": "car-speed MAE [m/s]",
-    "peak_torque": "peak |torque| [N·m]",
-    "torque_variation": "torque total variation [N·m]",
-    "saturated_fraction": "time at the torque limit [-]",
-    "ride_peak_acceleration": "car peak |a| [m/s²]",
-    "ride_peak_jerk": "car peak |jerk| [m/s³]",
-    "ride_a95": "car A95 [m/s²]",
-}
+METRIC_LABELS = {m.name: f"{m.description} [{m.unit}]" for m in METRICS
+                 if m.column is not None and m.source != "flag"}
+"""Axis label of every metric a sweep's CSV has (the one list of metrics)."""
 
 
 def _controllers(rows: Sequence[Mapping]) -> list[str]:

@@ -48,6 +48,7 @@ from typing import Any
 
 import numpy as np
 
+from elevator_analysis._quantities import METRICS, metric
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.errors import ElevatorAnalysisError
 from elevator_analysis.io import atomic_write_text
@@ -102,21 +103,16 @@ class SweepInterrupted(KeyboardInterrupt):
 CONTROLLERS = CONTROLLER_NAMES
 """Controller names, in report order."""
 
-METRIC_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
-                  "saturated_fraction", "ride_peak_acceleration", "ride_peak_jerk",
-                  "ride_a95", "diverged")
+METRIC_COLUMNS = tuple(m.name for m in sorted((m for m in METRICS if m.column is not None),
+                                              key=lambda m: m.column))
 """Per-run result columns: rim-speed RMSE/MAE [m/s], car-speed RMSE/MAE [m/s], peak torque
 [N·m], torque total variation [N·m], fraction of samples at the torque limit [-], car
 ride quality (peak |a| [m/s²], peak |jerk| [m/s³], A95 of |a| [m/s²]) and ``diverged`` (0/1)."""
 
-METRIC_COLUMN_UNITS = {"rmse": "m/s", "mae": "m/s", "car_rmse": "m/s", "car_mae": "m/s",
-                      "peak_torque": "N·m", "torque_variation": "N·m",
-                      "saturated_fraction": "-", "ride_peak_acceleration": "m/s²",
-                      "ride_peak_jerk": "m/s³", "ride_a95": "m/s²", "diverged": "-"}
+METRIC_COLUMN_UNITS = {n: metric(n).unit for n in METRIC_COLUMNS}
 """Unit of every column of :data:`METRIC_COLUMNS` (``diverged`` is 0/1)."""
 
-STAT_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
-                "saturated_fraction", "ride_peak_acceleration", "ride_peak_jerk", "ride_a95")
+STAT_COLUMNS = tuple(n for n in METRIC_COLUMNS if metric(n).source != "flag")
 
 
 def check_controllers(names: str | Sequence[str] | None) -> tuple[str, ...]:

@@ -5,14 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from elevator_analysis._quantities import METRICS
+
 __all__ = ["ride_metrics", "RIDE_KEYS", "RIDE_ALIASES"]
 
-RIDE_KEYS = {"max_acceleration": "ride_max_accel", "max_jerk": "ride_max_jerk",
-             "a95": "ride_a95", "vibration_pp": "ride_peak_to_peak",
-             "residual_vibration_pp": "ride_residual_pp"}
-"""``profiles.ride_quality`` field → metric key."""
+RIDE_KEYS = {m.ride_field: m.name for m in METRICS if m.ride_field is not None}
+"""``profiles.ride_quality`` field → metric key (the one list of metrics)."""
 
-RIDE_ALIASES = {"ride_peak_acceleration": "ride_max_accel", "ride_peak_jerk": "ride_max_jerk"}
+RIDE_ALIASES = {m.name: m.alias_of for m in METRICS if m.source == "ride" and m.alias_of}
 """Extra names of two ride metrics (used by the sweep's CSV columns)."""
 
 

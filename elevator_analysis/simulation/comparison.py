@@ -12,13 +12,17 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 
+from elevator_analysis._quantities import METRICS
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.simulation.cases import Case, paper_cases
 from elevator_analysis.simulation.groups import ControllerGroup
 from elevator_analysis.simulation.loop import simulate_batch
 from elevator_analysis.simulation.results import ComparisonResult, SimulationResult
 
-__all__ = ["compare", "comparison_rows", "reductions"]
+__all__ = ["compare", "comparison_rows", "reductions", "TABLE_METRICS"]
+
+TABLE_METRICS = tuple(m.name for m in METRICS if m.table)
+"""The metrics of a comparison table's row (the one list of metrics' ``table`` ones)."""
 
 
 def compare(cases: Mapping | Sequence[Case] | None = None,
@@ -106,10 +110,7 @@ def comparison_rows(results: Mapping[tuple, SimulationResult]) -> list[dict]:
     for (case, name), r in results.items():
         m = r.metrics
         rows.append({"case": case, "controller": name,
-                     **{k: m[k] for k in ("mae", "rmse", "car_mae", "car_rmse",
-                                          "peak_torque", "torque_variation",
-                                          "saturated_fraction", "rollback", "stop_error",
-                                          "start_jerk")},
+                     **{k: m[k] for k in TABLE_METRICS},
                      "diverged": r.diverged})
     return rows
 

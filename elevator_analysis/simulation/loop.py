@@ -34,15 +34,9 @@ from elevator_analysis.simulation._metrics import ride_metrics
 from elevator_analysis.simulation.cases import Case
 from elevator_analysis.simulation.drive import Drive
 from elevator_analysis.simulation.groups import describe, leaves
-from elevator_analysis.simulation.results import (
-    LOOP_SIGNALS,
-    BatchResult,
-    SimulationResult,
-)
+from elevator_analysis.simulation.results import METRICS, BatchResult, SimulationResult
 
 __all__ = ["simulate", "simulate_batch", "warm_up", "ROPE_STRETCH_BOUND", "START_JERK_WINDOW"]
-
-assert K.LOGGED == LOOP_SIGNALS, "the loop's log slots must be sim_result.SIGNALS' loop signals"
 
 ROPE_STRETCH_BOUND = 0.25
 """|δ| [m] beyond which a run counts as diverged: about 6× the static stretch of a fully
@@ -339,7 +333,7 @@ def _assemble(L: _Loop, on_divergence, ride, store_signals, elapsed) -> BatchRes
     m = K.Fields(L.runs["met"])
     n = np.maximum(m.n, 1)
     with np.errstate(all="ignore"):
-        metrics = {
+        values = {
             "mae": m.sum_abs_e / n, "rmse": np.sqrt(m.sum_sq_e / n),
             "car_mae": m.sum_abs_ec / n, "car_rmse": np.sqrt(m.sum_sq_ec / n),
             "max_error": np.array(m.max_e), "final_error": np.array(m.final_e),
@@ -351,11 +345,15 @@ def _assemble(L: _Loop, on_divergence, ride, store_signals, elapsed) -> BatchRes
             "start_jerk": np.array(m.start_jerk),
         }
         if ride:
-            metrics.update(ride_metrics(L.t, signals["a_car"], signals["v_car"], L.cases,
-                                        diverged))
-        for v in metrics.values():
+            values.update(ride_metrics(L.t, signals["a_car"], signals["v_car"], L.cases,
+                                       diverged))
+        for v in values.values():
             v[diverged] = np.nan
-    metrics["diverged"] = diverged.astype(float)
+    values["diverged"] = diverged.astype(float)
+    # in the order of the one list of metrics, every one of it (the ride's when computed)
+    metrics = {q.name: values.pop(q.name) for q in METRICS if ride or q.source != "ride"}
+    if values:
+        raise RuntimeError(f"metrics outside the list of metrics: {sorted(values)}")
     if not store_signals:
         signals = {k: v for k, v in signals.items() if k in ("v_ref", "a_ref")}
     return BatchResult(L.t, signals, metrics, diverged, messages, times, L.cases, names,

@@ -12,49 +12,15 @@ import io
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
+from elevator_analysis._quantities import METRICS, SIGNALS, Signal
 from elevator_analysis.io import atomic_write_text, to_jsonable
 
 __all__ = ["SimulationResult", "BatchResult", "ComparisonResult", "UNITS", "CSV_COLUMNS",
-           "METRIC_UNITS", "SIGNALS", "Signal", "LOOP_SIGNALS"]
-
-class Signal(NamedTuple):
-    """One signal of a result: name, unit and what it is.
-
-    ``source``: ``"time"``, ``"reference"`` (the profile), ``"loop"`` (logged by the time
-    loop, :data:`elevator_analysis._kernels.LOGGED`) or ``"derived"`` (computed from the
-    others by :class:`SimulationResult`).
-    """
-
-    name: str
-    unit: str
-    description: str
-    source: str
-
-
-SIGNALS = (
-    Signal("t", "s", "sample instant t_k = k h", "time"),
-    Signal("v_ref", "m/s", "reference rim speed", "reference"),
-    Signal("a_ref", "m/s²", "reference acceleration", "reference"),
-    Signal("v_sheave", "m/s", "true rim speed R θ̇", "loop"),
-    Signal("v_meas", "m/s", "the rim speed the controller saw (the drive's encoder, with the "
-           "case's noise)", "loop"),
-    Signal("v_car", "m/s", "car speed", "loop"),
-    Signal("x_car", "m", "car position above the bottom landing", "loop"),
-    Signal("a_car", "m/s²", "car acceleration right after the sample's torque", "loop"),
-    Signal("a_sheave", "m/s²", "rim acceleration right after the sample's torque", "loop"),
-    Signal("torque", "N·m", "torque the drive applied", "loop"),
-    Signal("d_hat", "m/s²", "observer estimate of the lumped disturbance (0 without)", "loop"),
-    Signal("d_true", "m/s²", "true lumped disturbance on the nominal model", "loop"),
-    Signal("s", "m/s", "controller's sliding variable (the PI: its speed error)", "loop"),
-    Signal("error", "m/s", "rim-speed tracking error v_ref − v_sheave", "derived"),
-    Signal("car_error", "m/s", "car-speed tracking error v_ref − v_car", "derived"),
-)
-"""Every signal of a result, in CSV order: the one list from which :data:`UNITS`,
-:data:`CSV_COLUMNS`, the result fields and the loop's logs are made."""
+           "METRIC_UNITS", "SIGNALS", "Signal", "LOOP_SIGNALS", "METRICS"]
 
 UNITS = {sig.name: sig.unit for sig in SIGNALS}
 """Unit of every signal of a result (``s`` is in the unit of the controller's surface; for
@@ -67,14 +33,7 @@ _SIGNALS = tuple(sig.name for sig in SIGNALS if sig.source in ("reference", "loo
 LOOP_SIGNALS = tuple(sig.name for sig in SIGNALS if sig.source == "loop")
 """The signals the time loop logs."""
 
-METRIC_UNITS = {
-    "mae": "m/s", "rmse": "m/s", "car_mae": "m/s", "car_rmse": "m/s",
-    "max_error": "m/s", "final_error": "m/s", "peak_torque": "N·m",
-    "torque_variation": "N·m", "saturated_fraction": "-", "disturbance_rmse": "m/s²",
-    "ride_max_accel": "m/s²", "ride_max_jerk": "m/s³", "ride_a95": "m/s²",
-    "ride_peak_to_peak": "m/s²", "ride_residual_pp": "m/s²",
-    "rollback": "m", "stop_error": "m", "start_jerk": "m/s³",
-}
+METRIC_UNITS = {m.name: m.unit for m in METRICS}
 """Unit of every key of ``result.metrics``."""
 
 
