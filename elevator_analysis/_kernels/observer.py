@@ -50,11 +50,12 @@ def observer_setup(rec, gains, h: float, a: float, b, *, explicit: bool, auxilia
     """
     g = gains
     B = rec.shape[0]
-    # by math's exp and expm1 (the libm the scalar laws use), element by element
-    a = np.broadcast_to(np.asarray(a, dtype=float), (B,))
-    decay = np.array([math.exp(-x * h) for x in a.tolist()])
-    hold = np.array([-math.expm1(-x * h) / x if x > 0 else h      # ∫_0^h e^{-xτ} dτ
-                     for x in a.tolist()])
+    # by math's exp and expm1 (the libm the scalar laws use), once per distinct value
+    a = np.broadcast_to(np.asarray(a, dtype=float), (B,)).tolist()
+    once = {x: (math.exp(-x * h), -math.expm1(-x * h) / x if x > 0 else h)   # ∫_0^h e^{-xτ}dτ
+            for x in set(a)}
+    decay = np.array([once[x][0] for x in a])
+    hold = np.array([once[x][1] for x in a])
     o = Fields(rec)
     o.c_v, o.c_vp, o.b, o.h = 1.0 / hold, decay / hold, b, float(h)
     o.explicit = explicit

@@ -235,15 +235,16 @@ class SpeedController:
         K.control_setup(rec, self._kind, self.nominal_model(B if cases is None else cases),
                         torque_limit=self.design.torque_limit, h=h,
                         has_observer=self.observer is not None)
-        operators = self._law_setup(rec, h)
+        fields = rec.view(np.ndarray)          # field access without recarray's overhead
+        operators = self._law_setup(fields, h)
         # the two operator slots of each run: rows (state, decay, coef) of the longest one
         rows = max([1] + [coef.shape[0] for _, coef, _ in operators])
         ops = np.zeros((B, 2, 3, rows))
         for j, (decay, coef, m) in enumerate(operators):
             ops[:, j, 1, :decay.shape[0]] = decay
             ops[:, j, 2, :coef.shape[0]] = coef
-            rec.nexp[:, j] = m
-            rec.nrows[:, j] = coef.shape[0]
+            fields["nexp"][:, j] = m
+            fields["nrows"][:, j] = coef.shape[0]
         if self.observer is not None:
             obs = self.observer.prepare(B if cases is None else cases, h)
         else:
@@ -275,9 +276,9 @@ class SpeedController:
         B, cases = batch_of(cases)
         return nominal_model(self.design, self.information, self.design_payload, cases, B)
 
-    def _law_setup(self, rec: np.recarray, h: float) -> list:  # pragma: no cover
-        """Fill the law's record (:mod:`elevator_analysis._kernels`); returns the operators'
-        ``(decay, coef, n_exp)``."""
+    def _law_setup(self, rec: np.ndarray, h: float) -> list:  # pragma: no cover
+        """Fill the law's record of the (B,) controller records ``rec``
+        (:mod:`elevator_analysis._kernels`); returns the operators' ``(decay, coef, n_exp)``."""
         raise NotImplementedError
 
     # ---------------------------------------------------------------- by hand
@@ -409,7 +410,7 @@ class FOSMC(SpeedController):
         self.derivative = derivative
         self.name = "fosmc" if observer is None else "fosmc-obs"
 
-    def _law_setup(self, rec: np.recarray, h: float) -> list:
+    def _law_setup(self, rec: np.ndarray, h: float) -> list:
         a0 = self.gains.surface_order
         ops = [FractionalOperator(-a0, h, "soe", check_finite=False).kernel_arrays()]
         if self.derivative == "operator":
@@ -464,7 +465,7 @@ class PISMC(SpeedController):
                          design_payload=design_payload)
         self.name = "pismc" if observer is None else "pismc-obs"
 
-    def _law_setup(self, rec: np.recarray, h: float) -> list:
+    def _law_setup(self, rec: np.ndarray, h: float) -> list:
         K.pismc_setup(rec["pismc"], self.gains)
         return []
 
@@ -519,6 +520,6 @@ class PI(SpeedController):
         super().__init__(gains, design, None, information=information,
                          design_payload=design_payload)
 
-    def _law_setup(self, rec: np.recarray, h: float) -> list:
+    def _law_setup(self, rec: np.ndarray, h: float) -> list:
         K.pi_setup(rec["pi"], self.gains)
         return []
