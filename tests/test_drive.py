@@ -80,20 +80,30 @@ def _digest(a):
 
 def test_ideal_drive_is_bit_identical_to_the_results_from_before():
     """Digests of every logged signal and metric of the 4 × 5 comparison (clean and
-    disturbed variants, 6 s), made at commit 07cd647 before the drive existed."""
+    disturbed variants, 6 s), made at commit 07cd647 before the drive existed.
+
+    The reference's PI weighs its payload: it is the PI at the ``"weighing"`` information
+    level, whose ``d_true`` (and so ``disturbance_rmse``) is taken on its own nominal model
+    rather than the sheave's, so those two are not compared for it."""
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.controllers.registry import CONTROLLER_NAMES
+
     ref = json.loads(REFERENCE.read_text())
+    ctrls = {n: controller(n, information="weighing" if n == "pi" else "paper")
+             for n in CONTROLLER_NAMES}
     mismatches = []
     for variant in ("clean", "disturbed"):
         cases = paper_cases(variant=variant, duration=6.0)
         assert all(c.drive == Drive() for c in cases.values())
-        res = compare(cases)
+        res = compare(cases, controllers=ctrls)
         for (case, name), r in res.items():
             want = ref["runs"][f"{variant}/{case}/{name}"]
+            other_model = {"d_true", "disturbance_rmse"} if name == "pi" else set()
             for sig in LOOP_SIGNALS:
-                if _digest(getattr(r, sig)) != want["signals"][sig]:
+                if sig not in other_model and _digest(getattr(r, sig)) != want["signals"][sig]:
                     mismatches.append((variant, case, name, sig))
             for key, value in want["metrics"].items():
-                if float(r.metrics[key]).hex() != value:
+                if key not in other_model and float(r.metrics[key]).hex() != value:
                     mismatches.append((variant, case, name, key))
     assert not mismatches
 
