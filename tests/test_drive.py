@@ -1,4 +1,4 @@
-"""The drive as built (issue 15): encoder, delay, current-loop lag, load weighing, rope mass,
+"""The drive as built: encoder, delay, current-loop lag, load weighing, rope mass,
 and the rollback / stop_error / start_jerk metrics."""
 
 from __future__ import annotations
@@ -98,23 +98,36 @@ def test_ideal_drive_is_bit_identical_to_the_results_from_before():
     AVX-512 machine with OpenBLAS's SkylakeX or Haswell kernels) is the fractional
     operator's offline fit, which moved the FOSMC metrics by at most 1.1e-9 relative; a
     change of the loop itself moves them by far more.
+
+    The reference's PI weighs its payload: it is the PI at the ``"weighing"`` information
+    level, whose ``d_true`` (and so ``disturbance_rmse``) is taken on its own nominal model
+    rather than the sheave's, so those two are not compared for it.
     """
+    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.controllers.registry import CONTROLLER_NAMES
+
     ref = json.loads(REFERENCE.read_text())
+    ctrls = {n: controller(n, information="weighing" if n == "pi" else "paper")
+             for n in CONTROLLER_NAMES}
     got = {}
     for variant in ("clean", "disturbed"):
         cases = paper_cases(variant=variant, duration=6.0)
         assert all(c.drive == Drive() for c in cases.values())
-        for (case, name), r in compare(cases).items():
+        for (case, name), r in compare(cases, controllers=ctrls).items():
             got[f"{variant}/{case}/{name}"] = r
+
+    def other_model(key):
+        return {"d_true", "disturbance_rmse"} if key.endswith("/pi") else set()
+
     mismatches = []
     for reference in ref["references"]:
         wrong = []
         for key, want in reference["runs"].items():
-            r = got[key]
+            r, skip = got[key], other_model(key)
             wrong += [(key, s) for s in LOOP_SIGNALS
-                      if _digest(getattr(r, s)) != want["signals"][s]]
+                      if s not in skip and _digest(getattr(r, s)) != want["signals"][s]]
             wrong += [(key, m) for m, v in want["metrics"].items()
-                      if float(r.metrics[m]).hex() != v]
+                      if m not in skip and float(r.metrics[m]).hex() != v]
         if not wrong:
             return
         mismatches.append((reference["machine"], wrong))
@@ -124,6 +137,8 @@ def test_ideal_drive_is_bit_identical_to_the_results_from_before():
     for reference in ref["references"]:
         for key, want in reference["runs"].items():
             for m, v in want["metrics"].items():
+                if m in other_model(key):
+                    continue
                 a, b = float(got[key].metrics[m]), float.fromhex(v)
                 assert (a != a and b != b) or abs(a - b) <= 1e-6 * max(abs(b), 1e-300), (
                     key, m, a, b, here)
@@ -224,12 +239,11 @@ def test_lag_step_response_is_the_analytic_first_order_solution():
 def test_pi_gets_the_weighed_payload():
     case = dataclasses.replace(paper_cases(duration=0.2)[2],
                                drive=Drive(load_weighing_error=0.05))
-    c = controller("pi")
-    simulate(case, c)
+    c = controller("pi", information="weighing")
     p = case.params
     weighed = p.payload + 0.05 * p.rated_load
     want = (p.car_mass + weighed - p.counterweight_mass) * GRAVITY * p.sheave_radius
-    assert float(c.kernel_records()[0].pre_torque[0]) == pytest.approx(want, rel=1e-15)
+    assert float(c.prepare([case], case.h).ctrl.gravity[0]) == pytest.approx(want, rel=1e-15)
     assert case.drive.weighed_payload(p) == pytest.approx(405.0)
 
 

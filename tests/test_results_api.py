@@ -16,7 +16,7 @@ from matplotlib.figure import Figure
 
 from elevator_analysis.cli import main
 from elevator_analysis.controllers.factory import controller
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.plots import CONTROLLER_LABELS
 from elevator_analysis.plots.simulation import MAX_POINTS, band, envelope, plot_case, switches
 from elevator_analysis.profiles.reference import SAMPLE_UNITS, paper_profile, scurve
@@ -413,7 +413,7 @@ def test_api_tour_example_runs(tmp_path):
     script = root / "examples" / "api_tour.py"
     assert "# %%" in script.read_text()
     env = dict(os.environ, EA_TOUR_OUT=str(tmp_path), EA_TOUR_H="0.005",   # coarse: plumbing
-               ELEVATOR_ANALYSIS_BACKEND="numpy", MPLBACKEND="Agg",
+               MPLBACKEND="Agg",
                PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]))
     proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
                           text=True, timeout=600)

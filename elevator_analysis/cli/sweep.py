@@ -28,14 +28,13 @@ import math
 import sys
 
 from elevator_analysis.cli._common import (
-    add_backend_argument,
     nonnegative_int,
     positive_float,
     positive_int,
     print_json,
     progress,
 )
-from elevator_analysis.cli.simulation import add_drive_argument
+from elevator_analysis.cli.simulation import add_drive_argument, add_information_argument
 
 __all__ = ["register"]
 
@@ -48,7 +47,6 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    add_backend_argument(p)
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -81,6 +79,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "(uniform, normal, lognormal, fixed; repeatable)")
     p.add_argument("--profile", choices=["comfort", "fast"], default="comfort")
     add_drive_argument(p, default_is_case=False)
+    add_information_argument(p, "paper")
     p.add_argument("--duration", type=positive_float, default=10.0, metavar="S",
                    help="simulated time per run [s] (default 10)")
     p.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
@@ -154,7 +153,8 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     spec = SweepSpec(controllers=controllers, seed=args.seed, uncertainty=uncertainty,
                      profile=args.profile, duration=args.duration, h=args.h,
                      chunk_size=args.chunk_size, gains=gains,
-                     drive=drive_by_name(args.drive or "ideal"))
+                     drive=drive_by_name(args.drive or "ideal"),
+                     information=args.information or "paper")
     if args.workers is not None and args.scheduler not in (None, "local"):
         raise ValueError("--workers applies to local processes or --scheduler local; a remote "
                          "Dask cluster has its own workers")
@@ -209,11 +209,8 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
                          f"{list(SEARCH_SPACE)} or 'all'")
     fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
                          population=args.population or POPULATION, h=args.h,
-                         duration=args.duration, backend=args.backend,
+                         duration=args.duration,
                          progress=None if args.quiet else progress)
-    for s in fronts["settings"]["skipped"]:
-        if not args.quiet:
-            progress(f"skipped {s}")
     path = save_fronts(args.out or "reports/fronts.json", fronts)
     if not args.quiet:
         progress(f"fronts written to {path}")

@@ -11,18 +11,13 @@ import os
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from elevator_analysis.controllers import registry
 from elevator_analysis.controllers.fronts import gains_from_front_argument
-from elevator_analysis.controllers.gains import default_gains, designed_gain_set, load_gains
+from elevator_analysis.controllers.gains import designed_gain_set, load_gains
+from elevator_analysis.controllers.information import check_level
 from elevator_analysis.controllers.observer import FASMO, ObserverGains
-from elevator_analysis.controllers.speed import (
-    CONTROLLER_NAMES,
-    FOSMC,
-    GAINS_CLASSES,
-    OBSERVER_NAMES,
-    PI,
-    PISMC,
-    SpeedController,
-)
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
+from elevator_analysis.controllers.speed import SpeedController
 from elevator_analysis.model.params import ElevatorParams
 
 __all__ = ["controller", "designed_controllers"]
@@ -58,14 +53,19 @@ def _coerce(value, cls, what: str, base):
 
 def controller(name: str, *, gains=None, observer_gains=None,
                design: ElevatorParams | None = None, point: int | None = None,
-               max_torque_variation: float | None = None, **overrides) -> SpeedController:
+               max_torque_variation: float | None = None, information: str | None = None,
+               design_payload: float | None = None, **overrides) -> SpeedController:
     """Build a controller by name with the project's designed gains.
 
     Parameters
     ----------
-    name : {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
-        FOSMC with the FASMO observer, FOSMC alone (paper benchmark 1), PISMC (benchmark 2),
-        PISMC with the FASMO observer (the ablation), the industrial PI baseline.
+    name : str
+        A name of the controller registry
+        (:data:`~elevator_analysis.controllers.registry.REGISTRY`): ``"fosmc-obs"`` (FOSMC
+        with the FASMO observer), ``"fosmc"`` (paper benchmark 1), ``"pismc"`` (benchmark 2),
+        ``"pismc-obs"`` (PISMC with the FASMO observer, the ablation), ``"pi"`` (the
+        industrial PI baseline), or one added by
+        :func:`~elevator_analysis.controllers.registry.register`.
     gains : FOSMCGains, PISMCGains, PIGains, mapping or path, optional
         The controller's gains (a mapping of field names, missing ones taking the designed
         defaults), or a gains file (JSON/TOML,
@@ -83,6 +83,14 @@ def controller(name: str, *, gains=None, observer_gains=None,
     max_torque_variation : float, optional
         With a front file: load the point with the lowest held-out rim-speed RMSE whose
         held-out torque variation is at most this [N·m].
+    information : {"paper", "nominal", "weighing"}, optional
+        What the law knows of the elevator: its nominal model and feed-forward torque, the
+        same for every controller (:mod:`~elevator_analysis.controllers.information`). By
+        default ``"paper"``, or, with a front file, the level the file states it was tuned
+        at (so a front point reproduces its stored values).
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level, in [0, 1.25 × rated load]; default half the
+        rated load.
     **overrides
         Individual gain fields, e.g. ``switching_gain=30.0`` or
         ``estimate_linear_gain=50.0`` (names are unique across the controller and observer
@@ -95,7 +103,8 @@ def controller(name: str, *, gains=None, observer_gains=None,
     Raises
     ------
     ValueError
-        Unknown name (listing the valid ones), unknown override, or invalid gains.
+        Unknown name (listing the valid ones), unknown override, unknown information level,
+        or invalid gains.
 
     Examples
     --------
@@ -103,21 +112,26 @@ def controller(name: str, *, gains=None, observer_gains=None,
     'fosmc'
     >>> controller("pismc", switching_gain=30.0).gains.switching_gain
     30.0
+    >>> controller("pi").information, controller("pi", information="weighing").information
+    ('paper', 'weighing')
     >>> controller("lqr")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
     ValueError: unknown controller 'lqr'; valid names: ['fosmc-obs', 'fosmc', 'pismc', ...]
     """
-    if name not in CONTROLLER_NAMES:
-        raise ValueError(f"unknown controller {name!r}; valid names: {list(CONTROLLER_NAMES)}")
-    base = default_gains()[name]
-    ctrl_cls = GAINS_CLASSES[name]
-    has_observer = name in OBSERVER_NAMES
+    listed = registry.spec(name)
+    if information is not None:
+        check_level(information)
+    base = listed.default_gains()
+    ctrl_cls = listed.gains_class
+    has_observer = listed.has_observer
     if point is not None or max_torque_variation is not None or (
             isinstance(gains, (str, os.PathLike)) and os.fspath(gains).lower().endswith(".json")):
         front = gains_from_front_argument(name, gains, point, max_torque_variation)
         if front is not None:
-            gains, overrides = None, {**front, **overrides}
+            gains, overrides = None, {**front[0], **overrides}
+            if information is None:
+                information = front[1]
     if isinstance(gains, (str, os.PathLike)):
         entry = load_gains(gains).get(name)
         if entry is None:
@@ -126,7 +140,8 @@ def controller(name: str, *, gains=None, observer_gains=None,
         if observer_gains is None:
             observer_gains = entry.get("observer")
     if not has_observer and observer_gains is not None:
-        raise ValueError(f"observer_gains only apply to {list(OBSERVER_NAMES)}, not {name!r}")
+        observed = [s.name for s in registry.specs() if s.has_observer]
+        raise ValueError(f"observer_gains only apply to {observed}, not {name!r}")
     classes = (ctrl_cls, ObserverGains) if has_observer else (ctrl_cls,)
     parts = _split_overrides(name, overrides, classes)
     g = _coerce(gains, ctrl_cls, "gains", base["gains"])
@@ -137,12 +152,13 @@ def controller(name: str, *, gains=None, observer_gains=None,
         og = _coerce(observer_gains, ObserverGains, "observer_gains", base["observer"])
         if parts[1]:
             og = og.replace(**parts[1])
-        obs = FASMO(og, design=design)
-    if name == "pi":
-        return PI(g, design=design)
-    if name.startswith("pismc"):
-        return PISMC(g, design=design, observer=obs)
-    return FOSMC(g, observer=obs, design=design)
+    level = {"information": information or "paper", "design_payload": design_payload}
+    if has_observer:
+        obs = FASMO(og, design=design, **level)
+    block = listed.block_class()(g, design=design, **level,
+                                 **({"observer": obs} if has_observer else {}))
+    block.name = name
+    return block
 
 
 def designed_controllers(params: ElevatorParams | None = None,

@@ -70,78 +70,19 @@ loop both call it on the records this class keeps.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-
 import numpy as np
 
 import elevator_analysis._kernels as K
-from elevator_analysis.controllers._gainbase import GainsBase, gain
+from elevator_analysis.controllers._batch import batch_of, check_period
+from elevator_analysis.controllers.gain_classes import ObserverGains
+from elevator_analysis.controllers.information import (
+    check_design_payload,
+    check_level,
+    nominal_model,
+)
 from elevator_analysis.model.params import ElevatorParams
 
 __all__ = ["ObserverGains", "FASMO"]
-
-_TINY = 1e-300  # keeps the semi-implicit denominator positive when s = 0 and Θ̂ = 0
-
-
-@dataclass(frozen=True, eq=False)
-class ObserverGains(GainsBase):
-    """Gains of the FASMO observer (paper Eq. 32–34), each a float or a (B,) array.
-
-    Attributes
-    ----------
-    error_high_gain : float
-        ``β1`` [s⁻¹·(m/s)^(1−ϕ1)], > 0: high-power gain of the auxiliary error loop (32).
-    error_low_gain : float
-        ``γ1`` [s⁻¹·(m/s)^(1−φ1)], > 0: low-power gain of the auxiliary error loop.
-    error_linear_gain : float
-        ``α1`` [s⁻¹], > 0: linear gain of the auxiliary error loop.
-    error_high_exponent : float
-        ``ϕ1`` [-], > 1.
-    error_low_exponent : float
-        ``φ1`` [-], in (0, 1).
-    estimate_high_gain : float
-        ``β2`` [s⁻¹·(m/s²)^(1−ϕ2)], > 0: high-power gain of the estimate update (33).
-    estimate_low_gain : float
-        ``γ2`` [s⁻¹·(m/s²)^(1−φ2)], > 0: low-power gain of the estimate update.
-    estimate_linear_gain : float
-        ``α2`` [s⁻¹], > 0: linear gain (the observer bandwidth for small errors).
-    estimate_high_exponent : float
-        ``ϕ2`` [-], > 1.
-    estimate_low_exponent : float
-        ``φ2`` [-], in (0, 1).
-    adaptation_rate : float
-        ``ϑ`` [s⁻¹], > 0: rate of the adaptive switching gain, ``Θ̂̇ = ϑ|s_o|`` (34).
-    adaptive_gain_initial : float
-        ``Θ̂(0)`` [m/s³], ≥ 0.
-
-    The defaults are the project's designed gains for the nominal elevator
-    (:func:`elevator_analysis.controllers.gains.design_gains`; the β1, γ1, α1 loop only shapes the
-    diagnostic ``e_o``).
-
-    Examples
-    --------
-    >>> g = ObserverGains()
-    >>> g.estimate_high_exponent > 1 > g.estimate_low_exponent
-    True
-    >>> ObserverGains(estimate_low_exponent=1.2)
-    Traceback (most recent call last):
-    ...
-    ValueError: estimate_low_exponent (φ2) must be in (0, 1) -, got 1.2
-    """
-
-    error_high_gain: float = gain(55.12, "β1", "s^-1·(m/s)^(1-ϕ1)", 0.0, None)
-    error_low_gain: float = gain(10.72, "γ1", "s^-1·(m/s)^(1-φ1)", 0.0, None)
-    error_linear_gain: float = gain(39.86, "α1", "s^-1", 0.0, None)
-    error_high_exponent: float = gain(2.0, "ϕ1", "-", 1.0, None)
-    error_low_exponent: float = gain(0.5, "φ1", "-", 0.0, 1.0)
-    estimate_high_gain: float = gain(55.12, "β2", "s^-1·(m/s²)^(1-ϕ2)", 0.0, None)
-    estimate_low_gain: float = gain(10.72, "γ2", "s^-1·(m/s²)^(1-φ2)", 0.0, None)
-    estimate_linear_gain: float = gain(39.86, "α2", "s^-1", 0.0, None)
-    estimate_high_exponent: float = gain(2.0, "ϕ2", "-", 1.0, None)
-    estimate_low_exponent: float = gain(0.5, "φ2", "-", 0.0, 1.0)
-    adaptation_rate: float = gain(7.972, "ϑ", "s^-1", 0.0, None)
-    adaptive_gain_initial: float = gain(0.0, "Θ̂(0)", "m/s³", 0.0, None, low_inclusive=True)
 
 
 class FASMO:
@@ -152,8 +93,7 @@ class FASMO:
     gains : ObserverGains, optional
         Observer gains (scalars or (B,) arrays); defaults to :class:`ObserverGains`.
     design : ElevatorParams, optional
-        Nominal elevator giving ``a = H/J`` [1/s] and ``b = R/J`` [m/s² per N·m]; never the
-        true plant's values. Nominal by default.
+        Nominal elevator of the model; never the true plant's values. Nominal by default.
     scheme : {"semi-implicit", "explicit"}
         Discretisation of the estimate update (module docstring). ``"explicit"`` is the plain
         Euler step, offered only for comparison: it is locally unstable where
@@ -161,6 +101,12 @@ class FASMO:
     auxiliary : bool
         Also propagate the auxiliary error ``e_o`` of Eq. (32) (diagnostics only; it never
         changes ``D̂``).
+    information : {"paper", "nominal", "weighing"}
+        Its nominal model (:mod:`~elevator_analysis.controllers.information`): ``a = H/J_n``
+        [1/s] and ``b = R/J_n`` [m/s² per N·m], fed the applied torque minus ``T_g,n``; the
+        controller's. ``"paper"`` (default): ``J_n = J``, ``T_g,n = 0``.
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level; default half the rated load.
 
     Attributes
     ----------
@@ -194,7 +140,8 @@ class FASMO:
     """
 
     def __init__(self, gains: ObserverGains | None = None, design: ElevatorParams | None = None,
-                 *, scheme: str = "semi-implicit", auxiliary: bool = False):
+                 *, scheme: str = "semi-implicit", auxiliary: bool = False,
+                 information: str = "paper", design_payload: float | None = None):
         if gains is None:
             gains = ObserverGains()
         if not isinstance(gains, ObserverGains):
@@ -203,14 +150,63 @@ class FASMO:
             raise ValueError(f"scheme must be 'semi-implicit' or 'explicit', got {scheme!r}")
         self.gains = gains
         self.design = design if design is not None else ElevatorParams()
+        self.information = check_level(information)
+        self.design_payload = check_design_payload(self.design, design_payload)
         self.scheme = scheme
         self.auxiliary = bool(auxiliary)
         self.batch_size = 0
         self.h = float("nan")
 
-    # ------------------------------------------------------------------ lifecycle
-    def reset(self, batch_size: int, h: float, v0=None) -> None:
-        """Start a new batch of ``batch_size`` runs sampled every ``h`` [s].
+    # ------------------------------------------------------------------ the records
+    def prepare(self, cases, h: float) -> np.recarray:
+        """The per-run records (:data:`._kernels.OBSERVER_DTYPE`) of this observer for a
+        batch, at brake release; the observer is not changed.
+
+        The first sample only records its measurement (there is no previous interval). A
+        run whose case's drive has ``observer_pre_torque`` starts from the disturbance the
+        weighed load's pre-torque balances on its nominal model, ``D̂_0 = −b (T_pre − T_g,n)``.
+
+        Parameters
+        ----------
+        cases : sequence of Case, or int
+            One case per run, or a number of runs of no particular case.
+        h : float
+            Sample period [s], > 0.
+
+        Returns
+        -------
+        numpy.recarray
+            (B,) fresh records.
+
+        Examples
+        --------
+        >>> FASMO().prepare(3, 1e-3).shape
+        (3,)
+        """
+        B, cases = batch_of(cases)
+        h = check_period(h)
+        model = nominal_model(self.design, self.information, self.design_payload, cases, B)
+        rec = self._records(B, h, None, model)
+        if cases is not None:
+            for r, case in enumerate(cases):
+                d = case.drive
+                if d.observer_pre_torque:
+                    rec.d_hat[r] = -model.b[r] * (d.weighed_torque(case.params)
+                                                  - model.gravity[r])
+        return rec
+
+    def _records(self, B: int, h: float, v0, model=None) -> np.recarray:
+        self.gains.check_batch(B)
+        if model is None:
+            model = nominal_model(self.design, self.information, self.design_payload, None, B)
+        rec = K.records(K.OBSERVER_DTYPE, B)
+        K.observer_setup(rec, self.gains, h, model.a, model.b,
+                         explicit=self.scheme == "explicit", auxiliary=self.auxiliary, v0=v0)
+        return rec
+
+    # ------------------------------------------------------------------ by hand
+    def reset(self, batch_size: int, h: float, v0=None, *, cases=None) -> None:
+        """Start a new batch of ``batch_size`` runs sampled every ``h`` [s] for :meth:`step`.
 
         Parameters
         ----------
@@ -222,47 +218,24 @@ class FASMO:
             Rim speed [m/s] at the sample before the first :meth:`step`. If ``None`` the
             first step only records its measurement and returns ``D̂ = 0`` (there is no
             previous interval yet).
+        cases : sequence of Case, optional
+            The runs' cases (their drives may preset the estimate, as :meth:`prepare`
+            says); only without ``v0``.
         """
         B = int(batch_size)
         if B < 1 or B != batch_size:
             raise ValueError(f"batch_size must be a whole number >= 1, got {batch_size!r}")
-        if not (h > 0.0 and math.isfinite(h)):
-            raise ValueError(f"h must be in (0, inf) s, got {h!r}")
-        self.gains.check_batch(B)
-        g, p = self.gains, self.design
-        self.batch_size, self.h = B, float(h)
-        a = p.viscous_friction / p.sheave_inertia
-        b = p.control_gain
-        decay = math.exp(-a * h)
-        hold = -math.expm1(-a * h) / a if a > 0 else h       # ∫_0^h e^{-aτ} dτ
-
-        def arr(x):
-            return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
-
-        rec = K.records(K.OBSERVER_DTYPE, B)
-        o = K.Fields(rec)
-        o.c_v, o.c_vp, o.b, o.h = 1.0 / hold, decay / hold, float(b), float(h)
-        o.explicit = self.scheme == "explicit"
-        o.auxiliary = self.auxiliary
-        o.first = v0 is None
-        o.lin = 1.0 + h * g.estimate_linear_gain
-        o.ha = h * g.estimate_linear_gain
-        o.hb = h * g.estimate_high_gain
-        o.hg = h * g.estimate_low_gain
-        o.ph = g.estimate_high_exponent
-        o.pl = g.estimate_low_exponent
-        o.h2rate = h * h * g.adaptation_rate
-        o.a_lin = g.error_linear_gain
-        o.a_hb = g.error_high_gain
-        o.a_hg = g.error_low_gain
-        o.a_ph = np.asarray(g.error_high_exponent) - 1.0
-        o.a_pl = np.asarray(g.error_low_exponent) - 1.0
-        v_prev = np.zeros(B) if v0 is None else arr(v0)
-        # s = D̂ − D^m = D̂ − v/hold + (decay/hold) v_prev + b u_prev
-        o.known = o.d_hat + v_prev * (decay / hold)
-        # h·Θ̂ (+ tiny so that the denominator stays positive)
-        o.theta_h = h * np.asarray(g.adaptive_gain_initial) + _TINY
-        self._rec = rec
+        h = check_period(h)
+        if cases is not None:
+            if v0 is not None or len(cases) != B:
+                raise ValueError("cases (batch_size of them) preset an observer that starts "
+                                 "without v0")
+            self._rec = self.prepare(cases, h)
+        else:
+            self._rec = self._records(B, h, v0)
+        self._gravity = nominal_model(self.design, self.information, self.design_payload,
+                                      cases, B).gravity
+        self.batch_size, self.h = B, h
 
     @property
     def records(self) -> np.recarray:
@@ -293,7 +266,7 @@ class FASMO:
     @property
     def adaptive_gain(self) -> np.ndarray:
         """Adaptive switching gain ``Θ̂`` [m/s³], shape (B,)."""
-        return (self._rec.theta_h - _TINY) / self.h
+        return (self._rec.theta_h - K.THETA_FLOOR) / self.h
 
     # ------------------------------------------------------------------ one sample
     def step(self, v_meas, u_prev) -> np.ndarray:
@@ -304,7 +277,8 @@ class FASMO:
         v_meas : ndarray (B,)
             Measured rim speed ``v_k`` [m/s].
         u_prev : ndarray (B,)
-            Torque ``u_{k-1}`` [N·m] applied (after saturation) over ``[t_{k-1}, t_k]``.
+            Torque ``u_{k-1}`` [N·m] applied (after saturation) over ``[t_{k-1}, t_k]``; the
+            observer takes ``u_{k-1} − T_g,n`` of its nominal model.
 
         Returns
         -------
@@ -315,7 +289,8 @@ class FASMO:
         v = np.broadcast_to(np.asarray(v_meas, dtype=float), (B,))
         u = np.broadcast_to(np.asarray(u_prev, dtype=float), (B,))
         out = np.empty(B)
-        K.observer_batch(self._rec, np.ascontiguousarray(v), np.ascontiguousarray(u), out)
+        K.observer_batch(self._rec, np.ascontiguousarray(v),
+                         np.ascontiguousarray(u - self._gravity), out)
         return out
 
     @property
@@ -325,4 +300,5 @@ class FASMO:
         return o.d_hat - o.corr - o.s
 
     def __repr__(self) -> str:
-        return f"FASMO(scheme={self.scheme!r}, batch_size={self.batch_size}, h={self.h:g})"
+        return (f"FASMO(scheme={self.scheme!r}, information={self.information!r}, "
+                f"batch_size={self.batch_size}, h={self.h:g})")

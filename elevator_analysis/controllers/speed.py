@@ -1,12 +1,19 @@
 r"""Speed controllers: FOSMC and PISMC (each with or without FASMO) and the PI (spec §6).
 
-Every controller follows the closed-loop block interface: ``reset(batch_size, h)``, then at
-each sample ``t_k = k h`` ``step(t, v_ref, a_ref, v_meas) -> torque`` on (B,) arrays, with
-``last = {"s", "d_hat", "torque_unsat"}`` afterwards. The law uses the **nominal** rim-speed
-model of spec §4 built from ``design`` (an :class:`~elevator_analysis.model.params.ElevatorParams`),
-never the true plant:
+A controller is a description of a law: gains, a design elevator, an information level and
+an optional observer. Its :meth:`~SpeedController.prepare` gives the per-run records the
+simulator's compiled loop runs (the controller is never changed); ``reset(batch_size, h)``
+and ``step(t, v_ref, a_ref, v_meas) -> torque`` on (B,) arrays step the same law by hand,
+with ``last = {"s", "d_hat", "torque_unsat"}`` afterwards. Every law works on the
+**nominal** rim-speed model of its information level
+(:mod:`~elevator_analysis.controllers.information`), built from ``design`` (an
+:class:`~elevator_analysis.model.params.ElevatorParams`), never the true plant:
 
-.. math:: \dot v_s = -a\,v_s + b\,T_e + D, \qquad a = H/J,\ b = R/J .
+.. math:: \dot v_s = -a\,v_s + b\,(T_e - T_{g,n}) + D, \qquad a = H/J_n,\ b = R/J_n ;
+
+each computes an acceleration-level command ``acc`` and the torque is
+``u = (1/b)(acc − D̂) + T_g,n`` for all of them. At the default ``"paper"`` level
+``J_n = J`` (sheave and rotor) and ``T_g,n = 0``: the laws as the paper writes them, below.
 
 FOSMC (paper Eq. 53, 57–59)
 ---------------------------
@@ -33,11 +40,12 @@ estimate for ``"pismc-obs"`` (zero for ``"pismc"``). The paper does not give its
 conventional form is the project's choice (the report says so). ``∫e`` is the backward
 rectangle sum ``h Σ e_j``.
 
-PI (the industrial baseline, issue 12)
---------------------------------------
-``u = (J_eq/R)(v̇_ref + k_p e + k_i ∫e dt) + T_g(m_w)``: a PI on the rim-speed error with the
-reference-acceleration feed-forward and a gravity pre-torque from the load-weighing signal
-``m_w`` (:class:`PI`), with the same anti-windup as the others and no switching term.
+PI (the industrial baseline)
+----------------------------
+``u = (1/b)(v̇_ref + k_p e + k_i ∫e dt) + T_g,n``: a PI on the rim-speed error with the
+reference-acceleration feed-forward (:class:`PI`), with the same anti-windup as the others
+and no switching term. At the ``"weighing"`` level this is the drive industry's PI,
+``(J_eq(m_w)/R)(…) + T_g(m_w)`` with the weighed payload ``m_w``.
 
 Switching function and chattering
 ---------------------------------
@@ -56,12 +64,13 @@ variation of all three drops by 100–7000× and their MAEs to about 1e-4 (FOSMC
 
 Brake release
 -------------
-No controller pre-torques (as in the paper): at the first sample the sheave feels the gravity
-imbalance, ``D = −b T_g`` (+21.2 m/s² for the empty car). FOSMC without observer and PISMC
-hold it because their switching gain exceeds the bound ``d_max`` of every paper case
+At the ``"paper"`` level no controller pre-torques (as in the paper): at the first sample the
+sheave feels the gravity imbalance, ``D = −b T_g`` (+21.2 m/s² for the empty car). At the
+other levels every law commands ``T_g,n`` at a brake release with zero error. At ``"paper"``
+FOSMC without observer and PISMC hold the imbalance because their switching gain exceeds the
+bound ``d_max`` of every paper case
 (:func:`elevator_analysis.controllers.gains.disturbance_bound`); FOSMC + FASMO relies on the
-observer's
-fixed-time convergence (tens of ms) with its small ``k4``.
+observer's fixed-time convergence (tens of ms) with its small ``k4``.
 
 Saturation and anti-windup
 --------------------------
@@ -90,178 +99,78 @@ their defaults come from :func:`elevator_analysis.controllers.gains.design_gains
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
 import elevator_analysis._kernels as K
-from elevator_analysis.controllers._gainbase import GainsBase, gain
+from elevator_analysis.controllers._batch import batch_of, check_period
+from elevator_analysis.controllers._gainbase import GainsBase
+from elevator_analysis.controllers.gain_classes import FOSMCGains, PIGains, PISMCGains
+from elevator_analysis.controllers.information import (
+    NominalModel,
+    check_design_payload,
+    check_level,
+    nominal_model,
+)
 from elevator_analysis.controllers.observer import FASMO
 from elevator_analysis.fractional.operators import FractionalOperator
-from elevator_analysis.model.params import GRAVITY, ElevatorParams
+from elevator_analysis.model.params import ElevatorParams
 
-__all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "FOSMC", "PISMC", "PI",
-            "CONTROLLER_NAMES"]
+__all__ = ["FOSMCGains", "PISMCGains", "PIGains", "SpeedController", "ControllerRecords", "FOSMC",
+           "PISMC", "PI"]
 
-CONTROLLER_NAMES = ("fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi")
-"""Names accepted by :func:`controller`."""
-
-OBSERVER_NAMES = ("fosmc-obs", "pismc-obs")
-"""The names of the controllers with the FASMO observer."""
-
-# floor of |s| in k/max(|s|, φ): small enough never to matter, large enough that k/_TINY
-# stays finite for any gain below 1e100 (so k·s/max(|s|, φ) is 0, not inf·0, at s = 0)
-_TINY = 1e-200
-
-
-@dataclass(frozen=True, eq=False)
-class FOSMCGains(GainsBase):
-    """Gains of the fractional-order sliding-mode controller (paper Eq. 53, 57–59).
+class ControllerRecords(NamedTuple):
+    """The per-run records of a speed controller for one batch (:meth:`SpeedController.prepare`).
 
     Attributes
     ----------
-    surface_weight : float
-        ``ρ`` [-], > 0: weight of the fractional integral in the surface (the units of
-        ``ρ I^{α0} g``, m/s, sit in ``k1`` and ``k2``).
-    surface_order : float
-        ``α0`` [-], in (0, 1): order of the Riemann–Liouville integral (scalar only).
-    low_power_gain : float
-        ``k1`` [(m/s)^(1−α1)·s^(−α0)], > 0.
-    low_power_exponent : float
-        ``α1`` [-], in (0, 1).
-    high_power_gain : float
-        ``k2`` [(m/s)^(1−α2)·s^(−α0)], > 0.
-    high_power_exponent : float
-        ``α2`` [-], > 1.
-    reaching_gain : float
-        ``k3`` [(m/s)^(−1/2)·s⁻¹], > 0: gain of ``|s|^{1/2} s`` in the reaching law.
-    switching_gain : float
-        ``k4`` [m/s²], > 0: gain of ``sgn(s)``; must exceed the disturbance it faces.
-    boundary_layer : float
-        ``φ`` [m/s], ≥ 0: ``sgn(s)`` → ``sat(s/φ)``; 0 (default) is the paper's ``sgn``.
-
-    Examples
-    --------
-    >>> FOSMCGains().surface_order
-    0.8
-    >>> FOSMCGains(high_power_exponent=0.9)
-    Traceback (most recent call last):
-    ...
-    ValueError: high_power_exponent (α2) must be in (1, inf) -, got 0.9
+    ctrl : numpy.recarray
+        (B,) records of :data:`._kernels.CONTROLLER_DTYPE`: the law, its nominal model and
+        its state at brake release.
+    obs : numpy.recarray
+        (B,) records of :data:`._kernels.OBSERVER_DTYPE` (zeros without an observer).
+    ops : numpy.ndarray
+        (B, 2, 3, rows): state, decay and weights of the law's fractional operators.
     """
 
-    surface_weight: float = gain(1.0, "ρ", "-", 0.0, None)
-    surface_order: float = gain(0.8, "α0", "-", 0.0, 1.0)
-    low_power_gain: float = gain(0.2632, "k1", "(m/s)^(1-α1)·s^-α0", 0.0, None)
-    low_power_exponent: float = gain(0.5, "α1", "-", 0.0, 1.0)
-    high_power_gain: float = gain(26.32, "k2", "(m/s)^(1-α2)·s^-α0", 0.0, None)
-    high_power_exponent: float = gain(1.5, "α2", "-", 1.0, None)
-    reaching_gain: float = gain(398.6, "k3", "(m/s)^-1/2·s^-1", 0.0, None)
-    switching_gain: float = gain(38.11, "k4", "m/s²", 0.0, None)
-    boundary_layer: float = gain(0.0, "φ", "m/s", 0.0, None, low_inclusive=True)
-
-    def _check_relations(self) -> None:
-        if isinstance(self.surface_order, np.ndarray):
-            raise ValueError("surface_order (α0) must be a scalar: the fractional operator "
-                             "has one order for the whole batch")
-
-
-@dataclass(frozen=True, eq=False)
-class PISMCGains(GainsBase):
-    """Gains of the PI sliding-mode controller (project's form, spec §6).
-
-    Attributes
-    ----------
-    proportional_gain : float
-        ``k_p`` [-], > 0: weight of ``e`` in ``s = k_p e + k_i ∫e dt``.
-    integral_gain : float
-        ``k_i`` [s⁻¹], > 0. On the surface ``ė = −(k_i/k_p) e``.
-    switching_gain : float
-        ``K`` [m/s²], > 0: gain of ``sgn(s)``; must exceed ``|D|`` (without observer).
-    boundary_layer : float
-        ``φ`` [m/s], ≥ 0: ``sgn(s)`` → ``sat(s/φ)``; 0 (default) is pure ``sgn``.
-    reaching_gain : float
-        ``λ`` [s⁻¹], ≥ 0: gain of the continuous reaching term ``λ s`` (the counterpart of
-        FOSMC's ``k3|s|^{1/2}s``); on the nominal model ``ṡ = −k_p(K sat(s/φ) + λ s + D − D̂)``.
-
-    Examples
-    --------
-    >>> PISMCGains(integral_gain=-1)
-    Traceback (most recent call last):
-    ...
-    ValueError: integral_gain (k_i) must be in (0, inf) s^-1, got -1.0
-    """
-
-    proportional_gain: float = gain(1.0, "k_p", "-", 0.0, None)
-    integral_gain: float = gain(7.972, "k_i", "s^-1", 0.0, None)
-    switching_gain: float = gain(38.11, "K", "m/s²", 0.0, None)
-    boundary_layer: float = gain(0.0, "φ", "m/s", 0.0, None, low_inclusive=True)
-    reaching_gain: float = gain(39.86, "λ", "s^-1", 0.0, None, low_inclusive=True)
-
-
-@dataclass(frozen=True, eq=False)
-class PIGains(GainsBase):
-    """Gains of the industrial PI speed controller (issue 12).
-
-    The law is ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(weighed payload)`` on the
-    rim-speed error ``e``, with conditional-integration anti-windup.
-
-    Attributes
-    ----------
-    proportional_gain : float
-        ``k_p`` [s⁻¹], > 0: the speed loop's bandwidth on the design model.
-    integral_gain : float
-        ``k_i`` [s⁻²], ≥ 0.
-
-    Examples
-    --------
-    >>> PIGains(proportional_gain=10.0).proportional_gain
-    10.0
-    >>> PIGains(integral_gain=-1)
-    Traceback (most recent call last):
-    ...
-    ValueError: integral_gain (k_i) must be in [0, inf) s^-2, got -1.0
-    """
-
-    proportional_gain: float = gain(39.86, "k_p", "s^-1", 0.0, None)
-    integral_gain: float = gain(317.8, "k_i", "s^-2", 0.0, None, low_inclusive=True)
-
-
-GAINS_CLASSES = {"fosmc-obs": FOSMCGains, "fosmc": FOSMCGains, "pismc": PISMCGains,
-                 "pismc-obs": PISMCGains, "pi": PIGains}
-"""The gains class of each controller name."""
-
-
-def _as_batch(x, B: int) -> np.ndarray:
-    return np.broadcast_to(np.asarray(x, dtype=float), (B,)).copy()
+    ctrl: np.recarray
+    obs: np.recarray
+    ops: np.ndarray
 
 
 class SpeedController:
-    """Common face of the speed controllers (closed-loop block interface).
+    """Common face of the speed controllers.
+
+    A controller is a description of a law: its gains, its nominal model and its observer.
+    :meth:`prepare` returns the per-run records the simulator's compiled loop runs, without
+    changing the controller, so one controller object can be reused, shared between
+    threads, and gives the same result every time. :meth:`reset` and :meth:`step` step the
+    same law by hand, outside the simulator (studies and tests): they keep their own state
+    in the object.
 
     Attributes
     ----------
     name : str
-        One of :data:`CONTROLLER_NAMES`.
-    gains : FOSMCGains or PISMCGains
+        Its name in the controller registry
+        (:data:`~elevator_analysis.controllers.registry.CONTROLLER_NAMES`).
+    gains : FOSMCGains or PISMCGains or PIGains
         The law's gains.
     design : ElevatorParams
         Nominal model used by the law (``J``, ``H``, ``R``, ``torque_limit``).
     observer : FASMO or None
-        Disturbance observer (FOSMC + FASMO only).
+        Disturbance observer whose estimate the law compensates.
     last : dict of ndarray
         After each :meth:`step`: ``"s"`` sliding variable [m/s], ``"d_hat"`` observer estimate
         [m/s²] (zeros without observer), ``"torque_unsat"`` torque before saturation [N·m].
-        New arrays at every step (the zeros of a controller without observer are one shared
-        array): read or copy them, don't modify them.
+        New arrays at every step: read or copy them, don't modify them.
     """
 
     name: str = ""
 
     def __init__(self, gains: GainsBase, design: ElevatorParams | None,
-                 observer: FASMO | None = None):
+                 observer: FASMO | None = None, *, information: str | None = None,
+                 design_payload: float | None = None):
         self.gains = gains
         if observer is not None and not isinstance(observer, FASMO):
             raise ValueError(f"observer must be a FASMO or None, got {type(observer).__name__}")
@@ -272,14 +181,109 @@ class SpeedController:
         if observer is not None and observer.design != design:
             raise ValueError("the observer's design must be the controller's design (one "
                              "nominal model); build both with the same ElevatorParams")
+        if information is None:
+            information = observer.information if observer is not None else "paper"
+        if design_payload is None and observer is not None:
+            design_payload = observer.design_payload
         self.design = design
+        self.information = check_level(information)
+        self.design_payload = check_design_payload(design, design_payload)
+        if observer is not None and (observer.information, observer.design_payload) != (
+                self.information, self.design_payload):
+            raise ValueError("the observer's information must be the controller's (one "
+                             f"nominal model): the observer has {observer.information!r} at "
+                             f"{observer.design_payload:g} kg, the controller "
+                             f"{self.information!r} at {self.design_payload:g} kg")
         self.observer = observer
         self.batch_size = 0
         self.h = float("nan")
         self.last: dict[str, np.ndarray] = {}
+        self._state: ControllerRecords | None = None
 
-    def reset(self, batch_size: int, h: float) -> None:
-        """Start ``batch_size`` independent loops sampled every ``h`` [s] (brake release).
+    # ---------------------------------------------------------------- the records
+    def prepare(self, cases, h: float) -> ControllerRecords:
+        """The per-run records of this controller for a batch, at brake release.
+
+        The controller is not changed. A run's records depend on that run's case only (the
+        PI's load-weighing signal is its case's weighed payload; an observer may start from
+        its case drive's pre-torque), so a batch equals its runs one by one.
+
+        Parameters
+        ----------
+        cases : sequence of Case, or int
+            One case per run, or a number of runs of no particular case (the design's
+            payload is weighed, no drive presets anything).
+        h : float
+            Sample period [s], > 0.
+
+        Returns
+        -------
+        ControllerRecords
+            ``(ctrl, obs, ops)``, fresh arrays.
+
+        Examples
+        --------
+        >>> from elevator_analysis.controllers.factory import controller
+        >>> rec = controller("fosmc-obs").prepare(2, 1e-3)
+        >>> rec.ctrl.shape, rec.ops.shape[:3]
+        ((2,), (2, 2, 3))
+        """
+        B, cases = batch_of(cases)
+        h = check_period(h)
+        self.gains.check_batch(B)
+        rec = K.records(K.CONTROLLER_DTYPE, B)
+        K.control_setup(rec, self._kind, self.nominal_model(B if cases is None else cases),
+                        torque_limit=self.design.torque_limit, h=h,
+                        has_observer=self.observer is not None)
+        fields = rec.view(np.ndarray)          # field access without recarray's overhead
+        operators = self._law_setup(fields, h)
+        # the two operator slots of each run: rows (state, decay, coef) of the longest one
+        rows = max([1] + [coef.shape[0] for _, coef, _ in operators])
+        ops = np.zeros((B, 2, 3, rows))
+        for j, (decay, coef, m) in enumerate(operators):
+            ops[:, j, 1, :decay.shape[0]] = decay
+            ops[:, j, 2, :coef.shape[0]] = coef
+            fields["nexp"][:, j] = m
+            fields["nrows"][:, j] = coef.shape[0]
+        if self.observer is not None:
+            obs = self.observer.prepare(B if cases is None else cases, h)
+        else:
+            obs = K.records(K.OBSERVER_DTYPE, B)
+        return ControllerRecords(rec, obs, ops)
+
+    _kind: int = -1
+
+    def nominal_model(self, cases) -> NominalModel:
+        """The law's nominal model of each run at its information level
+        (:mod:`~elevator_analysis.controllers.information`).
+
+        Parameters
+        ----------
+        cases : sequence of Case, or int
+            The runs' cases (``"weighing"`` weighs their payloads), or a number of runs.
+
+        Returns
+        -------
+        NominalModel
+            ``(a, b, inv_b, gravity)``, (B,) arrays.
+
+        Examples
+        --------
+        >>> from elevator_analysis.controllers.factory import controller
+        >>> float(controller("pi", information="nominal").nominal_model(1).gravity[0])
+        0.0
+        """
+        B, cases = batch_of(cases)
+        return nominal_model(self.design, self.information, self.design_payload, cases, B)
+
+    def _law_setup(self, rec: np.ndarray, h: float) -> list:  # pragma: no cover
+        """Fill the law's record of the (B,) controller records ``rec``
+        (:mod:`elevator_analysis._kernels`); returns the operators' ``(decay, coef, n_exp)``."""
+        raise NotImplementedError
+
+    # ---------------------------------------------------------------- by hand
+    def reset(self, batch_size: int, h: float, cases=None) -> None:
+        """Start ``batch_size`` loops sampled every ``h`` [s] for :meth:`step` (by hand).
 
         Parameters
         ----------
@@ -287,90 +291,22 @@ class SpeedController:
             Number of runs ``B``, >= 1.
         h : float
             Sample period [s], > 0.
+        cases : sequence of Case, optional
+            The runs' cases (as :meth:`prepare` takes them), ``batch_size`` of them.
         """
         B = int(batch_size)
         if B < 1 or B != batch_size:
             raise ValueError(f"batch_size must be a whole number >= 1, got {batch_size!r}")
-        if not (h > 0.0 and math.isfinite(h)):
-            raise ValueError(f"h must be in (0, inf) s, got {h!r}")
-        self.gains.check_batch(B)
+        if cases is not None and len(cases) != B:
+            raise ValueError(f"cases must hold batch_size = {B} cases, got {len(cases)}")
+        self._state = self.prepare(B if cases is None else cases, h)
         self.batch_size, self.h = B, float(h)
-        if self.observer is not None:
-            self.observer.reset(B, h, v0=None)
+        if self.observer is not None:        # by hand, the law steps its observer's records
+            self.observer.reset(B, h, cases=cases)
         self.last = {"s": np.zeros(B), "d_hat": np.zeros(B), "torque_unsat": np.zeros(B)}
-        p = self.design
-        rec = K.records(K.CONTROLLER_DTYPE, B)
-        c = K.Fields(rec)
-        c.a = p.viscous_friction / p.sheave_inertia
-        c.inv_b = 1.0 / p.control_gain
-        c.tmax = float(p.torque_limit)
-        c.h, c.inv_h = float(h), 1.0 / h
-        c.has_observer = self.observer is not None
-        c.active = 1.0                              # 1: integrate, 0: frozen (anti-windup)
-        ops = self._law_fields(c, B, float(h))
-        self._ctrl = rec
-        # the two operator slots of each run: rows (state, decay, coef) of the longest one
-        rows = max([1] + [coef.shape[0] for _, coef, _ in ops])
-        self._ops = np.zeros((B, 2, 3, rows))
-        self._nexp = np.zeros((B, 2), dtype=np.int64)
-        self._nrows = np.zeros((B, 2), dtype=np.int64)
-        for j, (decay, coef, m) in enumerate(ops):
-            self._ops[:, j, 1, :decay.shape[0]] = decay
-            self._ops[:, j, 2, :coef.shape[0]] = coef
-            self._nexp[:, j] = m
-            self._nrows[:, j] = coef.shape[0]
-
-    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:  # pragma: no cover
-        raise NotImplementedError
-
-    def _observer_records(self) -> np.recarray:
-        if self.observer is not None:
-            return self.observer.records
-        return K.records(K.OBSERVER_DTYPE, self.batch_size)
-
-    def kernel_records(self) -> tuple:
-        """``(controller, observer, operators, n_exp, rows)``: the per-run records and arrays
-        that :func:`._kernels.control_step` updates (after :meth:`reset`).
-
-        ``controller`` and ``observer`` are ``recarray`` (B,) of
-        :data:`._kernels.CONTROLLER_DTYPE` and :data:`._kernels.OBSERVER_DTYPE` (zeros
-        without observer); ``operators`` (B, 2, 3, rows) the state, decay and weights of the
-        fractional operators; ``n_exp`` and ``rows`` (B, 2) their sizes.
-
-        Returns
-        -------
-        tuple
-            ``(controller, observer, operators, n_exp, rows)``.
-        """
-        return self._ctrl, self._observer_records(), self._ops, self._nexp, self._nrows
-
-    def load_records(self, ctrl, obs, ops) -> None:
-        """Take back the state of this controller's runs from a batch's records (the
-        simulator runs them in its own arrays); sets :attr:`last`.
-
-        Parameters
-        ----------
-        ctrl : numpy.recarray
-            (B,) records of ``CONTROLLER_DTYPE`` after the batch's run.
-        obs : numpy.recarray
-            (B,) records of ``OBSERVER_DTYPE``.
-        ops : numpy.ndarray
-            (B, 2, 3, rows) state, decay and weights of the fractional operators.
-        """
-        self._ctrl[:] = ctrl
-        if self.observer is not None:
-            self.observer.records[:] = obs
-        self._ops[...] = ops[:, :, :, :self._ops.shape[3]]
-        self.sync_last()
-
-    def sync_last(self) -> None:
-        """Set :attr:`last` (fresh arrays) from the law's state."""
-        c = K.Fields(self._ctrl)
-        self.last = {"s": np.array(c.s), "d_hat": np.array(c.d_hat),
-                     "torque_unsat": np.array(c.u_unsat)}
 
     def step(self, t: float, v_ref, a_ref, v_meas) -> np.ndarray:
-        """One sample of the law.
+        """One sample of the law, by hand (after :meth:`reset`).
 
         Parameters
         ----------
@@ -388,16 +324,22 @@ class SpeedController:
             observer (if any) is fed this controller's own last torque (the simulator feeds
             it the torque the drive applied).
         """
+        if self._state is None:
+            raise ValueError(f"reset the controller {self.name!r} before stepping it by hand")
         B = self.batch_size
 
         def batch(x):
             return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype=float), (B,)))
 
-        ctrl, obs, ops, nexp, nrows = self.kernel_records()
+        ctrl, obs, ops = self._state
+        if self.observer is not None:
+            obs = self.observer.records
         u = np.empty(B)
-        K.control_batch(ctrl, obs, ops, nexp, nrows, batch(v_ref), batch(a_ref),
-                        batch(v_meas), np.array(K.Fields(ctrl).u), u)
-        self.sync_last()
+        K.control_batch(ctrl, obs, ops, batch(v_ref), batch(a_ref), batch(v_meas),
+                        np.array(K.Fields(ctrl).u), u)
+        c = K.Fields(ctrl)
+        self.last = {"s": np.array(c.s), "d_hat": np.array(c.d_hat),
+                     "torque_unsat": np.array(c.u_unsat)}
         return u
 
     def to_dict(self) -> dict[str, Any]:
@@ -414,7 +356,9 @@ class SpeedController:
                 "observer": None if self.observer is None else self.observer.gains.to_dict()}
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}(name={self.name!r}, gains={self.gains!r})"
+        level = (f"information={self.information!r}" if self.information == "paper" else
+                 f"information={self.information!r}, design_payload={self.design_payload:g} kg")
+        return f"{type(self).__name__}(name={self.name!r}, {level}, gains={self.gains!r})"
 
 
 class FOSMC(SpeedController):
@@ -432,6 +376,13 @@ class FOSMC(SpeedController):
         equal the observer's design.
     derivative : {"difference", "operator"}
         How ``D^{1−α0} g`` is computed (module docstring).
+    information : {"paper", "nominal", "weighing"}, optional
+        What the law knows of the elevator: its nominal model and feed-forward torque
+        (:mod:`~elevator_analysis.controllers.information`). Default the observer's level,
+        else ``"paper"``.
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level (and of ``"weighing"`` for a run of no
+        particular case); default half the rated load (the observer's, with one).
 
     Examples
     --------
@@ -444,33 +395,29 @@ class FOSMC(SpeedController):
     ((2,), ['d_hat', 's', 'torque_unsat'])
     """
 
+    _kind = K.FOSMC
+
     def __init__(self, gains: FOSMCGains | None = None, observer: FASMO | None = None,
-                 design: ElevatorParams | None = None, *, derivative: str = "difference"):
+                 design: ElevatorParams | None = None, *, derivative: str = "difference",
+                 information: str | None = None, design_payload: float | None = None):
         gains = FOSMCGains() if gains is None else gains
         if not isinstance(gains, FOSMCGains):
             raise ValueError(f"gains must be FOSMCGains, got {type(gains).__name__}")
         if derivative not in ("difference", "operator"):
             raise ValueError(f"derivative must be 'difference' or 'operator', got {derivative!r}")
-        super().__init__(gains, design, observer)
+        super().__init__(gains, design, observer, information=information,
+                         design_payload=design_payload)
         self.derivative = derivative
         self.name = "fosmc" if observer is None else "fosmc-obs"
 
-    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
-        g = self.gains
-        a0 = g.surface_order
+    def _law_setup(self, rec: np.ndarray, h: float) -> list:
+        a0 = self.gains.surface_order
         ops = [FractionalOperator(-a0, h, "soe", check_finite=False).kernel_arrays()]
         if self.derivative == "operator":
             ops.append(FractionalOperator(1.0 - a0, h, "soe", check_finite=False)
                        .kernel_arrays())
-        c.kind = K.FOSMC
-        c.operator_derivative = self.derivative == "operator"
-        c.k1 = np.multiply(g.surface_weight, g.low_power_gain)      # ρ folded in
-        c.k2 = np.multiply(g.surface_weight, g.high_power_gain)
-        c.p1 = g.low_power_exponent
-        c.p2 = g.high_power_exponent
-        c.k3 = g.reaching_gain
-        c.k4 = g.switching_gain
-        c.phi = np.maximum(g.boundary_layer, _TINY)
+        K.fosmc_setup(rec["fosmc"], self.gains,
+                      operator_derivative=self.derivative == "operator")
         return ops
 
 
@@ -486,6 +433,13 @@ class PISMC(SpeedController):
     observer : FASMO or None
         Disturbance observer whose ``D̂`` is compensated (``−D̂/b``): ``"pismc-obs"``, the
         ablation that separates the observer's contribution from the fractional surface's.
+    information : {"paper", "nominal", "weighing"}, optional
+        What the law knows of the elevator: its nominal model and feed-forward torque
+        (:mod:`~elevator_analysis.controllers.information`). Default the observer's level,
+        else ``"paper"``.
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level (and of ``"weighing"`` for a run of no
+        particular case); default half the rated load (the observer's, with one).
 
     Examples
     --------
@@ -499,38 +453,35 @@ class PISMC(SpeedController):
     True
     """
 
+    _kind = K.PISMC
+
     def __init__(self, gains: PISMCGains | None = None, design: ElevatorParams | None = None,
-                 observer: FASMO | None = None):
+                 observer: FASMO | None = None, *, information: str | None = None,
+                 design_payload: float | None = None):
         gains = PISMCGains() if gains is None else gains
         if not isinstance(gains, PISMCGains):
             raise ValueError(f"gains must be PISMCGains, got {type(gains).__name__}")
-        super().__init__(gains, design, observer)
+        super().__init__(gains, design, observer, information=information,
+                         design_payload=design_payload)
         self.name = "pismc" if observer is None else "pismc-obs"
 
-    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
-        g = self.gains
-        c.kind = K.PISMC
-        c.k1 = g.proportional_gain
-        c.k2 = g.integral_gain
-        c.k3 = np.divide(g.integral_gain, g.proportional_gain)
-        c.k4 = g.switching_gain
-        c.phi = np.maximum(g.boundary_layer, _TINY)
-        c.lam = g.reaching_gain
+    def _law_setup(self, rec: np.ndarray, h: float) -> list:
+        K.pismc_setup(rec["pismc"], self.gains)
         return []
 
 
 class PI(SpeedController):
-    """Industrial PI speed controller: the baseline a real elevator drive ships (issue 12).
+    """Industrial PI speed controller: the baseline a real elevator drive ships.
 
-    ``u = (J_eq/R)(a_ref + k_p e + k_i ∫e dt) + T_g(m_w)`` on the rim-speed error
-    ``e = v_ref − v``: a PI loop, the reference-acceleration feed-forward ``J_eq a_ref/R``
-    and a gravity pre-torque from the load-weighing signal, with conditional-integration
-    anti-windup like the sliding-mode laws. ``J_eq = J + R²(m_car + m_load + m_w)`` is the
-    whole inertia reflected to the sheave on the **design** model. The load-weighing signal
-    ``m_w`` is each run's weighed payload (``weighed_payload``, set by the simulator from
-    the case's drive: the true payload plus its ``load_weighing_error``); the gravity
-    pre-torque is
-    ``(m_car,empty + m_w − m_cwt) g R`` on the design model.
+    A PI loop on the rim-speed error ``e = v_ref − v`` with the reference-acceleration
+    feed-forward, ``acc = a_ref + k_p e + k_i ∫e dt`` (no friction term), and the same
+    conditional-integration anti-windup as the sliding-mode laws. Like every law, its torque
+    is ``u = (J_n/R) acc + T_g,n`` on the nominal model of its information level: at
+    ``"weighing"`` that is ``(J_eq(m_w)/R)(a_ref + k_p e + k_i ∫e) + T_g(m_w)``, what real
+    drives ship, with ``J_eq = J + R²(m_car,empty + m_w + m_cwt)`` the whole inertia
+    reflected to the sheave and ``m_w`` each run's weighed payload (the true payload plus
+    the case drive's ``load_weighing_error``); at ``"paper"`` (the default, the sliding-mode
+    laws' information) ``(J/R) acc`` with no gravity term.
 
     Parameters
     ----------
@@ -538,18 +489,19 @@ class PI(SpeedController):
         Controller gains; defaults to :class:`PIGains`.
     design : ElevatorParams, optional
         Nominal elevator of the law (nominal by default).
-
-    Attributes
-    ----------
-    weighed_payload : ndarray (B,) or float
-        Load-weighing signal [kg] used by the next :meth:`reset` (default: the design's
-        payload; :func:`~elevator_analysis.simulation.simulator.simulate_batch` sets each case's).
+    information : {"paper", "nominal", "weighing"}, optional
+        What the law knows of the elevator: its nominal model and feed-forward torque
+        (:mod:`~elevator_analysis.controllers.information`). Default the observer's level,
+        else ``"paper"``.
+    design_payload : float, optional
+        ``m_d`` [kg] of the ``"nominal"`` level (and of ``"weighing"`` for a run of no
+        particular case); default half the rated load (the observer's, with one).
 
     Examples
     --------
     >>> import numpy as np
     >>> from elevator_analysis.controllers.factory import controller
-    >>> c = controller("pi")
+    >>> c = controller("pi", information="nominal", design_payload=0.0)
     >>> c.reset(1, 1e-3)
     >>> u = c.step(0.0, np.zeros(1), np.zeros(1), np.zeros(1))   # at rest: the pre-torque
     >>> bool(np.isclose(u[0], c.design.gravity_torque))
@@ -558,24 +510,16 @@ class PI(SpeedController):
 
     name = "pi"
 
-    def __init__(self, gains: PIGains | None = None, design: ElevatorParams | None = None):
+    _kind = K.PI
+
+    def __init__(self, gains: PIGains | None = None, design: ElevatorParams | None = None, *,
+                 information: str | None = None, design_payload: float | None = None):
         gains = PIGains() if gains is None else gains
         if not isinstance(gains, PIGains):
             raise ValueError(f"gains must be PIGains, got {type(gains).__name__}")
-        super().__init__(gains, design, None)
-        self.weighed_payload = None
+        super().__init__(gains, design, None, information=information,
+                         design_payload=design_payload)
 
-    def _law_fields(self, c: np.recarray, B: int, h: float) -> list:
-        g, p = self.gains, self.design
-        m_w = p.payload if self.weighed_payload is None else self.weighed_payload
-        m_w = np.broadcast_to(np.asarray(m_w, dtype=float), (B,))
-        R = p.sheave_radius
-        reflected = p.car_total_mass - p.payload + p.counterweight_mass
-        c.kind = K.PI
-        c.k1 = g.proportional_gain
-        c.k2 = g.integral_gain
-        c.inertia_ff = (p.sheave_inertia + R * R * (reflected + m_w)) / R
-        c.pre_torque = (p.car_total_mass - p.payload + m_w - p.counterweight_mass) * GRAVITY * R
+    def _law_setup(self, rec: np.ndarray, h: float) -> list:
+        K.pi_setup(rec["pi"], self.gains)
         return []
-
-

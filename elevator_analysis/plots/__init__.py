@@ -47,6 +47,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
@@ -54,9 +55,10 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from elevator_analysis._lazy import lazy_exports
+from elevator_analysis.controllers.registry import by_name
 
-_HELPERS = ["new_figure", "figure_axes", "legend_outside", "CONTROLLER_COLORS", "CONTROLLER_LABELS",
-            "FIGURE_FORMATS", "figure_format", "save_figure"]
+_HELPERS = ["new_figure", "figure_axes", "legend_outside", "CONTROLLER_COLORS",
+            "CONTROLLER_LABELS", "FIGURE_FORMATS", "figure_format", "save_figure"]
 
 _EXPORTS = {
     **dict.fromkeys(["plot_bode_comparison", "plot_pole_zero_map", "plot_rope_resonance_map",
@@ -78,12 +80,10 @@ _EXPORTS = {
 
 __all__ = _HELPERS + list(_EXPORTS)
 
-CONTROLLER_COLORS = {"fosmc-obs": "tab:red", "fosmc": "tab:blue", "pismc": "tab:green",
-                     "pismc-obs": "tab:purple", "pi": "tab:orange", "reference": "black"}
-"""Line colour of each controller (and of the reference) in every figure."""
-CONTROLLER_LABELS = {"fosmc-obs": "FOSMC + Obs", "fosmc": "FOSMC", "pismc": "PISMC",
-                     "pismc-obs": "PISMC + Obs", "pi": "PI", "reference": "reference"}
-"""Legend label of each controller (and of the reference) in every figure."""
+CONTROLLER_COLORS: Mapping[str, str] = by_name("colour", {"reference": "black"})
+"""Matplotlib colour of each controller (the registry's ``colour``) and of the reference."""
+CONTROLLER_LABELS: Mapping[str, str] = by_name("label", {"reference": "reference"})
+"""Legend label of each controller (the registry's ``label``) and of the reference."""
 
 
 def new_figure(nrows: int = 1, ncols: int = 1, *, figsize=(8.0, 4.5), **kwargs):

@@ -22,9 +22,6 @@ from elevator_analysis.plots import (
 
 __all__ = ["plot_fronts"]
 
-_EXTRA_COLORS = {"pismc-obs": "tab:purple", "pi": "tab:orange"}
-_EXTRA_LABELS = {"pismc-obs": "PISMC + Obs", "pi": "PI"}
-
 
 def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | None = None,
                 ax=None):
@@ -74,8 +71,8 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
     own = ax is None
     fig, ax = figure_axes(ax, name="the Pareto fronts", figsize=(8.0, 4.4))
     for name, entry in fronts["controllers"].items():
-        color = CONTROLLER_COLORS.get(name, _EXTRA_COLORS.get(name))
-        label = CONTROLLER_LABELS.get(name, _EXTRA_LABELS.get(name, name))
+        color = CONTROLLER_COLORS.get(name)
+        label = CONTROLLER_LABELS.get(name, name)
         front = sorted(entry["front"], key=lambda p: p["torque_variation"])
         if not front:
             continue

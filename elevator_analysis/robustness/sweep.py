@@ -48,8 +48,8 @@ from typing import Any
 
 import numpy as np
 
-from elevator_analysis.backend import warm_up
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis._quantities import METRICS, metric
+from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.errors import ElevatorAnalysisError
 from elevator_analysis.io import atomic_write_text
 from elevator_analysis.model.params import ElevatorParams
@@ -103,21 +103,16 @@ class SweepInterrupted(KeyboardInterrupt):
 CONTROLLERS = CONTROLLER_NAMES
 """Controller names, in report order."""
 
-METRIC_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
-                  "saturated_fraction", "ride_peak_acceleration", "ride_peak_jerk",
-                  "ride_a95", "diverged")
+METRIC_COLUMNS = tuple(m.name for m in sorted((m for m in METRICS if m.column is not None),
+                                              key=lambda m: m.column))
 """Per-run result columns: rim-speed RMSE/MAE [m/s], car-speed RMSE/MAE [m/s], peak torque
 [N·m], torque total variation [N·m], fraction of samples at the torque limit [-], car
 ride quality (peak |a| [m/s²], peak |jerk| [m/s³], A95 of |a| [m/s²]) and ``diverged`` (0/1)."""
 
-METRIC_COLUMN_UNITS = {"rmse": "m/s", "mae": "m/s", "car_rmse": "m/s", "car_mae": "m/s",
-                      "peak_torque": "N·m", "torque_variation": "N·m",
-                      "saturated_fraction": "-", "ride_peak_acceleration": "m/s²",
-                      "ride_peak_jerk": "m/s³", "ride_a95": "m/s²", "diverged": "-"}
+METRIC_COLUMN_UNITS = {n: metric(n).unit for n in METRIC_COLUMNS}
 """Unit of every column of :data:`METRIC_COLUMNS` (``diverged`` is 0/1)."""
 
-STAT_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
-                "saturated_fraction", "ride_peak_acceleration", "ride_peak_jerk", "ride_a95")
+STAT_COLUMNS = tuple(n for n in METRIC_COLUMNS if metric(n).source != "flag")
 
 
 def check_controllers(names: str | Sequence[str] | None) -> tuple[str, ...]:
@@ -172,14 +167,14 @@ class SweepSpec:
         from :func:`elevator_analysis.robustness.tuning.load_tuned_gains`).
     chunk_size : int
         Runs per task (one batch simulation each), default 100.
-    backend : {"numpy", "numba"} or None
-        Deprecated: the laws always run compiled. The sweep records ``"numba"`` in its meta
-        file, so that a file written by the former numpy backend (whose round-off differs)
-        is not resumed with this one.
     drive : Drive
         The drive as built of every run (:class:`~elevator_analysis.simulation.drive.Drive`; default
         the ideal drive). Recorded in :meth:`to_dict` only when it is not the ideal one, so
         sweeps written before the drive existed still resume.
+    information : str or mapping
+        The controllers' information level
+        (:mod:`~elevator_analysis.controllers.information`): one for all (default
+        ``"paper"``), or ``{controller: level}`` (the others at ``"paper"``).
 
     Examples
     --------
@@ -196,8 +191,8 @@ class SweepSpec:
     params: ElevatorParams = field(default_factory=ElevatorParams)
     gains: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     chunk_size: int = 100
-    backend: str | None = None
     drive: Drive = field(default_factory=Drive)
+    information: str | Mapping[str, str] = "paper"
 
     def __post_init__(self) -> None:
         from elevator_analysis.errors import check_range
@@ -243,8 +238,16 @@ class SweepSpec:
             raise ValueError(f"gains given for unknown controller {bad[0]!r}")
         if not isinstance(self.drive, Drive):
             raise ValueError(f"drive must be a Drive, got {self.drive!r}")
-        if self.backend not in (None, "numpy", "numba"):
-            raise ValueError(f"backend must be 'numpy', 'numba' or None, got {self.backend!r}")
+        from elevator_analysis.controllers.information import check_level
+
+        if isinstance(self.information, Mapping):
+            bad = [k for k in self.information if k not in CONTROLLERS]
+            if bad:
+                raise ValueError(f"information given for unknown controller {bad[0]!r}")
+            for level in self.information.values():
+                check_level(level)
+        else:
+            check_level(self.information)
 
     def to_dict(self) -> dict:
         """JSON-serialisable settings (the identity checked on ``--resume``).
@@ -262,11 +265,28 @@ class SweepSpec:
             "params": {k: v for k, v in self.params.to_dict().items()
                        if not (k in _ROPE_MASS_FIELDS and v == 0.0)},
             "gains": {k: {g: _jsonable(v) for g, v in d.items()} for k, d in self.gains.items()},
-            "backend": self.backend,
         }
         if self.drive != Drive():
             out["drive"] = self.drive.to_dict()
+        out["information"] = {n: self.level(n) for n in self.controllers}
         return out
+
+    def level(self, name: str) -> str:
+        """The information level of controller ``name`` in this sweep.
+
+        Parameters
+        ----------
+        name : str
+            A controller name.
+
+        Returns
+        -------
+        str
+            ``"paper"``, ``"nominal"`` or ``"weighing"``.
+        """
+        if isinstance(self.information, Mapping):
+            return self.information.get(name, "paper")
+        return self.information
 
 
 _ROPE_MASS_FIELDS = ("rope_linear_mass", "compensation_linear_mass")
@@ -413,6 +433,7 @@ def evaluate_chunk(spec: SweepSpec, controller_name: str, runs: Sequence[int]) -
     cases = build_cases(spec, samples)
     # gains designed for the sweep's nominal elevator (the stored defaults for the spec's one)
     ctrl = designed_controllers(spec.params, [controller_name],
+                                information=spec.level(controller_name),
                                 **dict(spec.gains.get(controller_name, {})))[controller_name]
     batch = simulate_batch(cases, ctrl, on_divergence="mark")
     return _result_rows(controller_name, samples, _batch_metrics(batch), spec.uncertainty)
@@ -782,9 +803,11 @@ def run_sweep(
         raise ValueError("resume needs an output file (out=/--out) to resume from")
     columns = sweep_columns(spec.uncertainty)
     check_support(spec)
-    # one backend for every worker, recorded in the meta file; numba's laws are compiled
-    # (or loaded) here once, so that local workers read the cache instead of compiling
-    spec = dataclasses.replace(spec, backend=warm_up(spec.backend))
+    # numba's laws are compiled (or loaded) here once, so that local workers read the cache
+    # instead of compiling
+    from elevator_analysis.simulation.loop import warm_up
+
+    warm_up()
     with contextlib.ExitStack() as stack:
         if out is not None:
             # the lock first: a second sweep on the same file fails at once, and an
@@ -937,7 +960,6 @@ def _run_sweep(indices, spec, executor, out, resume, columns, run_fn, retries, p
                     raise ValueError(f"--resume: {mp} is missing, so the settings of {target} "
                                      "cannot be checked; use another --out or drop --resume")
                 old = _read_meta(mp)
-                old.setdefault("backend", "numpy")     # files from before backends were numpy
                 if old != json.loads(meta):
                     raise ValueError(f"--resume: {target} was written with different settings"
                                      f" (see {mp}); use another --out or drop --resume")

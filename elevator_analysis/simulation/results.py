@@ -12,49 +12,15 @@ import io
 import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 
+from elevator_analysis._quantities import METRICS, SIGNALS, Signal
 from elevator_analysis.io import atomic_write_text, to_jsonable
 
 __all__ = ["SimulationResult", "BatchResult", "ComparisonResult", "UNITS", "CSV_COLUMNS",
-           "METRIC_UNITS", "SIGNALS", "Signal", "LOOP_SIGNALS"]
-
-class Signal(NamedTuple):
-    """One signal of a result: name, unit and what it is.
-
-    ``source``: ``"time"``, ``"reference"`` (the profile), ``"loop"`` (logged by the time
-    loop, :data:`elevator_analysis._kernels.LOGGED`) or ``"derived"`` (computed from the
-    others by :class:`SimulationResult`).
-    """
-
-    name: str
-    unit: str
-    description: str
-    source: str
-
-
-SIGNALS = (
-    Signal("t", "s", "sample instant t_k = k h", "time"),
-    Signal("v_ref", "m/s", "reference rim speed", "reference"),
-    Signal("a_ref", "m/s²", "reference acceleration", "reference"),
-    Signal("v_sheave", "m/s", "true rim speed R θ̇", "loop"),
-    Signal("v_meas", "m/s", "the rim speed the controller saw (the drive's encoder, with the "
-           "case's noise)", "loop"),
-    Signal("v_car", "m/s", "car speed", "loop"),
-    Signal("x_car", "m", "car position above the bottom landing", "loop"),
-    Signal("a_car", "m/s²", "car acceleration right after the sample's torque", "loop"),
-    Signal("a_sheave", "m/s²", "rim acceleration right after the sample's torque", "loop"),
-    Signal("torque", "N·m", "torque the drive applied", "loop"),
-    Signal("d_hat", "m/s²", "observer estimate of the lumped disturbance (0 without)", "loop"),
-    Signal("d_true", "m/s²", "true lumped disturbance on the nominal model", "loop"),
-    Signal("s", "m/s", "controller's sliding variable (the PI: its speed error)", "loop"),
-    Signal("error", "m/s", "rim-speed tracking error v_ref − v_sheave", "derived"),
-    Signal("car_error", "m/s", "car-speed tracking error v_ref − v_car", "derived"),
-)
-"""Every signal of a result, in CSV order: the one list from which :data:`UNITS`,
-:data:`CSV_COLUMNS`, the result fields and the loop's logs are made."""
+           "METRIC_UNITS", "SIGNALS", "Signal", "LOOP_SIGNALS", "METRICS"]
 
 UNITS = {sig.name: sig.unit for sig in SIGNALS}
 """Unit of every signal of a result (``s`` is in the unit of the controller's surface; for
@@ -67,14 +33,7 @@ _SIGNALS = tuple(sig.name for sig in SIGNALS if sig.source in ("reference", "loo
 LOOP_SIGNALS = tuple(sig.name for sig in SIGNALS if sig.source == "loop")
 """The signals the time loop logs."""
 
-METRIC_UNITS = {
-    "mae": "m/s", "rmse": "m/s", "car_mae": "m/s", "car_rmse": "m/s",
-    "max_error": "m/s", "final_error": "m/s", "peak_torque": "N·m",
-    "torque_variation": "N·m", "saturated_fraction": "-", "disturbance_rmse": "m/s²",
-    "ride_max_accel": "m/s²", "ride_max_jerk": "m/s³", "ride_a95": "m/s²",
-    "ride_peak_to_peak": "m/s²", "ride_residual_pp": "m/s²",
-    "rollback": "m", "stop_error": "m", "start_jerk": "m/s³",
-}
+METRIC_UNITS = {m.name: m.unit for m in METRICS}
 """Unit of every key of ``result.metrics``."""
 
 
@@ -114,8 +73,10 @@ class SimulationResult:
         The divergence message.
     divergence_time : float or None
         When divergence was detected [s].
-    backend : str or None
-        ``"numba"`` (kept so that JSON keys stay; the laws always run compiled).
+    information : dict or None
+        The controller's information level, ``{"level", "design_payload"}``
+        (:mod:`~elevator_analysis.controllers.information`; None for a controller written in
+        Python).
 
     Examples
     --------
@@ -130,14 +91,25 @@ class SimulationResult:
     gains: dict
     design: Any
     t: np.ndarray
-    for _name in _SIGNALS:                 # one field per signal of SIGNALS
-        __annotations__[_name] = np.ndarray
-    del _name
+    # one field per "reference" and "loop" signal of SIGNALS, in its order (a test checks it);
+    # None when not stored
+    v_ref: np.ndarray | None
+    a_ref: np.ndarray | None
+    v_sheave: np.ndarray | None
+    v_meas: np.ndarray | None
+    v_car: np.ndarray | None
+    x_car: np.ndarray | None
+    a_car: np.ndarray | None
+    a_sheave: np.ndarray | None
+    torque: np.ndarray | None
+    d_hat: np.ndarray | None
+    d_true: np.ndarray | None
+    s: np.ndarray | None
     metrics: dict = field(default_factory=dict)
     diverged: bool = False
     divergence: str | None = None
     divergence_time: float | None = None
-    backend: str | None = None
+    information: dict | None = None
 
     @property
     def params(self):
@@ -174,10 +146,10 @@ class SimulationResult:
 
     @property
     def settings(self) -> dict:
-        """Case, controller, gains and divergence flags (JSON-friendly)."""
+        """Case, controller, gains, information level and divergence flags (JSON-friendly)."""
         return {"case": self.case.to_dict(), "controller": self.controller,
-                "gains": self.gains, "diverged": self.diverged,
-                "divergence": self.divergence, "backend": self.backend}
+                "gains": self.gains, "information": self.information, "diverged": self.diverged,
+                "divergence": self.divergence}
 
     def to_dict(self) -> dict:
         """Metrics, their units and the settings (no signals), JSON-friendly.
@@ -335,7 +307,7 @@ class SimulationResult:
                       f"car_rmse={m.get('car_rmse', nan):.4g} m/s, "
                       f"peak_torque={m.get('peak_torque', nan):.5g} N·m")
         return (f"SimulationResult(case={case.name!r}, controller={self.controller!r}, {run}, "
-                f"{state}, backend={self.backend!r})")
+                f"{state})")
 
 
 class BatchResult(Sequence):
@@ -364,8 +336,8 @@ class BatchResult(Sequence):
         :class:`ElevatorParams`, of length B.
     elapsed : float
         Wall time of the time loop [s].
-    backend : str or None
-        ``"numba"`` (kept so that JSON keys stay).
+    information : list of dict or None, optional
+        Each run's controller's information level (:attr:`SimulationResult.information`).
 
     Examples
     --------
@@ -379,7 +351,7 @@ class BatchResult(Sequence):
     """
 
     def __init__(self, t, signals, metrics, diverged, messages, times, cases, controllers,
-                 gains, designs, elapsed=float("nan"), backend=None):
+                 gains, designs, elapsed=float("nan"), information=None):
         self.t = t
         self.signals = signals
         self.metrics = metrics
@@ -390,8 +362,9 @@ class BatchResult(Sequence):
         self.controllers = list(controllers)
         self.gains = list(gains)
         self.designs = list(designs)
+        self.information = list(information) if information is not None else [None] * len(
+            self.cases)
         self.elapsed = elapsed
-        self.backend = backend
 
     def __len__(self) -> int:
         return len(self.cases)
@@ -410,7 +383,7 @@ class BatchResult(Sequence):
             design=self.designs[i], t=self.t, **sig,
             metrics={k: float(v[i]) for k, v in self.metrics.items()},
             diverged=bool(self.diverged[i]), divergence=self.messages[i],
-            divergence_time=self.divergence_times[i], backend=self.backend)
+            divergence_time=self.divergence_times[i], information=self.information[i])
 
     @property
     def failures(self) -> list[int]:
@@ -494,7 +467,7 @@ class BatchResult(Sequence):
         from elevator_analysis._tabular import rows_frame
 
         rows, columns, units = self._table()
-        return rows_frame(rows, columns, units, {"backend": self.backend})
+        return rows_frame(rows, columns, units)
 
     def _labels(self, runs: Sequence[int]) -> list[str]:
         names = [self.controllers[i] for i in runs]
@@ -538,8 +511,7 @@ class BatchResult(Sequence):
 
     def __repr__(self) -> str:
         return (f"BatchResult(runs={len(self)}, samples={self.t.size}, "
-                f"diverged={int(np.sum(self.diverged))}, elapsed={self.elapsed:.3g} s, "
-                f"backend={self.backend!r})")
+                f"diverged={int(np.sum(self.diverged))}, elapsed={self.elapsed:.3g} s)")
 
 
 class ComparisonResult(dict):
