@@ -525,8 +525,8 @@ class ComparisonResult(dict):
     >>> res = compare({1: paper_cases(h=5e-3, duration=1.0)[1]}, ride=False)
     >>> isinstance(res, dict), sorted(name for _, name in res)
     (True, ['fosmc', 'fosmc-obs', 'pi', 'pismc', 'pismc-obs'])
-    >>> len(res.plot().axes)
-    3
+    >>> len(res.plot().axes)   # speed; error and torque of the smooth and the chattering laws
+    5
     """
 
     @property
