@@ -16,13 +16,18 @@ A configuration file has up to three tables, all optional::
     profile = "comfort"
 
     [robustness]          # Monte Carlo settings of the report's robustness section
-    runs = 200            # runs per controller
-    seed = 2024
-    tuning_budget = 20    # candidate gain sets per controller (0: no tuning)
+    runs = 200            # runs per controller, 1 ... 1 000 000
+    seed = 2024           # 0 ... 2^63 - 1
+    h = 0.001             # sample period [s], in (0, 0.01]
+    duration = 10.0       # simulated time per run [s], in (0, 3600]
+    chunk_size = 100      # runs per batch simulation, 1 ... 10 000
+    tuning_budget = 20    # candidate gain sets per controller, 0 (no tuning) ... 100 000
+    tuned_runs = 100      # runs of the tuned gains, 0 ... 1 000 000
 
 Every key is checked: an unknown key, a value of the wrong type or out of range raises
 ``ValueError`` naming the file, the table and the key, e.g.
-``"my.toml: [elevator] sheave_radius must be in (0, 5] m, got -1.0"``.
+``"my.toml: [elevator] sheave_radius must be in (0, 5] m, got -1.0"``. The file itself is
+read within bounds (a regular file of at most 64 MiB, see :func:`read_toml`).
 
 Examples
 --------
@@ -36,7 +41,7 @@ Examples
 from __future__ import annotations
 
 import dataclasses
-import tomllib
+import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -50,8 +55,6 @@ __all__ = ["load_config", "parse_config", "load_cases", "read_toml", "TOP_LEVEL_
 
 TOP_LEVEL_KEYS = ("elevator", "report", "cases", "robustness")
 _REPORT_KEYS = {"quick": bool, "sections": list}
-_ROBUSTNESS_KEYS = {"runs": int, "seed": int, "h": float, "duration": float,
-                    "chunk_size": int, "tuning_budget": int, "tuned_runs": int}
 
 
 def _unknown(where: str, key: str, allowed) -> ValueError:
@@ -67,6 +70,9 @@ def _parse_elevator(table: Any, where: str) -> ElevatorParams:
             raise _unknown(where, key, names)
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ValueError(f"{where} {key} must be a number, got {value!r}")
+        if isinstance(value, int) and abs(value) > 2**63:      # float() would overflow
+            raise ValueError(f"{where} {key} is an integer of {len(str(abs(value)))} digits, "
+                             "far outside its range")
     try:
         return ElevatorParams(**{k: float(v) for k, v in table.items()})
     except ValueError as exc:
@@ -92,32 +98,46 @@ def _parse_report(table: Any, where: str) -> dict:
     return out
 
 
+def _robustness_ranges() -> dict[str, tuple[type, float, float, str]]:
+    """Each ``[robustness]`` key: its type, its range ``[low, high]`` and its unit."""
+    from elevator_analysis.robustness.limits import (
+        MAX_BUDGET,
+        MAX_CHUNK_SIZE,
+        MAX_DURATION,
+        MAX_RUNS,
+        MAX_SEED,
+    )
+
+    return {"runs": (int, 1, MAX_RUNS, ""), "seed": (int, 0, MAX_SEED, ""),
+            "h": (float, 0.0, 0.01, "s"), "duration": (float, 0.0, MAX_DURATION, "s"),
+            "chunk_size": (int, 1, MAX_CHUNK_SIZE, ""),
+            "tuning_budget": (int, 0, MAX_BUDGET, ""),
+            "tuned_runs": (int, 0, MAX_RUNS, "")}
+
+
 def _parse_robustness(table: Any, where: str) -> dict:
     if not isinstance(table, dict):
         raise ValueError(f"{where} must be a table")
+    ranges = _robustness_ranges()
     out = {}
     for key, value in table.items():
-        kind = _ROBUSTNESS_KEYS.get(key)
-        if kind is None:
-            raise _unknown(where, key, list(_ROBUSTNESS_KEYS))
+        if key not in ranges:
+            raise _unknown(where, key, list(ranges))
+        kind, low, high, unit = ranges[key]
         ok = not isinstance(value, bool) and (
             isinstance(value, int) if kind is int else isinstance(value, int | float))
         if not ok:
             raise ValueError(f"{where} {key} must be a{'n integer' if kind is int else ' number'}"
                              f", got {value!r}")
-        if key in ("runs", "chunk_size", "tuned_runs"):
-            from elevator_analysis.robustness.sweep import MAX_CHUNK_SIZE, MAX_RUNS
-
-            top = MAX_CHUNK_SIZE if key == "chunk_size" else MAX_RUNS
-            if not (key == "tuned_runs" or value > 0) or value > top or value < 0:
-                low = 0 if key == "tuned_runs" else 1
-                raise ValueError(f"{where} {key} must be in [{low}, {top}], got {value!r}")
-        if key in ("tuning_budget", "seed") and value < 0:
-            raise ValueError(f"{where} {key} must be in [0, inf), got {value!r}")
-        if key == "h" and not 0 < value <= 0.01:
-            raise ValueError(f"{where} h must be in (0, 0.01] s, got {value!r}")
-        if key == "duration" and not value > 0:
-            raise ValueError(f"{where} duration must be in (0, inf) s, got {value!r}")
+        # h and duration exclude 0 (a float range (0, high]); the counts are whole numbers
+        # in [low, high]
+        lo_open = kind is float
+        inside = (value > low if lo_open else value >= low) and value <= high
+        if not (inside and math.isfinite(value)):
+            lb = "(" if lo_open else "["
+            lo_s, hi_s = (f"{low:g}", f"{high:g}") if lo_open else (str(low), str(high))
+            raise ValueError(f"{where} {key} must be in {lb}{lo_s}, {hi_s}]"
+                             f"{' ' + unit if unit else ''}, got {value!r}")
         out[key] = kind(value)
     return out
 
@@ -147,21 +167,13 @@ def parse_config(data: dict, source: str = "<config>") -> dict:
 
 
 def read_toml(path: str | Path, what: str = "config") -> dict:
-    """Parse a TOML file; a missing file or invalid TOML is a one-line ``ValueError``."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ValueError(f"{what} file {str(path)!r} not found") from None
-    except IsADirectoryError:
-        raise ValueError(f"{what} file {str(path)!r} is a directory") from None
-    except UnicodeDecodeError as exc:
-        raise ValueError(f"{path}: not UTF-8 text (byte {exc.start}); TOML files are "
-                         "UTF-8") from None
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{path}: invalid TOML: {exc}") from None
+    """Parse a TOML file within the toolkit's bounds (:func:`elevator_analysis.io.read_toml`):
+    a regular file of at most 64 MiB, nested at most 64 levels, integers within ±(2⁶³ − 1)
+    and no ``inf`` or ``nan``. A missing, special or invalid file is a one-line
+    ``ValueError`` naming it."""
+    from elevator_analysis.io import read_toml as _read
+
+    return _read(path, what)
 
 
 def load_config(path: str | Path) -> dict:

@@ -1,20 +1,113 @@
-"""Exceptions and validation helpers shared by the whole toolkit.
+"""Exceptions, validation helpers and interrupts shared by the whole toolkit.
 
 Every error a user can provoke derives from :class:`ElevatorAnalysisError` or is a
-:class:`ValueError`; the command line turns both into one line on stderr.
+:class:`ValueError`; the command line turns both into one line on stderr. A SIGTERM that the
+command line turns into an exception is :class:`Terminated`; native solvers that would
+swallow an interrupt run under :func:`deferred_interrupts`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 __all__ = [
     "ElevatorAnalysisError",
     "SimulationDivergedError",
     "OptimizationError",
+    "Terminated",
     "check_range",
     "check_finite",
+    "deferred_interrupts",
+    "interrupt_pending",
 ]
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread so that it unwinds like Ctrl-C (exit status 143).
+
+    Examples
+    --------
+    >>> issubclass(Terminated, KeyboardInterrupt)
+    True
+    """
+
+
+_HELD: list[BaseException] = []      # interrupts held while native code runs
+_DEPTH = [0]
+
+
+def interrupt_pending() -> bool:
+    """Whether an interrupt arrived inside :func:`deferred_interrupts` and waits to be raised.
+
+    An IPOPT iteration callback asks it to stop the solve at the next iteration.
+
+    Examples
+    --------
+    >>> interrupt_pending()
+    False
+    """
+    return bool(_HELD)
+
+
+@contextlib.contextmanager
+def deferred_interrupts():
+    """Run native code that would swallow an exception raised by a signal handler.
+
+    CasADi calls Python's signal handlers while IPOPT (or an integrator) runs; an exception
+    they raise (``KeyboardInterrupt``, :class:`Terminated`) is caught by CasADi, which prints
+    a warning and carries on. Inside this block the SIGINT and SIGTERM handlers still run,
+    but an exception they raise is held instead: :func:`interrupt_pending` becomes true (an
+    IPOPT iteration callback then stops the solve) and the exception is raised when the
+    block ends, in place of whatever the interrupted solve raised. A handler that does not
+    raise (a first Ctrl-C that only asks to stop after the current solve) changes nothing.
+    A no-op outside the main thread; nested blocks raise at the outermost.
+
+    Examples
+    --------
+    >>> with deferred_interrupts():
+    ...     pass
+    >>> interrupt_pending()
+    False
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    if _DEPTH[0]:                        # nested: the outermost block raises
+        _DEPTH[0] += 1
+        try:
+            yield
+        finally:
+            _DEPTH[0] -= 1
+        return
+
+    def holding(previous):
+        def handler(signum, frame):
+            try:
+                previous(signum, frame)
+            except BaseException as exc:  # noqa: BLE001 - held, raised when the block ends
+                _HELD.append(exc)
+        return handler
+
+    old = {}
+    _DEPTH[0] = 1
+    try:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            previous = signal.getsignal(sig)
+            if callable(previous):
+                old[sig] = signal.signal(sig, holding(previous))
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+        _DEPTH[0] = 0
+        held = _HELD[:]
+        _HELD.clear()
+        if held:
+            raise held[0]
 
 
 class ElevatorAnalysisError(Exception):

@@ -25,15 +25,15 @@ def _one_line_error(capsys, argv, match):
 
 
 @pytest.mark.parametrize("argv, match", [
-    (["sweep", "--runs", "0"], "must be > 0"),
-    (["sweep", "--runs", "-5"], "must be > 0"),
+    (["sweep", "--runs", "0"], "must be in [1, 1000000]"),
+    (["sweep", "--runs", "-5"], "must be in [1, 1000000]"),
     (["sweep", "--runs", "3", "--controller", "lqr"], "unknown controller 'lqr'"),
     (["sweep", "--runs", "3", "--dist", "payload=weird(1,2)"], "payload"),
     (["sweep", "--runs", "3", "--dist", "mass=uniform(1,2)"], "unknown uncertain parameter"),
     (["sweep", "--runs", "3", "--dist", "payload"], "KEY=DIST"),
-    (["sweep", "--runs", "3", "--workers", "0"], "must be > 0"),
+    (["sweep", "--runs", "3", "--workers", "0"], "must be in [1, 512]"),
     (["tune", "--controller", "lqr"], "unknown controller 'lqr'"),
-    (["tune", "--budget", "0"], "must be > 0"),
+    (["tune", "--budget", "0"], "must be in [1, 100000]"),
 ])
 def test_bad_input_is_one_line(capsys, tmp_path, argv, match):
     _one_line_error(capsys, [*argv, "--out", str(tmp_path / "x.csv")], match)
@@ -44,7 +44,7 @@ def test_argparse_errors_are_one_line(capsys):
         main(["sweep", "--runs", "0"])
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "must be > 0" in err
+    assert len(err.splitlines()) == 1 and "must be in [1, 1000000]" in err
 
 
 def test_unreachable_scheduler_fails_quickly(capsys, tmp_path):

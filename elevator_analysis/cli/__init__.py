@@ -3,13 +3,15 @@
 Each command group lives in its own module of this package and exposes
 ``register(subparsers)``, which adds its sub-commands with ``set_defaults(func=...)``. A
 command function takes the parsed ``argparse.Namespace`` and returns an exit code. The CLI holds
-no analysis logic of its own: it calls the library.
+no analysis logic of its own: it calls the library, which the command modules import inside
+their command functions, so that ``--help`` and ``--version`` load no compiled code.
 
 Every error a user can provoke (``ValueError``, :class:`~elevator_analysis.errors.
 ElevatorAnalysisError`, a missing file, a bad argument) is printed as one line on stderr and
-the process exits with status 2; Ctrl-C exits with status 130 and SIGTERM, handled the same
-way (finished work kept, one line), with status 143. A closed stdout pipe (``| head``) ends
-the command quietly with status 141.
+the process exits with status 2. Ctrl-C exits with status 130 and SIGTERM, handled the same
+way (finished work kept, one line), with status 143, from the first line :func:`main` runs
+(the imports of the library included) to the end of the process. A closed stdout pipe
+(``| head``) ends the command quietly with status 141.
 """
 
 from __future__ import annotations
@@ -20,12 +22,14 @@ import importlib
 import os
 import sys
 
-from elevator_analysis.errors import ElevatorAnalysisError
+from elevator_analysis.errors import ElevatorAnalysisError, Terminated
 
-__all__ = ["main", "build_parser", "CliError"]
+__all__ = ["main", "build_parser", "CliError", "Terminated"]
 
 # Command-group modules, in the order they appear in ``--help``.
 COMMAND_MODULES = ["model", "profile", "simulation", "bounds", "sweep", "report"]
+
+PROG = "elevator-analysis"
 
 
 class CliError(Exception):
@@ -44,7 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     from elevator_analysis import __version__
 
     parser = _OneLineParser(
-        prog="elevator-analysis",
+        prog=PROG,
         description=(
             "Analysis toolkit for elevator speed control: rope-elastic traction elevator "
             "models, fractional-order fixed-time sliding-mode control with a disturbance "
@@ -72,8 +76,86 @@ def _backend_note(name: str | None) -> None:
               "run compiled by numba", file=sys.stderr)
 
 
+class _Interrupts:
+    """SIGINT and SIGTERM while :func:`main` runs: the first one raises ``KeyboardInterrupt``
+    (SIGTERM as :class:`~elevator_analysis.errors.Terminated`) in the main thread, so that
+    finished work is kept and one line is printed; later ones are only recorded, so that
+    the clean-up (ending workers, closing a Dask cluster) is not broken off half-way with a
+    traceback. ``received`` lists the signals; ``reported`` is set once the line is out."""
+
+    def __init__(self) -> None:
+        self.received: list[int] = []
+        self.raised = False
+        self.reported = False
+        self._old: dict = {}
+
+    def handler(self, signum, frame) -> None:
+        self.received.append(signum)
+        if self.raised:
+            return
+        self.raised = True
+        import signal
+
+        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+
+    def install(self) -> None:
+        import signal
+        import threading
+
+        if threading.current_thread() is not threading.main_thread():
+            return
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            if signal.getsignal(sig) is not signal.SIG_IGN:  # keep nohup's and ``&``'s ignore
+                self._old[sig] = signal.signal(sig, self.handler)
+
+    def restore(self) -> None:
+        import signal
+
+        for sig, handler in self._old.items():
+            signal.signal(sig, handler)
+        self._old = {}
+
+    def exit_at_once(self, code: int) -> None:
+        """For the rest of the process (its interpreter's shutdown), a signal ends it at
+        once: one line unless one was printed, then ``os._exit`` with 130 or 143."""
+        import signal
+
+        self.raised = True                  # from here on no signal raises
+
+        def late(signum, frame) -> None:
+            terminated = signum == signal.SIGTERM
+            if not self.reported:
+                what = "terminated (SIGTERM)" if terminated else "interrupted"
+                with contextlib.suppress(OSError):
+                    os.write(2, f"{PROG}: {what}\n".encode())
+            os._exit(code if code in (130, 143) else (143 if terminated else 130))
+
+        for sig in self._old:
+            signal.signal(sig, late)
+
+    def exit_status(self, exc: BaseException | None) -> int:
+        """Print the one line of an interrupt (with ``exc``'s message) and give 130 or 143."""
+        import signal
+
+        terminated = isinstance(exc, Terminated) or signal.SIGTERM in self.received
+        what = "terminated (SIGTERM)" if terminated else "interrupted"
+        detail = " ".join(str(exc).split()) if isinstance(exc, KeyboardInterrupt) else ""
+        if detail:
+            what += f"; {detail}"
+        if not self.reported:
+            self.reported = True
+            print(f"{PROG}: {what}", file=sys.stderr)
+        return 143 if terminated else 130
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``elevator-analysis`` console script.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments; ``None`` (the console script) takes ``sys.argv`` and treats this
+        process as the command's own: a signal during its shutdown ends it at once.
 
     Returns
     -------
@@ -81,77 +163,63 @@ def main(argv: list[str] | None = None) -> int:
         Exit status: 0 on success, 2 on a user error, 130 on Ctrl-C, 143 on SIGTERM, 141
         when stdout's reader has gone (a closed pipe).
     """
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
-    prog = "elevator-analysis"
-    signals: list[int] = []
+    interrupts = _Interrupts()
+    interrupts.install()                    # before the imports of the library
+    code = 1
     try:
-        _backend_note(getattr(args, "backend", None))
-        with _signals_as_interrupt(signals):
-            return int(args.func(args) or 0)
+        code = _run(argv, interrupts)
+        return code
+    except SystemExit as exc:              # --help, --version, argparse's errors
+        code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+        raise
+    except KeyboardInterrupt as exc:       # a signal while an error was being reported
+        code = interrupts.exit_status(exc)
+        return code
+    finally:
+        if argv is None:
+            interrupts.exit_at_once(code)
+        else:
+            interrupts.restore()            # ``main`` may run in-process
+
+
+def _run(argv: list[str] | None, interrupts: _Interrupts) -> int:
+    try:
+        try:
+            parser = build_parser()
+            args = parser.parse_args(argv)
+            if not getattr(args, "func", None):
+                parser.print_help()
+                return 0
+            _backend_note(getattr(args, "backend", None))
+            code = int(args.func(args) or 0)
+        except SystemExit:
+            if interrupts.received:        # an interrupt during parsing: it, not argparse
+                return interrupts.exit_status(None)
+            raise
+        if interrupts.received and code == 0:
+            # a signal whose exception a native library swallowed: still the interrupt
+            return interrupts.exit_status(None)
+        return code
     except BrokenPipeError:
         _quiet_closed_stdout()
         return 141
-    except (KeyboardInterrupt, ValueError, ElevatorAnalysisError, CliError, OSError) as exc:
-        if isinstance(exc, KeyboardInterrupt) or signals:
-            # an interrupt that a native solver turned into its own failure (CasADi reports
-            # a KeyboardInterrupt as an IPOPT error) is still the interrupt
-            import signal
-
-            terminated = signal.SIGTERM in signals
-            what = "terminated (SIGTERM)" if terminated else "interrupted"
-            detail = " ".join(str(exc).split())
-            if detail and isinstance(exc, KeyboardInterrupt):
-                what += f"; {detail}"
-            print(f"{prog}: {what}", file=sys.stderr)
-            return 143 if terminated else 130
-        msg = " ".join(str(exc).split()) or type(exc).__name__
-        print(f"{prog}: error: {msg}", file=sys.stderr)
-        return 2
+    except BaseException as exc:
+        if isinstance(exc, KeyboardInterrupt) or interrupts.received:
+            # an interrupt that a native solver turned into its own failure is still the
+            # interrupt
+            return interrupts.exit_status(exc)
+        if isinstance(exc, ValueError | ElevatorAnalysisError | CliError | OSError):
+            msg = " ".join(str(exc).split()) or type(exc).__name__
+            print(f"{PROG}: error: {msg}", file=sys.stderr)
+            return 2
+        raise
     finally:
         try:
             sys.stdout.flush()
         except BrokenPipeError:       # ``| head`` closed the pipe: end quietly
             _quiet_closed_stdout()
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, raised in the main thread so that it unwinds like Ctrl-C (exit 143)."""
-
-
-@contextlib.contextmanager
-def _signals_as_interrupt(received: list[int]):
-    """While a command runs, SIGINT and SIGTERM raise ``KeyboardInterrupt`` (SIGTERM as
-    :class:`Terminated`) and are recorded in ``received``: finished work is kept, one line
-    is printed, the exit status is 130 or 143. Restored afterwards (``main`` may run
-    in-process)."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-
-    def on_int(signum, frame):
-        received.append(signum)
-        raise KeyboardInterrupt
-
-    def on_term(signum, frame):
-        received.append(signum)
-        raise Terminated
-
-    old = {}
-    for sig, handler in ((signal.SIGINT, on_int), (signal.SIGTERM, on_term)):
-        if signal.getsignal(sig) is not signal.SIG_IGN:     # keep nohup's and ``&``'s ignore
-            old[sig] = signal.signal(sig, handler)
-    try:
-        yield
-    finally:
-        for sig, handler in old.items():
-            signal.signal(sig, handler)
+        except (KeyboardInterrupt, ValueError):   # stdout closed, or a late signal
+            pass
 
 
 def _quiet_closed_stdout() -> None:

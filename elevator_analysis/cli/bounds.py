@@ -14,17 +14,17 @@ Examples
 from __future__ import annotations
 
 import argparse
-import math
 import signal
 from contextlib import contextmanager
 from pathlib import Path
 
 from elevator_analysis.cli._common import (
-    nonnegative_float,
-    nonnegative_int,
+    MAX_SEED,
+    check_plot,
     positive_float,
     print_json,
     progress,
+    ranged,
 )
 
 __all__ = ["register", "run_bounds", "run_fixed_time", "MAX_LYAPUNOV_STARTS", "THETA_MAX"]
@@ -37,23 +37,11 @@ MAX_LYAPUNOV_STARTS = 200
 THETA_MAX = 1e4
 #: Upper limit of ``--points`` of ``fixed-time``.
 MAX_POINTS = 200
+#: Upper limit of ``--d-max`` [m/s²]: 10⁴ times the design's observer residual bound and
+#: far above any torque the drive can apply (the bounds grow without limit in d_max).
+D_MAX_MAX = 1e4
 
-
-def _ranged(kind, low: float, high: float, unit: str, *, low_inclusive: bool = False):
-    """argparse type: a number of ``kind`` in (low, high] (``[low, high]``)."""
-    def parse(text: str):
-        try:
-            v = kind(text)
-        except ValueError:
-            what = "a whole number" if kind is int else "a number"
-            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
-        ok = (v >= low if low_inclusive else v > low) and v <= high
-        if not (math.isfinite(v) and ok):
-            lb = "[" if low_inclusive else "("
-            raise argparse.ArgumentTypeError(
-                f"must be in {lb}{low:g}, {high:g}]{unit}, got {text!r}")
-        return v
-    return parse
+_ranged = ranged
 
 
 _VERDICT = {True: "holds", False: "VIOLATED", None: "undecided"}
@@ -68,9 +56,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "IPOPT check of the Lyapunov inequalities on the CasADi closed loop.")
     p.add_argument("--controller", choices=["fosmc-obs", "fosmc"], default="fosmc-obs",
                    help="gain set (default fosmc-obs)")
-    p.add_argument("--d-max", type=nonnegative_float, default=None, metavar="M/S2",
-                   help="disturbance bound on ds/dt [m/s^2] (default: the design's, "
-                        "observer residual for fosmc-obs, max |D| for fosmc)")
+    p.add_argument("--d-max", type=_ranged(float, 0.0, D_MAX_MAX, " m/s^2",
+                                           low_inclusive=True), default=None, metavar="M/S2",
+                   help=f"disturbance bound on ds/dt [m/s^2], in [0, {D_MAX_MAX:g}] (default: "
+                        "the design's, observer residual for fosmc-obs, max |D| for fosmc)")
     p.add_argument("--splitting", type=positive_float, default=0.5, metavar="RHO",
                    help="splitting constant rho in (0, 1) of Eq. 45-47 (default 0.5)")
     p.add_argument("--theta", type=_ranged(float, 0.0, THETA_MAX, " m/s^3"), default=None,
@@ -83,7 +72,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"IPOPT starting points per check, 0 ... {MAX_LYAPUNOV_STARTS}; 0 "
                         "skips the check (default 6). Ctrl-C stops at the next start, "
                         "prints what finished and exits 130")
-    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the starts")
+    p.add_argument("--seed", type=_ranged(int, 0, MAX_SEED, "", low_inclusive=True), default=0,
+                   help=f"seed of the starts, 0 ... {MAX_SEED}")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run_bounds)
 
@@ -136,7 +126,7 @@ def run_bounds(args: argparse.Namespace) -> int:
     out["reaching_time_bound_d0"] = b_zero.reaching_time
     out["controller"] = args.controller
     out["theta"] = theta
-    interrupted = False
+    interrupted = terminated = False
     if args.lyapunov_starts > 0:
         from elevator_analysis.verification.checks import lyapunov_check
 
@@ -149,7 +139,10 @@ def run_bounds(args: argparse.Namespace) -> int:
         og_any = og if og is not None else default_gains()["fosmc-obs"]["observer"]
         todo = [(kind, constrained) for kind in kinds for constrained in
                 ((True, False) if kind in ("reaching", "observer") else (True,))]
-        with _sigint_flag() as stop:
+        with _stop_on_signals() as hits:
+            def stop() -> bool:
+                return signal.SIGINT in hits
+
             for kind, constrained in todo:
                 try:
                     r = lyapunov_check(kind, c.gains, og_any, d_max=d_max,
@@ -161,14 +154,15 @@ def run_bounds(args: argparse.Namespace) -> int:
                     interrupted = True
                     break
                 checks.append(r.to_dict())
-                if r.interrupted or stop():
+                if r.interrupted or hits:
                     interrupted = True
                     break
+        terminated = signal.SIGTERM in hits
         out["lyapunov_check"] = checks
         out["interrupted"] = interrupted
     if args.json:
         print_json(out)
-        return _interrupted(out) if interrupted else 0
+        return _interrupted(out, terminated) if interrupted else 0
     print(f"Fixed-time bounds of {args.controller} (d_max = {d_max:.4g} m/s^2)")
     print(f"  reaching  T1  <= {b.reaching_time:10.4g} s   (Eq. 62 with d_max = {d_max:.4g} "
           f"m/s^2; with d = 0: {b_zero.reaching_time:.4g} s)")
@@ -191,40 +185,58 @@ def run_bounds(args: argparse.Namespace) -> int:
               f"exact ({_VERDICT[r['holds']]}); {r['premise_name']} at worst: "
               f"{'yes' if r['premise_holds'] else 'no'} ({r['premise_value']:.3g} vs "
               f"{r['premise_bound']:.3g})")
-    return _interrupted(out) if interrupted else 0
+    return _interrupted(out, terminated) if interrupted else 0
 
 
-def _interrupted(out: dict) -> int:
-    """One line on stderr for a Ctrl-C'd multistart; exit status 130."""
+def _interrupted(out: dict, terminated: bool = False) -> int:
+    """One line on stderr for an interrupted multistart; exit status 130 (143 for
+    SIGTERM)."""
     checks = out.get("lyapunov_check", [])
     part = sum(1 for r in checks if r.get("interrupted"))
-    progress(f"elevator-analysis: interrupted: kept {len(checks) - part} finished Lyapunov "
+    what = "terminated (SIGTERM)" if terminated else "interrupted"
+    progress(f"elevator-analysis: {what}: kept {len(checks) - part} finished Lyapunov "
              f"check(s)" + (f" and {part} partial one(s)" if part else ""))
-    return 130
+    return 143 if terminated else 130
 
 
 @contextmanager
-def _sigint_flag():
-    """While inside, the first Ctrl-C only sets a flag (returned as ``stop()``): the IPOPT
-    start under way finishes and the multistart stops before the next one. A second Ctrl-C
-    interrupts at once (KeyboardInterrupt)."""
-    hit = []
+def _stop_on_signals():
+    """While inside, the first Ctrl-C only asks to stop (the IPOPT start under way finishes
+    and the multistart stops before the next one); a second Ctrl-C interrupts at once
+    (``KeyboardInterrupt``). SIGTERM interrupts at once
+    (:class:`~elevator_analysis.errors.Terminated`, IPOPT stopped at its next iteration).
+    Yields the list of signals received."""
+    from elevator_analysis.errors import Terminated
 
-    def handler(signum, frame):
-        if hit:
+    hits: list[int] = []
+
+    def on_int(signum, frame):
+        if signal.SIGINT in hits:
             raise KeyboardInterrupt
-        hit.append(signum)
-        progress("elevator-analysis: Ctrl-C: stopping after this IPOPT start (again to abort)")
+        hits.append(signum)
+        if signal.SIGTERM not in hits:
+            progress("elevator-analysis: Ctrl-C: stopping after this IPOPT start (again to "
+                     "abort)")
 
+    def on_term(signum, frame):
+        first = signal.SIGTERM not in hits
+        hits.append(signum)
+        if first:
+            raise Terminated
+
+    old = {}
     try:
-        old = signal.signal(signal.SIGINT, handler)
-    except ValueError:                       # not the main thread: no handler, plain Ctrl-C
-        yield lambda: False
+        for sig, handler in ((signal.SIGINT, on_int), (signal.SIGTERM, on_term)):
+            if signal.getsignal(sig) is not signal.SIG_IGN:   # keep nohup's ignore
+                old[sig] = signal.signal(sig, handler)
+    except ValueError:                       # not the main thread: no handlers
+        yield hits
         return
     try:
-        yield lambda: bool(hit)
+        yield hits
     finally:
-        signal.signal(signal.SIGINT, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
 
 
 def run_fixed_time(args: argparse.Namespace) -> int:
@@ -244,6 +256,7 @@ def run_fixed_time(args: argparse.Namespace) -> int:
             raise ValueError(f"--plot {args.plot}: the file must end in .png or .svg")
         if not args.plot.parent.is_dir():
             raise ValueError(f"--plot {args.plot}: folder {args.plot.parent} does not exist")
+        check_plot(args.plot)
     e0 = None if args.points is None else np.logspace(-3, 3, args.points)
     res = fixed_time_experiment(initial_errors=e0, h=args.h, duration=args.duration,
                                 band=args.band, quick=args.quick, progress=progress)

@@ -12,12 +12,19 @@ import argparse
 import csv
 import io
 
-from elevator_analysis.cli._common import positive_float, positive_int, print_json
+from elevator_analysis.cli._common import check_output_path, positive_float, print_json, ranged
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "MAX_INTERVALS", "MAX_RESIDUAL_TOL"]
 
 DEFAULT_DISTANCE = 13.2075
 """Default travel [m]: that of the paper's comfort profile, Eq. (68)."""
+
+MAX_INTERVALS = 5000
+"""Most shooting intervals of the flexible problem (``--intervals``): five states and a jerk
+per interval, so 30 000 variables; the default is about 150 to 400."""
+
+MAX_RESIDUAL_TOL = 10.0
+"""Largest ``--residual-tol`` [m/s²] (a residual vibration of 1 g is no limit at all)."""
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -39,13 +46,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--flexible", action="store_true",
                    help="optimise for the car on its elastic rope (limits |car acceleration| "
                         "to --a-max and the residual vibration to --residual-tol)")
-    p.add_argument("--residual-tol", type=positive_float, default=0.01, metavar="A",
-                   help="largest residual car vibration after arrival [m/s^2] (default 0.01)")
-    p.add_argument("--intervals", type=positive_int, default=None, metavar="N",
-                   help="shooting intervals of the flexible problem (default: chosen from the "
-                        "rope frequency and trip time, at least 150)")
-    p.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
-                   help="sample step of the CSV [s] (default 0.001)")
+    p.add_argument("--residual-tol", type=ranged(float, 0, MAX_RESIDUAL_TOL, " m/s^2"),
+                   default=0.01, metavar="A",
+                   help=f"largest residual car vibration after arrival [m/s^2], in (0, "
+                        f"{MAX_RESIDUAL_TOL:g}] (default 0.01)")
+    p.add_argument("--intervals", type=ranged(int, 1, MAX_INTERVALS, low_inclusive=True),
+                   default=None, metavar="N",
+                   help=f"shooting intervals of the flexible problem, up to {MAX_INTERVALS} "
+                        "(default: chosen from the rope frequency and trip time, at least 150)")
+    p.add_argument("--h", type=ranged(float, 0, 1.0, " s"), default=1e-3, metavar="S",
+                   help="sample step of the CSV [s], in (0, 1] (default 0.001)")
     p.add_argument("--csv", metavar="FILE", default=None,
                    help="write the sampled profile (t, position, velocity, acceleration, jerk"
                         "[, car_acceleration]) to FILE")
@@ -54,7 +64,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from elevator_analysis.io import atomic_write_text, check_output_file
+    from elevator_analysis.io import atomic_write_text
     from elevator_analysis.profiles.optimal import optimal_profile
     from elevator_analysis.profiles.reference import MAX_PROFILE_SAMPLES, min_time
 
@@ -66,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
                          f"{closed / args.h:.3g} times, more than {MAX_PROFILE_SAMPLES}; use "
                          f"--h >= {closed / MAX_PROFILE_SAMPLES:.3g}")
     if args.csv:
-        check_output_file(args.csv, "--csv")
+        check_output_path(args.csv, "--csv")
     out: dict = {}
     car = None
     if args.flexible:

@@ -21,13 +21,19 @@ import argparse
 import dataclasses
 import math
 
-from elevator_analysis.cli._common import add_backend_argument, print_json, progress
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
+from elevator_analysis.cli._common import (
+    CONTROLLER_CHOICES,
+    add_backend_argument,
+    check_output_path,
+    check_plot,
+    print_json,
+    progress,
+)
 from elevator_analysis.simulation.drive import DRIVE_NAMES
 
 __all__ = ["register", "run_simulate", "run_compare"]
 
-CONTROLLERS = CONTROLLER_NAMES
+CONTROLLERS = CONTROLLER_CHOICES
 
 
 def _number(text: str) -> float:
@@ -133,14 +139,6 @@ def _select_case(args):
     return dataclasses.replace(case, **changes) if changes else case
 
 
-def _check_plot(path) -> None:
-    """Refuse a ``--plot`` file that is neither .png nor .svg before any work."""
-    if path is not None:
-        from elevator_analysis.plots import figure_format
-
-        figure_format(path)
-
-
 def _write_plot(result, path) -> None:
     if path is not None:
         from elevator_analysis.plots import save_figure
@@ -149,16 +147,20 @@ def _write_plot(result, path) -> None:
         progress(f"figure written to {path}")
 
 
+def _csv_name(case: int, name: str) -> str:
+    """The signals file of one case and controller in ``compare --csv-dir``."""
+    return f"case{case}_{name}.csv"
+
+
 def run_simulate(args: argparse.Namespace) -> int:
     """Run ``simulate``; returns the exit code (errors are raised as ``ValueError``)."""
     from elevator_analysis.controllers.factory import controller
-    from elevator_analysis.io import check_output_file
     from elevator_analysis.simulation.simulator import simulate
 
-    _check_plot(args.plot)
-    case = _select_case(args)
+    check_plot(args.plot)
     if args.csv:
-        check_output_file(args.csv, "--csv")       # before the run, not after it
+        check_output_path(args.csv, "--csv")       # before the run, not after it
+    case = _select_case(args)
     ctrl = controller(args.controller)
     progress(f"simulating {case.name} ({case.payload:g} kg, {case.profile.name}, "
              f"h = {case.h * 1e3:g} ms, {case.duration:g} s) with {args.controller} ...")
@@ -181,29 +183,31 @@ def run_simulate(args: argparse.Namespace) -> int:
 
 def run_compare(args: argparse.Namespace) -> int:
     """Run ``compare``; returns the exit code."""
-    from elevator_analysis.io import check_output_dir
+    from pathlib import Path
+
     from elevator_analysis.simulation.cases import paper_cases
     from elevator_analysis.simulation.simulator import compare, comparison_rows, reductions
 
-    _check_plot(args.plot)
-    cases = paper_cases(h=args.h) if args.h is not None else paper_cases()
+    check_plot(args.plot)
     if args.csv_dir:
-        check_output_dir(args.csv_dir, "--csv-dir")
+        check_output_path(args.csv_dir, "--csv-dir", folder=True)
+        for case in (1, 2, 3, 4):                  # every file it will write, before the run
+            for name in CONTROLLERS:
+                check_output_path(Path(args.csv_dir) / _csv_name(case, name), "--csv-dir file")
+    cases = paper_cases(h=args.h) if args.h is not None else paper_cases()
     if args.drive is not None:
         from elevator_analysis.simulation.drive import drive_by_name
 
         drive = drive_by_name(args.drive)
         cases = {k: dataclasses.replace(c, drive=drive) for k, c in cases.items()}
-    progress(f"simulating 4 cases x {len(CONTROLLER_NAMES)} controllers at "
+    progress(f"simulating 4 cases x {len(CONTROLLERS)} controllers at "
              f"h = {cases[1].h * 1e3:g} ms, {args.drive or 'ideal'} drive ...")
     res = compare(cases)
     rows = comparison_rows(res)
     red = reductions(res)
     if args.csv_dir:
-        from pathlib import Path
-
         for (case, name), r in res.items():
-            r.to_csv(Path(args.csv_dir) / f"case{case}_{name}.csv")
+            r.to_csv(Path(args.csv_dir) / _csv_name(case, name))
         progress(f"signals written to {args.csv_dir}")
     _write_plot(res, args.plot)
     if args.json:

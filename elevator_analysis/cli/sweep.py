@@ -29,13 +29,25 @@ import sys
 
 from elevator_analysis.cli._common import (
     add_backend_argument,
-    nonnegative_int,
+    check_output_path,
+    check_plot,
     positive_float,
-    positive_int,
     print_json,
     progress,
+    ranged,
 )
 from elevator_analysis.cli.simulation import add_drive_argument
+from elevator_analysis.robustness.limits import (
+    MAX_BUDGET,
+    MAX_CHUNK_SIZE,
+    MAX_DURATION,
+    MAX_POPULATION,
+    MAX_RETRIES,
+    MAX_RUNS,
+    MAX_SEED,
+    MAX_TIMEOUT,
+    MAX_WORKERS,
+)
 
 __all__ = ["register"]
 
@@ -45,7 +57,8 @@ def _add_common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--controller", action="append", dest="controllers", metavar="NAME",
                    help="fosmc-obs, fosmc, pismc, pismc-obs, pi or all (repeatable; default: "
                         "all)")
-    p.add_argument("--seed", type=nonnegative_int, default=0, help="random seed (default 0)")
+    p.add_argument("--seed", type=ranged(int, 0, MAX_SEED, low_inclusive=True), default=0,
+                   help=f"random seed, 0 ... {MAX_SEED} (default 0)")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add_backend_argument(p)
@@ -58,12 +71,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "friction, external torque, sensor noise), simulate every controller on "
                     "the same draws in chunks of batch simulations, locally or on Dask, and "
                     "write one CSV row per controller and run.")
-    p.add_argument("--runs", type=positive_int, required=True, metavar="N",
-                   help="number of Monte Carlo runs per controller")
+    p.add_argument("--runs", type=ranged(int, 1, MAX_RUNS, low_inclusive=True), required=True,
+                   metavar="N", help=f"number of Monte Carlo runs per controller, 1 ... "
+                                     f"{MAX_RUNS}")
     _add_common(p)
-    p.add_argument("--workers", type=positive_int, default=None, metavar="N",
-                   help="local worker processes (default: os.cpu_count(); 1 = in-process); "
-                        "with --scheduler local the number of Dask workers")
+    p.add_argument("--workers", type=ranged(int, 1, MAX_WORKERS, low_inclusive=True),
+                   default=None, metavar="N",
+                   help=f"local worker processes, 1 ... {MAX_WORKERS} (default: "
+                        "os.cpu_count(); 1 = in-process); with --scheduler local the number "
+                        "of Dask workers")
     p.add_argument("--scheduler", metavar="ADDRESS", default=None,
                    help="Dask scheduler address (tcp://host:8786) or 'local' for a new "
                         "LocalCluster (needs the [dask] extra)")
@@ -71,18 +87,23 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="CSV file written chunk by chunk (default: reports/sweep.csv)")
     p.add_argument("--resume", action="store_true",
                    help="keep the rows already in --out and compute only the missing runs")
-    p.add_argument("--chunk-size", type=positive_int, default=100, metavar="N",
-                   help="runs per task, one batch simulation each (default 100)")
-    p.add_argument("--retries", type=nonnegative_int, default=2, help="retries of a failed chunk")
-    p.add_argument("--timeout", type=positive_float, default=5.0, metavar="S",
-                   help="seconds to wait for the Dask scheduler (default 5)")
+    p.add_argument("--chunk-size", type=ranged(int, 1, MAX_CHUNK_SIZE, low_inclusive=True),
+                   default=100, metavar="N",
+                   help=f"runs per task, one batch simulation each, 1 ... {MAX_CHUNK_SIZE} "
+                        "(default 100)")
+    p.add_argument("--retries", type=ranged(int, 0, MAX_RETRIES, low_inclusive=True),
+                   default=2, help=f"retries of a failed chunk, 0 ... {MAX_RETRIES}")
+    p.add_argument("--timeout", type=ranged(float, 0, MAX_TIMEOUT, " s"), default=5.0,
+                   metavar="S", help=f"seconds to wait for the Dask scheduler, in (0, "
+                                     f"{MAX_TIMEOUT:g}] (default 5)")
     p.add_argument("--dist", action="append", default=[], metavar="KEY=DIST",
                    help="override a distribution, e.g. payload='uniform(0,1600)' "
                         "(uniform, normal, lognormal, fixed; repeatable)")
     p.add_argument("--profile", choices=["comfort", "fast"], default="comfort")
     add_drive_argument(p, default_is_case=False)
-    p.add_argument("--duration", type=positive_float, default=10.0, metavar="S",
-                   help="simulated time per run [s] (default 10)")
+    p.add_argument("--duration", type=ranged(float, 0, MAX_DURATION, " s"), default=10.0,
+                   metavar="S", help=f"simulated time per run [s], in (0, {MAX_DURATION:g}] "
+                                     "(default 10)")
     p.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
                    help="sample period [s] (default 0.001)")
     p.add_argument("--gains", metavar="FILE", default=None,
@@ -99,22 +120,26 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "torque total variation; the same budget for every controller. Reports "
                     "held-out cases before and after tuning.")
     _add_common(t)
-    t.add_argument("--budget", type=positive_int, default=None, metavar="N",
-                   help="candidate gain sets evaluated per controller (default 60; 1000 "
-                        "with --pareto)")
+    t.add_argument("--budget", type=ranged(int, 1, MAX_BUDGET, low_inclusive=True),
+                   default=None, metavar="N",
+                   help=f"candidate gain sets evaluated per controller, up to {MAX_BUDGET} "
+                        "(default 60; 1000 with --pareto)")
     t.add_argument("--pareto", action="store_true",
                    help="Pareto fronts of (mean rim-speed RMSE, mean torque variation) by "
                         "pymoo's NSGA-II, the same seed, budget and search-space rule for "
                         "every controller; every front point evaluated on held-out cases")
-    t.add_argument("--population", type=positive_int, default=None, metavar="N",
-                   help="NSGA-II population with --pareto (default 50)")
+    t.add_argument("--population", type=ranged(int, 1, MAX_POPULATION, low_inclusive=True),
+                   default=None, metavar="N",
+                   help=f"NSGA-II population with --pareto, up to {MAX_POPULATION} (default "
+                        "50)")
     t.add_argument("--out", default=None, metavar="FILE",
                    help="tuned gains JSON (default: reports/tuned_gains.json), or with "
                         "--pareto the fronts JSON (default: reports/fronts.json)")
     t.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
                    help="sample period [s] (default 0.001)")
-    t.add_argument("--duration", type=positive_float, default=10.0, metavar="S",
-                   help="simulated time per case [s] (default 10)")
+    t.add_argument("--duration", type=ranged(float, 0, MAX_DURATION, " s"), default=10.0,
+                   metavar="S", help=f"simulated time per case [s], in (0, {MAX_DURATION:g}] "
+                                     "(default 10)")
     t.set_defaults(func=run_tune_cmd)
 
 
@@ -133,16 +158,12 @@ def _fmt(x: float) -> str:
 
 
 def run_sweep_cmd(args: argparse.Namespace) -> int:
-    from elevator_analysis.io import check_output_file
     from elevator_analysis.robustness.distributions import Uncertainty
     from elevator_analysis.robustness.sweep import SweepSpec, check_controllers, run_sweep
 
-    if args.plot is not None:
-        from elevator_analysis.plots import figure_format
-
-        figure_format(args.plot)        # a bad extension fails before the sweep runs
+    check_plot(args.plot)               # a bad file fails before the sweep runs
     controllers = check_controllers(args.controllers)
-    check_output_file(args.out, "--out")
+    check_output_path(args.out, "--out")
     uncertainty = Uncertainty().with_overrides(_parse_dists(args.dist))
     gains = {}
     if args.gains:
@@ -207,6 +228,8 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
     if bad:
         raise ValueError(f"--controller: unknown controller {bad[0]!r}; valid: "
                          f"{list(SEARCH_SPACE)} or 'all'")
+    args.out = args.out or "reports/fronts.json"
+    check_output_path(args.out, "--out")             # before the tuning, not after it
     fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
                          population=args.population or POPULATION, h=args.h,
                          duration=args.duration, backend=args.backend,
@@ -214,7 +237,7 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
     for s in fronts["settings"]["skipped"]:
         if not args.quiet:
             progress(f"skipped {s}")
-    path = save_fronts(args.out or "reports/fronts.json", fronts)
+    path = save_fronts(args.out, fronts)
     if not args.quiet:
         progress(f"fronts written to {path}")
     if args.json:
@@ -230,7 +253,8 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
 
 
 def run_tune_cmd(args: argparse.Namespace) -> int:
-    from elevator_analysis.io import check_output_file
+    from pathlib import Path
+
     from elevator_analysis.robustness.sweep import check_controllers
     from elevator_analysis.robustness.tuning import save_tuned_gains, tune
 
@@ -241,7 +265,8 @@ def run_tune_cmd(args: argparse.Namespace) -> int:
     args.budget = 60 if args.budget is None else args.budget
     args.out = args.out or "reports/tuned_gains.json"
     controllers = check_controllers(args.controllers)
-    check_output_file(args.out, "--out")             # before the tuning, not after it
+    check_output_path(args.out, "--out")             # before the tuning, not after it
+    check_output_path(Path(args.out).with_suffix(".tuning.json"), "--out's tuning record")
     results = {}
     for name in controllers:
         if not args.quiet:

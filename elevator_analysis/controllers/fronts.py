@@ -7,7 +7,6 @@ JSON contract of ``tune --pareto``). The fronts shipped with the package are
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Mapping, Sequence
@@ -18,9 +17,9 @@ import numpy as np
 
 from elevator_analysis.controllers.gains import gains_from_dict
 
-__all__ = ["Fronts", "FRONT_METRICS", "is_front_file", "load_fronts", "shipped_fronts",
-           "shipped_fronts_path", "front_point", "front_gains", "gains_from_front_argument",
-           "best_within"]
+__all__ = ["Fronts", "FRONT_METRICS", "is_front_file", "check_fronts", "load_fronts",
+           "shipped_fronts", "shipped_fronts_path", "front_point", "front_gains",
+           "gains_from_front_argument", "best_within"]
 
 
 def is_front_file(data: Any) -> bool:
@@ -37,6 +36,46 @@ FRONT_METRICS = ("rmse", "torque_variation", "car_rmse", "held_out_rmse",
 _METRIC_UNITS = {"rmse": "m/s", "torque_variation": "N·m", "car_rmse": "m/s",
                  "held_out_rmse": "m/s", "held_out_torque_variation": "N·m",
                  "held_out_car_rmse": "m/s"}
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
+
+
+def check_fronts(data: Mapping[str, Any], source: str = "fronts") -> None:
+    """Check that every point of every front has its ``gains`` (a mapping of gain names to
+    numbers) and each metric of :data:`FRONT_METRICS` (a number, or null for none).
+
+    Raises
+    ------
+    ValueError
+        Naming ``source``, the controller, the point and what is missing or wrong.
+
+    Examples
+    --------
+    >>> check_fronts({"controllers": {"pi": {"front": [{"rmse": 1.0}]}}}, "f.json")
+    Traceback (most recent call last):
+    ...
+    ValueError: f.json: front of 'pi', point 0: no 'gains' (a mapping of gain names to numbers)
+    """
+    for name, entry in data["controllers"].items():
+        for k, pt in enumerate(entry["front"]):
+            where = f"{source}: front of {name!r}, point {k}"
+            if not isinstance(pt, Mapping):
+                raise ValueError(f"{where} is a {type(pt).__name__}, not a mapping")
+            gains = pt.get("gains")
+            if not isinstance(gains, Mapping) or not all(
+                    isinstance(g, str) and _is_number(v) for g, v in gains.items()):
+                raise ValueError(f"{where}: no 'gains' (a mapping of gain names to numbers)"
+                                 if gains is None else
+                                 f"{where}: 'gains' must map gain names to numbers, got "
+                                 f"{gains!r:.60}")
+            for m in FRONT_METRICS:
+                if m not in pt:
+                    raise ValueError(f"{where}: no {m!r} ({_METRIC_UNITS[m]})")
+                if pt[m] is not None and not _is_number(pt[m]):
+                    raise ValueError(f"{where}: {m!r} must be a number [{_METRIC_UNITS[m]}] "
+                                     f"or null, got {pt[m]!r:.40}")
 
 
 class Fronts(dict):
@@ -173,14 +212,14 @@ def load_fronts(path: str | os.PathLike) -> Fronts:
     >>> "fosmc-obs" in fr["controllers"]
     True
     """
+    from elevator_analysis.io import read_json
+
     path = Path(path)
-    try:
-        data = json.loads(path.read_text())
-    except ValueError as exc:
-        raise ValueError(f"{path}: not valid JSON: {exc}") from None
+    data = read_json(path, "fronts")          # bounded, named errors
     if not is_front_file(data):
         raise ValueError(f"{path}: not a Pareto-front file (expected {{'controllers': "
                          "{NAME: {'front': [...]}}, 'settings': {...}})")
+    check_fronts(data, str(path))
     return Fronts(data)
 
 
@@ -240,17 +279,22 @@ def front_point(fronts: Mapping[str, Any], name: str, *, point: int | None = Non
         raise ValueError("give exactly one of point (a front index) or max_torque_variation "
                          "[N·m] to pick a point of a front file")
     if point is not None:
-        if isinstance(point, bool) or int(point) != point or not 0 <= point < len(front):
+        whole = (_is_number(point) and math.isfinite(point) and int(point) == point)
+        if not whole or not 0 <= point < len(front):
             raise ValueError(f"point must be a whole number in [0, {len(front) - 1}] for "
                              f"{name!r} ({len(front)} front points), got {point!r}")
-        return front[int(point)]
+        chosen = front[int(point)]
+        if not isinstance(chosen, Mapping) or not isinstance(chosen.get("gains"), Mapping):
+            raise ValueError(f"point {int(point)} of the {name!r} front has no 'gains'")
+        return chosen
     tv = float(max_torque_variation)
     if not (math.isfinite(tv) and tv > 0):
         raise ValueError(f"max_torque_variation must be in (0, inf) N·m, got "
                          f"{max_torque_variation!r}")
     best = best_within(front, tv)
     if best is None:
-        least = min((p["held_out_torque_variation"] for p in front), default=math.nan)
+        least = min((p["held_out_torque_variation"] for p in front
+                     if _finite(p.get("held_out_torque_variation"))), default=math.nan)
         raise ValueError(f"no point of the {name!r} front has a held-out torque variation "
                          f"within {tv:.4g} N·m; the smallest is {least:.4g} N·m")
     return best
@@ -274,9 +318,27 @@ def front_gains(path: str | os.PathLike, name: str, *, point: int | None = None,
 
 
 # ----------------------------------------------------------------- equal effort
+def _finite(v: Any) -> bool:
+    return _is_number(v) and math.isfinite(v)
+
+
+def _usable(front: Sequence[Mapping]) -> list[Mapping]:
+    """The points with a result on the held-out cases: finite held-out RMSE and torque
+    variation, not diverged (a NaN or a null is no result and is never chosen)."""
+    out = []
+    for k, p in enumerate(front):
+        missing = [m for m in ("held_out_rmse", "held_out_torque_variation")
+                   if not isinstance(p, Mapping) or m not in p]
+        if missing:
+            raise ValueError(f"front point {k} has no {missing[0]!r}")
+        if (not p.get("held_out_diverged") and _finite(p["held_out_rmse"])
+                and _finite(p["held_out_torque_variation"])):
+            out.append(p)
+    return out
+
+
 def _held(front: Sequence[Mapping]) -> np.ndarray:
-    pts = [(p["held_out_rmse"], p["held_out_torque_variation"]) for p in front
-           if not p.get("held_out_diverged") and p["held_out_rmse"] is not None]
+    pts = [(p["held_out_rmse"], p["held_out_torque_variation"]) for p in _usable(front)]
     return np.array(pts, dtype=float).reshape(-1, 2)
 
 
@@ -303,12 +365,12 @@ def gains_from_front_argument(name: str, gains, point, max_torque_variation
             raise ValueError("point and max_torque_variation pick a point of a Pareto-front "
                              "file: give gains=FILE (from 'elevator-analysis tune --pareto')")
         return None
+    from elevator_analysis.io import read_json
+
     path = Path(gains)
-    try:
-        data = json.loads(path.read_text())
-    except ValueError as exc:
-        raise ValueError(f"{path}: not valid JSON: {exc}") from None
+    data = read_json(path, "gains")           # bounded, named errors
     if is_front_file(data):
+        check_fronts(data, str(path))
         if not asked:
             raise ValueError(f"{path} is a Pareto-front file: give point=K (0 to "
                              f"{len(data['controllers'].get(name, {}).get('front', [])) - 1}) "
@@ -331,7 +393,20 @@ def gains_from_front_argument(name: str, gains, point, max_torque_variation
 
 def best_within(front: Sequence[Mapping], budget: float) -> dict | None:
     """The point with the lowest held-out rim RMSE among those whose held-out torque
-    variation is ≤ ``budget`` [N·m]; ``None`` if there is none."""
-    ok = [p for p in front if not p.get("held_out_diverged")
-          and p["held_out_rmse"] is not None and p["held_out_torque_variation"] <= budget]
+    variation is ≤ ``budget`` [N·m]; ``None`` if there is none. Points without a finite
+    held-out result (NaN, null, diverged) are never chosen.
+
+    Raises
+    ------
+    ValueError
+        A point without ``held_out_rmse`` or ``held_out_torque_variation``.
+
+    Examples
+    --------
+    >>> front = [{"held_out_rmse": float("nan"), "held_out_torque_variation": 1.0},
+    ...          {"held_out_rmse": 0.2, "held_out_torque_variation": 2.0}]
+    >>> best_within(front, 5.0)["held_out_rmse"]
+    0.2
+    """
+    ok = [p for p in _usable(front) if p["held_out_torque_variation"] <= budget]
     return min(ok, key=lambda p: p["held_out_rmse"]) if ok else None

@@ -73,7 +73,6 @@ import dataclasses
 import json
 import math
 import os
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -568,6 +567,9 @@ def gains_from_dict(d: Mapping[str, Any]):
         built = {}
         for block, cls in classes.items():
             fields = entry.get(block, {})
+            if not isinstance(fields, Mapping):
+                raise ValueError(f"{name!r} {block!r} must be a mapping of gain names to "
+                                 f"values, got {type(fields).__name__} {fields!r:.60}")
             if name in _DEFAULTS:
                 fields = {**_DEFAULTS[name][block], **dict(fields)}
             cls.from_dict(fields)
@@ -630,12 +632,11 @@ def load_gains(path: str | os.PathLike) -> dict[str, dict[str, Any]]:
     >>> load_gains(path)["fosmc"]["gains"].switching_gain
     38.11
     """
+    from elevator_analysis.io import read_json, read_toml
+
     path = Path(path)
-    text = path.read_text()
-    try:
-        data = tomllib.loads(text) if path.suffix.lower() == ".toml" else json.loads(text)
-    except (ValueError, tomllib.TOMLDecodeError) as exc:
-        raise ValueError(f"{path}: not valid {path.suffix.lstrip('.') or 'JSON'}: {exc}") from None
+    # a regular file of at most 64 MiB, bounded nesting, finite numbers (named errors)
+    data = (read_toml if path.suffix.lower() == ".toml" else read_json)(path, "gains")
     try:
         gs = gains_from_dict(data)
     except ValueError as exc:

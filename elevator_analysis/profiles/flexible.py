@@ -54,6 +54,7 @@ from elevator_analysis.profiles.minimum_time import (
     _CACHE,
     MinimumTimeProblem,
     ipopt_options,
+    set_ipopt,
     solve_opti,
 )
 from elevator_analysis.profiles.reference import Profile
@@ -192,7 +193,7 @@ class FlexibleProblem:
         opti.minimize(self.T + 1e-4 * ca.sumsqr(dj) + P["vibration_weight"] * vib)
         self.vibration = vib
         plugin, ipopt = ipopt_options(verbose, tol=1e-8, max_iter=1000)
-        opti.solver("ipopt", dict(plugin, expand=True), ipopt)
+        set_ipopt(opti, dict(plugin, expand=True), ipopt)
         self.opti, self.P, self.a_car, self.resid2 = opti, P, a_car, resid2
 
     @classmethod

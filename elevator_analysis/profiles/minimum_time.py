@@ -9,10 +9,16 @@ import time
 import casadi as ca
 import numpy as np
 
-from elevator_analysis.errors import OptimizationError, check_range
+from elevator_analysis.errors import (
+    OptimizationError,
+    check_range,
+    deferred_interrupts,
+    interrupt_pending,
+)
 from elevator_analysis.profiles.reference import Profile
 
-__all__ = ["MinimumTimeProblem", "ipopt_options", "solve_opti"]
+__all__ = ["MinimumTimeProblem", "ipopt_options", "solve_opti", "stop_callback",
+           "set_ipopt"]
 
 
 _CACHE: dict[tuple, object] = {}
@@ -27,15 +33,69 @@ def ipopt_options(verbose: bool = False, tol: float = 1e-10, max_iter: int = 500
     return plugin, ipopt
 
 
+class _StopOnInterrupt(ca.Callback):
+    """IPOPT's iteration callback: ask IPOPT to stop once an interrupt is pending.
+
+    Ctrl-C or SIGTERM during a solve is held by :func:`~elevator_analysis.errors.
+    deferred_interrupts` (CasADi would swallow it); at the next iteration this callback
+    returns 1, IPOPT ends with ``User_Requested_Stop`` and the interrupt is raised.
+    """
+
+    def __init__(self, nx: int, ng: int, np_: int):
+        ca.Callback.__init__(self)
+        self._sizes = {"x": nx, "lam_x": nx, "g": ng, "lam_g": ng, "lam_p": np_, "f": 1}
+        self.construct(f"stop_on_interrupt_{nx}_{ng}_{np_}", {})
+
+    def get_n_in(self) -> int:
+        return ca.nlpsol_n_out()
+
+    def get_n_out(self) -> int:
+        return 1
+
+    def get_name_in(self, i: int) -> str:
+        return ca.nlpsol_out(i)
+
+    def get_name_out(self, i: int) -> str:
+        return "stop"
+
+    def get_sparsity_in(self, i: int):
+        n = self._sizes.get(ca.nlpsol_out(i))
+        return ca.Sparsity(0, 0) if n is None else ca.Sparsity.dense(n)
+
+    def eval(self, arg):
+        return [1 if interrupt_pending() else 0]
+
+
+_STOPS: dict[tuple[int, int, int], _StopOnInterrupt] = {}
+
+
+def stop_callback(nx: int, ng: int, np_: int) -> ca.Callback:
+    """The iteration callback (``iteration_callback`` of ``nlpsol``) that stops IPOPT at the
+    next iteration once an interrupt is pending, for a problem of ``nx`` variables, ``ng``
+    constraints and ``np_`` parameters (kept alive here, as CasADi needs)."""
+    key = (int(nx), int(ng), int(np_))
+    if key not in _STOPS:
+        _STOPS[key] = _StopOnInterrupt(*key)
+    return _STOPS[key]
+
+
+def set_ipopt(opti: ca.Opti, plugin: dict, ipopt: dict) -> None:
+    """``opti.solver("ipopt", plugin, ipopt)`` with the interrupt-stopping callback."""
+    plugin = dict(plugin, iteration_callback=stop_callback(opti.nx, opti.ng, opti.np))
+    opti.solver("ipopt", plugin, ipopt)
+
+
 def solve_opti(opti: ca.Opti, what: str) -> tuple[ca.OptiSol | None, dict]:
     """Solve ``opti``; return ``(solution, stats)`` or raise :class:`OptimizationError`.
 
     The error carries IPOPT's ``return_status`` (read from ``opti.stats()``, the debug stats
-    after a failed solve).
+    after a failed solve). Ctrl-C or SIGTERM during the solve stops IPOPT at its next
+    iteration (with :func:`set_ipopt`'s callback) and is raised as the interrupt it is.
     """
     t0 = time.perf_counter()
     try:
-        sol = opti.solve()
+        with deferred_interrupts():
+            sol = opti.solve()
         stats = sol.stats()
     except RuntimeError as exc:  # CasADi raises when error_on_fail is on or on a crash
         try:
@@ -123,7 +183,7 @@ class MinimumTimeProblem:
         plugin, ipopt = ipopt_options(verbose)
         # no silent relaxation of the bounds, and a tight feasibility tolerance
         ipopt.update({"bound_relax_factor": 0.0, "constr_viol_tol": 1e-10})
-        opti.solver("ipopt", plugin, ipopt)
+        set_ipopt(opti, plugin, ipopt)
         self.opti = opti
 
     @classmethod

@@ -50,6 +50,7 @@ from elevator_analysis.profiles.minimum_time import (  # noqa: F401 - shared wit
     _check,
     _propagate,
     ipopt_options,
+    set_ipopt,
     solve_opti,
 )
 from elevator_analysis.profiles.reference import Profile, min_time
@@ -168,7 +169,7 @@ class MinimumJerkProblem:
         opti.subject_to(opti.bounded(-self.a_max, X[2, :], self.a_max))
         opti.subject_to(opti.bounded(-self.j_max, self.jerk, self.j_max))
         opti.minimize(h * ca.sumsqr(self.jerk))
-        opti.solver("ipopt", *ipopt_options(verbose, tol=1e-9))
+        set_ipopt(opti, *ipopt_options(verbose, tol=1e-9))
         self.X, self.opti = X, opti
 
     @classmethod

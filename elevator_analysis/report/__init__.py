@@ -271,9 +271,16 @@ def _check_target(out: Path) -> Path:
     the working directory (or one holding it), a repository root or a mount point; other
     files in it are kept. Its parent must be writable.
     """
+    from elevator_analysis.io import check_output_path
+
+    # a file, a device or a FIFO is refused, and so is one in the place of a report's own
+    # file or folder (the swap would remove it with the old report)
+    check_output_path(out, "report folder", folder=True)
     final = out.resolve()
-    if final.exists() and not final.is_dir():
-        raise ValueError(f"report folder {out} is a file; give a folder")
+    if final.is_dir():
+        for entry in _REPORT_ENTRIES:
+            check_output_path(out / entry, "report folder entry",
+                              folder=entry in ("figures", "tables"))
     cwd = Path.cwd().resolve()
     if final == cwd or final in cwd.parents or final.parent == final:
         raise ValueError(f"report folder {out} is the working directory or holds it; a "

@@ -575,7 +575,9 @@ class CsvAppender:
 
     Each :meth:`append` formats all rows of a chunk into one string and writes it with a
     single ``write`` followed by ``flush`` and ``os.fsync``, under a lock, so a reader (or a
-    resumed sweep) sees whole chunks. The header is written when the file is new or empty.
+    resumed sweep) sees whole chunks. The header is written when the file is new or empty;
+    an existing file must have the same header (checked before anything is changed), and a
+    trailing line cut short by a kill is then removed.
 
     Parameters
     ----------
@@ -588,6 +590,8 @@ class CsvAppender:
     ------
     ValueError
         The existing file's header differs from ``columns``.
+    OSError
+        The file cannot be written (a full disk, a file-size limit), naming it.
 
     Examples
     --------
@@ -605,10 +609,11 @@ class CsvAppender:
         self._lock = threading.Lock()
         self.path.parent.mkdir(parents=True, exist_ok=True)
         if self.path.exists() and self.path.stat().st_size > 0:
-            header, _ = read_csv_rows(self.path, repair=True)
+            header, _, cut = _read_csv(self.path)
             if header != self.columns:
                 raise ValueError(f"{self.path} has columns {header}, expected {self.columns}; "
                                  "use another --out or drop --resume")
+            _drop_partial_line(self.path, cut)
         else:
             self._write(",".join(self.columns) + "\n", create=True)
 
@@ -630,10 +635,17 @@ class CsvAppender:
                             f"{self.path} disappeared during the sweep; the rows written "
                             "so far are wherever it was moved") from None
                     time.sleep(0.2)
-            with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-                fh.write(text)
-                fh.flush()
-                os.fsync(fh.fileno())
+                except OSError as exc:
+                    raise type(exc)(exc.errno, f"cannot write {self.path}: {exc.strerror}"
+                                    ) from None
+            try:
+                with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+                    fh.write(text)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+            except OSError as exc:       # ENOSPC, EFBIG (ulimit -f): name the file
+                raise type(exc)(exc.errno, f"cannot write {self.path}: {exc.strerror}"
+                                ) from None
 
     def append(self, rows: Iterable[dict]) -> None:
         """Append rows (mappings keyed by the columns) with one write and an fsync."""
@@ -645,37 +657,78 @@ class CsvAppender:
             self._write(buf.getvalue())
 
 
+def _read_csv(path: Path) -> tuple[list[str], list[tuple[int, dict[str, str]]], int]:
+    """Header, ``(line, row)`` pairs and the length of the whole lines of a sweep CSV.
+
+    Read within bounds (a regular file of at most
+    :data:`~elevator_analysis.robustness.limits.MAX_CSV_BYTES`, UTF-8, fields of at most
+    ``csv.field_size_limit()`` characters); a trailing line without its newline (a write cut
+    short by a kill) is left out.
+    """
+    from elevator_analysis.io import read_input_bytes
+    from elevator_analysis.robustness.limits import MAX_CSV_BYTES
+
+    data = read_input_bytes(path, "sweep CSV", max_bytes=MAX_CSV_BYTES)
+    cut = data.rfind(b"\n") + 1 if data and not data.endswith(b"\n") else len(data)
+    try:
+        text = data[:cut].decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise ValueError(f"{path}: line {line}: not UTF-8 text (byte {exc.start}); the file "
+                         "is damaged (repair or remove it)") from None
+    reader = csv.reader(io.StringIO(text))
+    try:
+        header = next(reader)
+        rows = []
+        for r in reader:
+            line = reader.line_num
+            if not r:
+                continue
+            if len(r) != len(header):
+                raise ValueError(f"{path}: line {line} has {len(r)} fields, the header "
+                                 f"{len(header)}; the file is damaged (repair or remove it)")
+            rows.append((line, dict(zip(header, r, strict=True))))
+    except StopIteration:
+        return [], [], cut
+    except csv.Error as exc:
+        raise ValueError(f"{path}: line {reader.line_num}: {exc} (a field holds at most "
+                         f"{csv.field_size_limit()} characters); the file is damaged (repair "
+                         "or remove it)") from None
+    return header, rows, cut
+
+
+def _is_sweep_header(header: Sequence[str]) -> bool:
+    return list(header[:2]) == ["controller", "run"]
+
+
+def _drop_partial_line(path: Path, cut: int) -> None:
+    """Remove a trailing line cut short by a kill (the file was checked to be a sweep CSV)."""
+    if path.stat().st_size > cut:
+        with open(path, "r+b") as fh:
+            fh.truncate(cut)
+
+
 def read_csv_rows(path: str | os.PathLike, *, repair: bool = False
                   ) -> tuple[list[str], list[dict[str, str]]]:
     """Read a sweep CSV: header and rows as dicts of strings.
 
-    A trailing line without its newline (a write cut short by a kill) is ignored, and with
-    ``repair=True`` truncated away so that appending can continue.
+    Read within bounds (see :func:`_read_csv`). A trailing line without its newline (a write
+    cut short by a kill) is ignored, and with ``repair=True`` truncated away so that
+    appending can continue, but only in a file whose header is a sweep's
+    (``controller,run,...``).
 
     Raises
     ------
-    FileNotFoundError
-        The file does not exist.
+    ValueError
+        Missing, not a regular file, too large, not UTF-8, a field too long or a line of
+        the wrong length (naming the file and the line); ``repair=True`` on a file that is
+        not a sweep CSV.
     """
     path = Path(path)
-    data = path.read_bytes()
-    if data and not data.endswith(b"\n"):
-        cut = data.rfind(b"\n") + 1
-        data = data[:cut]
-        if repair:
-            with open(path, "r+b") as fh:
-                fh.truncate(cut)
-    reader = csv.reader(io.StringIO(data.decode("utf-8")))
-    try:
-        header = next(reader)
-    except StopIteration:
-        return [], []
-    rows = []
-    for line, r in enumerate(reader, start=2):
-        if not r:
-            continue
-        if len(r) != len(header):
-            raise ValueError(f"{path}: line {line} has {len(r)} fields, the header "
-                             f"{len(header)}; the file is damaged (repair or remove it)")
-        rows.append(dict(zip(header, r, strict=True)))
-    return header, rows
+    header, rows, cut = _read_csv(path)
+    if repair:
+        if header and not _is_sweep_header(header):
+            raise ValueError(f"{path} is not a sweep CSV (its header does not start with "
+                             "'controller,run'); nothing was changed")
+        _drop_partial_line(path, cut)
+    return header, [r for _, r in rows]

@@ -11,15 +11,20 @@ plant parameters differ per run. The controllers keep their nominal design model
 
 Chunks run on any :mod:`concurrent.futures`-style executor (local processes by default, a Dask
 cluster with ``scheduler=``); see :mod:`elevator_analysis.robustness.executors` for retries, the
-progress
-bar and the crash-safe CSV. With ``out=`` every finished chunk is appended to a CSV file (one
-row per controller and run, with a ``run`` column); ``resume=True`` reads that file and
-computes only the missing ``(controller, run)`` pairs. A side file ``<out>.meta.json`` records
-the sweep settings, and resuming with different settings is refused. Every setting is checked
-(as a :class:`~elevator_analysis.simulation.cases.Case` would check it) before the file is touched;
-a
-sweep replacing an existing file writes ``<out>.partial`` and swaps it in only when complete;
-``<out>.lock`` holds an exclusive lock, so two sweeps never write the same file.
+progress bar and the crash-safe CSV. With ``out=`` every finished chunk is appended to a CSV
+file (one row per controller and run, with a ``run`` column); ``resume=True`` reads that file,
+checks every row against the sweep's settings and computes only the missing
+``(controller, run)`` pairs. A side file ``<out>.meta.json`` records the sweep settings, and
+resuming with different settings is refused. Every setting is checked (as a
+:class:`~elevator_analysis.simulation.cases.Case` would check it) and every path the sweep
+writes before the file is touched; a sweep replacing an existing file writes
+``<out>.partial`` and swaps it in only when complete; ``<out>.lock`` holds an exclusive lock,
+so two sweeps never write the same file.
+
+The module is the run; the settings and the cases of the runs are
+:mod:`~elevator_analysis.robustness.sweep_spec`, the results file and its checks
+:mod:`~elevator_analysis.robustness.sweep_store`; their public names are importable from
+here too.
 
 Divergent runs are kept and marked (``diverged = 1``, ``on_divergence="mark"``); the failure
 rate is their fraction. Statistics of the metrics are over the runs that did not diverge.
@@ -39,29 +44,38 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import json
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from elevator_analysis.backend import warm_up
-from elevator_analysis.controllers.speed import CONTROLLER_NAMES
-from elevator_analysis.errors import ElevatorAnalysisError
-from elevator_analysis.io import atomic_write_text
-from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.robustness.distributions import Uncertainty, sample_runs
-from elevator_analysis.robustness.executors import (
-    CsvAppender,
-    chunk_runs,
-    open_executor,
-    read_csv_rows,
-    run_chunks,
+from elevator_analysis.robustness.executors import chunk_runs, open_executor, run_chunks
+from elevator_analysis.robustness.sweep_spec import (
+    CONTROLLERS,
+    MAX_BATCH_SAMPLES,
+    MAX_CHUNK_SIZE,
+    MAX_RUNS,
+    METRIC_COLUMN_UNITS,
+    METRIC_COLUMNS,
+    STAT_COLUMNS,
+    SweepSpec,
+    build_cases,
+    check_controllers,
+    check_support,
+    nominal_case,
+    sweep_columns,
 )
-from elevator_analysis.simulation.drive import Drive
+from elevator_analysis.robustness.sweep_store import (
+    SweepStore,
+    load_sweep_csv,
+    results_lock,
+    sort_rows,
+)
 
 __all__ = [
     "CONTROLLERS",
@@ -77,295 +91,19 @@ __all__ = [
     "check_controllers",
     "build_cases",
     "nominal_case",
+    "load_sweep_csv",
     "MAX_RUNS",
     "MAX_CHUNK_SIZE",
     "MAX_BATCH_SAMPLES",
     "SweepInterrupted",
 ]
 
-MAX_RUNS = 1_000_000
-"""Most runs per controller in one sweep: the rows of a sweep are held in memory (about
-1 kB each), so a million runs of three controllers is about 3 GB. Checked before anything
-is allocated."""
-
-MAX_CHUNK_SIZE = 10_000
-"""Most runs per chunk (one batch simulation of ``chunk_size`` loops)."""
-
-MAX_BATCH_SAMPLES = 20_000_000
-"""Most ``chunk_size × samples per run`` of one chunk's batch simulation (the default 100
-runs of 10 s at 1 ms are 1 000 100), which bounds a worker's memory near 1-2 GB."""
+_ = (MAX_BATCH_SAMPLES, STAT_COLUMNS)      # re-exported
 
 
 class SweepInterrupted(KeyboardInterrupt):
     """Ctrl-C or SIGTERM during a sweep; its message says where the finished chunks are."""
 
-
-CONTROLLERS = CONTROLLER_NAMES
-"""Controller names, in report order."""
-
-METRIC_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
-                  "saturated_fraction", "ride_peak_acceleration", "ride_peak_jerk",
-                  "ride_a95", "diverged")
-"""Per-run result columns: rim-speed RMSE/MAE [m/s], car-speed RMSE/MAE [m/s], peak torque
-[N·m], torque total variation [N·m], fraction of samples at the torque limit [-], car
-ride quality (peak |a| [m/s²], peak |jerk| [m/s³], A95 of |a| [m/s²]) and ``diverged`` (0/1)."""
-
-METRIC_COLUMN_UNITS = {"rmse": "m/s", "mae": "m/s", "car_rmse": "m/s", "car_mae": "m/s",
-                      "peak_torque": "N·m", "torque_variation": "N·m",
-                      "saturated_fraction": "-", "ride_peak_acceleration": "m/s²",
-                      "ride_peak_jerk": "m/s³", "ride_a95": "m/s²", "diverged": "-"}
-"""Unit of every column of :data:`METRIC_COLUMNS` (``diverged`` is 0/1)."""
-
-STAT_COLUMNS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variation",
-                "saturated_fraction", "ride_peak_acceleration", "ride_peak_jerk", "ride_a95")
-
-
-def check_controllers(names: str | Sequence[str] | None) -> tuple[str, ...]:
-    """Normalise controller names; ``None`` or ``"all"`` means all five.
-
-    Raises
-    ------
-    ValueError
-        An unknown controller, naming it.
-
-    Examples
-    --------
-    >>> check_controllers("all")
-    ('fosmc-obs', 'fosmc', 'pismc', 'pismc-obs', 'pi')
-    >>> check_controllers(["pismc"])
-    ('pismc',)
-    """
-    if names is None or names == "all" or (not isinstance(names, str) and "all" in names):
-        return CONTROLLERS
-    names = (names,) if isinstance(names, str) else tuple(names)
-    bad = [n for n in names if n not in CONTROLLERS]
-    if bad:
-        raise ValueError(f"unknown controller {bad[0]!r}; choose from {list(CONTROLLERS)} "
-                         "or 'all'")
-    if not names:
-        raise ValueError("no controller given")
-    return tuple(dict.fromkeys(names))
-
-
-@dataclass(frozen=True)
-class SweepSpec:
-    """Everything that defines a sweep's results (except the number of runs).
-
-    Attributes
-    ----------
-    controllers : tuple of str
-        Controllers run on every draw (default all three).
-    seed : int
-        Sweep seed; run ``i`` samples from ``default_rng([seed, i])``.
-    uncertainty : Uncertainty
-        Distributions of the uncertain parameters.
-    profile : str
-        Reference profile, ``"comfort"`` or ``"fast"`` (paper Eq. 68/69).
-    duration : float
-        Simulated time per run [s] (default 10, the paper's).
-    h : float
-        Sample period of the speed loop [s] (default 1 ms).
-    params : ElevatorParams
-        Nominal elevator; sampled values replace its fields in each run's plant.
-    gains : dict
-        Optional gain overrides per controller, ``{name: {gain: value}}`` (e.g. tuned gains
-        from :func:`elevator_analysis.robustness.tuning.load_tuned_gains`).
-    chunk_size : int
-        Runs per task (one batch simulation each), default 100.
-    backend : {"numpy", "numba"} or None
-        Deprecated: the laws always run compiled. The sweep records ``"numba"`` in its meta
-        file, so that a file written by the former numpy backend (whose round-off differs)
-        is not resumed with this one.
-    drive : Drive
-        The drive as built of every run (:class:`~elevator_analysis.simulation.drive.Drive`; default
-        the ideal drive). Recorded in :meth:`to_dict` only when it is not the ideal one, so
-        sweeps written before the drive existed still resume.
-
-    Examples
-    --------
-    >>> SweepSpec(controllers=("fosmc",)).controllers
-    ('fosmc',)
-    """
-
-    controllers: tuple[str, ...] = CONTROLLERS
-    seed: int = 0
-    uncertainty: Uncertainty = field(default_factory=Uncertainty)
-    profile: str = "comfort"
-    duration: float = 10.0
-    h: float = 1e-3
-    params: ElevatorParams = field(default_factory=ElevatorParams)
-    gains: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
-    chunk_size: int = 100
-    backend: str | None = None
-    drive: Drive = field(default_factory=Drive)
-
-    def __post_init__(self) -> None:
-        from elevator_analysis.errors import check_range
-        from elevator_analysis.simulation.cases import Case
-
-        object.__setattr__(self, "controllers", check_controllers(self.controllers))
-        if (isinstance(self.seed, bool) or not isinstance(self.seed, int | np.integer)
-                or self.seed < 0):
-            raise ValueError(f"seed must be a whole number >= 0, got {self.seed!r}")
-        if self.profile not in ("comfort", "fast"):
-            raise ValueError(f"profile must be 'comfort' or 'fast', got {self.profile!r}")
-        if not isinstance(self.uncertainty, Uncertainty):
-            raise TypeError(f"uncertainty must be an Uncertainty, got "
-                            f"{type(self.uncertainty).__name__} {self.uncertainty!r:.60}")
-        if not isinstance(self.params, ElevatorParams):
-            raise TypeError(f"params must be an ElevatorParams, got "
-                            f"{type(self.params).__name__}")
-        if not isinstance(self.gains, Mapping) or not all(
-                isinstance(v, Mapping) for v in self.gains.values()):
-            raise TypeError("gains must be a mapping {controller: {gain: value}}, got "
-                            f"{self.gains!r:.60}")
-        for key in ("duration", "h"):
-            if isinstance(getattr(self, key), bool | str):
-                raise ValueError(f"{key} must be a number [s], got {getattr(self, key)!r}")
-        check_range("duration", self.duration, "s", 0.0, 3600.0)
-        check_range("h", self.h, "s", 0.0, 0.1)
-        # every run is a Case: the sweep accepts exactly the settings a case accepts (h,
-        # duration, their sample count, the profile within the travel), checked here once
-        # on the nominal elevator rather than in the first chunk, after the file was touched
-        case = Case(name="sweep", payload=0.0, profile=self.profile, h=self.h,
-                    duration=self.duration, params=self.params.with_payload(0.0))
-        if (isinstance(self.chunk_size, bool) or int(self.chunk_size) != self.chunk_size
-                or not 0 < self.chunk_size <= MAX_CHUNK_SIZE):
-            raise ValueError(f"chunk_size must be a whole number in [1, {MAX_CHUNK_SIZE}], "
-                             f"got {self.chunk_size!r}")
-        if self.chunk_size * case.n_samples > MAX_BATCH_SAMPLES:
-            raise ValueError(f"chunk_size x samples per run = {self.chunk_size} x "
-                             f"{case.n_samples} is more than {MAX_BATCH_SAMPLES} "
-                             "(MAX_BATCH_SAMPLES) for one batch simulation; use a smaller "
-                             "chunk_size")
-        bad = [k for k in self.gains if k not in CONTROLLERS]
-        if bad:
-            raise ValueError(f"gains given for unknown controller {bad[0]!r}")
-        if not isinstance(self.drive, Drive):
-            raise ValueError(f"drive must be a Drive, got {self.drive!r}")
-        if self.backend not in (None, "numpy", "numba"):
-            raise ValueError(f"backend must be 'numpy', 'numba' or None, got {self.backend!r}")
-
-    def to_dict(self) -> dict:
-        """JSON-serialisable settings (the identity checked on ``--resume``).
-
-        Returns
-        -------
-        dict
-            The settings, JSON-serialisable.
-        """
-        out = {
-            "controllers": list(self.controllers), "seed": int(self.seed),
-            "uncertainty": self.uncertainty.to_dict(), "profile": self.profile,
-            "duration": float(self.duration), "h": float(self.h),
-            # the rope masses (issue 15) only when set, so earlier sweeps still resume
-            "params": {k: v for k, v in self.params.to_dict().items()
-                       if not (k in _ROPE_MASS_FIELDS and v == 0.0)},
-            "gains": {k: {g: _jsonable(v) for g, v in d.items()} for k, d in self.gains.items()},
-            "backend": self.backend,
-        }
-        if self.drive != Drive():
-            out["drive"] = self.drive.to_dict()
-        return out
-
-
-_ROPE_MASS_FIELDS = ("rope_linear_mass", "compensation_linear_mass")
-
-
-def _jsonable(v):
-    if isinstance(v, np.ndarray):
-        return v.tolist()
-    if isinstance(v, np.generic):
-        return v.item()
-    return v
-
-
-def sweep_columns(uncertainty: Uncertainty | None = None) -> list[str]:
-    """CSV columns: ``controller, run``, the metrics, the sampled parameters, ``noise_seed``."""
-    names = (uncertainty or Uncertainty()).names()
-    return ["controller", "run", *METRIC_COLUMNS, *names, "noise_seed"]
-
-
-def nominal_case(params: ElevatorParams, payload: float, profile: str, *, h: float,
-                 duration: float, noise_std: float, noise_seed: int,
-                 external_torque: float = 0.0):
-    """One case built exactly as a sweep run is, with the elevator's own (nominal) values.
-
-    Parameters
-    ----------
-    params : ElevatorParams
-        The elevator; its uncertain parameters keep their values.
-    payload : float
-        Payload [kg].
-    profile : {"comfort", "fast"}
-        The paper's profile.
-    h, duration : float
-        Sample period and run length [s].
-    noise_std : float
-        Speed-sensor noise [m/s].
-    noise_seed : int
-        Seed of the noise sequence.
-    external_torque : float
-        Step external torque from mid-ride [N·m] (0: none).
-
-    Returns
-    -------
-    Case
-
-    Examples
-    --------
-    >>> c = nominal_case(ElevatorParams(), 325.0, "comfort", h=2e-3, duration=1.0,
-    ...                  noise_std=1e-3, noise_seed=7)
-    >>> c.payload, c.noise.std
-    (325.0, 0.001)
-    """
-    spec = SweepSpec(profile=profile, h=h, duration=duration, params=params)
-    samples = {"run": np.array([0]), "payload": np.array([payload]),
-               **{k: np.array([getattr(params, k)]) for k in (
-                   "rope_axial_stiffness", "rope_retardation_time", "sheave_inertia",
-                   "viscous_friction", "coulomb_friction")},
-               "external_torque": np.array([external_torque]),
-               "noise_std": np.array([noise_std]), "noise_seed": np.array([noise_seed])}
-    return build_cases(spec, samples)[0]
-
-
-# ------------------------------------------------------------------ one chunk
-def build_cases(spec: SweepSpec, samples: Mapping[str, np.ndarray]) -> list:
-    """The simulator cases of the sampled runs (one per run index, same order).
-
-    The plant of run ``i`` is ``spec.params`` with the sampled payload, rope EA, τ_r, J, H
-    and Coulomb friction; its case carries a step external torque of the sampled amplitude
-    from mid-run (``t = duration / 2``) and white speed noise of the sampled sd, seeded with
-    the run's own ``noise_seed``.
-
-    Returns
-    -------
-    list of Case
-    """
-    from elevator_analysis.profiles.reference import paper_profile
-    from elevator_analysis.simulation.cases import Case, Disturbance, Noise
-
-    profile = paper_profile(spec.profile)
-    cases = []
-    for j, run in enumerate(samples["run"]):
-        params = dataclasses.replace(
-            spec.params,
-            payload=float(samples["payload"][j]),
-            rope_axial_stiffness=float(samples["rope_axial_stiffness"][j]),
-            rope_retardation_time=float(samples["rope_retardation_time"][j]),
-            sheave_inertia=float(samples["sheave_inertia"][j]),
-            viscous_friction=float(samples["viscous_friction"][j]),
-            coulomb_friction=float(samples["coulomb_friction"][j]),
-        )
-        ext = float(samples["external_torque"][j])
-        std = float(samples["noise_std"][j])
-        cases.append(Case(
-            name=f"run{int(run)}", payload=params.payload, profile=profile, h=spec.h,
-            duration=spec.duration,
-            disturbance=Disturbance("step", ext, start=0.5 * spec.duration) if ext else None,
-            noise=Noise(std, seed=int(samples["noise_seed"][j])) if std > 0 else None,
-            params=params, drive=spec.drive))
-    return cases
 
 
 def _result_rows(name: str, samples: Mapping[str, np.ndarray], metrics: Sequence[Mapping],
@@ -633,75 +371,6 @@ def summarize(rows: Sequence[Mapping]) -> dict:
     return out
 
 
-def _parse_row(row: Mapping[str, str]) -> dict:
-    out: dict[str, Any] = {}
-    for k, v in row.items():
-        if k == "controller":
-            out[k] = v
-        elif k in ("run", "noise_seed", "diverged"):
-            out[k] = int(v)
-        else:
-            out[k] = float(v)
-    return out
-
-
-def load_sweep_csv(path: str | Path) -> list[dict]:
-    """Read the rows of a sweep CSV (numbers parsed, bit-exact floats).
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        A CSV file written by :func:`run_sweep` (``out=``) or :meth:`SweepResult.to_csv`.
-
-    Returns
-    -------
-    list of dict
-        One dict per row, keyed by the header.
-
-    Raises
-    ------
-    ValueError
-        A value that is not a number, naming the file, the line and the column.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> res = run_sweep(2, SweepSpec(duration=1.0, controllers=("pi",)), workers=1)
-    >>> path = Path(tempfile.mkdtemp()) / "sweep.csv"
-    >>> _ = res.to_csv(path)
-    >>> load_sweep_csv(path) == res.rows
-    True
-    """
-    _, rows = read_csv_rows(path)
-    out = []
-    for line, r in enumerate(rows, start=2):
-        try:
-            out.append(_parse_row(r))
-        except ValueError:
-            bad = next(k for k, v in r.items() if not _parses(k, v))
-            raise ValueError(f"{path}: line {line}: column {bad!r} holds {r[bad]!r}, not a "
-                             "number; the file is damaged (repair or remove it)") from None
-    return out
-
-
-def _parses(key: str, value: str) -> bool:
-    try:
-        _parse_row({key: value})
-    except ValueError:
-        return False
-    return True
-
-
-def _sort_rows(rows: list[dict]) -> list[dict]:
-    order = {c: i for i, c in enumerate(CONTROLLERS)}
-    return sorted(rows, key=lambda r: (order.get(r["controller"], 99), r["controller"],
-                                       r["run"]))
-
-
-def _meta_path(out: Path) -> Path:
-    return out.with_name(out.name + ".meta.json")
-
-
 def run_sweep(
     runs: int | Sequence[int],
     spec: SweepSpec | None = None,
@@ -785,26 +454,64 @@ def run_sweep(
     # one backend for every worker, recorded in the meta file; numba's laws are compiled
     # (or loaded) here once, so that local workers read the cache instead of compiling
     spec = dataclasses.replace(spec, backend=warm_up(spec.backend))
+    store = None
     with contextlib.ExitStack() as stack:
         if out is not None:
-            # the lock first: a second sweep on the same file fails at once, and an
-            # unwritable folder is found before any computation
-            out = Path(out)
-            if out.is_dir():
-                raise ValueError(f"out: {out} is a directory; give a CSV file name")
+            # every path checked and the lock taken first: a special file, a foreign file,
+            # a second sweep on the same file or an unwritable folder fails at once
+            store = SweepStore(out, spec, columns)
+            store.check_paths()
             try:
-                out.parent.mkdir(parents=True, exist_ok=True)
+                store.out.parent.mkdir(parents=True, exist_ok=True)
             except OSError as exc:
-                raise OSError(exc.errno, f"cannot create the folder of {out}: "
-                              f"{exc.strerror}", str(out.parent)) from None
-            stack.enter_context(_results_lock(out))
+                raise OSError(exc.errno, f"cannot create the folder of {store.out}: "
+                              f"{exc.strerror}", str(store.out.parent)) from None
+            stack.enter_context(results_lock(store.out))
         if executor is None:
             # open (or connect to) the executor before touching ``out``: an unreachable
             # scheduler must not cost the user an existing results file
             executor = stack.enter_context(open_executor(workers, scheduler,
                                                          timeout=timeout))
-        return _run_sweep(indices, spec, executor, out, resume, columns, run_fn, retries,
-                          progress, lock=False)
+        return _run_sweep(indices, spec, executor, store, resume, run_fn, retries, progress)
+
+
+def _run_sweep(indices, spec, executor, store, resume, run_fn, retries, progress
+               ) -> SweepResult:
+    if store is not None:
+        store.open(resume)
+    kept = store.kept if store is not None else []
+    done = {(r["controller"], r["run"]) for r in kept}
+    wanted = set(indices.tolist())
+    kept = [r for r in kept if r["run"] in wanted and r["controller"] in spec.controllers]
+    tasks = []
+    for name in spec.controllers:
+        missing = [i for i in indices.tolist() if (name, i) not in done]
+        for chunk in chunk_runs(missing, spec.chunk_size):
+            tasks.append((spec, name, chunk))
+    new_rows: list[dict] = []
+
+    def on_result(_i: int, rows: list[dict]) -> None:
+        if store is not None:
+            store.append(rows)
+        new_rows.extend(rows)
+
+    sizes = [len(t[2]) for t in tasks]
+    if tasks:
+        try:
+            run_chunks(run_fn, tasks, executor, on_result, retries=retries,
+                       progress=progress, sizes=sizes)
+        except KeyboardInterrupt as exc:
+            if store is None or isinstance(exc, SweepInterrupted):
+                raise
+            raise SweepInterrupted(f"{len(new_rows)} new rows kept in {store.where()}"
+                                   ) from None
+    path = None
+    if store is not None:
+        store.finish()
+        path = store.out
+    rows = sort_rows(kept + [dict(r) for r in new_rows])
+    return SweepResult(rows=rows, spec=spec, computed=len(new_rows), path=path,
+                       dropped_duplicates=store.dropped if store is not None else 0)
 
 
 def _run_indices(runs) -> np.ndarray:
@@ -826,192 +533,11 @@ def _run_indices(runs) -> np.ndarray:
     if any(isinstance(i, bool | np.bool_) or not isinstance(i, int | np.integer)
            for i in items):
         raise TypeError("runs must be whole-number run indices")
-    indices = np.unique(np.asarray(items, dtype=np.int64))
-    if indices.size == 0 or indices.min() < 0:
+    bad = next((i for i in items if not 0 <= i < MAX_RUNS), None)
+    if bad is not None:
+        raise ValueError(f"runs: run indices must be in [0, {MAX_RUNS - 1}], got {bad}")
+    if not items:
         raise ValueError("runs must be a non-empty list of indices >= 0")
-    return indices
+    return np.unique(np.asarray(items, dtype=np.int64))
 
 
-def check_support(spec: SweepSpec) -> None:
-    """Check, before any run, that every distribution's support is a valid elevator.
-
-    Raises
-    ------
-    ValueError
-        Naming the parameter, its support and the elevator's own limit.
-    """
-    import dataclasses
-
-    for name in spec.uncertainty.names():
-        if not hasattr(spec.params, name) and name != "payload":
-            continue
-        for value in getattr(spec.uncertainty, name).support:
-            try:
-                if name == "payload":
-                    spec.params.with_payload(value)
-                else:
-                    dataclasses.replace(spec.params, **{name: value})
-            except ValueError as exc:
-                lo, hi = getattr(spec.uncertainty, name).support
-                raise ValueError(f"distribution of {name} reaches {value:g} (support "
-                                 f"[{lo:g}, {hi:g}]), outside the elevator: {exc}") from None
-
-
-def _read_meta(mp: Path) -> dict:
-    """The settings recorded in a meta file; a damaged one is a ``ValueError`` naming it."""
-    try:
-        old = json.loads(mp.read_text(encoding="utf-8"))
-    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ValueError(f"--resume: {mp} is not valid JSON ({exc}); remove it and drop "
-                         "--resume, or use another --out") from None
-    if not isinstance(old, dict):
-        raise ValueError(f"--resume: {mp} holds a JSON {type(old).__name__}, not the settings "
-                         "object a sweep writes; remove it and drop --resume, or use another "
-                         "--out")
-    return old
-
-
-def _partial_path(out: Path) -> Path:
-    """Where a sweep that replaces an existing ``out`` writes until it completes."""
-    return out.with_name(out.name + ".partial")
-
-
-def _lock_path(out: Path) -> Path:
-    return out.with_name(out.name + ".lock")
-
-
-@contextlib.contextmanager
-def _results_lock(out: Path):
-    """Hold an exclusive ``flock`` on ``<out>.lock`` for the whole sweep.
-
-    A second sweep on the same file fails at once, naming the file and the PID written into
-    the lock by its holder. The lock file is left in place (unlinking it would let a third
-    sweep lock a fresh file while the second still holds the old one).
-    """
-    import fcntl
-    import os
-
-    path = _lock_path(out)
-    try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-    except OSError as exc:
-        raise OSError(exc.errno, f"cannot create the lock file of {out}: {exc.strerror}",
-                      str(path)) from None
-    try:
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            holder = os.pread(fd, 32, 0).decode("ascii", "replace").strip() or "unknown"
-            raise ElevatorAnalysisError(
-                f"{out} is in use by another sweep (PID {holder}); wait for it to finish or "
-                "choose another --out") from None
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        yield
-    finally:
-        os.close(fd)                 # releases the lock
-
-
-def _run_sweep(indices, spec, executor, out, resume, columns, run_fn, retries, progress,
-               lock=True):
-    kept: list[dict] = []
-    writer = None
-    target = None                    # the file being appended to (``out`` or its partial)
-    dropped = 0
-    with contextlib.ExitStack() as stack:
-        if out is not None:
-            out = Path(out)
-            if lock:
-                stack.enter_context(_results_lock(out))
-            meta = json.dumps(spec.to_dict(), indent=1, sort_keys=True)
-            partial = _partial_path(out)
-            if resume:
-                # an interrupted replacement of ``out`` is continued first, else ``out``
-                target = (partial if partial.exists() and partial.stat().st_size > 0
-                          else out)
-            else:
-                target = partial if out.exists() and out.stat().st_size > 0 else out
-            if resume and target.exists() and target.stat().st_size > 0:
-                mp = _meta_path(target)
-                if not mp.exists():
-                    raise ValueError(f"--resume: {mp} is missing, so the settings of {target} "
-                                     "cannot be checked; use another --out or drop --resume")
-                old = _read_meta(mp)
-                old.setdefault("backend", "numpy")     # files from before backends were numpy
-                if old != json.loads(meta):
-                    raise ValueError(f"--resume: {target} was written with different settings"
-                                     f" (see {mp}); use another --out or drop --resume")
-                writer = CsvAppender(target, columns)   # checks the header, drops a partial line
-                rows = load_sweep_csv(target)
-                kept = _unique_rows(rows)
-                dropped = len(rows) - len(kept)
-                if dropped:
-                    # rewrite the file without the repeats (atomically), so that they are
-                    # gone for good and not dropped again on every resume
-                    _rewrite_csv(target, columns, _sort_rows(kept))
-            else:
-                target.parent.mkdir(parents=True, exist_ok=True)
-                partial.unlink(missing_ok=True)
-                _meta_path(partial).unlink(missing_ok=True)
-                if target == out:
-                    out.unlink(missing_ok=True)
-                writer = CsvAppender(target, columns)
-            atomic_write_text(_meta_path(target), meta + "\n")
-        done = {(r["controller"], r["run"]) for r in kept}
-        wanted = set(indices.tolist())
-        kept = [r for r in kept if r["run"] in wanted and r["controller"] in spec.controllers]
-        tasks = []
-        for name in spec.controllers:
-            missing = [i for i in indices.tolist() if (name, i) not in done]
-            for chunk in chunk_runs(missing, spec.chunk_size):
-                tasks.append((spec, name, chunk))
-        new_rows: list[dict] = []
-
-        def on_result(_i: int, rows: list[dict]) -> None:
-            if writer is not None:
-                writer.append(rows)
-            new_rows.extend(rows)
-
-        sizes = [len(t[2]) for t in tasks]
-        if tasks:
-            try:
-                run_chunks(run_fn, tasks, executor, on_result, retries=retries,
-                           progress=progress, sizes=sizes)
-            except KeyboardInterrupt as exc:
-                if target is None or isinstance(exc, SweepInterrupted):
-                    raise
-                where = (f"{target} (a --resume continues it; {out} is unchanged until it "
-                         "completes)" if target != out else f"{out} (--resume continues it)")
-                raise SweepInterrupted(f"{len(new_rows)} new rows kept in {where}") from None
-        if target is not None and target != out:
-            # the replacement is complete: results first, then their settings (a kill in
-            # between leaves new rows with old settings, which --resume refuses)
-            import os
-
-            os.replace(target, out)
-            os.replace(_meta_path(target), _meta_path(out))
-    rows = _sort_rows(kept + [dict(r) for r in new_rows])
-    return SweepResult(rows=rows, spec=spec, computed=len(new_rows), path=out,
-                       dropped_duplicates=dropped)
-
-
-def _rewrite_csv(path: Path, columns: Sequence[str], rows: list[dict]) -> None:
-    import csv
-    import io
-
-    from elevator_analysis.robustness.executors import format_value
-
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(columns)
-    for r in rows:
-        w.writerow([format_value(r[c]) for c in columns])
-    atomic_write_text(path, buf.getvalue())
-
-
-def _unique_rows(rows: list[dict]) -> list[dict]:
-    """One row per (controller, run): a resumed file never counts a run twice."""
-    seen: dict[tuple, dict] = {}
-    for r in rows:
-        seen.setdefault((r["controller"], r["run"]), r)
-    return list(seen.values())

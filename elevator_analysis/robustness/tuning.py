@@ -68,12 +68,16 @@ TUNABLE_GAINS: dict[str, tuple[str, ...]] = {
     "fosmc-obs": _FOSMC_TUNED,
     "fosmc": _FOSMC_TUNED,
     "pismc": ("integral_gain", "switching_gain"),
+    "pismc-obs": ("integral_gain", "switching_gain"),
+    "pi": ("proportional_gain", "integral_gain"),
 }
-"""Gains searched per controller, on a log scale: FOSMC's ρ, k1, k2, k3, k4; PISMC's k_i and
-K. Exponents, the fractional order α0 and the boundary layer keep their defaults (the paper's
+"""Gains searched per controller (every name of
+:data:`~elevator_analysis.controllers.speed.CONTROLLER_NAMES`), on a log scale: FOSMC's ρ, k1,
+k2, k3, k4; PISMC's k_i and K (with or without the observer); the PI's k_p and k_i.
+Exponents, the fractional order α0 and the boundary layer keep their defaults (the paper's
 laws are compared); PISMC's k_p is left out because only k_i/k_p and the sign of s enter its
-closed loop (scaling s by k_p changes nothing), and the observer of "fosmc-obs" keeps its
-designed gains."""
+closed loop (scaling s by k_p changes nothing), and the observers of "fosmc-obs" and
+"pismc-obs" keep their designed gains."""
 
 SEARCH_FACTOR = 10.0
 """Each gain is searched in ``[g0 / SEARCH_FACTOR, g0 · SEARCH_FACTOR]`` around its default."""
@@ -264,7 +268,7 @@ def tune(name: str, *, budget: int = 60, seed: int = 0, h: float = 1e-3,
     Parameters
     ----------
     name : str
-        ``"fosmc-obs"``, ``"fosmc"`` or ``"pismc"``.
+        A controller of :data:`TUNABLE_GAINS` (each of the five).
     budget : int
         Candidate gain sets to evaluate, ≥ 2 × :data:`POPULATION` (one generation after
         the initial population). The same for every controller.
@@ -301,12 +305,14 @@ def tune(name: str, *, budget: int = 60, seed: int = 0, h: float = 1e-3,
     from scipy.optimize import differential_evolution
 
     from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.robustness.limits import MAX_BUDGET
     from elevator_analysis.robustness.sweep import check_controllers
 
     (name,) = check_controllers([name])
-    if int(budget) != budget or budget < 2 * POPULATION or budget % POPULATION:
+    if (isinstance(budget, bool) or not isinstance(budget, int | np.integer)
+            or budget < 2 * POPULATION or budget % POPULATION or budget > MAX_BUDGET):
         raise ValueError(f"budget must be a multiple of {POPULATION} (one population per "
-                         f"generation), at least {2 * POPULATION}, got {budget!r}")
+                         f"generation) in [{2 * POPULATION}, {MAX_BUDGET}], got {budget!r}")
     evaluate = evaluate or evaluate_gains
     train = list(training) if training is not None else training_cases(h, duration, params)
     held = list(heldout) if heldout is not None else heldout_cases(h, duration, params)

@@ -46,6 +46,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from elevator_analysis.errors import deferred_interrupts
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.verification.closed_loop import (
     PARAMETER_NAMES,
@@ -280,8 +281,12 @@ def _problem(kind: str, constrained: bool, loop_id: int):
         ubg += [0.0, math.inf]
     pvec = ca.vertcat(lo, hi, Pn, cst)
     nlp = {"x": w, "p": pvec, "f": -F, "g": ca.vertcat(*g) if g else ca.SX(0, 1)}
+    from elevator_analysis.profiles.minimum_time import stop_callback
+
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.max_iter": 300,
-            "ipopt.tol": 1e-8, "ipopt.sb": "yes"}
+            "ipopt.tol": 1e-8, "ipopt.sb": "yes",
+            # Ctrl-C or SIGTERM stops IPOPT at its next iteration (see lyapunov_check)
+            "iteration_callback": stop_callback(w.numel(), nlp["g"].numel(), pvec.numel())}
     solver = ca.nlpsol("check_" + kind.replace("-", "_"), "ipopt", nlp, opts)
     info = ca.Function("info", [w, pvec], [F, prem, bound, ev(loop.expr["s"]),
                                            ev(loop.expr["e"]), scale])
@@ -355,7 +360,9 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
     stop : callable, optional
         ``stop() -> bool``, asked before each start: True ends the multistart there and
         returns the best of the starts that finished (``interrupted``). A Ctrl-C
-        (KeyboardInterrupt) during a start does the same.
+        (KeyboardInterrupt) or a SIGTERM the command line raises as
+        :class:`~elevator_analysis.errors.Terminated` during a start does the same, stopping
+        IPOPT at its next iteration.
 
     Returns
     -------
@@ -364,7 +371,7 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
     Raises
     ------
     KeyboardInterrupt
-        Interrupted before any start finished.
+        Interrupted before any start finished (``Terminated`` for SIGTERM).
 
     Examples
     --------
@@ -394,18 +401,21 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
     best = None
     n_solved = n_run = 0
     interrupted = False
+    signal_exc: KeyboardInterrupt = KeyboardInterrupt()
     for _ in range(int(n_starts)):
         if stop is not None and stop():
             interrupted = True
             break
         w0 = rng.uniform(-1, 1, nw)
         try:
-            sol = solver(x0=w0, p=pv, lbx=-1, ubx=1, lbg=lbg, ubg=ubg)
-        except KeyboardInterrupt:
-            interrupted = True
+            # an interrupt inside IPOPT is held (CasADi would swallow it), stops IPOPT at
+            # its next iteration and is raised here
+            with deferred_interrupts():
+                sol = solver(x0=w0, p=pv, lbx=-1, ubx=1, lbg=lbg, ubg=ubg)
+        except KeyboardInterrupt as exc:
+            interrupted, signal_exc = True, exc
             break
         except RuntimeError:
-            # CasADi turns a Ctrl-C inside IPOPT into a RuntimeError: stop, do not go on
             if stop is not None and stop():
                 interrupted = True
                 break
@@ -425,7 +435,8 @@ def lyapunov_check(kind: str, controller_gains, observer_gains=None, *, d_max: f
         if math.isfinite(val) and (best is None or val > best[0]):
             best = (val, wopt)
     if best is None and interrupted:
-        raise KeyboardInterrupt(f"{kind} check interrupted before any start finished")
+        # the same kind of interrupt (Ctrl-C or SIGTERM's Terminated)
+        raise type(signal_exc)(f"{kind} check interrupted before any start finished")
     if best is None:
         from elevator_analysis.errors import OptimizationError
         raise OptimizationError(f"no feasible IPOPT solution in {n_starts} starts for the "

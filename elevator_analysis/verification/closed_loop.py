@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from elevator_analysis.errors import deferred_interrupts
 from elevator_analysis.model.params import GRAVITY, ElevatorParams
 
 __all__ = [
@@ -470,7 +471,9 @@ def simulate_symbolic(params: ElevatorParams, profile, controller_gains, observe
     step = loop.step_function(h)
     sim = step.mapaccum("loop_sim", n)
     x0 = loop.initial_state(P, v0)
-    X, U = sim(x0, np.tile(P[:, None], (1, n)), np.vstack([v_ref[:n], a_ref[:n]]))
+    # CVODES would swallow an interrupt raised in the middle: it is raised when the call ends
+    with deferred_interrupts():
+        X, U = sim(x0, np.tile(P[:, None], (1, n)), np.vstack([v_ref[:n], a_ref[:n]]))
     X = np.hstack([x0[:, None], np.array(X)]).T
     ctrl = loop.functions["control"].map(n + 1)
     u, _, s, dh = (np.array(v).ravel() for v in ctrl(X.T, np.tile(P[:, None], (1, n + 1)),
