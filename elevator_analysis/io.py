@@ -388,6 +388,11 @@ def read_input_bytes(path: str | os.PathLike, what: str = "file", *,
     except IsADirectoryError:
         raise ValueError(f"{what} file {str(p)!r} is a directory") from None
     except OSError as exc:
+        with contextlib.suppress(OSError):       # a socket cannot be opened (ENXIO)
+            mode = os.stat(p).st_mode
+            if not stat.S_ISREG(mode):
+                raise ValueError(f"{what} file {p} is {file_kind(mode)}, not a regular "
+                                 "file; nothing was read from it") from None
         raise type(exc)(exc.errno, f"cannot read {what} file {p}: {exc.strerror}") from None
     try:
         st = os.fstat(fd)
@@ -473,7 +478,7 @@ def check_tree(data: Any, source: str, *, finite: bool = True) -> Any:
     stack: list[tuple[Any, tuple]] = [(data, ())]
     while stack:
         value, keys = stack.pop()
-        if len(keys) > MAX_NESTING:
+        if isinstance(value, Mapping | list | tuple) and len(keys) >= MAX_NESTING:
             raise ValueError(f"{source}: nested more than {MAX_NESTING} levels deep (at "
                              f"{_where(keys[:3])}...)")
         if isinstance(value, Mapping):

@@ -25,8 +25,6 @@ MAX_LINES = 600
 LONG_MODULES = {
     "robustness/pareto.py": "the search-space table, the NSGA-II problem, front files and the "
     "equal-effort comparison whose sentences are generated from the fronts it reads",
-    "robustness/sweep.py": "a sweep's spec, its result, its chunk evaluation and the "
-    "crash-safe CSV resume, which share the CSV's column contract",
 }
 
 _LINT = ("import sys; from importlinter.cli import lint_imports_command; "

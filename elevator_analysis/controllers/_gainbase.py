@@ -43,7 +43,11 @@ def _range_text(md: Mapping[str, Any]) -> str:
 def _validate(name: str, value, md: Mapping[str, Any]):
     rng = _range_text(md)
     label = f"{name} ({md['symbol']})"
-    raw = np.asarray(value)
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError, OverflowError):   # ragged lists, huge integers
+        raise ValueError(f"{label} must be a number in {rng} {md['unit']}, got "
+                         f"{value!r:.60}") from None
     if raw.dtype.kind not in "iuf":          # strings, booleans, objects: not a gain
         raise ValueError(f"{label} must be a number in {rng} {md['unit']}, got {value!r}")
     try:

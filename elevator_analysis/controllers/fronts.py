@@ -62,7 +62,7 @@ def check_fronts(data: Mapping[str, Any], source: str = "fronts") -> None:
         for k, pt in enumerate(entry["front"]):
             where = f"{source}: front of {name!r}, point {k}"
             if not isinstance(pt, Mapping):
-                raise ValueError(f"{where} is a {type(pt).__name__}, not a mapping")
+                raise ValueError(f"{where} is a value of type {type(pt).__name__}, not a mapping")
             gains = pt.get("gains")
             if not isinstance(gains, Mapping) or not all(
                     isinstance(g, str) and _is_number(v) for g, v in gains.items()):

@@ -457,10 +457,51 @@ def _dask_client(scheduler: str, workers: int | None, timeout: float):
         raise ElevatorAnalysisError(
             "--scheduler needs Dask: pip install 'elevator-analysis[dask]'") from None
     if scheduler == "local":
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                               processes=True, dashboard_address=None)
-        return Client(cluster), cluster
+        from elevator_analysis.errors import deferred_interrupts
+
+        # Ctrl-C or SIGTERM while the cluster starts is held until it has started and is
+        # then closed: a cluster interrupted half-way cannot be closed (Dask's own exit
+        # handler fails on it with a traceback)
+        cluster = client = None
+        try:
+            with deferred_interrupts():
+                cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1,
+                                       threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+                client = Client(cluster)
+                client.run(_quiet_cancelled_tasks)
+        except BaseException:
+            _close_quietly(client, cluster)
+            raise
+        return client, cluster
     return _connect_within(Client, scheduler, timeout), None
+
+
+def _quiet_cancelled_tasks() -> None:
+    """In a worker of the sweep's own cluster: no warning for a task cancelled because the
+    sweep was interrupted (its other warnings, memory ones say, are kept)."""
+    import logging
+
+    logging.getLogger("distributed.worker.state_machine").setLevel(logging.ERROR)
+
+
+def _close_quietly(client, cluster) -> None:
+    """Close a Dask client and cluster after an interrupt or a failure, without the log
+    lines (cancelled futures, closed comms) Dask writes while it goes down."""
+    import logging
+
+    loggers = [logging.getLogger(n) for n in ("distributed", "tornado", "asyncio")]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL + 1)
+    try:
+        for part in (client, cluster):
+            if part is not None:
+                with contextlib.suppress(Exception):
+                    part.close()
+    finally:
+        for lg, level in zip(loggers, levels, strict=True):
+            lg.setLevel(level)
 
 
 def _connect_within(client_cls, scheduler: str, timeout: float):
@@ -564,20 +605,25 @@ def open_executor(workers: int | None = None, scheduler: str | None = None, *,
         executor = client.get_executor(pure=False)
         executor.client = client
         yield executor
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    except BaseException:
+        # Ctrl-C, SIGTERM or a failed chunk: finished chunks are written; close without
+        # Dask's log lines about the chunks cancelled
+        _close_quietly(client, cluster)
+        raise
+    client.close()
+    if cluster is not None:
+        cluster.close()
 
 
 class CsvAppender:
     """Append rows to a CSV file chunk by chunk, crash-safely.
 
     Each :meth:`append` formats all rows of a chunk into one string and writes it with a
-    single ``write`` followed by ``flush`` and ``os.fsync``, under a lock, so a reader (or a
-    resumed sweep) sees whole chunks. The header is written when the file is new or empty;
-    an existing file must have the same header (checked before anything is changed), and a
-    trailing line cut short by a kill is then removed.
+    single ``write`` followed by ``os.fsync``, under a lock, so a reader (or a resumed sweep)
+    sees whole chunks; a write that fails (a full disk, a file-size limit) is taken back.
+    The header is written when the file is new or empty; an existing file must have the
+    same header (checked before anything is changed), and a trailing line cut short by a
+    kill is then removed.
 
     Parameters
     ----------
@@ -638,14 +684,25 @@ class CsvAppender:
                 except OSError as exc:
                     raise type(exc)(exc.errno, f"cannot write {self.path}: {exc.strerror}"
                                     ) from None
+            data = text.encode("utf-8")
             try:
-                with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-                    fh.write(text)
-                    fh.flush()
-                    os.fsync(fh.fileno())
-            except OSError as exc:       # ENOSPC, EFBIG (ulimit -f): name the file
+                size = os.fstat(fd).st_size
+                try:
+                    view = memoryview(data)
+                    while view:
+                        view = view[os.write(fd, view):]
+                    os.fsync(fd)
+                except OSError:
+                    # ENOSPC, EFBIG (ulimit -f): the chunk's rows are taken back, so that
+                    # the file holds whole chunks only
+                    with contextlib.suppress(OSError):
+                        os.ftruncate(fd, size)
+                    raise
+            except OSError as exc:
                 raise type(exc)(exc.errno, f"cannot write {self.path}: {exc.strerror}"
                                 ) from None
+            finally:
+                os.close(fd)
 
     def append(self, rows: Iterable[dict]) -> None:
         """Append rows (mappings keyed by the columns) with one write and an fsync."""
