@@ -142,19 +142,9 @@ def test_the_table_has_at_least_100_bad_inputs_over_every_command():
 def test_bad_input_is_exit_2_one_line_no_traceback(argv, bad_files, capsys, monkeypatch,
                                                   tmp_path):
     monkeypatch.chdir(tmp_path)                  # default outputs (reports/) go here
-    argv = [a.format(**bad_files) for a in argv]
-    try:
-        code = main(argv)
-    except SystemExit as exc:                    # argparse's own errors
-        code = exc.code
-    err = capsys.readouterr().err
-    lines = [x for x in err.splitlines() if x.strip()]
-    assert code == 2, (argv, err)
-    assert len(lines) == 1, (argv, err)
-    assert "Traceback" not in err and ".building-" not in err
+    line = one_line_error(capsys, [a.format(**bad_files) for a in argv])
+    assert ".building-" not in line
     assert Path(bad_files["dir"], "thesis.tex").read_text() == "precious"
-
-
 
 
 def test_a_non_utf8_toml_names_the_file(tmp_path):

@@ -77,9 +77,10 @@ def _wait_for_figures_in_stage(proc: subprocess.Popen, out: Path, timeout: float
     return False
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_an_interrupted_report_leaves_the_old_one_whole_and_no_stage(tmp_path, sig):
-    out = tmp_path / "R"
+def _signal_a_report(out: Path, sig) -> tuple:
+    """Start a report over an earlier one, send ``sig`` once it has written figures into its
+    staging folder (to the process group for Ctrl-C), and return ``(earlier report, the
+    process, its stderr, its workers still alive 5 s later)``."""
     before = _fake_old_report(out)
     proc = _start_report(out, "--section", "model", "--section", "profiles")
     with reaped(proc):
@@ -91,6 +92,14 @@ def test_an_interrupted_report_leaves_the_old_one_whole_and_no_stage(tmp_path, s
         survivors = wait_gone(kids)               # no worker survives it by 5 s
     if not started:
         pytest.skip("the report finished before it could be interrupted")
+    assert kids, "the report had no worker processes to check"
+    return before, proc, err, survivors
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_an_interrupted_report_leaves_the_old_one_whole_and_no_stage(tmp_path, sig):
+    out = tmp_path / "R"
+    before, proc, err, survivors = _signal_a_report(out, sig)
     assert proc.returncode == (130 if sig == signal.SIGINT else 143), err
     assert _snapshot(out) == before                       # the old report, untouched
     assert _stages(out) == []                             # nothing left behind
@@ -102,18 +111,7 @@ def test_an_interrupted_report_leaves_the_old_one_whole_and_no_stage(tmp_path, s
 
 def test_a_killed_report_keeps_the_old_one_and_leaves_no_process(tmp_path, capsys):
     out = tmp_path / "R"
-    before = _fake_old_report(out)
-    proc = _start_report(out, "--section", "model", "--section", "profiles")
-    with reaped(proc):
-        started = _wait_for_figures_in_stage(proc, out)
-        kids = descendants(proc.pid)
-        if started:
-            os.kill(proc.pid, signal.SIGKILL)
-        proc.communicate(timeout=60)
-        survivors = wait_gone(kids)
-    if not started:
-        pytest.skip("the report finished before it could be killed")
-    assert kids, "the report had no worker processes to check"
+    before, _, _, survivors = _signal_a_report(out, signal.SIGKILL)
     assert survivors == []
     assert _snapshot(out) == before
     # a later run replaces the old report as a whole: no stale files, no leftover stage,

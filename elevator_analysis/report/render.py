@@ -75,10 +75,11 @@ def _main_module_is_guarded() -> bool:
         frame = frame.f_back
     if frame is None:
         return True                       # the script's top level has finished
+    from elevator_analysis.io import read_input_text
+
     try:
-        with open(path, encoding="utf-8") as fh:
-            tree = ast.parse(fh.read(), path)
-    except (OSError, SyntaxError, UnicodeDecodeError, ValueError):
+        tree = ast.parse(read_input_text(path, "script"), path)    # bounded, regular only
+    except (OSError, SyntaxError, ValueError):
         return False
     line = frame.f_lineno
     for node in tree.body:

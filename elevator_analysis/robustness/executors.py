@@ -600,7 +600,14 @@ def open_executor(workers: int | None = None, scheduler: str | None = None, *,
             raise
         executor.shutdown(wait=True, cancel_futures=True)
         return
+    import logging
+
     client, cluster = _dask_client(str(scheduler), workers, float(timeout))
+    # a chunk cancelled on Ctrl-C makes Dask's executor log the cancellation from its event
+    # loop ("Exception in callback ... FutureCancelledError"): not the sweep's to show
+    loop_log = logging.getLogger("tornado.application")
+    level = loop_log.level
+    loop_log.setLevel(logging.CRITICAL + 1)
     try:
         executor = client.get_executor(pure=False)
         executor.client = client
@@ -610,9 +617,12 @@ def open_executor(workers: int | None = None, scheduler: str | None = None, *,
         # Dask's log lines about the chunks cancelled
         _close_quietly(client, cluster)
         raise
-    client.close()
-    if cluster is not None:
-        cluster.close()
+    else:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    finally:
+        loop_log.setLevel(level)
 
 
 class CsvAppender:
