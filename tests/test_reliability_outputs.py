@@ -64,11 +64,15 @@ def _start_report(out: Path, *extra: str) -> subprocess.Popen:
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
 
 
-def _wait_for_figures_in_stage(proc: subprocess.Popen, out: Path, timeout: float = 120) -> bool:
+def _wait_for_figures_in_stage(proc: subprocess.Popen, out: Path, progress: list[str],
+                               timeout: float = 120) -> bool:
     """Wait until the running report has written figures into its staging folder (the
-    moment a report written in place would mix two runs); False if it finished first."""
+    moment a report written in place would mix two runs) while it still computes; False if
+    it got to writing its pages first (an interrupt then may come after the swap)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline and proc.poll() is None:
+        if any("writing figures and pages" in line for line in progress):
+            return False
         if any(list((s / "figures").glob("*.png")) for s in _stages(out)):
             return True
         if [p for p in (out / "figures").glob("*.png") if p.name != "stale_bode.png"]:
@@ -81,19 +85,30 @@ def _signal_a_report(out: Path, sig) -> tuple:
     """Start a report over an earlier one, send ``sig`` once it has written figures into its
     staging folder (to the process group for Ctrl-C), and return ``(earlier report, the
     process, its stderr, its workers still alive 5 s later)``."""
+    import threading
+
     before = _fake_old_report(out)
     proc = _start_report(out, "--section", "model", "--section", "profiles")
+    progress: list[str] = []
+
+    def read() -> None:
+        for line in proc.stderr:
+            progress.append(line)
+
+    reader = threading.Thread(target=read, daemon=True)
     with reaped(proc):
-        started = _wait_for_figures_in_stage(proc, out)
+        reader.start()
+        started = _wait_for_figures_in_stage(proc, out, progress)
         kids = descendants(proc.pid)
         if started:
             os.killpg(proc.pid, sig) if sig == signal.SIGINT else os.kill(proc.pid, sig)
-        _, err = proc.communicate(timeout=120)
+        proc.wait(timeout=120)
+        reader.join(30)
         survivors = wait_gone(kids)               # no worker survives it by 5 s
     if not started:
-        pytest.skip("the report finished before it could be interrupted")
+        pytest.skip("the report finished its computation before it could be interrupted")
     assert kids, "the report had no worker processes to check"
-    return before, proc, err, survivors
+    return before, proc, "".join(progress), survivors
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
