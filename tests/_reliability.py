@@ -113,9 +113,19 @@ def maps(pid: int) -> str:
 
 def make_special(path: Path, kind: str) -> Path:
     """A file at ``path`` the toolkit must neither write nor read: a FIFO, a Unix socket, a
-    symbolic link to ``/dev/null`` or ``/dev/zero``, or a link to nothing."""
+    character device like ``/dev/null`` (root only: skipped otherwise), a symbolic link to
+    ``/dev/null`` or ``/dev/zero``, or a link to nothing."""
+    import stat
+
     if kind == "fifo":
         os.mkfifo(path)
+    elif kind == "device":
+        try:
+            os.mknod(path, stat.S_IFCHR | 0o600, os.makedev(1, 3))
+        except PermissionError:
+            import pytest
+
+            pytest.skip("making a device node needs root")
     elif kind == "socket":
         s = socket.socket(socket.AF_UNIX)
         s.bind(str(path))
@@ -139,4 +149,6 @@ def still_special(path: Path, kind: str) -> bool:
         return path.is_symlink() and os.readlink(path).endswith(
             {"devnull": "/dev/null", "devzero": "/dev/zero", "dangling": "nothing-here"}[kind])
     mode = os.lstat(path).st_mode
+    if kind == "device":
+        return stat.S_ISCHR(mode) and os.lstat(path).st_rdev == os.makedev(1, 3)
     return stat.S_ISFIFO(mode) if kind == "fifo" else stat.S_ISSOCK(mode)

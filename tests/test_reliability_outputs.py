@@ -276,7 +276,7 @@ OUTPUT_OPTIONS = [
     ["fixed-time", "--quick", "--plot", "{x}"],
     ["report", "--quick", "--out", "{x}"],
 ]
-SPECIAL_KINDS = ["fifo", "devnull", "socket", "dangling"]
+SPECIAL_KINDS = ["fifo", "device", "devnull", "socket", "dangling"]
 
 
 def _special_name(argv: list[str], kind: str) -> str:

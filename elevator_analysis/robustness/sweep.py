@@ -55,7 +55,7 @@ import numpy as np
 from elevator_analysis.backend import warm_up
 from elevator_analysis.robustness.distributions import Uncertainty, sample_runs
 from elevator_analysis.robustness.executors import chunk_runs, open_executor, run_chunks
-from elevator_analysis.robustness.sweep_spec import (
+from elevator_analysis.robustness.sweep_spec import (  # noqa: F401 - re-exported
     CONTROLLERS,
     MAX_BATCH_SAMPLES,
     MAX_CHUNK_SIZE,
@@ -97,9 +97,6 @@ __all__ = [
     "MAX_BATCH_SAMPLES",
     "SweepInterrupted",
 ]
-
-_ = (MAX_BATCH_SAMPLES, STAT_COLUMNS)      # re-exported
-
 
 class SweepInterrupted(KeyboardInterrupt):
     """Ctrl-C or SIGTERM during a sweep; its message says where the finished chunks are."""
