@@ -63,6 +63,11 @@ def deferred_interrupts():
     raise (a first Ctrl-C that only asks to stop after the current solve) changes nothing.
     A no-op outside the main thread; nested blocks raise at the outermost.
 
+    It also makes a short critical section whole (a chunk's rows written and counted):
+    blocking the signals with ``pthread_sigmask`` would not do, as the kernel then hands
+    a process-wide signal to another thread and Python still runs the handler in the main
+    thread at once.
+
     Examples
     --------
     >>> with deferred_interrupts():

@@ -75,15 +75,27 @@ def one_line_error(capsys, argv) -> str:
 def start(argv: list[str], cwd: Path | None = None, **extra_env: str) -> subprocess.Popen:
     """``python -m elevator_analysis ARGV`` in its own session (its own process group)."""
     return subprocess.Popen([sys.executable, "-m", "elevator_analysis", *argv], cwd=cwd,
-                            env=env(**extra_env), start_new_session=True,
+                            env=env(PYTHONFAULTHANDLER="1", **extra_env),
+                            start_new_session=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
 @contextlib.contextmanager
 def reaped(proc: subprocess.Popen):
-    """Whatever happens in the block, no process of ``proc``'s group is left behind."""
+    """Whatever happens in the block, no process of ``proc``'s group is left behind. A
+    process that does not end in time is made to dump its threads' stacks first (the
+    subprocesses run with ``PYTHONFAULTHANDLER``), into the failure's message."""
     try:
         yield proc
+    except subprocess.TimeoutExpired as exc:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGABRT)
+            try:
+                _, err = proc.communicate(timeout=10)
+            except Exception:  # noqa: BLE001 - the dump is a diagnosis, not the failure
+                err = ""
+            raise AssertionError(f"{exc}; its threads:\n{(err or '')[-8000:]}") from exc
+        raise
     finally:
         with contextlib.suppress(ProcessLookupError, PermissionError):
             os.killpg(proc.pid, signal.SIGKILL)

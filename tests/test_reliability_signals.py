@@ -85,6 +85,7 @@ def test_an_interrupted_sweep_keeps_finished_chunks_in_one_line(tmp_path, sig, g
     assert len(_lines(err)) == 1 and "--resume" in line, err
     rows = load_sweep_csv(out)
     assert rows and len(rows) % 10 == 0                  # whole chunks, kept
+    assert f"; {len(rows)} new rows kept in {out}" in line   # and counted as they are
     assert survivors == []
 
 

@@ -368,18 +368,17 @@ def _swap_in(stage: Path, final: Path) -> None:
     in the staging folder, which the next run moves back. Elsewhere the old folder is moved
     aside first.
     """
-    import signal
     import stat
-    import threading
+
+    from elevator_analysis.errors import deferred_interrupts
 
     if not final.exists():
         os.rename(stage, final)
         return
-    blocked = {signal.SIGINT, signal.SIGTERM}
-    in_main = threading.current_thread() is threading.main_thread()
-    if in_main:
-        signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
-    try:
+    # an interrupt is held until the swap is done (blocking the signals would not do: the
+    # kernel hands a process-wide signal to another thread, and Python runs its handler in
+    # the main thread at once)
+    with deferred_interrupts():
         os.chmod(stage, stat.S_IMODE(final.stat().st_mode))
         for entry in final.iterdir():
             if entry.name not in _REPORT_ENTRIES and not (stage / entry.name).exists():
@@ -391,6 +390,3 @@ def _swap_in(stage: Path, final: Path) -> None:
         os.rename(final, aside / "report")
         os.rename(stage, final)
         shutil.rmtree(aside, ignore_errors=True)
-    finally:
-        if in_main:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, blocked)

@@ -500,8 +500,7 @@ def _run_sweep(indices, spec, executor, store, resume, run_fn, retries, progress
         except KeyboardInterrupt as exc:
             if store is None or isinstance(exc, SweepInterrupted):
                 raise
-            raise SweepInterrupted(f"{len(new_rows)} new rows kept in {store.where()}"
-                                   ) from None
+            raise SweepInterrupted(store.where()) from None
     path = None
     if store is not None:
         store.finish()

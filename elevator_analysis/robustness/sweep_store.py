@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from elevator_analysis.errors import ElevatorAnalysisError
+from elevator_analysis.errors import ElevatorAnalysisError, deferred_interrupts
 from elevator_analysis.io import atomic_write_text, check_output_path, format_value, read_json
 from elevator_analysis.robustness.distributions import sample_runs
 from elevator_analysis.robustness.executors import (
@@ -340,6 +340,8 @@ class SweepStore:
         Rows of a resumed file, checked, one per (controller, run).
     dropped : int
         Repeated (controller, run) rows removed from a resumed file.
+    appended : int
+        Rows this sweep appended.
     """
 
     def __init__(self, out: str | Path, spec: SweepSpec, columns: Sequence[str]):
@@ -351,6 +353,7 @@ class SweepStore:
         self.writer: CsvAppender | None = None
         self.kept: list[dict] = []
         self.dropped = 0
+        self.appended = 0
 
     def check_paths(self) -> None:
         """Before any work: every path is a regular file (or absent) of the sweep's own
@@ -437,16 +440,19 @@ class SweepStore:
         self.target = target
 
     def append(self, rows: Sequence[dict]) -> None:
-        """Append one finished chunk's rows."""
+        """Append one finished chunk's rows (Ctrl-C and SIGTERM are held until they are on
+        disk and counted, so that the count an interrupted sweep reports is the file's)."""
         if self.writer is not None:
-            self.writer.append(rows)
+            with deferred_interrupts():
+                self.writer.append(rows)
+                self.appended += len(rows)
 
     def where(self) -> str:
-        """Where the finished rows are, for the message of an interrupted sweep."""
+        """How many new rows are kept where, for the message of an interrupted sweep."""
         if self.target != self.out:
-            return (f"{self.target} (a --resume continues it; {self.out} is unchanged until "
-                    "it completes)")
-        return f"{self.out} (--resume continues it)"
+            return (f"{self.appended} new rows kept in {self.target} (a --resume continues "
+                    f"it; {self.out} is unchanged until it completes)")
+        return f"{self.appended} new rows kept in {self.out} (--resume continues it)"
 
     def finish(self) -> None:
         """Swap a completed replacement in: results first, then their settings (a kill in
