@@ -170,6 +170,40 @@ def test_an_interrupt_during_start_up_is_one_line_without_traceback(sig, when):
     _check_one_interrupt_line(proc, err, sig)
 
 
+_SWALLOWING = """
+import sys, time
+import elevator_analysis.cli.model as m
+def run(args):
+    print("running", file=sys.stderr, flush=True)
+    for _ in range(100):
+        try:
+            time.sleep(10)
+        except KeyboardInterrupt:
+            pass                    # a library that swallows the interrupt
+    return 0
+m.run_modal = run
+import elevator_analysis.cli as cli
+sys.argv = ["elevator-analysis", "modal"]
+sys.exit(cli.main())
+"""
+
+
+def test_a_third_interrupt_ends_a_command_whose_first_was_lost(tmp_path):
+    """The second interrupt lets the clean-up finish; should the first have been swallowed
+    by a library, the third ends the process at once, with the one line."""
+    script = tmp_path / "swallow.py"
+    script.write_text(_SWALLOWING)
+    proc = subprocess.Popen([sys.executable, str(script)], env=env(), text=True,
+                            stderr=subprocess.PIPE, start_new_session=True)
+    with reaped(proc):
+        assert proc.stderr.readline().strip() == "running"
+        for _ in range(3):
+            os.kill(proc.pid, signal.SIGINT)
+            time.sleep(0.3)
+        _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130 and err == "elevator-analysis: interrupted\n", err
+
+
 # ============================================================ native code, in-process
 @pytest.fixture
 def raising_sigterm():

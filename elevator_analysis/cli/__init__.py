@@ -79,24 +79,39 @@ def _backend_note(name: str | None) -> None:
 class _Interrupts:
     """SIGINT and SIGTERM while :func:`main` runs: the first one raises ``KeyboardInterrupt``
     (SIGTERM as :class:`~elevator_analysis.errors.Terminated`) in the main thread, so that
-    finished work is kept and one line is printed; later ones are only recorded, so that
+    finished work is kept and one line is printed; a second one is only recorded, so that
     the clean-up (ending workers, closing a Dask cluster) is not broken off half-way with a
-    traceback. ``received`` lists the signals; ``reported`` is set once the line is out."""
+    traceback; a third ends the process at once (its workers die with it; the console
+    command only), should the first have been lost in a library. ``received`` lists the
+    signals; ``reported`` is set once the line is out."""
 
-    def __init__(self) -> None:
+    def __init__(self, console: bool) -> None:
+        self.console = console              # this process is the command's own
         self.received: list[int] = []
         self.raised = False
         self.reported = False
         self._old: dict = {}
 
     def handler(self, signum, frame) -> None:
+        import signal
+
         self.received.append(signum)
+        if len(self.received) >= 3 and self.console:
+            self._end_now(signum)
         if self.raised:
             return
         self.raised = True
+        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+
+    def _end_now(self, signum: int, code: int | None = None) -> None:
         import signal
 
-        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+        terminated = signum == signal.SIGTERM or signal.SIGTERM in self.received
+        if not self.reported:
+            what = "terminated (SIGTERM)" if terminated else "interrupted"
+            with contextlib.suppress(OSError):
+                os.write(2, f"{PROG}: {what}\n".encode())
+        os._exit(code if code in (130, 143) else (143 if terminated else 130))
 
     def install(self) -> None:
         import signal
@@ -123,12 +138,7 @@ class _Interrupts:
         self.raised = True                  # from here on no signal raises
 
         def late(signum, frame) -> None:
-            terminated = signum == signal.SIGTERM
-            if not self.reported:
-                what = "terminated (SIGTERM)" if terminated else "interrupted"
-                with contextlib.suppress(OSError):
-                    os.write(2, f"{PROG}: {what}\n".encode())
-            os._exit(code if code in (130, 143) else (143 if terminated else 130))
+            self._end_now(signum, code)
 
         for sig in self._old:
             signal.signal(sig, late)
@@ -163,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
         Exit status: 0 on success, 2 on a user error, 130 on Ctrl-C, 143 on SIGTERM, 141
         when stdout's reader has gone (a closed pipe).
     """
-    interrupts = _Interrupts()
+    interrupts = _Interrupts(console=argv is None)
     interrupts.install()                    # before the imports of the library
     code = 1
     try:
