@@ -37,11 +37,10 @@ MAX_LYAPUNOV_STARTS = 200
 THETA_MAX = 1e4
 #: Upper limit of ``--points`` of ``fixed-time``.
 MAX_POINTS = 200
-#: Upper limit of ``--d-max`` [m/s²]: 10⁴ times the design's observer residual bound and
-#: far above any torque the drive can apply (the bounds grow without limit in d_max).
+#: Upper limit of ``--d-max`` [m/s²]: about 300 times FOSMC's design bound (31.8 m/s²)
+#: and far beyond what the drive's torque limit could reject (the bounds grow without
+#: limit in d_max).
 D_MAX_MAX = 1e4
-
-_ranged = ranged
 
 
 _VERDICT = {True: "holds", False: "VIOLATED", None: "undecided"}
@@ -56,23 +55,23 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "IPOPT check of the Lyapunov inequalities on the CasADi closed loop.")
     p.add_argument("--controller", choices=["fosmc-obs", "fosmc"], default="fosmc-obs",
                    help="gain set (default fosmc-obs)")
-    p.add_argument("--d-max", type=_ranged(float, 0.0, D_MAX_MAX, " m/s^2",
+    p.add_argument("--d-max", type=ranged(float, 0.0, D_MAX_MAX, " m/s^2",
                                            low_inclusive=True), default=None, metavar="M/S2",
                    help=f"disturbance bound on ds/dt [m/s^2], in [0, {D_MAX_MAX:g}] (default: "
                         "the design's, observer residual for fosmc-obs, max |D| for fosmc)")
     p.add_argument("--splitting", type=positive_float, default=0.5, metavar="RHO",
                    help="splitting constant rho in (0, 1) of Eq. 45-47 (default 0.5)")
-    p.add_argument("--theta", type=_ranged(float, 0.0, THETA_MAX, " m/s^3"), default=None,
+    p.add_argument("--theta", type=ranged(float, 0.0, THETA_MAX, " m/s^3"), default=None,
                    metavar="M/S3",
                    help=f"assumed bound of |dD/dt| [m/s^3] for the observer check, in "
                         f"(0, {THETA_MAX:g}] (default: the design's)")
-    p.add_argument("--lyapunov-starts", type=_ranged(int, 0, MAX_LYAPUNOV_STARTS, "",
+    p.add_argument("--lyapunov-starts", type=ranged(int, 0, MAX_LYAPUNOV_STARTS, "",
                                                      low_inclusive=True),
                    default=6, metavar="N",
                    help=f"IPOPT starting points per check, 0 ... {MAX_LYAPUNOV_STARTS}; 0 "
                         "skips the check (default 6). Ctrl-C stops at the next start, "
                         "prints what finished and exits 130")
-    p.add_argument("--seed", type=_ranged(int, 0, MAX_SEED, "", low_inclusive=True), default=0,
+    p.add_argument("--seed", type=ranged(int, 0, MAX_SEED, "", low_inclusive=True), default=0,
                    help=f"seed of the starts, 0 ... {MAX_SEED}")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run_bounds)
@@ -85,19 +84,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--quick", action="store_true",
                    help="6 points over 1e-3 ... 1e2 m/s, h = 2e-4 s, band 2e-3 m/s; cannot "
                         "be combined with --h, --duration, --band or --points")
-    q.add_argument("--h", type=_ranged(float, 0.0, 1e-3, " s"), default=None, metavar="S",
+    q.add_argument("--h", type=ranged(float, 0.0, 1e-3, " s"), default=None, metavar="S",
                    help="sample period of the ideal loop [s], in (0, 1e-3] and below the "
                         "sampled reaching law's stability limit at the largest e(0) "
                         "(default 1e-4)")
-    q.add_argument("--duration", type=_ranged(float, 0.0, 3600.0, " s"), default=None,
+    q.add_argument("--duration", type=ranged(float, 0.0, 3600.0, " s"), default=None,
                    metavar="S",
                    help="longest ideal-loop run [s]; the run stops once every point has "
                         "settled, and lasts at least the bound T1 + T it checks when one has "
                         "not (a shorter value is extended to the bound). Default: the bound")
-    q.add_argument("--band", type=_ranged(float, 0.0, 1.0, " m/s"), default=None,
+    q.add_argument("--band", type=ranged(float, 0.0, 1.0, " m/s"), default=None,
                    metavar="M/S",
                    help="convergence band of |e| and |s| [m/s], in (0, 1] (default 5e-4)")
-    q.add_argument("--points", type=_ranged(int, 1, MAX_POINTS, ""), default=None,
+    q.add_argument("--points", type=ranged(int, 1, MAX_POINTS, ""), default=None,
                    metavar="N",
                    help=f"initial errors, log-spaced over 1e-3 ... 1e3 m/s, 2 ... "
                         f"{MAX_POINTS} (default 13)")
