@@ -31,12 +31,12 @@ __all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_path", "check_outp
            "format_value", "MAX_INPUT_BYTES", "MAX_NESTING", "MAX_INTEGER"]
 
 MAX_INPUT_BYTES = 64 * 2**20
-"""Largest file the toolkit reads as a whole (64 MiB): configurations, cases, gains and
-front files are a few kB, and the shipped fronts about 100 kB."""
+"""Largest file the toolkit reads as a whole (64 MiB): configurations, cases and gains
+files are a few kB, the shipped fronts file about 0.6 MB."""
 
 MAX_NESTING = 64
-"""Deepest nesting of tables and arrays in a JSON or TOML input (the toolkit's own files
-nest at most five levels)."""
+"""Deepest nesting of tables and arrays in a JSON or TOML input (the shipped fronts file
+nests six levels deep)."""
 
 MAX_INTEGER = 2**63 - 1
 """Largest magnitude of an integer in a JSON or TOML input (a signed 64-bit integer)."""

@@ -21,7 +21,8 @@ DEFAULT_DISTANCE = 13.2075
 
 MAX_INTERVALS = 5000
 """Most shooting intervals of the flexible problem (``--intervals``): five states and a jerk
-per interval, so 30 000 variables; the default is about 150 to 400."""
+per interval, so some 30 000 variables; the default, chosen from the rope frequency and the
+trip time, is at least 150."""
 
 MAX_RESIDUAL_TOL = 10.0
 """Largest ``--residual-tol`` [m/s²] (a residual vibration of 1 g is no limit at all)."""

@@ -52,5 +52,5 @@ MAX_POPULATION = 10_000
 """Largest NSGA-II population of ``tune --pareto``."""
 
 MAX_CSV_BYTES = 8 * 2**30
-"""Largest sweep CSV read back (8 GiB): a million runs of five controllers, at about 450
-bytes a row, are some 2.3 GB."""
+"""Largest sweep CSV read back (8 GiB): a million runs of five controllers, at about 360
+bytes a row, are some 1.8 GB."""
