@@ -206,7 +206,8 @@ def test_meta_file_records_the_information_and_resume_refuses_another_level(tmp_
     assert levels == {n: "paper" for n in SPEC.controllers}
     assert run_sweep(8, SPEC, run_fn=fake_run, workers=1, out=out, resume=True).computed == 12
     other = dataclasses.replace(SPEC, information="weighing")
-    with pytest.raises(ValueError, match="different settings"):
+    with pytest.raises(ValueError, match=r"different settings: information levels "
+                                         r"fosmc-obs paper.*this sweep asks fosmc-obs weighing"):
         run_sweep(12, other, run_fn=fake_run, workers=1, out=out, resume=True)
 
 

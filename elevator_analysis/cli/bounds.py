@@ -14,17 +14,17 @@ Examples
 from __future__ import annotations
 
 import argparse
-import math
 import signal
 from contextlib import contextmanager
 from pathlib import Path
 
 from elevator_analysis.cli._common import (
-    nonnegative_float,
-    nonnegative_int,
+    MAX_SEED,
+    check_plot,
     positive_float,
     print_json,
     progress,
+    ranged,
 )
 
 __all__ = ["register", "run_bounds", "run_fixed_time", "MAX_LYAPUNOV_STARTS", "THETA_MAX"]
@@ -37,23 +37,10 @@ MAX_LYAPUNOV_STARTS = 200
 THETA_MAX = 1e4
 #: Upper limit of ``--points`` of ``fixed-time``.
 MAX_POINTS = 200
-
-
-def _ranged(kind, low: float, high: float, unit: str, *, low_inclusive: bool = False):
-    """argparse type: a number of ``kind`` in (low, high] (``[low, high]``)."""
-    def parse(text: str):
-        try:
-            v = kind(text)
-        except ValueError:
-            what = "a whole number" if kind is int else "a number"
-            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
-        ok = (v >= low if low_inclusive else v > low) and v <= high
-        if not (math.isfinite(v) and ok):
-            lb = "[" if low_inclusive else "("
-            raise argparse.ArgumentTypeError(
-                f"must be in {lb}{low:g}, {high:g}]{unit}, got {text!r}")
-        return v
-    return parse
+#: Upper limit of ``--d-max`` [m/s²]: about 300 times FOSMC's design bound (31.8 m/s²)
+#: and far beyond what the drive's torque limit could reject (the bounds grow without
+#: limit in d_max).
+D_MAX_MAX = 1e4
 
 
 _VERDICT = {True: "holds", False: "VIOLATED", None: "undecided"}
@@ -68,22 +55,24 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "IPOPT check of the Lyapunov inequalities on the CasADi closed loop.")
     p.add_argument("--controller", choices=["fosmc-obs", "fosmc"], default="fosmc-obs",
                    help="gain set (default fosmc-obs)")
-    p.add_argument("--d-max", type=nonnegative_float, default=None, metavar="M/S2",
-                   help="disturbance bound on ds/dt [m/s^2] (default: the design's, "
-                        "observer residual for fosmc-obs, max |D| for fosmc)")
+    p.add_argument("--d-max", type=ranged(float, 0.0, D_MAX_MAX, " m/s^2",
+                                           low_inclusive=True), default=None, metavar="M/S2",
+                   help=f"disturbance bound on ds/dt [m/s^2], in [0, {D_MAX_MAX:g}] (default: "
+                        "the design's, observer residual for fosmc-obs, max |D| for fosmc)")
     p.add_argument("--splitting", type=positive_float, default=0.5, metavar="RHO",
                    help="splitting constant rho in (0, 1) of Eq. 45-47 (default 0.5)")
-    p.add_argument("--theta", type=_ranged(float, 0.0, THETA_MAX, " m/s^3"), default=None,
+    p.add_argument("--theta", type=ranged(float, 0.0, THETA_MAX, " m/s^3"), default=None,
                    metavar="M/S3",
                    help=f"assumed bound of |dD/dt| [m/s^3] for the observer check, in "
                         f"(0, {THETA_MAX:g}] (default: the design's)")
-    p.add_argument("--lyapunov-starts", type=_ranged(int, 0, MAX_LYAPUNOV_STARTS, "",
+    p.add_argument("--lyapunov-starts", type=ranged(int, 0, MAX_LYAPUNOV_STARTS, "",
                                                      low_inclusive=True),
                    default=6, metavar="N",
                    help=f"IPOPT starting points per check, 0 ... {MAX_LYAPUNOV_STARTS}; 0 "
                         "skips the check (default 6). Ctrl-C stops at the next start, "
                         "prints what finished and exits 130")
-    p.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the starts")
+    p.add_argument("--seed", type=ranged(int, 0, MAX_SEED, "", low_inclusive=True), default=0,
+                   help=f"seed of the starts, 0 ... {MAX_SEED}")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run_bounds)
 
@@ -95,19 +84,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--quick", action="store_true",
                    help="6 points over 1e-3 ... 1e2 m/s, h = 2e-4 s, band 2e-3 m/s; cannot "
                         "be combined with --h, --duration, --band or --points")
-    q.add_argument("--h", type=_ranged(float, 0.0, 1e-3, " s"), default=None, metavar="S",
+    q.add_argument("--h", type=ranged(float, 0.0, 1e-3, " s"), default=None, metavar="S",
                    help="sample period of the ideal loop [s], in (0, 1e-3] and below the "
                         "sampled reaching law's stability limit at the largest e(0) "
                         "(default 1e-4)")
-    q.add_argument("--duration", type=_ranged(float, 0.0, 3600.0, " s"), default=None,
+    q.add_argument("--duration", type=ranged(float, 0.0, 3600.0, " s"), default=None,
                    metavar="S",
                    help="longest ideal-loop run [s]; the run stops once every point has "
                         "settled, and lasts at least the bound T1 + T it checks when one has "
                         "not (a shorter value is extended to the bound). Default: the bound")
-    q.add_argument("--band", type=_ranged(float, 0.0, 1.0, " m/s"), default=None,
+    q.add_argument("--band", type=ranged(float, 0.0, 1.0, " m/s"), default=None,
                    metavar="M/S",
                    help="convergence band of |e| and |s| [m/s], in (0, 1] (default 5e-4)")
-    q.add_argument("--points", type=_ranged(int, 1, MAX_POINTS, ""), default=None,
+    q.add_argument("--points", type=ranged(int, 1, MAX_POINTS, ""), default=None,
                    metavar="N",
                    help=f"initial errors, log-spaced over 1e-3 ... 1e3 m/s, 2 ... "
                         f"{MAX_POINTS} (default 13)")
@@ -136,7 +125,7 @@ def run_bounds(args: argparse.Namespace) -> int:
     out["reaching_time_bound_d0"] = b_zero.reaching_time
     out["controller"] = args.controller
     out["theta"] = theta
-    interrupted = False
+    interrupted = terminated = False
     if args.lyapunov_starts > 0:
         from elevator_analysis.verification.checks import lyapunov_check
 
@@ -149,7 +138,10 @@ def run_bounds(args: argparse.Namespace) -> int:
         og_any = og if og is not None else default_gains()["fosmc-obs"]["observer"]
         todo = [(kind, constrained) for kind in kinds for constrained in
                 ((True, False) if kind in ("reaching", "observer") else (True,))]
-        with _sigint_flag() as stop:
+        with _stop_on_signals() as hits:
+            def stop() -> bool:
+                return signal.SIGINT in hits
+
             for kind, constrained in todo:
                 try:
                     r = lyapunov_check(kind, c.gains, og_any, d_max=d_max,
@@ -161,14 +153,15 @@ def run_bounds(args: argparse.Namespace) -> int:
                     interrupted = True
                     break
                 checks.append(r.to_dict())
-                if r.interrupted or stop():
+                if r.interrupted or hits:
                     interrupted = True
                     break
+        terminated = signal.SIGTERM in hits
         out["lyapunov_check"] = checks
         out["interrupted"] = interrupted
     if args.json:
         print_json(out)
-        return _interrupted(out) if interrupted else 0
+        return _interrupted(out, terminated) if interrupted else 0
     print(f"Fixed-time bounds of {args.controller} (d_max = {d_max:.4g} m/s^2)")
     print(f"  reaching  T1  <= {b.reaching_time:10.4g} s   (Eq. 62 with d_max = {d_max:.4g} "
           f"m/s^2; with d = 0: {b_zero.reaching_time:.4g} s)")
@@ -191,40 +184,58 @@ def run_bounds(args: argparse.Namespace) -> int:
               f"exact ({_VERDICT[r['holds']]}); {r['premise_name']} at worst: "
               f"{'yes' if r['premise_holds'] else 'no'} ({r['premise_value']:.3g} vs "
               f"{r['premise_bound']:.3g})")
-    return _interrupted(out) if interrupted else 0
+    return _interrupted(out, terminated) if interrupted else 0
 
 
-def _interrupted(out: dict) -> int:
-    """One line on stderr for a Ctrl-C'd multistart; exit status 130."""
+def _interrupted(out: dict, terminated: bool = False) -> int:
+    """One line on stderr for an interrupted multistart; exit status 130 (143 for
+    SIGTERM)."""
     checks = out.get("lyapunov_check", [])
     part = sum(1 for r in checks if r.get("interrupted"))
-    progress(f"elevator-analysis: interrupted: kept {len(checks) - part} finished Lyapunov "
+    what = "terminated (SIGTERM)" if terminated else "interrupted"
+    progress(f"elevator-analysis: {what}: kept {len(checks) - part} finished Lyapunov "
              f"check(s)" + (f" and {part} partial one(s)" if part else ""))
-    return 130
+    return 143 if terminated else 130
 
 
 @contextmanager
-def _sigint_flag():
-    """While inside, the first Ctrl-C only sets a flag (returned as ``stop()``): the IPOPT
-    start under way finishes and the multistart stops before the next one. A second Ctrl-C
-    interrupts at once (KeyboardInterrupt)."""
-    hit = []
+def _stop_on_signals():
+    """While inside, the first Ctrl-C only asks to stop (the IPOPT start under way finishes
+    and the multistart stops before the next one); a second Ctrl-C interrupts at once
+    (``KeyboardInterrupt``). SIGTERM interrupts at once
+    (:class:`~elevator_analysis.errors.Terminated`, IPOPT stopped at its next iteration).
+    Yields the list of signals received."""
+    from elevator_analysis.errors import Terminated
 
-    def handler(signum, frame):
-        if hit:
+    hits: list[int] = []
+
+    def on_int(signum, frame):
+        if signal.SIGINT in hits:
             raise KeyboardInterrupt
-        hit.append(signum)
-        progress("elevator-analysis: Ctrl-C: stopping after this IPOPT start (again to abort)")
+        hits.append(signum)
+        if signal.SIGTERM not in hits:
+            progress("elevator-analysis: Ctrl-C: stopping after this IPOPT start (again to "
+                     "abort)")
 
+    def on_term(signum, frame):
+        first = signal.SIGTERM not in hits
+        hits.append(signum)
+        if first:
+            raise Terminated
+
+    old = {}
     try:
-        old = signal.signal(signal.SIGINT, handler)
-    except ValueError:                       # not the main thread: no handler, plain Ctrl-C
-        yield lambda: False
+        for sig, handler in ((signal.SIGINT, on_int), (signal.SIGTERM, on_term)):
+            if signal.getsignal(sig) is not signal.SIG_IGN:   # keep nohup's ignore
+                old[sig] = signal.signal(sig, handler)
+    except ValueError:                       # not the main thread: no handlers
+        yield hits
         return
     try:
-        yield lambda: bool(hit)
+        yield hits
     finally:
-        signal.signal(signal.SIGINT, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
 
 
 def run_fixed_time(args: argparse.Namespace) -> int:
@@ -244,6 +255,7 @@ def run_fixed_time(args: argparse.Namespace) -> int:
             raise ValueError(f"--plot {args.plot}: the file must end in .png or .svg")
         if not args.plot.parent.is_dir():
             raise ValueError(f"--plot {args.plot}: folder {args.plot.parent} does not exist")
+        check_plot(args.plot)
     e0 = None if args.points is None else np.logspace(-3, 3, args.points)
     res = fixed_time_experiment(initial_errors=e0, h=args.h, duration=args.duration,
                                 band=args.band, quick=args.quick, progress=progress)

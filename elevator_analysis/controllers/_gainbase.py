@@ -18,7 +18,6 @@ checks that they are equal, and ``python tests/test_gains.py --write`` regenerat
 from __future__ import annotations
 
 import dataclasses
-import json
 from collections.abc import Mapping
 from functools import lru_cache
 from pathlib import Path
@@ -36,7 +35,9 @@ DEFAULT_GAINS_PATH = Path(__file__).resolve().parent.parent / "data" / "default_
 def stored_gain_set() -> dict[str, dict[str, dict[str, float]]]:
     """The plain dict of :data:`DEFAULT_GAINS_PATH`, ``{name: {"gains": {...}, "observer":
     {...}}}`` (read once per process; callers must not modify it)."""
-    return json.loads(DEFAULT_GAINS_PATH.read_text())
+    from elevator_analysis.io import read_json
+
+    return read_json(DEFAULT_GAINS_PATH, "stored gains")     # bounded, named errors
 
 
 def gain(symbol: str, unit: str, low: float | None, high: float | None, *,
@@ -76,7 +77,11 @@ def _range_text(md: Mapping[str, Any]) -> str:
 def _validate(name: str, value, md: Mapping[str, Any]):
     rng = _range_text(md)
     label = f"{name} ({md['symbol']})"
-    raw = np.asarray(value)
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError, OverflowError):   # ragged lists, huge integers
+        raise ValueError(f"{label} must be a number in {rng} {md['unit']}, got "
+                         f"{value!r:.60}") from None
     if raw.dtype.kind not in "iuf":          # strings, booleans, objects: not a gain
         raise ValueError(f"{label} must be a number in {rng} {md['unit']}, got {value!r}")
     try:

@@ -272,9 +272,16 @@ def _check_target(out: Path) -> Path:
     the working directory (or one holding it), a repository root or a mount point; other
     files in it are kept. Its parent must be writable.
     """
+    from elevator_analysis.io import check_output_path
+
+    # a file, a device or a FIFO is refused, and so is one in the place of a report's own
+    # file or folder (the swap would remove it with the old report)
+    check_output_path(out, "report folder", folder=True)
     final = out.resolve()
-    if final.exists() and not final.is_dir():
-        raise ValueError(f"report folder {out} is a file; give a folder")
+    if final.is_dir():
+        for entry in _REPORT_ENTRIES:
+            check_output_path(out / entry, "report folder entry",
+                              folder=entry in ("figures", "tables"))
     cwd = Path.cwd().resolve()
     if final == cwd or final in cwd.parents or final.parent == final:
         raise ValueError(f"report folder {out} is the working directory or holds it; a "
@@ -362,18 +369,17 @@ def _swap_in(stage: Path, final: Path) -> None:
     in the staging folder, which the next run moves back. Elsewhere the old folder is moved
     aside first.
     """
-    import signal
     import stat
-    import threading
+
+    from elevator_analysis.errors import deferred_interrupts
 
     if not final.exists():
         os.rename(stage, final)
         return
-    blocked = {signal.SIGINT, signal.SIGTERM}
-    in_main = threading.current_thread() is threading.main_thread()
-    if in_main:
-        signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
-    try:
+    # an interrupt is held until the swap is done (blocking the signals would not do: the
+    # kernel hands a process-wide signal to another thread, and Python runs its handler in
+    # the main thread at once)
+    with deferred_interrupts():
         os.chmod(stage, stat.S_IMODE(final.stat().st_mode))
         for entry in final.iterdir():
             if entry.name not in _REPORT_ENTRIES and not (stage / entry.name).exists():
@@ -385,6 +391,3 @@ def _swap_in(stage: Path, final: Path) -> None:
         os.rename(final, aside / "report")
         os.rename(stage, final)
         shutil.rmtree(aside, ignore_errors=True)
-    finally:
-        if in_main:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, blocked)
