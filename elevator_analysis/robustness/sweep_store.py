@@ -17,7 +17,9 @@ device, a FIFO, a socket or a link to one, and, when it exists with content, of 
 sweep's own format (a CSV whose header starts ``controller,run``, a settings object, a PID);
 anything else is refused, naming it, and left as it was.
 
-A resumed file is trusted only after every row was checked against the sweep's settings:
+A resumed file is trusted only if its meta file records the sweep's settings, the
+information level of every controller first (rows of another level are another
+experiment), and after every row was checked against the sweep's settings:
 its controller is one of the sweep's, its run index a whole number in ``[0, MAX_RUNS)``, its
 values numbers, and its sampled parameters and noise seed those that ``default_rng([seed,
 run])`` gives (:func:`~elevator_analysis.robustness.distributions.sample_runs`). The first
