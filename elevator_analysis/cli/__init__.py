@@ -17,10 +17,12 @@ way (finished work kept, one line), with status 143, from the first line :func:`
 from __future__ import annotations
 
 import argparse
+import builtins
 import contextlib
 import importlib
 import os
 import sys
+import threading
 
 from elevator_analysis.errors import ElevatorAnalysisError, Terminated
 
@@ -84,6 +86,10 @@ class _Interrupts:
         self.raised = False
         self.reported = False
         self._old: dict = {}
+        self._importing = 0                 # depth of the imports running now
+        self._held: BaseException | None = None
+        self._import = None
+        self._main = 0
 
     def handler(self, signum, frame) -> None:
         import signal
@@ -94,7 +100,28 @@ class _Interrupts:
         if self.raised:
             return
         self.raised = True
-        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+        exc = Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+        if self._importing:
+            # an exception raised inside an import can surface where the import machinery
+            # or a compiled extension prints it: hold it until the outermost import ends
+            self._held = exc
+            return
+        raise exc
+
+    def _guarded_import(self, *args, **kwargs):
+        """``builtins.__import__`` while :func:`main` runs: an interrupt that arrives during
+        an import is raised when the outermost import returns (imports of the main thread
+        only: the signal handlers run there)."""
+        if threading.get_ident() != self._main:
+            return self._import(*args, **kwargs)
+        self._importing += 1
+        try:
+            return self._import(*args, **kwargs)
+        finally:
+            self._importing -= 1
+            if not self._importing and self._held is not None:
+                exc, self._held = self._held, None
+                raise exc
 
     def _end_now(self, signum: int, code: int | None = None) -> None:
         import signal
@@ -108,13 +135,16 @@ class _Interrupts:
 
     def install(self) -> None:
         import signal
-        import threading
 
         if threading.current_thread() is not threading.main_thread():
             return
         for sig in (signal.SIGINT, signal.SIGTERM):
             if signal.getsignal(sig) is not signal.SIG_IGN:  # keep nohup's and ``&``'s ignore
                 self._old[sig] = signal.signal(sig, self.handler)
+        if self._old:
+            self._main = threading.get_ident()
+            self._import = builtins.__import__
+            builtins.__import__ = self._guarded_import
 
     def restore(self) -> None:
         import signal
@@ -122,6 +152,9 @@ class _Interrupts:
         for sig, handler in self._old.items():
             signal.signal(sig, handler)
         self._old = {}
+        if self._import is not None:
+            builtins.__import__ = self._import
+            self._import = None
 
     def exit_at_once(self, code: int) -> None:
         """For the rest of the process (its interpreter's shutdown), a signal ends it at
