@@ -32,13 +32,14 @@ import time
 
 def _bare_generation(name: str, population: int, h: float, duration: float) -> float:
     import elevator_analysis.robustness.pareto as pareto
+    import elevator_analysis.robustness.pareto_tuner as tuner
 
     sp = pareto.search_space(name)
     train = pareto.training_cases(h, duration)
     x = sp.designed_x()[None, :].repeat(population, axis=0)
     sets = sp.gains(x)
     t0 = time.perf_counter()
-    pareto._evaluate(name, sets, train)
+    tuner._evaluate(name, sets, train)
     return time.perf_counter() - t0
 
 

@@ -22,10 +22,7 @@ PACKAGE = ROOT / "elevator_analysis"
 MAX_LINES = 600
 
 #: Modules allowed above MAX_LINES, each with the reason it is one file.
-LONG_MODULES = {
-    "robustness/pareto.py": "the search-space table, the NSGA-II problem, front files and the "
-    "equal-effort comparison whose sentences are generated from the fronts it reads",
-}
+LONG_MODULES: dict[str, str] = {}
 
 _LINT = ("import sys; from importlinter.cli import lint_imports_command; "
          "sys.exit(lint_imports_command())")

@@ -12,19 +12,23 @@ import numpy as np
 import pytest
 
 import elevator_analysis.robustness.pareto as pareto
+import elevator_analysis.robustness.pareto_space as pareto_space
+import elevator_analysis.robustness.pareto_tuner as tuner
 from elevator_analysis.controllers.factory import controller
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
+from elevator_analysis.report.fair_text import (
+    dominance_sentence,
+    equal_effort_sentence,
+    hypervolume_sentence,
+)
 from elevator_analysis.robustness.pareto import (
     BOUNDARY_LAYER_RANGE,
     SEARCH_FACTOR,
     SEARCH_SPACE,
     best_within,
-    dominance_sentence,
     dominance_shares,
     effort_budgets,
-    equal_effort_sentence,
     equal_effort_table,
-    hypervolume_sentence,
     hypervolumes,
     save_fronts,
     search_space,
@@ -50,7 +54,7 @@ def test_same_search_space_rule_for_every_controller(name):
     for d in sp.dims:
         if d.kind == "loop":
             # a factor 30 either side of the designed value (or of N·ω_c if it is 0)
-            assert d.centre == (d.designed if d.designed > 0 else pareto._fast_rate())
+            assert d.centre == (d.designed if d.designed > 0 else pareto_space._fast_rate())
             assert math.exp(d.high) / d.centre == pytest.approx(SEARCH_FACTOR, rel=1e-12)
             assert d.centre / math.exp(d.low) == pytest.approx(SEARCH_FACTOR, rel=1e-12)
         else:
@@ -114,8 +118,8 @@ def test_small_front_points_reproduce_from_their_gains(small_fronts):
         p = entry["front"][-1]
         # a single gain set, in a batch of its own: a run does not depend on the batch's
         # other runs, so the means agree to the round-off of the mean (1e-12 relative)
-        tr = pareto._summarise(pareto._evaluate(name, [p["gains"]], train)[0])
-        ho = pareto._summarise(pareto._evaluate(name, [p["gains"]], held)[0])
+        tr = tuner._summarise(tuner._evaluate(name, [p["gains"]], train)[0])
+        ho = tuner._summarise(tuner._evaluate(name, [p["gains"]], held)[0])
         assert tr["rmse"] == pytest.approx(p["rmse"], rel=1e-12)
         assert tr["torque_variation"] == pytest.approx(p["torque_variation"], rel=1e-12)
         assert ho["rmse"] == pytest.approx(p["held_out_rmse"], rel=1e-12)
@@ -298,8 +302,8 @@ def test_every_shipped_point_reproduces_from_its_gains():
             continue
         gains = [p["gains"] for p in entry["front"]]
         level = st["information"][name]         # the level each front was tuned at
-        tr = [pareto._summarise(m) for m in pareto._evaluate(name, gains, train, level)]
-        ho = [pareto._summarise(m) for m in pareto._evaluate(name, gains, held, level)]
+        tr = [tuner._summarise(m) for m in tuner._evaluate(name, gains, train, level)]
+        ho = [tuner._summarise(m) for m in tuner._evaluate(name, gains, held, level)]
         for p, t, h in zip(entry["front"], tr, ho, strict=True):
             # same code and cases: a run does not depend on the other runs of its
             # batch and the means are summed in the same order, so the numbers agree bit
@@ -314,7 +318,7 @@ def test_every_shipped_point_reproduces_from_its_gains():
 
 
 def test_paper_setup_sentence_flips_with_the_numbers():
-    from elevator_analysis.robustness.pareto import paper_setup_sentence
+    from elevator_analysis.report.fair_text import paper_setup_sentence
 
     def rows(obs_rmse):
         return [{"case": c, "controller": n, "mae": v, "rmse": v, "car_rmse": v}
@@ -330,7 +334,7 @@ def test_paper_setup_sentence_flips_with_the_numbers():
 
 
 def test_fair_comparison_text_is_generated_and_flips():
-    from elevator_analysis.robustness.pareto import fair_comparison_markdown
+    from elevator_analysis.report.fair_text import fair_comparison_markdown
 
     a_wins = fair_comparison_markdown(_two([1e5, 1e6], [1e-3, 5e-4], [1e5, 1e6], [2e-3, 1e-3]))
     b_wins = fair_comparison_markdown(_two([1e5, 1e6], [2e-3, 1e-3], [1e5, 1e6], [1e-3, 5e-4]))

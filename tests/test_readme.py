@@ -69,7 +69,7 @@ def _block(text: str, marker: str) -> str:
 
 def _paper_setup_block() -> str:
     from elevator_analysis.controllers.factory import controller
-    from elevator_analysis.robustness.pareto import paper_setup_sentence
+    from elevator_analysis.report.fair_text import paper_setup_sentence
     from elevator_analysis.simulation.cases import paper_cases
     from elevator_analysis.simulation.simulator import compare, comparison_rows
 
@@ -85,11 +85,8 @@ def _paper_setup_block() -> str:
 
 
 def _generated_blocks(slow: bool = True) -> dict[str, str]:
-    from elevator_analysis.robustness.pareto import (
-        fair_comparison_markdown,
-        search_space_markdown,
-        shipped_fronts,
-    )
+    from elevator_analysis.controllers.fronts import shipped_fronts
+    from elevator_analysis.report.fair_text import fair_comparison_markdown, search_space_markdown
 
     out = {"search-space": search_space_markdown(),
            "fair-comparison": fair_comparison_markdown(shipped_fronts())}

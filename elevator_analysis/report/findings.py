@@ -45,7 +45,7 @@ TIE_PERCENT = 0.05
 
 
 def _label(name: str) -> str:
-    from elevator_analysis.robustness.pareto import _label as label
+    from elevator_analysis.report.fair_text import label
 
     return label(name)
 
@@ -200,7 +200,7 @@ def paper_setup_finding(rows: Sequence[Mapping[str, Any]], mae_reductions: Seque
                         paper_controllers: Sequence[str] = ("fosmc-obs", "fosmc", "pismc")
                         ) -> str:
     """The paper's setup in one bullet: the ranking among the paper's three controllers
-    (:func:`~elevator_analysis.robustness.pareto.paper_setup_sentence`), which of the
+    (:func:`~elevator_analysis.report.fair_text.paper_setup_sentence`), which of the
     toolkit's other controllers beat ``ours`` on rim-speed RMSE, and the range of MAE
     reductions [%], ours beside the paper's, as the comparison section prints them.
 
@@ -219,7 +219,7 @@ def paper_setup_finding(rows: Sequence[Mapping[str, Any]], mae_reductions: Seque
     >>> paper_setup_finding(rows, [50.0, 66.7], [31.65, 89.99]).split(". ")[1]
     "The toolkit's PI, with designed gains too, has a lower rim-speed RMSE in every case"
     """
-    from elevator_analysis.robustness.pareto import paper_setup_sentence
+    from elevator_analysis.report.fair_text import paper_setup_sentence
 
     three = [r for r in rows if r["controller"] in paper_controllers]
     text = paper_setup_sentence(three, "In the paper's setup (sign switching, designed "

@@ -184,7 +184,7 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
                  if by[(c, "fosmc-obs")]["car_rmse"] > min(by[(c, o)]["car_rmse"]
                                                            for o in OTHERS if (c, o) in by)]
     tv_cut = [sgn[k]["torque_variation"] / by[k]["torque_variation"] for k in by]
-    from elevator_analysis.robustness.pareto import paper_setup_sentence
+    from elevator_analysis.report.fair_text import paper_setup_sentence
 
     # the ranking is generated from the rows (it may flip); only the mechanism is typed
     sec.text(

@@ -16,14 +16,13 @@ from __future__ import annotations
 import math
 
 from elevator_analysis.plots.pareto import plot_fronts
+from elevator_analysis.report.fair_text import equal_effort_sentence, hypervolume_sentence
 from elevator_analysis.report.findings import dominance_headline
 from elevator_analysis.robustness.pareto import (
     SEARCH_FACTOR,
     dominance_shares,
     effort_budgets,
-    equal_effort_sentence,
     equal_effort_table,
-    hypervolume_sentence,
     hypervolumes,
     search_space_table,
     shipped_fronts,
