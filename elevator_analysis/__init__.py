@@ -118,6 +118,8 @@ _EXPORTS = {
     "rmse": "simulation.metrics",
     "total_variation": "simulation.metrics",
     "reduction_percent": "simulation.metrics",
+    "Spec": "simulation.spec",
+    "out_of_spec_rate": "simulation.spec",
     # bounds
     "settling_bounds": "verification.bounds",
     "SettlingBounds": "verification.bounds",

@@ -36,7 +36,8 @@ from elevator_analysis.simulation.drive import Drive
 from elevator_analysis.simulation.groups import describe, leaves
 from elevator_analysis.simulation.results import METRICS, BatchResult, SimulationResult
 
-__all__ = ["simulate", "simulate_batch", "warm_up", "ROPE_STRETCH_BOUND", "START_JERK_WINDOW"]
+__all__ = ["simulate", "simulate_batch", "warm_up", "ROPE_STRETCH_BOUND", "START_JERK_WINDOW",
+           "OSCILLATION_MIN_WINDOW", "oscillation_window"]
 
 ROPE_STRETCH_BOUND = 0.25
 """|δ| [m] beyond which a run counts as diverged: about 6× the static stretch of a fully
@@ -45,6 +46,54 @@ gone slack long before)."""
 
 START_JERK_WINDOW = 0.5
 """The ``start_jerk`` metric is the peak car jerk over ``t ≤ START_JERK_WINDOW`` [s]."""
+
+OSCILLATION_MIN_WINDOW = 0.25
+"""Shortest window of the ``oscillation`` metric [s]: about one period of the lowest rope
+mode of the shipped elevator (4.5 Hz) with margin; a run whose final constant-reference
+phase is shorter than twice this has ``oscillation = NaN``."""
+
+
+def oscillation_window(vref, aref, h: float) -> int:
+    """First sample of the ``oscillation`` metric's window, −1 when there is none.
+
+    The window is the second half of the reference's final constant phase (the samples
+    from which on ``v_ref`` stays at its last value and ``a_ref`` at 0: the standstill
+    after a ride, or a cruise the run ends in), so that the transient of arriving at it
+    has had the first half to decay; what is left is sustained (docs: theory/spec,
+    oscillation).
+
+    Parameters
+    ----------
+    vref, aref : numpy.ndarray
+        The reference speed [m/s] and acceleration [m/s²], (N,).
+    h : float
+        Sample period [s].
+
+    Returns
+    -------
+    int
+        The window's first sample, or −1 if the window would be shorter than
+        :data:`OSCILLATION_MIN_WINDOW`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> v = np.r_[np.linspace(0.0, 1.0, 100), np.ones(1000)]
+    >>> oscillation_window(v, np.r_[np.ones(100), np.zeros(1000)], 1e-3)
+    600
+    >>> oscillation_window(v[:400], np.r_[np.ones(100), np.zeros(300)], 1e-3)
+    -1
+    """
+    v = np.asarray(vref, dtype=float)
+    a = np.asarray(aref, dtype=float)
+    # equal to the last value up to rounding of the profile's arithmetic
+    moving = (np.abs(v - v[-1]) > 1e-9 * max(1.0, abs(v[-1]))) | (np.abs(a) > 1e-9)
+    idx = np.flatnonzero(moving)
+    first = int(idx[-1]) + 1 if idx.size else 0
+    start = first + (v.size - first) // 2
+    if (v.size - start) * h < OSCILLATION_MIN_WINDOW - 1e-12:
+        return -1
+    return start
 
 
 def _reference(cases: Sequence[Case], t: np.ndarray):
@@ -222,6 +271,9 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     m.direction = direction
     m.jerk_end = int(math.floor(START_JERK_WINDOW / h + 1e-9))
     m.inv_h = 1.0 / h
+    windows = np.array([oscillation_window(vref[q], aref[q], h) for q in range(vref.shape[0])],
+                       dtype=np.int64)
+    m.tail_start = windows[profile]
     ck = K.Fields(runs["chk"])
     ck.speed_bound = 3.0 * np.max(np.abs(vref), axis=1)[profile] + 1.0
     ck.pos_lo = -1.0
@@ -343,6 +395,8 @@ def _assemble(L: _Loop, on_divergence, ride, store_signals, elapsed) -> BatchRes
             "rollback": np.array(m.rollback) + 0.0,          # no -0.0 at rest
             "stop_error": np.where(L.stopped, np.abs(m.final_x - L.x_end), np.nan),
             "start_jerk": np.array(m.start_jerk),
+            "oscillation": np.where(m.tail_n >= 2.0,
+                                    np.sqrt(m.tail_m2 / np.maximum(m.tail_n, 1.0)), np.nan),
         }
         if ride:
             values.update(ride_metrics(L.t, signals["a_car"], signals["v_car"], L.cases,
