@@ -16,9 +16,11 @@ procedure; the fair comparison is ``--pareto``)::
     elevator-analysis tune --controller all --budget 60 --out reports/tuned_gains.json
 
 Pareto fronts of (rim-speed RMSE, torque variation) of every controller, NSGA-II, 1000
-evaluations each, held-out evaluation of every front point (regenerates the shipped fronts)::
+evaluations each on the drive as built, at each information level, held-out evaluation of
+every front point (regenerates the shipped fronts, ``fronts-paper.json`` and its two
+siblings)::
 
-    elevator-analysis tune --pareto --out elevator_analysis/data/fronts.json
+    elevator-analysis tune --pareto --information all --out elevator_analysis/data/fronts.json
 """
 
 from __future__ import annotations
@@ -127,6 +129,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="Pareto fronts of (mean rim-speed RMSE, mean torque variation) by "
                         "pymoo's NSGA-II, the same seed, budget and search-space rule for "
                         "every controller; every front point evaluated on held-out cases")
+    t.add_argument("--information", default=None, metavar="LEVEL",
+                   help="with --pareto: the information level every controller is tuned at, "
+                        "paper, nominal, weighing or all (one fronts file per level, the "
+                        "level joined to --out's name: fronts.json -> fronts-paper.json, "
+                        "...); default paper")
     t.add_argument("--population", type=ranged(int, 1, MAX_POPULATION, low_inclusive=True),
                    default=None, metavar="N",
                    help=f"NSGA-II population with --pareto, up to {MAX_POPULATION} (default "
@@ -211,8 +218,31 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     return 0
 
 
+def pareto_levels(information: str | None) -> list[str]:
+    """The levels of ``--information`` (``None``: paper; ``all``: every level)."""
+    from elevator_analysis.controllers.information import LEVELS
+
+    if information is None:
+        return ["paper"]
+    if information == "all":
+        return list(LEVELS)
+    if information not in LEVELS:
+        raise ValueError(f"--information: unknown level {information!r}; valid: "
+                         f"{list(LEVELS)} or 'all'")
+    return [information]
+
+
+def level_path(out, level: str, levels: list[str]):
+    """``--out`` for one level: as given for one level, ``STEM-LEVEL.SUFFIX`` for several."""
+    from pathlib import Path
+
+    out = Path(out)
+    return out if len(levels) == 1 else out.with_name(f"{out.stem}-{level}{out.suffix}")
+
+
 def run_pareto_cmd(args: argparse.Namespace) -> int:
-    """``tune --pareto``: fronts of every controller, saved (atomically) and summarised."""
+    """``tune --pareto``: fronts of every controller at each level, saved (atomically) and
+    summarised."""
     from elevator_analysis.robustness.pareto import (
         DEFAULT_BUDGET,
         POPULATION,
@@ -228,24 +258,32 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
     if bad:
         raise ValueError(f"--controller: unknown controller {bad[0]!r}; valid: "
                          f"{list(SEARCH_SPACE)} or 'all'")
+    levels = pareto_levels(args.information)
     args.out = args.out or "reports/fronts.json"
-    check_output_path(args.out, "--out")             # before the tuning, not after it
-    fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
-                         population=args.population or POPULATION, h=args.h,
-                         duration=args.duration,
-                         progress=None if args.quiet else progress)
-    path = save_fronts(args.out, fronts)
-    if not args.quiet:
-        progress(f"fronts written to {path}")
+    paths = {lv: level_path(args.out, lv, levels) for lv in levels}
+    for path in paths.values():
+        check_output_path(path, "--out")             # before the tuning, not after it
+    everything = {}
+    for level in levels:
+        fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
+                             population=args.population or POPULATION, h=args.h,
+                             duration=args.duration, information=level,
+                             progress=None if args.quiet else progress)
+        path = save_fronts(paths[level], fronts)
+        everything[level] = fronts
+        if not args.quiet:
+            progress(f"fronts at information level {level!r} written to {path}")
     if args.json:
-        print_json(fronts)
+        print_json(everything if len(levels) > 1 else everything[levels[0]])
         return 0
-    for name, entry in fronts["controllers"].items():
-        front = entry["front"]
-        best = min((p["held_out_rmse"] for p in front), default=math.nan)
-        least = min((p["held_out_torque_variation"] for p in front), default=math.nan)
-        print(f"{name:<10} {entry['evaluations']} evaluations, {len(front)} front points; "
-              f"held-out RMSE from {_fmt(best)} m/s, torque variation from {_fmt(least)} N·m")
+    for level, fronts in everything.items():
+        for name, entry in fronts["controllers"].items():
+            front = entry["front"]
+            best = min((p["rmse"] for p in front), default=math.nan)
+            least = min((p["torque_variation"] for p in front), default=math.nan)
+            print(f"{level:<9} {name:<10} {entry['evaluations']} evaluations, "
+                  f"{entry['feasible']} feasible, {len(front)} front points; training RMSE "
+                  f"from {_fmt(best)} m/s, torque variation from {_fmt(least)} N·m")
     return 0
 
 
@@ -259,6 +297,8 @@ def run_tune_cmd(args: argparse.Namespace) -> int:
         return run_pareto_cmd(args)
     if args.population is not None:
         raise ValueError("--population applies to --pareto only")
+    if args.information is not None:
+        raise ValueError("--information applies to --pareto only")
     args.budget = 60 if args.budget is None else args.budget
     args.out = args.out or "reports/tuned_gains.json"
     controllers = check_controllers(args.controllers)

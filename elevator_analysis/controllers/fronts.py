@@ -17,8 +17,9 @@ import numpy as np
 
 from elevator_analysis.controllers.gains import gains_from_dict
 
-__all__ = ["Fronts", "FRONT_METRICS", "is_front_file", "check_fronts", "load_fronts",
-           "shipped_fronts", "shipped_fronts_path", "front_point", "front_gains",
+__all__ = ["Fronts", "FRONT_METRICS", "SHIPPED_LEVELS", "is_front_file", "check_fronts",
+           "load_fronts", "fronts_level", "shipped_fronts", "shipped_fronts_path", "front_point",
+           "front_gains",
            "front_information", "gains_from_front_argument", "best_within"]
 
 
@@ -30,12 +31,18 @@ def is_front_file(data: Any) -> bool:
 
 
 FRONT_METRICS = ("rmse", "torque_variation", "car_rmse", "held_out_rmse",
-                 "held_out_torque_variation", "held_out_car_rmse")
-"""The metrics of a front point, as the JSON contract names them."""
+                 "held_out_torque_variation", "held_out_car_rmse", "held_out_realistic_rmse",
+                 "held_out_realistic_torque_variation", "held_out_realistic_car_rmse")
+"""The metrics of a front point, as the JSON contract names them: the training means, the
+held-out means on the ideal drive and on the realistic drive."""
+
+_REQUIRED = FRONT_METRICS[:6]            # a file may lack the realistic drive's (null)
 
 _METRIC_UNITS = {"rmse": "m/s", "torque_variation": "N·m", "car_rmse": "m/s",
                  "held_out_rmse": "m/s", "held_out_torque_variation": "N·m",
-                 "held_out_car_rmse": "m/s"}
+                 "held_out_car_rmse": "m/s", "held_out_realistic_rmse": "m/s",
+                 "held_out_realistic_torque_variation": "N·m",
+                 "held_out_realistic_car_rmse": "m/s"}
 
 
 def _is_number(v: Any) -> bool:
@@ -71,9 +78,9 @@ def check_fronts(data: Mapping[str, Any], source: str = "fronts") -> None:
                                  f"{where}: 'gains' must map gain names to numbers, got "
                                  f"{gains!r:.60}")
             for m in FRONT_METRICS:
-                if m not in pt:
+                if m not in pt and m in _REQUIRED:
                     raise ValueError(f"{where}: no {m!r} ({_METRIC_UNITS[m]})")
-                if pt[m] is not None and not _is_number(pt[m]):
+                if pt.get(m) is not None and not _is_number(pt[m]):
                     raise ValueError(f"{where}: {m!r} must be a number [{_METRIC_UNITS[m]}] "
                                      f"or null, got {pt[m]!r:.40}")
 
@@ -223,47 +230,106 @@ def load_fronts(path: str | os.PathLike) -> Fronts:
     return Fronts(data)
 
 
-def shipped_fronts_path() -> Path:
-    """Path of the fronts shipped with the package (``data/fronts.json``).
+SHIPPED_LEVELS = ("paper", "nominal", "weighing")
+"""The information levels whose fronts ship with the package, one file each."""
+
+
+def _check_shipped_level(information) -> str:
+    if not isinstance(information, str) or information not in SHIPPED_LEVELS:
+        raise ValueError(f"information must be one of {list(SHIPPED_LEVELS)} (the levels whose "
+                         f"fronts ship), got {information!r}")
+    return information
+
+
+def shipped_fronts_path(information: str = "paper") -> Path:
+    """Path of the fronts shipped with the package for an information level.
+
+    Parameters
+    ----------
+    information : {"paper", "nominal", "weighing"}
+        The level every controller was tuned at (default ``"paper"``).
 
     Returns
     -------
     pathlib.Path
-        The installed ``elevator_analysis/data/fronts.json``.
+        The installed ``elevator_analysis/data/fronts-LEVEL.json``.
+
+    Raises
+    ------
+    ValueError
+        An unknown level.
 
     Examples
     --------
-    >>> shipped_fronts_path().name
-    'fronts.json'
+    >>> shipped_fronts_path().name, shipped_fronts_path("weighing").name
+    ('fronts-paper.json', 'fronts-weighing.json')
     """
-    return Path(__file__).parent.parent / "data" / "fronts.json"
+    level = _check_shipped_level(information)
+    return Path(__file__).parent.parent / "data" / f"fronts-{level}.json"
 
 
-def shipped_fronts() -> Fronts:
-    """The Pareto fronts shipped as package data, in the JSON-contract structure.
+def fronts_level(fronts: Mapping[str, Any], information: str, source: str = "fronts"
+                 ) -> Mapping[str, Any]:
+    """``fronts`` if every controller in it was tuned at ``information``, else
+    ``ValueError`` naming the file and the level(s) it has.
+
+    Examples
+    --------
+    >>> fronts_level(shipped_fronts("nominal"), "nominal")["settings"]["information"]
+    'nominal'
+    >>> fronts_level(shipped_fronts(), "weighing", "f.json")
+    Traceback (most recent call last):
+    ...
+    ValueError: f.json has no fronts at information level 'weighing'; it has ['paper']
+    """
+    from elevator_analysis.controllers.information import check_level
+
+    check_level(information)
+    have = sorted({front_information(fronts, n) or "unstated" for n in fronts["controllers"]})
+    if have != [information]:
+        raise ValueError(f"{source} has no fronts at information level {information!r}; it "
+                         f"has {have}")
+    return fronts
+
+
+def shipped_fronts(information: str = "paper") -> Fronts:
+    """The Pareto fronts shipped as package data for an information level, in the
+    JSON-contract structure, with ``settings["information"] == information``.
 
     Computed by ``settings["command"]`` at ``settings["revision"]``; recompute with
-    ``elevator-analysis tune --pareto --out elevator_analysis/data/fronts.json``.
+    ``elevator-analysis tune --pareto --information all --out
+    elevator_analysis/data/fronts.json`` (one file per level).
+
+    Parameters
+    ----------
+    information : {"paper", "nominal", "weighing"}
+        The level every controller was tuned at (default ``"paper"``).
 
     Returns
     -------
-    dict
+    Fronts
         ``{"settings", "controllers"}``, as :func:`load_fronts` reads it.
+
+    Raises
+    ------
+    ValueError
+        An unknown level, or a shipped file that is not of its level.
 
     Examples
     --------
-    >>> fr = shipped_fronts()
-    >>> sorted(fr) == ["controllers", "settings"] and fr["settings"]["budget"] >= 1000
-    True
+    >>> fr = shipped_fronts("weighing")
+    >>> sorted(fr) == ["controllers", "settings"], fr["settings"]["information"]
+    (True, 'weighing')
     """
-    return load_fronts(shipped_fronts_path())
+    path = shipped_fronts_path(information)
+    return fronts_level(load_fronts(path), information, str(path))
 
 
 def front_point(fronts: Mapping[str, Any], name: str, *, point: int | None = None,
                 max_torque_variation: float | None = None) -> dict[str, Any]:
-    """One point of controller ``name``'s front: number ``point``, or the one with the lowest
-    held-out rim RMSE whose held-out torque variation is at most ``max_torque_variation``
-    [N·m].
+    """One point of controller ``name``'s front: number ``point``, or the one chosen within a
+    budget, :func:`best_within` ``max_torque_variation`` [N·m] (the lowest training rim RMSE
+    among the points whose training torque variation is within it).
 
     Raises
     ------
@@ -293,9 +359,9 @@ def front_point(fronts: Mapping[str, Any], name: str, *, point: int | None = Non
                          f"{max_torque_variation!r}")
     best = best_within(front, tv)
     if best is None:
-        least = min((p["held_out_torque_variation"] for p in front
-                     if _finite(p.get("held_out_torque_variation"))), default=math.nan)
-        raise ValueError(f"no point of the {name!r} front has a held-out torque variation "
+        least = min((p["torque_variation"] for p in front
+                     if _finite(p.get("torque_variation"))), default=math.nan)
+        raise ValueError(f"no point of the {name!r} front has a training torque variation "
                          f"within {tv:.4g} N·m; the smallest is {least:.4g} N·m")
     return best
 
@@ -333,6 +399,19 @@ def _usable(front: Sequence[Mapping]) -> list[Mapping]:
             raise ValueError(f"front point {k} has no {missing[0]!r}")
         if (not p.get("held_out_diverged") and _finite(p["held_out_rmse"])
                 and _finite(p["held_out_torque_variation"])):
+            out.append(p)
+    return out
+
+
+def _trained(front: Sequence[Mapping]) -> list[Mapping]:
+    """The points with a finite training result (rim RMSE and torque variation)."""
+    out = []
+    for k, p in enumerate(front):
+        missing = [m for m in ("rmse", "torque_variation")
+                   if not isinstance(p, Mapping) or m not in p]
+        if missing:
+            raise ValueError(f"front point {k} has no {missing[0]!r}")
+        if _finite(p["rmse"]) and _finite(p["torque_variation"]):
             out.append(p)
     return out
 
@@ -404,21 +483,25 @@ def gains_from_front_argument(name: str, gains, point, max_torque_variation
 
 
 def best_within(front: Sequence[Mapping], budget: float) -> dict | None:
-    """The point with the lowest held-out rim RMSE among those whose held-out torque
-    variation is ≤ ``budget`` [N·m]; ``None`` if there is none. Points without a finite
-    held-out result (NaN, null, diverged) are never chosen.
+    """The point chosen within a budget: the lowest **training** rim RMSE (``rmse``) among
+    the points whose training torque variation (``torque_variation``) is ≤ ``budget``
+    [N·m]; ``None`` if there is none.
+
+    Held-out values never enter the choice (they are reported only), so the choice is
+    reproducible from the training values alone. Points without a finite training result
+    (NaN, null) are never chosen.
 
     Raises
     ------
     ValueError
-        A point without ``held_out_rmse`` or ``held_out_torque_variation``.
+        A point without ``rmse`` or ``torque_variation``.
 
     Examples
     --------
-    >>> front = [{"held_out_rmse": float("nan"), "held_out_torque_variation": 1.0},
-    ...          {"held_out_rmse": 0.2, "held_out_torque_variation": 2.0}]
-    >>> best_within(front, 5.0)["held_out_rmse"]
+    >>> front = [{"rmse": float("nan"), "torque_variation": 1.0, "held_out_rmse": 0.1},
+    ...          {"rmse": 0.2, "torque_variation": 2.0, "held_out_rmse": 0.9}]
+    >>> best_within(front, 5.0)["rmse"]
     0.2
     """
-    ok = [p for p in _usable(front) if p["held_out_torque_variation"] <= budget]
-    return min(ok, key=lambda p: p["held_out_rmse"]) if ok else None
+    ok = [p for p in _trained(front) if p["torque_variation"] <= budget]
+    return min(ok, key=lambda p: p["rmse"]) if ok else None

@@ -27,7 +27,15 @@ from elevator_analysis.controllers.fronts import (
     shipped_fronts,
     shipped_fronts_path,
 )
-from elevator_analysis.robustness.pareto_cases import heldout_cases, training_cases
+from elevator_analysis.robustness.pareto_cases import (
+    BUDGET_FACTORS,
+    TRAINING_DRAWS,
+    heldout_cases,
+    monte_carlo_cases,
+    robustness_cases,
+    torque_budgets,
+    training_cases,
+)
 from elevator_analysis.robustness.pareto_effort import (
     HV_REFERENCE_RMSE,
     dominance_shares,
@@ -47,15 +55,16 @@ from elevator_analysis.robustness.pareto_space import (
 from elevator_analysis.robustness.pareto_tuner import (
     DEFAULT_BUDGET,
     POPULATION,
-    SATURATION_LIMIT,
+    MONTE_CARLO_RUNS,
     save_fronts,
     tune_pareto,
 )
 
 __all__ = [
     "SEARCH_SPACE", "SEARCH_FACTOR", "BOUNDARY_LAYER_RANGE", "POPULATION", "DEFAULT_BUDGET",
-    "SATURATION_LIMIT", "HV_REFERENCE_RMSE", "SearchDim", "SearchSpace", "search_space",
-    "search_space_table", "training_cases", "heldout_cases", "tune_pareto",
+    "MONTE_CARLO_RUNS", "HV_REFERENCE_RMSE", "SearchDim", "SearchSpace", "search_space",
+    "search_space_table", "training_cases", "heldout_cases", "robustness_cases",
+    "monte_carlo_cases", "torque_budgets", "BUDGET_FACTORS", "TRAINING_DRAWS", "tune_pareto",
     "save_fronts", "load_fronts", "is_front_file", "front_point", "front_gains",
     "shipped_fronts", "shipped_fronts_path", "effort_budgets", "best_within",
     "equal_effort_table", "hypervolumes", "dominance_shares", "gains_from_front_argument",

@@ -1,10 +1,11 @@
-"""The comparison at equal effort: torque-variation budgets, each controller's best point
-within them, hypervolumes and the dominance between fronts.
+"""The comparison at equal effort: the torque-variation budgets fixed before tuning, each
+controller's point chosen within them by its training values, what it does held out on the
+ideal and on the realistic drive, hypervolumes and the dominance between the held-out fronts.
 
 Examples
 --------
 >>> from elevator_analysis.controllers.fronts import shipped_fronts
->>> len(effort_budgets(shipped_fronts()))
+>>> len(effort_budgets(shipped_fronts("weighing")))
 3
 """
 
@@ -21,25 +22,48 @@ from elevator_analysis.controllers.fronts import _held, best_within
 __all__ = ["HV_REFERENCE_RMSE", "effort_budgets", "equal_effort_table", "hypervolumes",
            "dominance_shares"]
 
-def effort_budgets(fronts: Mapping[str, Any], factors: Sequence[float] = (1, 2, 5)
-                   ) -> list[float]:
-    """Torque-variation budgets [N·m]: the smallest at which every controller has a held-out
-    point (the largest of the fronts' least efforts), times ``factors``."""
-    least = []
-    for entry in fronts["controllers"].values():
-        pts = _held(entry["front"])
-        if not len(pts):
-            return []
-        least.append(float(pts[:, 1].min()))
-    if not least:
-        return []
-    return [float(f) * max(least) for f in factors]
+_ROW_METRICS = ("rmse", "torque_variation", "car_rmse", "held_out_rmse",
+                "held_out_torque_variation", "held_out_car_rmse", "held_out_out_of_spec",
+                "held_out_realistic_rmse", "held_out_realistic_torque_variation",
+                "held_out_realistic_car_rmse", "held_out_realistic_out_of_spec")
+
+
+def effort_budgets(fronts: Mapping[str, Any]) -> list[float]:
+    """The torque-variation budgets [N·m] the fronts file states, ``settings["budgets"]``:
+    fixed before the tuning ran
+    (:func:`~elevator_analysis.robustness.pareto_cases.torque_budgets`), so no front moves
+    them.
+
+    Raises
+    ------
+    ValueError
+        The file states no budgets.
+
+    Examples
+    --------
+    >>> effort_budgets({"controllers": {}, "settings": {"budgets": [1e5, 3e5, 1e6]}})
+    [100000.0, 300000.0, 1000000.0]
+    """
+    budgets = fronts.get("settings", {}).get("budgets")
+    if not isinstance(budgets, Sequence) or not budgets or not all(
+            isinstance(b, int | float) and not isinstance(b, bool) and math.isfinite(b)
+            and b > 0 for b in budgets):
+        raise ValueError("the fronts state no torque-variation budgets (settings['budgets']: "
+                         "positive numbers in N·m, fixed before tuning); retune with "
+                         "'elevator-analysis tune --pareto'")
+    return [float(b) for b in budgets]
+
+
+def _nan(p: Mapping | None, key: str) -> float:
+    if p is None or p.get(key) is None:
+        return math.nan
+    return float(p[key])
 
 
 def equal_effort_table(fronts: Mapping[str, Any], budgets: Sequence[float] | None = None
                        ) -> list[dict[str, Any]]:
-    """Rows ``{"budget", "controller", "point", "held_out_rmse", "held_out_car_rmse",
-    "held_out_torque_variation"}``: each controller's best held-out point within each budget.
+    """Each controller's point chosen within each budget (by its training values,
+    :func:`~elevator_analysis.controllers.fronts.best_within`), with what it does held out.
 
     Parameters
     ----------
@@ -47,21 +71,26 @@ def equal_effort_table(fronts: Mapping[str, Any], budgets: Sequence[float] | Non
         Fronts in the JSON contract, e.g.
         :func:`~elevator_analysis.controllers.fronts.shipped_fronts`.
     budgets : sequence of float, optional
-        Held-out torque-variation budgets [N·m]; by default :func:`effort_budgets` (the
-        least effort at which every controller has a point, times 1, 2 and 5).
+        Training torque-variation budgets [N·m]; by default :func:`effort_budgets` (the
+        file's, fixed before tuning).
 
     Returns
     -------
     list of dict
-        One row per budget and controller (a controller with no point within a budget has
-        ``point`` None and NaN metrics).
+        One row per budget and controller: ``budget``, ``controller``, ``point`` (its
+        index, None if no point is within the budget, its metrics NaN), the training
+        ``rmse``, ``torque_variation``, ``car_rmse``, the held-out ``held_out_*`` (ideal
+        drive) and ``held_out_realistic_*`` (realistic drive) RMSE, car RMSE, torque
+        variation and runs out of spec, ``out_of_spec_rate`` and ``diverged_rate`` over the
+        Monte Carlo draws (NaN where the point has none), ``margins`` (a mapping, or None)
+        and ``boundary_layer`` (φ [m/s], NaN for the PI).
 
     Examples
     --------
     >>> from elevator_analysis.controllers.fronts import shipped_fronts
     >>> rows = equal_effort_table(shipped_fronts())
     >>> sorted(rows[0])[:3]
-    ['budget', 'controller', 'held_out_car_rmse']
+    ['boundary_layer', 'budget', 'car_rmse']
     """
     budgets = effort_budgets(fronts) if budgets is None else budgets
     rows = []
@@ -69,11 +98,16 @@ def equal_effort_table(fronts: Mapping[str, Any], budgets: Sequence[float] | Non
         for name, entry in fronts["controllers"].items():
             p = best_within(entry["front"], b)
             k = None if p is None else entry["front"].index(p)
-            rows.append({"budget": float(b), "controller": name, "point": k,
-                         "held_out_rmse": math.nan if p is None else p["held_out_rmse"],
-                         "held_out_car_rmse": math.nan if p is None else p["held_out_car_rmse"],
-                         "held_out_torque_variation":
-                             math.nan if p is None else p["held_out_torque_variation"]})
+            mc = (p or {}).get("monte_carlo") or {}
+            row = {"budget": float(b), "controller": name, "point": k,
+                   **{m: _nan(p, m) for m in _ROW_METRICS},
+                   "out_of_spec_rate": _nan(mc, "out_of_spec_rate"),
+                   "diverged_rate": _nan(mc, "diverged_rate"),
+                   "monte_carlo_runs": int(mc.get("runs", 0)),
+                   "margins": None if p is None else p.get("margins"),
+                   "boundary_layer": (math.nan if p is None else
+                                      float(p["gains"].get("boundary_layer", math.nan)))}
+            rows.append(row)
     return rows
 
 

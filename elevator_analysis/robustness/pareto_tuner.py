@@ -1,23 +1,33 @@
-r"""The Pareto tuner: NSGA-II over one controller's search space, a generation one batch
-simulation, and the fronts file it writes.
+r"""The Pareto tuner: NSGA-II over one controller's search space on the drive as built, over
+the elevators it may meet, and the fronts file it writes (docs: theory/laws, the fair
+comparison).
 
-- **Objectives** (both minimised, over :func:`training_cases`: four cases with 1–2 mm/s
-  speed noise, all starting from rest at brake release with no pre-torque): the mean
-  rim-speed RMSE [m/s] and the mean torque total variation [N·m]. Each point also records
-  its mean car-speed RMSE.
-- **Constraints**, the same for all: no diverged run, and at most
-  :data:`SATURATION_LIMIT` of the samples of any case at the torque limit (the effort limit).
-  A violating candidate is infeasible and ranks behind every feasible one (pymoo's
-  constraint domination).
+- **Information.** Every controller is tuned at one information level
+  (:mod:`~elevator_analysis.controllers.information`), the same for all of them.
+- **Training runs** (:func:`~elevator_analysis.robustness.pareto_cases.training_cases`):
+  eight elevators drawn from the uncertainty, on the realistic drive with a drawn
+  load-weighing error, the same draws and noise for every controller and candidate.
+- **Objectives** (both minimised): the mean over the training runs of the rim-speed RMSE
+  [m/s] and of the torque total variation [N·m]. Each point also records its mean
+  car-speed RMSE.
+- **Constraints**, the same for all: a candidate is infeasible if any training run is out
+  of :class:`~elevator_analysis.simulation.spec.Spec`, or if any robustness run
+  (:func:`~elevator_analysis.robustness.pareto_cases.robustness_cases`: one more sample of
+  delay; rope EA and sheave inertia at the corners of their ranges) is. The robustness runs
+  are made only for candidates whose training runs are all in spec (cheaper); a candidate
+  without them counts one robustness violation. Infeasible candidates rank behind every
+  feasible one (pymoo's constraint domination).
 - **Optimiser**: pymoo's NSGA-II with the same seed, the same population
   :data:`POPULATION` and the same number of generations ``budget // population`` for every
-  controller. Each generation (population × training cases) is **one** batched
-  :func:`~elevator_analysis.simulation.simulator.simulate_batch` call with per-run ``(B,)`` gains.
+  controller. Each generation's training runs (population × draws) are **one** batched
+  :func:`~elevator_analysis.simulation.simulator.simulate_batch` call with per-run ``(B,)``
+  gains, its robustness runs one more.
 - **Front**: the feasible, non-dominated set of *all* evaluated candidates.
-- **Held out**: every front point is then evaluated on :func:`heldout_cases`: the paper's
-  four cases plus a step external torque and a noisier sensor (see there), with noise.
-
-Examples
+- **Held out**: every front point is then run on the held-out cases on the ideal and on the
+  realistic drive (reported, never used to choose); the PI's points and PISMC's with a
+  boundary layer carry their loop margins; the point chosen within each budget (by the
+  training objective, :func:`~elevator_analysis.controllers.fronts.best_within`) carries
+  its out-of-spec rate over fresh Monte Carlo draws.
 
 Examples
 --------
@@ -32,24 +42,40 @@ import os
 import random
 import subprocess
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pymoo.core.callback import Callback
+from pymoo.core.problem import Problem
 
 from elevator_analysis.controllers import registry
-from elevator_analysis.controllers.fronts import Fronts
+from elevator_analysis.controllers.fronts import Fronts, best_within
+from elevator_analysis.controllers.information import check_level
 from elevator_analysis.io import atomic_write_text, to_jsonable
-from elevator_analysis.robustness.pareto_cases import heldout_cases, training_cases
+from elevator_analysis.robustness.pareto_cases import (
+    MONTE_CARLO_SEED,
+    TRAINING_DRAWS,
+    TRAINING_SEED,
+    WEIGHING_ERROR,
+    heldout_cases,
+    monte_carlo_cases,
+    robustness_cases,
+    torque_budgets,
+    training_cases,
+)
 from elevator_analysis.robustness.pareto_space import (
     BOUNDARY_LAYER_RANGE,
     SEARCH_FACTOR,
     SEARCH_SPACE,
+    SearchSpace,
     search_space,
 )
+from elevator_analysis.simulation.spec import Spec
 
-__all__ = ["POPULATION", "DEFAULT_BUDGET", "SATURATION_LIMIT", "tune_pareto", "save_fronts"]
+__all__ = ["POPULATION", "DEFAULT_BUDGET", "MONTE_CARLO_RUNS", "ParetoProblem",
+           "ProgressCallback", "tune_pareto", "save_fronts"]
 
 POPULATION = 50
 """NSGA-II population (and offspring per generation), the same for every controller."""
@@ -57,13 +83,13 @@ POPULATION = 50
 DEFAULT_BUDGET = 1000
 """Candidate gain sets evaluated per controller by default (20 generations of 50)."""
 
-SATURATION_LIMIT = 0.01
-"""Largest allowed share of any case's samples at the torque limit [-] (100 ms of a 10 s
-ride): the effort-limit constraint."""
+MONTE_CARLO_RUNS = 64
+"""Fresh elevators a chosen point is run on for its out-of-spec rate."""
 
 DIVERGED_OBJECTIVES = (10.0, 1e12)
 """Objectives [m/s, N·m] given to a candidate with a diverged run (it is infeasible anyway;
 pymoo needs finite objectives)."""
+
 
 # ----------------------------------------------------------------- evaluation
 def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequence,
@@ -87,20 +113,22 @@ def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequen
     return [metrics[p * M:(p + 1) * M] for p in range(P)]
 
 
-def _summarise(ms: Sequence[Mapping]) -> dict[str, float]:
-    """Mean metrics of one gain set over cases, and its constraint values."""
-    diverged = sum(bool(m.get("diverged", False)) or not math.isfinite(float(m["rmse"]))
-                   for m in ms)
+def _summarise(ms: Sequence[Mapping], spec: Spec | None = None) -> dict[str, Any]:
+    """Mean metrics of one gain set over its runs, and how many of them are out of spec."""
+    spec = spec or Spec()
+    violated = [spec.check(m) for m in ms]
+    out_of_spec = sum(bool(v) for v in violated)
+    criteria = sorted({c for v in violated for c in v})
+    diverged = sum("diverged" in v for v in violated)
     if diverged:
         rmse, tv = DIVERGED_OBJECTIVES
         return {"rmse": rmse, "torque_variation": tv, "car_rmse": rmse,
-                "diverged": int(diverged), "saturated_fraction": 1.0}
+                "diverged": int(diverged), "out_of_spec": int(out_of_spec),
+                "violations": criteria}
     return {"rmse": float(np.mean([float(m["rmse"]) for m in ms])),
             "torque_variation": float(np.mean([float(m["torque_variation"]) for m in ms])),
             "car_rmse": float(np.mean([float(m["car_rmse"]) for m in ms])),
-            "diverged": 0,
-            "saturated_fraction": float(max(float(m.get("saturated_fraction", 0.0))
-                                            for m in ms))}
+            "diverged": 0, "out_of_spec": int(out_of_spec), "violations": criteria}
 
 
 def _non_dominated(F: np.ndarray) -> np.ndarray:
@@ -130,38 +158,170 @@ def _revision() -> str:
     return "unknown"
 
 
-def _problem(name, sp, train, budget, progress, archive_x, archive_m):
-    """The pymoo problem of one controller: a generation is ONE batch simulation."""
-    from pymoo.core.problem import Problem
+# ----------------------------------------------------------------- the pymoo problem
+class ParetoProblem(Problem):
+    """One controller's tuning problem: a generation is one batch of its training runs and
+    one of the robustness runs of the candidates whose training runs are all in spec.
 
-    class _Problem(Problem):
-        def __init__(self):
-            lo, hi = sp.bounds
-            super().__init__(n_var=len(sp.dims), n_obj=2, n_ieq_constr=2, xl=lo, xu=hi)
+    Every evaluated candidate is appended to :attr:`archive_x` (decision vectors) and
+    :attr:`archive` (its training summary, with ``"robust_out_of_spec"``, the number of
+    robustness runs out of spec, or None when they were not run).
 
-        def _evaluate(self, X, out, *args, **kwargs):
-            sets = sp.gains(X)
-            ms = [_summarise(m) for m in _evaluate(name, sets, train)]
-            archive_x.extend(np.asarray(X, dtype=float))
-            archive_m.extend(ms)
-            out["F"] = np.array([[m["rmse"], m["torque_variation"]] for m in ms])
-            # G <= 0 is feasible: no diverged run; saturation within the effort limit
-            out["G"] = np.array([[m["diverged"] - 0.5,
-                                  m["saturated_fraction"] - SATURATION_LIMIT] for m in ms])
-            if progress:
-                feas = [m for m in archive_m if not m["diverged"]
-                        and m["saturated_fraction"] <= SATURATION_LIMIT]
-                best = min((m["rmse"] for m in feas), default=math.nan)
-                progress(f"{name}: {len(archive_m)}/{budget} evaluations, "
-                         f"{len(feas)} feasible, best RMSE {best:.4g} m/s")
+    Parameters
+    ----------
+    name : str
+        The controller.
+    space : SearchSpace
+        Its decision variables.
+    train, robust : sequence of Case
+        Training runs and robustness runs (the same for every candidate).
+    information : str
+        The information level.
+    spec : Spec
+        What a run in spec is.
+    """
 
-    return _Problem()
+    def __init__(self, name: str, space: SearchSpace, train: Sequence, robust: Sequence,
+                 information: str, spec: Spec):
+        lo, hi = space.bounds
+        super().__init__(n_var=len(space.dims), n_obj=2, n_ieq_constr=2, xl=lo, xu=hi)
+        self.name, self.space, self.train, self.robust = name, space, list(train), list(robust)
+        self.information, self.spec = information, spec
+        self.archive_x: list[np.ndarray] = []
+        self.archive: list[dict[str, Any]] = []
+
+    def _evaluate(self, X, out, *args, **kwargs):
+        sets = self.space.gains(X)
+        ms = [_summarise(m, self.spec)
+              for m in _evaluate(self.name, sets, self.train, self.information)]
+        clean = [i for i, m in enumerate(ms) if m["out_of_spec"] == 0]
+        for m in ms:
+            m["robust_out_of_spec"] = None
+        if clean and self.robust:
+            runs = _evaluate(self.name, [sets[i] for i in clean], self.robust, self.information)
+            for i, rm in zip(clean, runs, strict=True):
+                ms[i]["robust_out_of_spec"] = sum(bool(self.spec.check(m)) for m in rm)
+        elif clean:
+            for i in clean:
+                ms[i]["robust_out_of_spec"] = 0
+        self.archive_x.extend(np.asarray(X, dtype=float))
+        self.archive.extend(ms)
+        out["F"] = np.array([[m["rmse"], m["torque_variation"]] for m in ms])
+        # G <= 0 is feasible: no training run out of spec; no robustness run out of spec
+        # (a candidate whose robustness runs were not made counts one)
+        out["G"] = np.array([[m["out_of_spec"] - 0.5,
+                              (1 if m["robust_out_of_spec"] is None
+                               else m["robust_out_of_spec"]) - 0.5] for m in ms])
 
 
+def _feasible(m: Mapping[str, Any]) -> bool:
+    return m["out_of_spec"] == 0 and m["robust_out_of_spec"] == 0
+
+
+class ProgressCallback(Callback):
+    """Reports one line per generation from the problem's archive.
+
+    Parameters
+    ----------
+    budget : int
+        The evaluations the tuning will make (for the "k/budget" count).
+    progress : callable
+        Called with each line.
+    """
+
+    def __init__(self, budget: int, progress: Callable[[str], Any]):
+        super().__init__()
+        self.budget, self.report = int(budget), progress
+
+    def notify(self, algorithm):
+        """Report the archive of ``algorithm.problem`` after a generation."""
+        p = algorithm.problem
+        feas = [m for m in p.archive if _feasible(m)]
+        best = min((m["rmse"] for m in feas), default=math.nan)
+        self.report(f"{p.name} ({p.information}): {len(p.archive)}/{self.budget} evaluations, "
+                    f"{len(feas)} feasible, best RMSE {best:.4g} m/s")
+
+
+# ----------------------------------------------------------------- a front's points
+def _held_out_fields(ms: Sequence[Mapping], spec: Spec, prefix: str) -> dict[str, Any]:
+    s = _summarise(ms, spec)
+    return {f"{prefix}rmse": s["rmse"], f"{prefix}torque_variation": s["torque_variation"],
+            f"{prefix}car_rmse": s["car_rmse"], f"{prefix}diverged": s["diverged"],
+            f"{prefix}out_of_spec": s["out_of_spec"]}
+
+
+def _margins(name: str, gains: Mapping[str, float], information: str, params, h: float
+             ) -> dict[str, Any] | None:
+    """The worst loop margins of a linear point (the PI; PISMC with φ > 0), else None."""
+    if name == "pismc" and not gains.get("boundary_layer", 0.0) > 0:
+        return None
+    if name not in ("pi", "pismc"):
+        return None
+    try:
+        from elevator_analysis.model.margins import loop_margins
+    except ImportError:                       # a build without the margins
+        return None
+    try:
+        m = loop_margins(name, dict(gains), params=params, information=information, h=h)
+    except ValueError as exc:                 # e.g. a loop python-control cannot close
+        return {"error": str(exc)}
+    return m.to_dict() if hasattr(m, "to_dict") else dict(m)
+
+
+def _monte_carlo(name: str, gains: Mapping[str, float], cases: Sequence, information: str,
+                 spec: Spec) -> dict[str, Any]:
+    """Out-of-spec rate (divergence as its part, and per criterion) over ``cases``."""
+    ms = _evaluate(name, [dict(gains)], cases, information)[0]
+    violated = [spec.check(m) for m in ms]
+    n = len(ms)
+    crit = {c: sum(c in v for v in violated) / n
+            for c in ("diverged", *spec.limits) if any(c in v for v in violated)}
+    return {"runs": n, "out_of_spec_rate": sum(bool(v) for v in violated) / n,
+            "diverged_rate": sum("diverged" in v for v in violated) / n, "criteria": crit,
+            "rmse_median": float(np.nanmedian([float(m["rmse"]) for m in ms])),
+            "car_rmse_median": float(np.nanmedian([float(m["car_rmse"]) for m in ms]))}
+
+
+def _front(problem: ParetoProblem, held: Sequence, held_real: Sequence, mc: Sequence,
+           budgets: Sequence[float], params, h: float) -> tuple[list[dict], int]:
+    """The front points of a finished tuning, with held-out results, margins and, at the
+    point chosen within each budget, the Monte Carlo out-of-spec rate."""
+    name, level, spec = problem.name, problem.information, problem.spec
+    arch = problem.archive
+    feasible = [i for i, m in enumerate(arch) if _feasible(m)]
+    F = np.array([[arch[i]["rmse"], arch[i]["torque_variation"]]
+                  for i in feasible]).reshape(-1, 2)
+    idx = [feasible[j] for j in _non_dominated(F)]
+    idx.sort(key=lambda i: arch[i]["torque_variation"])
+    gains = problem.space.gains(np.array([problem.archive_x[i] for i in idx])) if idx else []
+    both = list(held) + list(held_real)
+    runs = _evaluate(name, gains, both, level) if gains else []
+    front = []
+    for i, g, ms in zip(idx, gains, runs, strict=True):
+        m = arch[i]
+        point = {"gains": g, "rmse": m["rmse"], "torque_variation": m["torque_variation"],
+                 "car_rmse": m["car_rmse"],
+                 **_held_out_fields(ms[:len(held)], spec, "held_out_"),
+                 **_held_out_fields(ms[len(held):], spec, "held_out_realistic_")}
+        margins = _margins(name, g, level, params, h)
+        if margins is not None:
+            point["margins"] = margins
+        front.append(point)
+    for b in budgets:
+        chosen = best_within(front, b)
+        if chosen is not None and "monte_carlo" not in chosen:
+            chosen["monte_carlo"] = _monte_carlo(name, chosen["gains"], mc, level, spec)
+    return front, len(feasible)
+
+
+# ----------------------------------------------------------------- the tuning
 def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUDGET,
                 seed: int = 0, population: int = POPULATION, h: float = 1e-3,
-                duration: float = 10.0, params=None, progress=None) -> dict[str, Any]:
-    """Pareto fronts of (rim-speed RMSE, torque total variation) per controller.
+                duration: float = 10.0, params=None, information: str = "paper",
+                draws: int = TRAINING_DRAWS, monte_carlo_runs: int = MONTE_CARLO_RUNS,
+                spec: Spec | None = None, progress=None) -> Fronts:
+    """Pareto fronts of (rim-speed RMSE, torque total variation) per controller, at one
+    information level (module docstring).
 
     Parameters
     ----------
@@ -175,32 +335,42 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     population : int
         NSGA-II population, ≥ 4.
     h, duration : float
-        Sample period [s] and run length [s] of the training and held-out cases.
+        Sample period [s] and run length [s] of every run.
     params : ElevatorParams, optional
-        Nominal elevator of the cases.
+        Nominal elevator the runs are drawn around.
+    information : {"paper", "nominal", "weighing"}
+        The information level of every controller.
+    draws : int
+        Training elevators per candidate, ≥ 8 for a comparison (fewer only for tests).
+    monte_carlo_runs : int
+        Fresh elevators the point chosen within each budget is run on, ≥ 1.
+    spec : Spec, optional
+        What a run in spec is (default ``Spec()``).
     progress : callable, optional
         Called with one line per generation.
 
     Returns
     -------
-    dict
-        The JSON contract: ``{"controllers": {name: {"evaluations", "front": [{"gains",
-        "rmse", "torque_variation", "car_rmse", "held_out_rmse",
-        "held_out_torque_variation", "held_out_car_rmse"}, ...]}}, "settings": {...}}``,
-        front points sorted by training torque variation.
+    Fronts
+        The JSON contract: ``{"controllers": {name: {"evaluations", "feasible", "front":
+        [{"gains", "rmse", "torque_variation", "car_rmse", "held_out_rmse",
+        "held_out_torque_variation", "held_out_car_rmse", "held_out_realistic_rmse", ...,
+        "margins"?, "monte_carlo"?}, ...]}}, "settings": {...}}`` with
+        ``settings["information"] == information`` and ``settings["budgets"]``; front points
+        sorted by training torque variation.
 
     Raises
     ------
     ValueError
-        Unknown controller, bad budget or population.
+        Unknown controller or level, bad budget, population, draws or Monte Carlo runs.
 
     Examples
     --------
     Minutes of simulation, so not run here:
 
     >>> fronts = tune_pareto(["pi"], budget=64, population=32)  # doctest: +SKIP
-    >>> len(fronts["controllers"]["pi"]["front"]) >= 1  # doctest: +SKIP
-    True
+    >>> fronts["settings"]["information"]  # doctest: +SKIP
+    'paper'
     """
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
@@ -213,87 +383,109 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     if not names:
         raise ValueError(f"give at least one controller to tune; registered: "
                          f"{list(SEARCH_SPACE)}")
+    check_level(information)
     if int(population) != population or population < 4:
         raise ValueError(f"population must be a whole number >= 4, got {population!r}")
     if int(budget) != budget or budget < 2 * population or budget % population:
         raise ValueError(f"budget must be a multiple of the population ({population}) and at "
                          f"least {2 * population} evaluations, got {budget!r}")
+    if int(monte_carlo_runs) != monte_carlo_runs or monte_carlo_runs < 1:
+        raise ValueError(f"monte_carlo_runs must be a whole number >= 1, got "
+                         f"{monte_carlo_runs!r}")
     check_range("h", h, "s", 0.0, 0.1)
     check_range("duration", duration, "s", 0.0, 3600.0)
+    spec = spec or Spec()
     revision = _revision()                # the code that makes the fronts, before it runs
     n_gen = int(budget) // int(population)
-    train = training_cases(h, duration, params)
-    held = heldout_cases(h, duration, params)
+    train = training_cases(h, duration, params, draws)
+    robust = robustness_cases(train)
+    held = heldout_cases(h, duration, params, "ideal")
+    held_real = heldout_cases(h, duration, params, "realistic")
+    mc = monte_carlo_cases(int(monte_carlo_runs), h, duration, params)
+    budgets = torque_budgets(train)       # fixed here, before any candidate runs
     out: dict[str, Any] = {"controllers": {}}
-    timings = {}
-    spaces = {}
+    timings, spaces = {}, {}
     for name in names:
         t0 = time.perf_counter()
         sp = search_space(name)
         spaces[name] = sp
-        archive_x: list[np.ndarray] = []
-        archive_m: list[dict] = []
-
-        problem = _problem(name, sp, train, budget, progress, archive_x, archive_m)
+        problem = ParetoProblem(name, sp, train, robust, information, spec)
         rng = np.random.default_rng([int(seed), 12])
         lo, hi = sp.bounds
         init = rng.uniform(lo, hi, size=(int(population), len(sp.dims)))
         init[0] = sp.designed_x()                       # the designed gains compete
         algorithm = NSGA2(pop_size=int(population), sampling=init, eliminate_duplicates=True)
+        callback = ProgressCallback(budget, progress) if progress else None
         # pymoo seeds the global random generators: keep the caller's streams untouched
         np_state, py_state = np.random.get_state(), random.getstate()  # noqa: NPY002
         try:
-            minimize(problem, algorithm, ("n_gen", n_gen), seed=int(seed), verbose=False)
+            minimize(problem, algorithm, ("n_gen", n_gen), seed=int(seed), verbose=False,
+                     callback=callback)
         finally:
             np.random.set_state(np_state)  # noqa: NPY002
             random.setstate(py_state)
-        feasible = [i for i, m in enumerate(archive_m) if not m["diverged"]
-                    and m["saturated_fraction"] <= SATURATION_LIMIT]
-        F = np.array([[archive_m[i]["rmse"], archive_m[i]["torque_variation"]]
-                      for i in feasible]).reshape(-1, 2)
-        idx = [feasible[j] for j in _non_dominated(F)]
-        idx.sort(key=lambda i: archive_m[i]["torque_variation"])
-        gains = sp.gains(np.array([archive_x[i] for i in idx])) if idx else []
-        held_m = ([_summarise(m) for m in _evaluate(name, gains, held)]
-                  if gains else [])
-        front = []
-        for i, g, hm in zip(idx, gains, held_m, strict=True):
-            m = archive_m[i]
-            front.append({"gains": g, "rmse": m["rmse"],
-                          "torque_variation": m["torque_variation"], "car_rmse": m["car_rmse"],
-                          "held_out_rmse": hm["rmse"],
-                          "held_out_torque_variation": hm["torque_variation"],
-                          "held_out_car_rmse": hm["car_rmse"],
-                          "held_out_diverged": hm["diverged"]})
-        out["controllers"][name] = {"evaluations": len(archive_m), "feasible": len(feasible),
-                                    "front": front}
+        front, n_feasible = _front(problem, held, held_real, mc, budgets, params, h)
+        out["controllers"][name] = {"evaluations": len(problem.archive),
+                                    "feasible": n_feasible, "front": front}
         timings[name] = round(time.perf_counter() - t0, 2)
+    out["settings"] = _settings(locals_=dict(
+        seed=seed, budget=budget, population=population, n_gen=n_gen, h=h,
+        duration=duration, information=information, spec=spec, spaces=spaces, train=train,
+        robust=robust, held=held, held_real=held_real, mc=mc, budgets=budgets,
+        timings=timings, revision=revision, draws=draws))
+    return Fronts(out)
+
+
+def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
     import numpy
     import pymoo
 
-    out["settings"] = {
-        "optimiser": "pymoo NSGA2", "seed": int(seed), "budget": int(budget),
-        "population": int(population), "generations": n_gen, "h": float(h),
-        "duration": float(duration),
-        # every controller is tuned at the default information level
-        "information": {n: "paper" for n in out["controllers"]},
+    v = locals_
+    spec = v["spec"]
+    n_train = len(v["train"])
+    cmd_level = f" --information {v['information']}"
+    return {
+        "optimiser": "pymoo NSGA2", "seed": int(v["seed"]), "budget": int(v["budget"]),
+        "population": int(v["population"]), "generations": v["n_gen"], "h": float(v["h"]),
+        "duration": float(v["duration"]),
+        "information": v["information"],
         "search_factor": SEARCH_FACTOR, "boundary_layer_range": list(BOUNDARY_LAYER_RANGE),
-        "saturation_limit": SATURATION_LIMIT,
-        "objectives": ["mean rim-speed RMSE [m/s]", "mean torque total variation [N·m]"],
-        "constraints": ["no diverged run", f"saturated fraction <= {SATURATION_LIMIT:g} "
-                                           "in every training case"],
+        "objectives": [f"mean rim-speed RMSE over the {n_train} training runs [m/s]",
+                       f"mean torque total variation over the {n_train} training runs [N·m]"],
+        "constraints": [
+            f"every training run in spec ({spec.describe()}; diverged runs out of spec)",
+            "every robustness run in spec: each training run with one more sample of delay, "
+            "and each with rope EA and sheave inertia at a corner of their ranges (corner "
+            "i mod 4); checked only for candidates whose training runs are all in spec"],
+        "spec": {"limits": spec.limits, "text": spec.describe()},
+        "training": {"runs": [c.name for c in v["train"]], "seed": TRAINING_SEED,
+                     "draws": int(v["draws"]),
+                     "drive": "realistic_drive(), load_weighing_error uniform in "
+                              f"±{WEIGHING_ERROR:g} of the rated load",
+                     "sampling": "Latin hypercube of Uncertainty.around(params); comfort "
+                                 "profile for even draws, fast for odd"},
+        "robustness": [c.name for c in v["robust"]],
+        "heldout": [c.name for c in v["held"]],
+        "heldout_realistic": [c.name for c in v["held_real"]],
+        "monte_carlo": {"runs": len(v["mc"]), "seed": MONTE_CARLO_SEED,
+                        "where": "the point chosen within each budget"},
+        "budgets": [float(b) for b in v["budgets"]],
+        "budget_rule": "10, 30 and 100 times the mean torque total variation of the ideal "
+                       "feed-forward torque of the reference on the training runs, fixed "
+                       "before tuning",
+        "selection": "within a budget on the training torque variation, the lowest training "
+                     "rim-speed RMSE; held-out values are reported only",
         "search_space": {n: [{"gain": d.name, "kind": d.kind, "designed": d.designed,
                               "low": d.low, "high": d.high} for d in sp.dims]
-                         for n, sp in spaces.items()},
-        "training": [c.name for c in train], "heldout": [c.name for c in held],
-        "seconds": timings,
+                         for n, sp in v["spaces"].items()},
+        "seconds": v["timings"],
         "versions": {"elevator_analysis": _package_version(), "numpy": numpy.__version__,
                      "pymoo": pymoo.__version__},
-        "revision": revision,
-        "command": (f"elevator-analysis tune --pareto --budget {int(budget)} --seed {int(seed)}"
-                    f" --h {h:g} --duration {duration:g} --out FILE"),
+        "revision": v["revision"],
+        "command": (f"elevator-analysis tune --pareto --budget {int(v['budget'])} --seed "
+                    f"{int(v['seed'])} --h {v['h']:g} --duration {v['duration']:g}"
+                    f"{cmd_level} --out FILE"),
     }
-    return Fronts(out)
 
 
 def _package_version() -> str:
@@ -303,8 +495,6 @@ def _package_version() -> str:
 
 
 # ----------------------------------------------------------------- files
-
-
 def save_fronts(path: str | os.PathLike, fronts: Mapping[str, Any]) -> Path:
     """Write fronts (the JSON contract) atomically; floats round-trip exactly.
 
