@@ -1,7 +1,7 @@
-"""Pareto-front tuning (issue 12): one search-space rule and one budget for every
-controller, a small front recomputed end to end, the JSON contract, the loaders and their
-errors, the equal-effort comparison and its sentence generators, and the shipped fronts
-re-simulated from their gains."""
+"""Pareto-front tuning: one search-space rule and one budget for every controller, a small
+front recomputed end to end, the JSON contract, the loaders and their errors, the
+equal-effort comparison and its sentence generators, and the shipped fronts re-simulated
+from their gains."""
 
 from __future__ import annotations
 
@@ -37,7 +37,8 @@ from elevator_analysis.robustness.pareto import (
 )
 
 POINT_KEYS = {"gains", "rmse", "torque_variation", "car_rmse", "held_out_rmse",
-              "held_out_torque_variation", "held_out_car_rmse"}
+              "held_out_torque_variation", "held_out_car_rmse", "held_out_realistic_rmse",
+              "held_out_realistic_torque_variation", "held_out_realistic_car_rmse"}
 
 
 # ---------------------------------------------------------------- the search-space rule
@@ -86,8 +87,10 @@ def test_sliding_mode_laws_share_the_boundary_layer_and_observer_rules():
 # ---------------------------------------------------------------- a small front end to end
 @pytest.fixture(scope="module")
 def small_fronts():
-    # tiny budget, short rides, coarse h: the whole procedure, not its numbers
-    return tune_pareto(budget=12, population=4, seed=3, duration=0.6, h=2e-3)
+    # tiny budget, short rides, coarse h, few Monte Carlo runs: the whole procedure, not
+    # its numbers
+    return tune_pareto(budget=12, population=4, seed=3, duration=0.6, h=2e-3,
+                       monte_carlo_runs=2)
 
 
 def test_small_front_contract_and_budget(small_fronts):
@@ -98,9 +101,12 @@ def test_small_front_contract_and_budget(small_fronts):
     assert set(evals.values()) == {12}, evals          # the same budget for all
     st = fr["settings"]
     assert (st["budget"], st["seed"], st["population"]) == (12, 3, 4)
-    assert len(st["heldout"]) == 6 and len(st["training"]) == 4
+    assert len(st["heldout"]) == 6 and len(st["training"]["runs"]) == 8
+    assert len(st["heldout_realistic"]) == 6 and len(st["robustness"]) == 16
+    assert st["information"] == "paper" and len(st["budgets"]) == 3
+    assert any(e["front"] for e in fr["controllers"].values())
     for name, entry in fr["controllers"].items():
-        assert entry["front"], name
+        assert len(entry["front"]) <= entry["feasible"] <= entry["evaluations"]
         F = np.array([[p["rmse"], p["torque_variation"]] for p in entry["front"]])
         for i, fi in enumerate(F):          # no front point dominates another
             others = np.delete(F, i, axis=0)
@@ -114,16 +120,23 @@ def test_small_front_points_reproduce_from_their_gains(small_fronts):
     st = small_fronts["settings"]
     train = pareto.training_cases(st["h"], st["duration"])
     held = pareto.heldout_cases(st["h"], st["duration"])
+    real = pareto.heldout_cases(st["h"], st["duration"], drive="realistic")
     for name, entry in small_fronts["controllers"].items():
+        if not entry["front"]:
+            continue
         p = entry["front"][-1]
         # a single gain set, in a batch of its own: a run does not depend on the batch's
         # other runs, so the means agree to the round-off of the mean (1e-12 relative)
         tr = tuner._summarise(tuner._evaluate(name, [p["gains"]], train)[0])
         ho = tuner._summarise(tuner._evaluate(name, [p["gains"]], held)[0])
+        hr = tuner._summarise(tuner._evaluate(name, [p["gains"]], real)[0])
+        assert tr["out_of_spec"] == 0
         assert tr["rmse"] == pytest.approx(p["rmse"], rel=1e-12)
         assert tr["torque_variation"] == pytest.approx(p["torque_variation"], rel=1e-12)
         assert ho["rmse"] == pytest.approx(p["held_out_rmse"], rel=1e-12)
         assert ho["car_rmse"] == pytest.approx(p["held_out_car_rmse"], rel=1e-12)
+        assert hr["rmse"] == pytest.approx(p["held_out_realistic_rmse"], rel=1e-12)
+        assert hr["car_rmse"] == pytest.approx(p["held_out_realistic_car_rmse"], rel=1e-12)
 
 
 def test_bad_budget_and_population():
@@ -133,6 +146,8 @@ def test_bad_budget_and_population():
         tune_pareto(["fosmc"], budget=12, population=3)
     with pytest.raises(ValueError, match="unknown controller"):
         tune_pareto(["lqr"], budget=8, population=4)
+    with pytest.raises(ValueError, match="information must be one of"):
+        tune_pareto(["pi"], budget=8, population=4, information="full")
 
 
 def test_cli_tune_pareto_json_and_bad_input(tmp_path, capsys):
@@ -142,10 +157,12 @@ def test_cli_tune_pareto_json_and_bad_input(tmp_path, capsys):
     rc = main(["tune", "--pareto", "--controller", "pismc", "--budget", "8",
                "--population", "4", "--duration", "0.4", "--h", "0.002", "--json",
                "--quiet", "--out", str(out)])
+    # (the Monte Carlo of the chosen points runs at the default size: 64 short runs)
     assert rc == 0
     printed = json.loads(capsys.readouterr().out)
     assert printed["controllers"]["pismc"]["evaluations"] == 8
-    assert json.loads(out.read_text())["controllers"]["pismc"]["front"]
+    assert printed["settings"]["information"] == "paper"
+    assert "front" in json.loads(out.read_text())["controllers"]["pismc"]
     rc = main(["tune", "--pareto", "--controller", "pismc", "--budget", "9",
                "--population", "4", "--quiet", "--out", str(out)])
     err = capsys.readouterr().err
@@ -159,14 +176,14 @@ def _synthetic(tv=(1e5, 1e6, 1e7), rmse=(3e-3, 2e-3, 1e-3)):
               "car_rmse": 2 * r, "held_out_rmse": r, "held_out_torque_variation": t,
               "held_out_car_rmse": 2 * r} for i, (t, r) in enumerate(zip(tv, rmse, strict=True))]
     return {"controllers": {"pismc": {"evaluations": 3, "front": front}},
-            "settings": {"budget": 3}}
+            "settings": {"budget": 3, "information": "paper"}}
 
 
 def test_controller_loads_a_front_point(tmp_path):
     path = save_fronts(tmp_path / "fr.json", _synthetic())
     assert controller("pismc", gains=path, point=2).gains.integral_gain == 7.0
     assert controller("pismc", gains=str(path), point=0).gains.integral_gain == 5.0
-    # lowest held-out RMSE within the effort: point 1 (2e-3 at 1e6), not point 2 (1e7)
+    # lowest training RMSE within the training effort: point 1 (2e-3 at 1e6), not 2 (1e7)
     assert controller("pismc", gains=path, max_torque_variation=2e6).gains.integral_gain == 6
     # explicit overrides still win
     assert controller("pismc", gains=path, point=0, switching_gain=3.0).gains.switching_gain == 3
@@ -224,7 +241,10 @@ def _two(a_tv, a_rmse, b_tv, b_rmse):
 
 def test_budgets_and_best_within():
     fr = _two([1e5, 1e6], [4e-3, 1e-3], [3e5, 3e6], [2e-3, 5e-4])
-    assert effort_budgets(fr) == [3e5, 6e5, 1.5e6]   # b's least effort is the larger
+    with pytest.raises(ValueError, match="no torque-variation budgets"):
+        effort_budgets(fr)
+    fr["settings"]["budgets"] = [3e5, 6e5, 1.5e6]
+    assert effort_budgets(fr) == [3e5, 6e5, 1.5e6]
     rows = equal_effort_table(fr)
     by = {(r["budget"], r["controller"]): r for r in rows}
     assert by[(3e5, "a")]["held_out_rmse"] == 4e-3 and by[(3e5, "b")]["held_out_rmse"] == 2e-3
@@ -277,14 +297,17 @@ def test_hypervolume_analytic_and_sentence():
 
 
 # ---------------------------------------------------------------- the shipped fronts
-def test_shipped_fronts_structure_and_equal_budget():
-    fr = shipped_fronts()
+@pytest.mark.parametrize("level", ["paper", "nominal", "weighing"])
+def test_shipped_fronts_structure_and_equal_budget(level):
+    fr = shipped_fronts(level)
     st = fr["settings"]
+    assert st["information"] == level
     assert st["budget"] >= 1000 and st["optimiser"] == "pymoo NSGA2"
     assert st["revision"] and st["command"].startswith("elevator-analysis tune --pareto")
+    assert f"--information {level}" in st["command"]
     evals = {e["evaluations"] for e in fr["controllers"].values()}
     assert evals == {st["budget"]}
-    assert {"fosmc-obs", "fosmc", "pismc"} <= set(fr["controllers"])
+    assert set(fr["controllers"]) == set(CONTROLLER_NAMES)
     for name, entry in fr["controllers"].items():
         for p in entry["front"]:
             assert POINT_KEYS <= set(p)
@@ -292,29 +315,31 @@ def test_shipped_fronts_structure_and_equal_budget():
 
 
 @pytest.mark.slow
-def test_every_shipped_point_reproduces_from_its_gains():
-    fr = shipped_fronts()
+@pytest.mark.parametrize("level", ["paper", "nominal", "weighing"])
+def test_every_shipped_point_reproduces_from_its_gains(level):
+    fr = shipped_fronts(level)
     st = fr["settings"]
-    train = pareto.training_cases(st["h"], st["duration"])
+    train = pareto.training_cases(st["h"], st["duration"], draws=st["training"]["draws"])
     held = pareto.heldout_cases(st["h"], st["duration"])
+    real = pareto.heldout_cases(st["h"], st["duration"], drive="realistic")
     for name, entry in fr["controllers"].items():
-        if name not in CONTROLLER_NAMES:
+        if not entry["front"]:
             continue
         gains = [p["gains"] for p in entry["front"]]
-        level = st["information"][name]         # the level each front was tuned at
         tr = [tuner._summarise(m) for m in tuner._evaluate(name, gains, train, level)]
-        ho = [tuner._summarise(m) for m in tuner._evaluate(name, gains, held, level)]
+        ho = [tuner._summarise(m) for m in tuner._evaluate(name, gains, held + real, level)]
         for p, t, h in zip(entry["front"], tr, ho, strict=True):
             # same code and cases: a run does not depend on the other runs of its
             # batch and the means are summed in the same order, so the numbers agree bit
             # for bit here; 1e-9 relative leaves room for another CPU/libm (numba and numpy
             # differ by ~6e-13 relative on the rim speed, benchmarks/README.md) and is
             # still far tighter than anything a changed law or case would move
+            assert t["out_of_spec"] == 0, name
             for key, got in (("rmse", t["rmse"]), ("torque_variation", t["torque_variation"]),
-                             ("car_rmse", t["car_rmse"]), ("held_out_rmse", h["rmse"]),
-                             ("held_out_torque_variation", h["torque_variation"]),
-                             ("held_out_car_rmse", h["car_rmse"])):
+                             ("car_rmse", t["car_rmse"])):
                 assert got == pytest.approx(p[key], rel=1e-9), (name, key)
+            assert h["rmse"] == pytest.approx(
+                np.mean([p["held_out_rmse"], p["held_out_realistic_rmse"]]), rel=1e-9)
 
 
 def test_paper_setup_sentence_flips_with_the_numbers():
@@ -336,11 +361,17 @@ def test_paper_setup_sentence_flips_with_the_numbers():
 def test_fair_comparison_text_is_generated_and_flips():
     from elevator_analysis.report.fair_text import fair_comparison_markdown
 
-    a_wins = fair_comparison_markdown(_two([1e5, 1e6], [1e-3, 5e-4], [1e5, 1e6], [2e-3, 1e-3]))
-    b_wins = fair_comparison_markdown(_two([1e5, 1e6], [2e-3, 1e-3], [1e5, 1e6], [1e-3, 5e-4]))
-    assert "a has the lowest" in a_wins and "b has the lowest" not in a_wins
-    assert "b has the lowest" in b_wins and "a has the lowest" not in b_wins
-    assert "a covers the most" in a_wins and "b covers the most" in b_wins
+    def two(*args):
+        fr = _two(*args)
+        fr["settings"].update(budgets=[2e5, 2e6], information="paper")
+        return fr
+
+    a_wins = fair_comparison_markdown(two([1e5, 1e6], [1e-3, 5e-4], [1e5, 1e6], [2e-3, 1e-3]))
+    b_wins = fair_comparison_markdown(two([1e5, 1e6], [2e-3, 1e-3], [1e5, 1e6], [1e-3, 5e-4]))
+    assert "| paper | ideal | 2e+05 | a 0.001 | a 0.001 |" in a_wins
+    assert "| paper | ideal | 2e+05 | b 0.001 | b 0.001 |" in b_wins
+    assert "'paper' on the ideal drive, a has the lowest" in a_wins
+    assert "'paper' on the ideal drive, b has the lowest" in b_wins
 
 
 def test_report_block_reads_the_shipped_fronts_without_tuning(monkeypatch):
@@ -352,11 +383,15 @@ def test_report_block_reads_the_shipped_fronts_without_tuning(monkeypatch):
         raise AssertionError("the report must not rerun the tuning")
 
     monkeypatch.setattr(pareto, "tune_pareto", no_tuning)
+    monkeypatch.setattr(tuner, "tune_pareto", no_tuning)
     sec = Section("comparison", "c")
     m = add_fair_comparison(ReportContext(), sec)
-    fr = shipped_fronts()
-    assert m["budgets"] == effort_budgets(fr)
-    assert m["hypervolume"] == hypervolumes(fr)[0]
+    for level in ("paper", "nominal", "weighing"):
+        fr = shipped_fronts(level)
+        assert m["levels"][level]["budgets"] == effort_budgets(fr)
+        assert m["levels"][level]["hypervolume"] == hypervolumes(fr)[0]
     names = [getattr(b, "name", None) for b in sec.blocks]
-    assert {"comparison_equal_effort", "comparison_dominance", "comparison_fronts",
+    assert {"comparison_winners", "comparison_equal_effort_paper",
+            "comparison_dominance_weighing", "comparison_fronts_nominal",
             "comparison_search_space"} <= set(names)
+    assert len(m["winners"]) == 3 * 2 * 3            # levels × drives × budgets

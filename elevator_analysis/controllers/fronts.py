@@ -167,8 +167,10 @@ class Fronts(dict):
 
         return rows_csv(self.rows(), ["controller", "point", *FRONT_METRICS], path)
 
-    def plot(self, *, budgets: Sequence[float] = (), title: str | None = None):
-        """Held-out rim-speed RMSE against torque variation of every front, log-log.
+    def plot(self, *, budgets: Sequence[float] = (), title: str | None = None,
+             metric: str = "rmse", drive: str = "ideal"):
+        """Held-out rim-speed (or car-speed) RMSE of every front against its training torque
+        variation, log-log.
 
         The report's figure (:func:`elevator_analysis.plots.pareto.plot_fronts`).
 
@@ -178,6 +180,10 @@ class Fronts(dict):
             Torque-variation budgets [N·m] drawn as vertical lines.
         title : str, optional
             Figure title.
+        metric : {"rmse", "car_rmse"}
+            Rim-speed or car-speed RMSE.
+        drive : {"ideal", "realistic"}
+            The drive of the held-out values drawn.
 
         Returns
         -------
@@ -186,13 +192,13 @@ class Fronts(dict):
 
         Examples
         --------
-        >>> fig = shipped_fronts().plot()
+        >>> fig = shipped_fronts("weighing").plot(metric="car_rmse")
         >>> fig.axes[0].get_xscale(), fig.axes[0].get_yscale()
         ('log', 'log')
         """
         from elevator_analysis.plots.pareto import plot_fronts
 
-        return plot_fronts(self, budgets=budgets, title=title)
+        return plot_fronts(self, budgets=budgets, title=title, metric=metric, drive=drive)
 
 
 def load_fronts(path: str | os.PathLike) -> Fronts:

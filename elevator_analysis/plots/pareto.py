@@ -23,25 +23,35 @@ from elevator_analysis.plots import (
 __all__ = ["plot_fronts"]
 
 
-def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | None = None,
-                ax=None):
-    """Rim-speed RMSE against torque total variation of every front, log-log.
+_WHAT = {"rmse": "rim-speed", "car_rmse": "car-speed"}
 
-    Each controller's held-out points (markers joined in order of effort) and its training
-    front (thin line, the objectives the optimiser saw); vertical dotted lines mark the
-    torque-variation ``budgets`` of the equal-effort comparison. A held-out point whose run
-    diverged is left out.
+
+def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | None = None,
+                metric: str = "rmse", drive: str = "ideal", ax=None):
+    """Rim-speed (or car-speed) RMSE of every front against its training torque total
+    variation, log-log.
+
+    Each controller's held-out points (markers, at the training torque variation the
+    budgets are on, joined in order of effort) and its training front (thin line, the
+    objectives the optimiser saw); vertical dotted lines mark the torque-variation
+    ``budgets`` of the equal-effort comparison, so a point left of a line is a candidate
+    within that budget. A held-out point whose run diverged is left out.
 
     Parameters
     ----------
     fronts : Fronts or mapping
         The JSON contract of ``tune --pareto`` (``{"controllers": {name: {"front": [...]}}}``),
         e.g. :func:`~elevator_analysis.controllers.fronts.shipped_fronts`; each point has
-        ``rmse`` [m/s] and ``torque_variation`` [N·m], and their ``held_out_`` values.
+        ``rmse``/``car_rmse`` [m/s] and ``torque_variation`` [N·m], and their held-out
+        values.
     budgets : sequence of float
         Torque-variation budgets [N·m] to mark.
     title : str, optional
         Title of the axes (none by default).
+    metric : {"rmse", "car_rmse"}
+        Rim-speed or car-speed RMSE.
+    drive : {"ideal", "realistic"}
+        The drive of the held-out values drawn.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into, its legend inside it; a new figure, with the legend to the right
         of the axes, by default.
@@ -55,7 +65,7 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
     Examples
     --------
     >>> from elevator_analysis.controllers.fronts import shipped_fronts
-    >>> fig = plot_fronts(shipped_fronts(), budgets=[2e5])
+    >>> fig = plot_fronts(shipped_fronts("weighing"), budgets=[2e5])
     >>> [line.get_gid() for line in fig.axes[0].lines][:2]
     ['fosmc-obs:training', 'fosmc-obs']
     >>> fig.axes[0].get_xscale(), fig.axes[0].get_yscale()
@@ -65,36 +75,41 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
 
     >>> from elevator_analysis.plots import new_figure
     >>> fig, (left, right) = new_figure(1, 2)
-    >>> plot_fronts(shipped_fronts(), ax=right) is fig
+    >>> plot_fronts(shipped_fronts("weighing"), metric="car_rmse", ax=right) is fig
     True
     """
+    if metric not in _WHAT or drive not in ("ideal", "realistic"):
+        raise ValueError(f"metric must be one of {list(_WHAT)} and drive 'ideal' or "
+                         f"'realistic', got {metric!r}, {drive!r}")
+    key = f"held_out_{'' if drive == 'ideal' else 'realistic_'}{metric}"
+    div = f"held_out_{'' if drive == 'ideal' else 'realistic_'}diverged"
     own = ax is None
     fig, ax = figure_axes(ax, name="the Pareto fronts", figsize=(8.0, 4.4))
+    drawn = False
     for name, entry in fronts["controllers"].items():
         color = CONTROLLER_COLORS.get(name)
         label = CONTROLLER_LABELS.get(name, name)
         front = sorted(entry["front"], key=lambda p: p["torque_variation"])
         if not front:
             continue
-        ax.plot([p["torque_variation"] for p in front], [p["rmse"] for p in front], "-",
+        drawn = True
+        ax.plot([p["torque_variation"] for p in front], [p[metric] for p in front], "-",
                 color=color, lw=0.8, alpha=0.5, gid=f"{name}:training")
-        held = sorted((p for p in front if p.get("held_out_rmse") is not None
-                       and not p.get("held_out_diverged")),
-                      key=lambda p: p["held_out_torque_variation"])
-        ax.plot([p["held_out_torque_variation"] for p in held],
-                [p["held_out_rmse"] for p in held], "o-", color=color, ms=3.5, lw=1.2,
-                gid=name, label=label)
+        held = [p for p in front if p.get(key) is not None and not p.get(div)]
+        ax.plot([p["torque_variation"] for p in held], [p[key] for p in held], "o-",
+                color=color, ms=3.5, lw=1.2, gid=name, label=label)
     for b in budgets:
         ax.axvline(b, color="0.4", ls=":", lw=0.8)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("mean torque total variation [N·m]")
-    ax.set_ylabel("mean rim-speed RMSE [m/s]")
+    if drawn:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+    ax.set_xlabel("mean training torque total variation [N·m]")
+    ax.set_ylabel(f"mean {_WHAT[metric]} RMSE [m/s]")
     ax.grid(True, which="both", alpha=0.3)
-    legend_title = "held out (markers);\ntraining (thin)"
-    if own:
+    legend_title = f"held out, {drive} drive (markers);\ntraining (thin)"
+    if drawn and own:
         legend_outside(fig, where="right upper", title=legend_title, title_fontsize=8)
-    else:
+    elif drawn:
         ax.legend(fontsize=8, title=legend_title, title_fontsize=8)
     if title:
         ax.set_title(title)

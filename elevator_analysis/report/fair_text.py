@@ -17,14 +17,14 @@ from typing import Any
 
 from elevator_analysis.controllers import registry
 from elevator_analysis.robustness.pareto_effort import (
-    dominance_shares,
     equal_effort_table,
-    hypervolumes,
 )
 from elevator_analysis.robustness.pareto_space import search_space_table
 
-__all__ = ["label", "equal_effort_sentence", "dominance_sentence", "hypervolume_sentence",
-           "fair_comparison_markdown", "paper_setup_sentence", "search_space_markdown"]
+__all__ = ["DRIVES", "MODULUS_MARGIN_FLAG", "label", "held_key", "equal_effort_sentence",
+           "winners_table", "level_sentence", "boundary_layer_sentence", "margins_sentence",
+           "dominance_sentence", "hypervolume_sentence", "fair_comparison_markdown",
+           "winners_markdown", "paper_setup_sentence", "search_space_markdown"]
 
 
 def label(name: str) -> str:
@@ -33,13 +33,47 @@ def label(name: str) -> str:
     return name if entry is None else entry.phrase
 
 
-def equal_effort_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
-    """Who has the lowest held-out rim RMSE at one budget, and by how much (computed).
+DRIVES = ("ideal", "realistic")
+"""The drives the held-out cases run on."""
+
+MODULUS_MARGIN_FLAG = 0.5
+"""A loop whose modulus margin (the least distance of its Nyquist curve to −1) is below this
+is flagged: a sensitivity peak above 2 (6 dB)."""
+
+_WHAT = {"rmse": "rim-speed", "car_rmse": "car-speed"}
+
+
+def held_key(metric: str = "rmse", drive: str = "ideal") -> str:
+    """The row key of a held-out metric on a drive, e.g. ``held_out_realistic_car_rmse``.
+
+    Examples
+    --------
+    >>> held_key("car_rmse", "realistic")
+    'held_out_realistic_car_rmse'
+    """
+    if metric not in _WHAT or drive not in DRIVES:
+        raise ValueError(f"metric must be one of {list(_WHAT)} and drive one of "
+                         f"{list(DRIVES)}, got {metric!r}, {drive!r}")
+    return f"held_out_{'' if drive == 'ideal' else 'realistic_'}{metric}"
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def equal_effort_sentence(rows: Sequence[Mapping[str, Any]], metric: str = "rmse",
+                          drive: str = "ideal") -> str:
+    """Who has the lowest held-out rim (or car) RMSE at one budget, and by how much
+    (computed).
 
     Parameters
     ----------
     rows : sequence of dict
         The rows of :func:`equal_effort_table` for one budget.
+    metric : {"rmse", "car_rmse"}
+        Rim-speed or car-speed RMSE.
+    drive : {"ideal", "realistic"}
+        The drive of the held-out runs.
 
     Examples
     --------
@@ -48,29 +82,211 @@ def equal_effort_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     ...     {"budget": 1e6, "controller": "b", "held_out_rmse": 2e-3}])
     >>> s.startswith("Within 1e+06 N·m, a has the lowest"), "50.0 % below" in s
     (True, True)
+    >>> equal_effort_sentence([
+    ...     {"budget": 1e5, "controller": "a", "held_out_realistic_car_rmse": 3e-3},
+    ...     {"budget": 1e5, "controller": "b", "held_out_realistic_car_rmse": 2e-3}],
+    ...     "car_rmse", "realistic")[:75]
+    'Within 1e+05 N·m, b has the lowest held-out car-speed RMSE on the realistic'
     """
-    ok = sorted((r for r in rows if math.isfinite(r["held_out_rmse"])),
-                key=lambda r: r["held_out_rmse"])
+    key = held_key(metric, drive)
+    what = _WHAT[metric]
+    where = "" if drive == "ideal" and metric == "rmse" else f" on the {drive} drive"
     if not rows:
         return ""
+    ok = sorted((r for r in rows if _finite(r.get(key))), key=lambda r: r[key])
     b = rows[0]["budget"]
-    missing = [label(r["controller"]) for r in rows if not math.isfinite(r["held_out_rmse"])]
+    missing = [label(r["controller"]) for r in rows if not _finite(r.get(key))]
     tail = (f" {', '.join(missing)} has no point within it." if missing else "")
     if not ok:
         return f"Within {b:.3g} N·m, no controller has a held-out point.{tail}"
     first = ok[0]
     if len(ok) == 1:
         return (f"Within {b:.3g} N·m, only {label(first['controller'])} has a point "
-                f"({first['held_out_rmse']:.3g} m/s).{tail}")
+                f"({what} RMSE {first[key]:.3g} m/s{where}).{tail}")
     second = ok[1]
-    gap = 100.0 * (second["held_out_rmse"] - first["held_out_rmse"]) / second["held_out_rmse"]
+    gap = 100.0 * (second[key] - first[key]) / second[key]
     if gap < 0.05:
         return (f"Within {b:.3g} N·m, {label(first['controller'])} and "
-                f"{label(second['controller'])} tie on held-out rim-speed RMSE "
-                f"({first['held_out_rmse']:.3g} m/s).{tail}")
+                f"{label(second['controller'])} tie on held-out {what} RMSE{where} "
+                f"({first[key]:.3g} m/s).{tail}")
     return (f"Within {b:.3g} N·m, {label(first['controller'])} has the lowest held-out "
-            f"rim-speed RMSE ({first['held_out_rmse']:.3g} m/s), {gap:.1f} % below the next "
-            f"best, {label(second['controller'])} ({second['held_out_rmse']:.3g} m/s).{tail}")
+            f"{what} RMSE{where} ({first[key]:.3g} m/s), {gap:.1f} % below the next "
+            f"best, {label(second['controller'])} ({second[key]:.3g} m/s).{tail}")
+
+
+def winners_table(fronts_by_level: Mapping[str, Mapping[str, Any]]
+                  ) -> list[dict[str, Any]]:
+    """Level × drive × budget → the best controller by held-out rim and by car RMSE.
+
+    Each controller's point is the one chosen within the budget by its training values
+    (:func:`~elevator_analysis.robustness.pareto_effort.equal_effort_table`); the held-out
+    values only rank the chosen points.
+
+    Parameters
+    ----------
+    fronts_by_level : mapping
+        ``{level: fronts}`` (e.g. ``{lv: shipped_fronts(lv) for lv in SHIPPED_LEVELS}``).
+
+    Returns
+    -------
+    list of dict
+        ``level``, ``drive``, ``budget``, ``rim`` and ``car`` (the winners' names, None
+        where no controller has a point), ``rim_rmse``, ``car_rmse`` [m/s], ``rim_next``,
+        ``rim_next_rmse``, ``car_next``, ``car_next_rmse``, and the winners' Monte Carlo
+        ``rim_out_of_spec_rate`` and ``car_out_of_spec_rate`` (NaN where not run).
+
+    Examples
+    --------
+    >>> fr = {"controllers": {n: {"front": [{"gains": {}, "rmse": r, "torque_variation": 1.0,
+    ...       "held_out_rmse": r, "held_out_car_rmse": c, "held_out_torque_variation": 1.0}]}
+    ...       for n, r, c in (("a", 1e-3, 5e-3), ("b", 2e-3, 4e-3))}, "settings": {"budgets": [2.0]}}
+    >>> w = winners_table({"paper": fr})[0]
+    >>> w["level"], w["drive"], w["rim"], w["car"]
+    ('paper', 'ideal', 'a', 'b')
+    """  # noqa: E501
+    out = []
+    for level, fronts in fronts_by_level.items():
+        rows = equal_effort_table(fronts)
+        for drive in DRIVES:
+            for b in dict.fromkeys(r["budget"] for r in rows):
+                at = [r for r in rows if r["budget"] == b]
+                row = {"level": level, "drive": drive, "budget": b}
+                for metric, tag in (("rmse", "rim"), ("car_rmse", "car")):
+                    key = held_key(metric, drive)
+                    ok = sorted((r for r in at if _finite(r.get(key))), key=lambda r: r[key])
+                    first = ok[0] if ok else None
+                    second = ok[1] if len(ok) > 1 else None
+                    row[tag] = first and first["controller"]
+                    row[f"{tag}_rmse"] = first[key] if first else math.nan
+                    row[f"{tag}_next"] = second and second["controller"]
+                    row[f"{tag}_next_rmse"] = second[key] if second else math.nan
+                    row[f"{tag}_out_of_spec_rate"] = (first["out_of_spec_rate"] if first
+                                                      else math.nan)
+                out.append(row)
+    return out
+
+
+def _rate(r: float) -> str:
+    return "not run" if not _finite(r) else f"{100 * r:.0f} %"
+
+
+def _budget_list(bs: Sequence[float], every: bool) -> str:
+    if every:
+        return "within every budget"
+    text = [f"{b:.3g}" for b in bs]
+    return "within " + (", ".join(text[:-1]) + " and " if len(text) > 1 else "") + \
+        f"{text[-1]} N·m"
+
+
+def level_sentence(rows: Sequence[Mapping[str, Any]], level: str, drive: str) -> str:
+    """Who wins on rim and on car speed at one level and drive, over the budgets, and how
+    robust the rim-speed winner is (computed from :func:`winners_table`).
+
+    Examples
+    --------
+    >>> rows = [{"level": "paper", "drive": "ideal", "budget": b, "rim": "a", "car": c,
+    ...          "rim_out_of_spec_rate": 0.25, "car_out_of_spec_rate": 0.0}
+    ...         for b, c in ((1e5, "a"), (3e5, "b"))]
+    >>> level_sentence(rows, "paper", "ideal")
+    "At level 'paper' on the ideal drive, a has the lowest held-out rim-speed RMSE within every budget (out of spec in 25 % and 25 % of its Monte Carlo runs); on car speed a within 1e+05 N·m, b within 3e+05 N·m."
+    """  # noqa: E501
+    at = [r for r in rows if r["level"] == level and r["drive"] == drive]
+    if not at:
+        return ""
+
+    def who(name):
+        return "no controller" if name is None else label(name)
+
+    rim = list(dict.fromkeys(r["rim"] for r in at))
+    car = list(dict.fromkeys(r["car"] for r in at))
+    rates = " and ".join(_rate(r["rim_out_of_spec_rate"]) for r in at if r["rim"])
+    if rim == [None]:
+        text = "no controller has a point within any budget"
+    elif len(rim) == 1:
+        text = (f"{who(rim[0])} has the lowest held-out rim-speed RMSE within every budget "
+                f"(out of spec in {rates} of its Monte Carlo runs)")
+    else:
+        text = ("the lowest held-out rim-speed RMSE goes to "
+                + ", ".join(f"{who(r['rim'])} within {r['budget']:.3g} N·m" for r in at)
+                + f" (out of spec in {rates} of their Monte Carlo runs)")
+    if car != [None]:
+        text += ("; on car speed " + (f"{who(car[0])} within every budget" if len(car) == 1
+                 else ", ".join(f"{who(r['car'])} within {r['budget']:.3g} N·m"
+                                for r in at)))
+    return f"At level {level!r} on the {drive} drive, {text}."
+
+
+def boundary_layer_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
+    """Where the compared points have a boundary layer φ > 0, say what the law gives up
+    inside it (computed from the rows of :func:`equal_effort_table`).
+
+    Examples
+    --------
+    >>> boundary_layer_sentence([{"controller": "pismc", "budget": 1e5,
+    ...                           "boundary_layer": 2e-3}])[:62]
+    'The points of PISMC (φ = 0.002 m/s within 1e+05 N·m) have a bo'
+    >>> boundary_layer_sentence([{"controller": "pi", "budget": 1e5,
+    ...                           "boundary_layer": float("nan")}])
+    ''
+    """
+    soft: dict[str, list[str]] = {}
+    for r in rows:
+        phi = r.get("boundary_layer", math.nan)
+        if _finite(phi) and phi > 0 and r.get("point", 0) is not None:
+            soft.setdefault(r["controller"], []).append(
+                f"φ = {phi:.3g} m/s within {r['budget']:.3g} N·m")
+    if not soft:
+        return ""
+    who = "; ".join(f"{label(n)} ({', '.join(v)})" for n, v in soft.items())
+    return (f"The points of {who} have a boundary layer φ > 0: inside the layer the law "
+            "is a linear one and forfeits finite-time reaching (the sliding variable "
+            "reaches the layer in finite time, then decays only asymptotically).")
+
+
+def margins_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
+    """The loop margins of the chosen linear points, a modulus margin below
+    :data:`MODULUS_MARGIN_FLAG` flagged, and which laws have none (computed).
+
+    Examples
+    --------
+    >>> margins_sentence([{"controller": "pi", "budget": 1e5, "point": 0,
+    ...                    "margins": {"modulus_margin": 0.4, "phase_margin_deg": 20.0,
+    ...                                "gain_margin_db": 6.0}}])[:60]
+    'Worst loop margins of the chosen points (python-control, cou'
+    """
+    parts, flagged = [], []
+    nonlinear = sorted({r["controller"] for r in rows if r.get("point") is not None
+                        and r["controller"].startswith("fosmc")})
+    for r in rows:
+        m = r.get("margins")
+        if not isinstance(m, Mapping) or "modulus_margin" not in m:
+            continue
+        mm = float(m["modulus_margin"])
+        pm = m.get("phase_margin_deg", math.nan)
+        gm = m.get("gain_margin_db", math.nan)
+        parts.append(f"{label(r['controller'])} within {r['budget']:.3g} N·m: gain "
+                     f"{_num(gm, ' dB')}, phase {_num(pm, '°')}, modulus {mm:.2f}")
+        if mm < MODULUS_MARGIN_FLAG:
+            flagged.append(f"{label(r['controller'])} within {r['budget']:.3g} N·m")
+    text = ""
+    if parts:
+        text = ("Worst loop margins of the chosen points (python-control, coupled model, "
+                "payload 0, half and rated × car at the bottom and the top): "
+                + "; ".join(parts) + ".")
+        if flagged:
+            text += (f" **Modulus margin below {MODULUS_MARGIN_FLAG:g}:** "
+                     + ", ".join(flagged) + ".")
+    if nonlinear:
+        text += ((" " if text else "") + " and ".join(label(n) for n in nonlinear)
+                 + (" has" if len(nonlinear) == 1 else " have")
+                 + " no margins: the law is not linear at e = 0 (fractional powers).")
+    return text
+
+
+def _num(v: Any, unit: str) -> str:
+    if not _finite(v):
+        return "∞" if v == math.inf else "–"
+    return f"{v:.3g}{unit}"
 
 
 def dominance_sentence(shares: Mapping[str, Mapping[str, float]]) -> str:
@@ -137,35 +353,78 @@ def hypervolume_sentence(hv: Mapping[str, float], reference: tuple[float, float]
             f"decades²; {verdict}.")
 
 
+def _by_level(fronts: Mapping[str, Any]) -> dict[str, Mapping[str, Any]]:
+    """``{level: fronts}`` of a mapping of levels, or of one fronts file (its level)."""
+    if "controllers" in fronts:
+        level = fronts.get("settings", {}).get("information")
+        return {level if isinstance(level, str) else "unstated": fronts}
+    return dict(fronts)
+
+
+def winners_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
+    """:func:`winners_table` as a Markdown table: level × drive × budget → the best
+    controller by held-out rim and by car RMSE [m/s].
+
+    Examples
+    --------
+    >>> print(winners_markdown([{"level": "paper", "drive": "ideal", "budget": 1e5,
+    ...     "rim": "pi", "rim_rmse": 1e-3, "car": "pismc", "car_rmse": 2e-3}]))
+    | level | drive | budget [N·m] | best rim-speed RMSE [m/s] | best car-speed RMSE [m/s] |
+    |---|---|---|---|---|
+    | paper | ideal | 1e+05 | PI 0.001 | PISMC 0.002 |
+    """
+    lines = ["| level | drive | budget [N·m] | best rim-speed RMSE [m/s] | "
+             "best car-speed RMSE [m/s] |", "|---|---|---|---|---|"]
+    for r in rows:
+        cells = ["—" if r[t] is None else f"{label(r[t])} {r[f'{t}_rmse']:.3g}"
+                 for t in ("rim", "car")]
+        lines.append(f"| {r['level']} | {r['drive']} | {r['budget']:.3g} | "
+                     + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def fair_comparison_markdown(fronts: Mapping[str, Any]) -> str:
-    """The fair comparison as Markdown (the README block and the report text): the table at
-    equal effort, then the sentences, every claim computed from ``fronts``."""
-    rows = equal_effort_table(fronts)
-    budgets = list(dict.fromkeys(r["budget"] for r in rows))
-    st = fronts.get("settings", {})
+    """The fair comparison as Markdown (the README block and the report text): the table of
+    level × drive × budget → winners, then per level and drive who wins on rim and on car
+    speed and how robust the rim winner is, every claim computed from ``fronts`` (one fronts
+    file, or ``{level: fronts}``).
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers.fronts import shipped_fronts
+    >>> fair_comparison_markdown(shipped_fronts("nominal")).count("| nominal |")
+    6
+    """
+    levels = _by_level(fronts)
+    win = winners_table(levels)
+    st = next(iter(levels.values())).get("settings", {}) if levels else {}
+    train = st.get("training", {})
+    n_train = len(train.get("runs", [])) if isinstance(train, Mapping) else len(train)
+    mc = st.get("monte_carlo", {})
     lines = [
-        f"Each controller tuned by NSGA-II ({st.get('budget', '?')} evaluations each, seed "
-        f"{st.get('seed', '?')}, the same search-space rule), then every front point run on "
-        f"the {len(st.get('heldout', [])) or 'held-out'} held-out cases. Best held-out "
-        "rim-speed and car-speed RMSE [m/s] within each torque-variation budget [N·m]:",
+        f"Each controller tuned at each information level by NSGA-II ({st.get('budget', '?')} "
+        f"evaluations each, seed {st.get('seed', '?')}, the same search-space rule) on "
+        f"{n_train} elevators drawn from the uncertainty, on the drive as built; a candidate "
+        "with a run out of spec, or out of spec with one more sample of delay or at the "
+        "corners of rope stiffness and inertia, is infeasible. Within each torque-variation "
+        "budget (fixed before tuning) each controller's point is chosen by its training "
+        f"values, then run on the {len(st.get('heldout', [])) or 'held-out'} held-out cases "
+        "on the ideal and on the realistic drive, and on "
+        f"{mc.get('runs', '?')} fresh Monte Carlo elevators. Best held-out RMSE:",
         "",
-        "| budget [N·m] | " + " | ".join(label(n) for n in fronts["controllers"]) + " |",
-        "|---|" + "---|" * len(fronts["controllers"]),
+        winners_markdown(win),
+        "",
     ]
-    for b in budgets:
-        cells = []
-        for r in (r for r in rows if r["budget"] == b):
-            cells.append("—" if not math.isfinite(r["held_out_rmse"]) else
-                         f"{r['held_out_rmse']:.3g} / car {r['held_out_car_rmse']:.3g}")
-        lines.append(f"| {b:.3g} | " + " | ".join(cells) + " |")
-    lines.append("")
-    for b in budgets:
-        lines.append("- " + equal_effort_sentence([r for r in rows if r["budget"] == b]))
-    hv, ref = hypervolumes(fronts)
-    lines.append("- " + hypervolume_sentence(hv, ref))
-    dom = dominance_sentence(dominance_shares(fronts))
-    if dom:
-        lines.append("- " + dom)
+    for level in levels:
+        for drive in DRIVES:
+            text = level_sentence(win, level, drive)
+            if text:
+                lines.append("- " + text)
+    for level, fr in levels.items():
+        rows = equal_effort_table(fr)
+        for text in (boundary_layer_sentence(rows), margins_sentence(rows)):
+            if text:
+                lines.append(f"- At level {level!r}: {text}")
     return "\n".join(lines)
 
 

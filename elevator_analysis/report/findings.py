@@ -40,10 +40,6 @@ FLAT_EXPONENT = 0.15
 :data:`elevator_analysis.verification.fixed_time.FLAT_EXPONENT`, restated here so the
 generators stay pure functions of numbers; a test checks the two agree)."""
 
-TIE_PERCENT = 0.05
-"""Two held-out RMSEs closer than this [%] tie: below the 0.1 % the sentences print."""
-
-
 def _label(name: str) -> str:
     from elevator_analysis.report.fair_text import label
 
@@ -73,92 +69,41 @@ def model_finding(car_mode_hz: float, antiresonance_hz: float, resonance_hz: flo
             f"the sheave should stay below **{max_bandwidth_hz:.2f} Hz**.")
 
 
-def _winners(rows: Sequence[Mapping[str, Any]]) -> list[dict]:
-    """Per budget (in order): the best and the next best finite held-out RMSE."""
-    out = []
-    for b in dict.fromkeys(r["budget"] for r in rows):
-        ok = sorted((r for r in rows if r["budget"] == b and math.isfinite(r["held_out_rmse"])),
-                    key=lambda r: r["held_out_rmse"])
-        if not ok:
-            out.append({"budget": b, "first": None, "second": None, "gap": math.nan})
-            continue
-        second = ok[1] if len(ok) > 1 else None
-        gap = (100.0 * (second["held_out_rmse"] - ok[0]["held_out_rmse"])
-               / second["held_out_rmse"] if second else math.nan)
-        out.append({"budget": b, "first": ok[0], "second": second, "gap": gap})
-    return out
-
-
-def fair_finding(rows: Sequence[Mapping[str, Any]], hypervolume: Mapping[str, float],
-                 ours: str = "fosmc-obs") -> str:
-    """Who wins the fair comparison and by how much, and whether that depends on the budget.
+def fair_finding(winners: Sequence[Mapping[str, Any]], ours: str = "fosmc-obs") -> str:
+    """Per information level and drive, who wins on rim and on car speed at equal effort and
+    how robust the rim-speed winner is; and how often the paper's method wins.
 
     Parameters
     ----------
-    rows : sequence of dict
-        :func:`~elevator_analysis.robustness.pareto.equal_effort_table` (all budgets).
-    hypervolume : dict
-        ``{controller: hypervolume [decades²]}``
-        (:func:`~elevator_analysis.robustness.pareto.hypervolumes`).
+    winners : sequence of dict
+        :func:`~elevator_analysis.report.fair_text.winners_table` (every level, drive and
+        budget).
     ours : str
-        The paper's method, named when it does not win.
+        The paper's method, counted over the level × drive × budget cells.
 
     Examples
     --------
-    >>> rows = [{"budget": b, "controller": n, "held_out_rmse": r}
-    ...         for b, n, r in [(1e5, "a", 1e-3), (1e5, "b", 2e-3),
-    ...                         (2e5, "a", 1e-3), (2e5, "b", 5e-4)]]
-    >>> "depends on the effort budget" in fair_finding(rows, {"a": 1.0, "b": 2.0})
+    >>> rows = [{"level": "paper", "drive": d, "budget": 1e5, "rim": "pi", "car": "pi",
+    ...          "rim_out_of_spec_rate": 0.0, "car_out_of_spec_rate": 0.0}
+    ...         for d in ("ideal", "realistic")]
+    >>> fair_finding(rows).split(": ")[0]
+    '**At equal information and equal effort**'
+    >>> fair_finding(rows).endswith("lowest rim-speed RMSE in none of the 2 level × drive × budget cells.")
     True
-    """
-    win = [w for w in _winners(rows) if w["first"] is not None]
-    if not win:
+    """  # noqa: E501
+    from elevator_analysis.report.fair_text import level_sentence
+
+    cells = [r for r in winners if r["rim"] is not None]
+    if not cells:
         return ""
-
-    def tie(w):
-        return w["second"] is not None and w["gap"] < TIE_PERCENT
-
-    def one(w, where):
-        f, s = w["first"], w["second"]
-        if s is None:
-            return (f"only {_label(f['controller'])} has a point {where} "
-                    f"({f['held_out_rmse']:.3g} m/s)")
-        if tie(w):
-            return (f"{_label(f['controller'])} and {_label(s['controller'])} tie {where} "
-                    f"({f['held_out_rmse']:.3g} m/s)")
-        return (f"{_label(f['controller'])} {where} ({f['held_out_rmse']:.3g} m/s, "
-                f"{w['gap']:.1f} % below {_label(s['controller'])})")
-
-    names = [w["first"]["controller"] for w in win]
-    same = len(set(names)) == 1 and not any(tie(w) for w in win)
-    budgets = [f"{w['budget']:.3g}" for w in win]
-    if same:
-        w = win[0]
-        text = (f"**At equal effort, {_label(names[0])} has the lowest held-out rim-speed "
-                f"RMSE within every torque-variation budget** ("
-                + ", ".join(budgets[:-1]) + (" and " if len(budgets) > 1 else "")
-                + f"{budgets[-1]} N·m): {w['first']['held_out_rmse']:.3g} m/s within the "
-                  f"smallest, "
-                + (f"{w['gap']:.1f} % below the next best, {_label(w['second']['controller'])}"
-                   if w["second"] is not None else "the only controller with a point there")
-                + ".")
-    else:
-        text = ("**At equal effort, the answer depends on the effort budget:** lowest "
-                "held-out rim-speed RMSE "
-                + "; ".join(one(w, f"within {w['budget']:.3g} N·m") for w in win) + ".")
-    if hypervolume:
-        order = sorted(hypervolume, key=lambda n: -hypervolume[n])
-        top = order[0]
-        text += (f" {_label(top)}'s front covers the most hypervolume "
-                 f"({hypervolume[top]:.2f} decades²"
-                 + (f"; next {_label(order[1])}, {hypervolume[order[1]]:.2f}"
-                    if len(order) > 1 else "") + ").")
-    won = [w for w in win if w["first"]["controller"] == ours]
-    if ours in {r["controller"] for r in rows} and ours not in names:
-        text += f" The paper's {_label(ours)} wins within none of the budgets."
-    elif won and not same:
-        text += (f" The paper's {_label(ours)} wins within "
-                 + ", ".join(f"{w['budget']:.3g}" for w in won) + " N·m.")
+    levels = list(dict.fromkeys(r["level"] for r in winners))
+    parts = [level_sentence(winners, lv, d) for lv in levels
+             for d in ("ideal", "realistic")]
+    text = ("**At equal information and equal effort**: " + " ".join(p for p in parts if p))
+    won = sum(r["rim"] == ours for r in winners)
+    text += (f" The paper's {_label(ours)} has the lowest rim-speed RMSE in "
+             + ("none" if not won else f"{won}") + f" of the {len(winners)} level × drive × "
+             "budget cells.")
     return text
 
 

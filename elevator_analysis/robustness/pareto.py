@@ -54,8 +54,8 @@ from elevator_analysis.robustness.pareto_space import (
 )
 from elevator_analysis.robustness.pareto_tuner import (
     DEFAULT_BUDGET,
-    POPULATION,
     MONTE_CARLO_RUNS,
+    POPULATION,
     save_fronts,
     tune_pareto,
 )

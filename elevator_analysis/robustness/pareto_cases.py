@@ -150,9 +150,10 @@ def monte_carlo_cases(runs: int, h: float = 1e-3, duration: float = 10.0, params
     return _drawn(int(runs), MONTE_CARLO_SEED, h, duration, params, "mc")
 
 
-def robustness_cases(train: Sequence) -> list:
+def robustness_cases(train: Sequence, params=None) -> list:
     """The runs of the robustness constraint for training runs ``train`` (module docstring):
-    each with one more sample of delay, then each at a corner of (rope EA, sheave inertia).
+    each with one more sample of delay, then each at a corner of (rope EA, sheave inertia),
+    the ends of their ranges in the uncertainty around the nominal elevator ``params``.
 
     Examples
     --------
@@ -160,13 +161,14 @@ def robustness_cases(train: Sequence) -> list:
     >>> len(rob), rob[0].drive.delay_samples
     (16, 2)
     """
+    from elevator_analysis.model.params import ElevatorParams
     from elevator_analysis.robustness.distributions import Uncertainty
 
     out = []
     for c in train:
         drive = dataclasses.replace(c.drive, delay_samples=c.drive.delay_samples + 1)
         out.append(dataclasses.replace(c, name=c.name + "-delay+1", drive=drive))
-    unc = Uncertainty.around(train[0].params) if train else Uncertainty()
+    unc = Uncertainty.around(params or ElevatorParams())
     ea_lo, ea_hi = unc.rope_axial_stiffness.support
     j_lo, j_hi = unc.sheave_inertia.support
     corners = ((ea_lo, j_lo), (ea_lo, j_hi), (ea_hi, j_lo), (ea_hi, j_hi))

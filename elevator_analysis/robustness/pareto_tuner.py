@@ -225,16 +225,18 @@ class ProgressCallback(Callback):
     ----------
     budget : int
         The evaluations the tuning will make (for the "k/budget" count).
-    progress : callable
-        Called with each line.
+    progress : callable or None
+        Called with each line (None: nothing is reported).
     """
 
-    def __init__(self, budget: int, progress: Callable[[str], Any]):
+    def __init__(self, budget: int, progress: Callable[[str], Any] | None):
         super().__init__()
         self.budget, self.report = int(budget), progress
 
     def notify(self, algorithm):
         """Report the archive of ``algorithm.problem`` after a generation."""
+        if self.report is None:
+            return
         p = algorithm.problem
         feas = [m for m in p.archive if _feasible(m)]
         best = min((m["rmse"] for m in feas), default=math.nan)
@@ -398,7 +400,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     revision = _revision()                # the code that makes the fronts, before it runs
     n_gen = int(budget) // int(population)
     train = training_cases(h, duration, params, draws)
-    robust = robustness_cases(train)
+    robust = robustness_cases(train, params)
     held = heldout_cases(h, duration, params, "ideal")
     held_real = heldout_cases(h, duration, params, "realistic")
     mc = monte_carlo_cases(int(monte_carlo_runs), h, duration, params)
@@ -415,7 +417,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         init = rng.uniform(lo, hi, size=(int(population), len(sp.dims)))
         init[0] = sp.designed_x()                       # the designed gains compete
         algorithm = NSGA2(pop_size=int(population), sampling=init, eliminate_duplicates=True)
-        callback = ProgressCallback(budget, progress) if progress else None
+        callback = ProgressCallback(budget, progress)
         # pymoo seeds the global random generators: keep the caller's streams untouched
         np_state, py_state = np.random.get_state(), random.getstate()  # noqa: NPY002
         try:

@@ -344,7 +344,7 @@ def build(ctx) -> Section:
 
     from elevator_analysis.report.findings import fair_finding, paper_setup_finding
 
-    sec.finding(fair_finding(fair["equal_effort"], fair["hypervolume"]))
+    sec.finding(fair_finding(fair["winners"]))
     sec.finding(paper_setup_finding(
         rows, [r["ours"] for r in red if r["metric"] == "mae"],
         [r["paper"] for r in red if r["metric"] == "mae" and r["paper"] is not None]))
