@@ -1,25 +1,27 @@
-"""Benchmark: the full ``tune --pareto`` and the time the fair comparison adds to the report.
+"""Benchmark: the full ``tune --pareto --information all`` and the time the fair comparison
+adds to the report.
 
-Targets (issue 12): the default ``tune --pareto`` for all five controllers in ≤ 10 min on
-the 2-core machine; the shipped fronts add ≤ 10 s to the default report.
+Targets: ``tune --pareto --information all`` (three levels, five controllers, 1000
+evaluations each) in ≤ 20 min on a quiet 2-core machine; the default report ≤ 90 s.
 
 Measured in one run:
 
 - ``tune_pareto`` with the default settings (1000 evaluations per controller, population 50,
-  10 s cases at h = 1 ms) for every controller the running code has, per controller and in
-  total. The controllers the code does not have yet are listed, and the total for five is
-  **extrapolated** from the mean per controller (it says so in the output).
-- Baseline, in the same run: one bare ``simulate_batch`` of one generation (population ×
-  training cases) per controller; ``overhead`` is the tuning time over (generations + 1) ×
-  that batch (the + 1 stands for the held-out evaluation), i.e. what NSGA-II, the archive
-  and the held-out runs cost beyond the generation batches themselves.
+  eight 10 s training runs on the realistic drive at h = 1 ms, the robustness runs of the
+  candidates clean in training, the held-out runs on both drives and the Monte Carlo of the
+  chosen points) for every controller and every level asked, per controller and in total.
+- Baseline, in the same run: one bare ``simulate_batch`` of one generation's training runs
+  (population × training draws) per controller; ``overhead`` is the tuning time over
+  generations × that batch, i.e. what the robustness runs, NSGA-II, the archive and the
+  held-out and Monte Carlo runs cost beyond the training batches themselves.
 - The report: :func:`elevator_analysis.report.sections.fair.add_fair_comparison` (reading
   the shipped fronts, the tables, the figure and its rendering to PNG), against the whole
   default "comparison" section measured in the same run.
 
 Usage::
 
-    python benchmarks/bench_tune.py [--budget 1000] [--controllers fosmc pismc] [--json]
+    python benchmarks/bench_tune.py [--budget 1000] [--controllers fosmc pismc]
+        [--information paper nominal weighing] [--json]
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ def _bare_generation(name: str, population: int, h: float, duration: float) -> f
     import elevator_analysis.robustness.pareto_tuner as tuner
 
     sp = pareto.search_space(name)
-    train = pareto.training_cases(h, duration)
+    train = pareto.training_cases(h, duration)          # the eight drawn elevators
     x = sp.designed_x()[None, :].repeat(population, axis=0)
     sets = sp.gains(x)
     t0 = time.perf_counter()
@@ -73,6 +75,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--budget", type=int, default=pareto.DEFAULT_BUDGET)
     ap.add_argument("--population", type=int, default=pareto.POPULATION)
     ap.add_argument("--controllers", nargs="*", default=None)
+    ap.add_argument("--information", nargs="*", default=["paper", "nominal", "weighing"])
     ap.add_argument("--h", type=float, default=1e-3)
     ap.add_argument("--duration", type=float, default=10.0)
     ap.add_argument("--skip-report", action="store_true")
@@ -83,34 +86,38 @@ def main(argv: list[str] | None = None) -> int:
     _bare_generation(names[0], 2, args.h, min(args.duration, 0.5))   # warm up (numba)
     bare = {n: _bare_generation(n, args.population, args.h, args.duration) for n in names}
     t0 = time.perf_counter()
-    fronts = pareto.tune_pareto(names, budget=args.budget, population=args.population,
-                                h=args.h, duration=args.duration)
+    per: dict[str, dict] = {}
+    points: dict[str, dict] = {}
+    for level in args.information:
+        fronts = pareto.tune_pareto(names, budget=args.budget, population=args.population,
+                                    h=args.h, duration=args.duration, information=level)
+        per[level] = fronts["settings"]["seconds"]
+        points[level] = {n: len(e["front"]) for n, e in fronts["controllers"].items()}
     total = time.perf_counter() - t0
-    per = fronts["settings"]["seconds"]
     n_gen = args.budget // args.population
     out = {
         "budget": args.budget, "population": args.population, "h": args.h,
-        "duration": args.duration, "controllers": names,
+        "duration": args.duration, "controllers": names, "information": args.information,
         "tune_seconds": round(total, 2), "per_controller_seconds": per,
         "bare_generation_seconds": {n: round(v, 3) for n, v in bare.items()},
-        "overhead_vs_bare_batches": {n: round(per[n] / ((n_gen + 1) * bare[n]), 3)
-                                     for n in names},
-        "front_points": {n: len(e["front"]) for n, e in fronts["controllers"].items()},
-        "five_controllers_seconds_extrapolated": round(5 * total / len(names), 1),
-        "target_seconds": 600,
+        "overhead_vs_bare_batches": {lv: {n: round(per[lv][n] / (n_gen * bare[n]), 3)
+                                          for n in names} for lv in per},
+        "front_points": points,
+        "target_seconds": 1200,
     }
     if not args.skip_report:
         out.update(_report_times())
     if args.json:
         print(json.dumps(out, indent=2))
         return 0
-    print(f"tune --pareto, {args.budget} evaluations each: "
-          f"{total:.1f} s for {len(names)} controllers ({', '.join(names)})")
-    for n in names:
-        print(f"  {n:<10} {per[n]:7.1f} s, {out['front_points'][n]} front points; bare "
-              f"generation {bare[n]:.3f} s, overhead ×{out['overhead_vs_bare_batches'][n]}")
-    print(f"five controllers, EXTRAPOLATED from the mean of these {len(names)}: "
-          f"{out['five_controllers_seconds_extrapolated']} s (target <= 600 s)")
+    print(f"tune --pareto, {args.budget} evaluations each: {total:.1f} s for "
+          f"{len(names)} controllers at {len(per)} level(s) (target <= 1200 s for five at "
+          "three)")
+    for lv in per:
+        for n in names:
+            print(f"  {lv:<9} {n:<10} {per[lv][n]:7.1f} s, {points[lv][n]} front points; "
+                  f"bare generation {bare[n]:.3f} s, overhead "
+                  f"×{out['overhead_vs_bare_batches'][lv][n]}")
     if not args.skip_report:
         print(f"report: fair comparison {out['fair_comparison_seconds']} s of the comparison "
               f"section's {out['comparison_section_seconds']} s (target <= 10 s)")

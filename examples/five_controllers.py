@@ -36,14 +36,15 @@ for row in ea.comparison_rows(results):
 ea.save_figure(results.plot(case=4), OUT / "five_case4.png")
 
 # %%
-# At equal effort
-# ---------------
-# Each controller's best held-out point within a torque-variation budget: the smallest one
-# at which every controller has a point.
+# At equal information and equal effort
+# --------------------------------------
+# With load weighing (every law knows the weighed payload), each controller's point within
+# the smallest torque-variation budget, fixed before tuning, chosen by its training values.
 
-fronts = ea.shipped_fronts()
+fronts = ea.shipped_fronts(information="weighing")
 budget = effort_budgets(fronts)[0]
 print(f"budget {budget:.3g} N·m")
 for row in ea.equal_effort_table(fronts, [budget]):
-    print(f"{row['controller']:>10}: held-out RMSE {row['held_out_rmse']:.3g} m/s")
+    print(f"{row['controller']:>10}: held-out RMSE {row['held_out_rmse']:.3g} m/s, "
+          f"car {row['held_out_car_rmse']:.3g} m/s")
 ea.save_figure(fronts.plot(), OUT / "five_fronts.png")

@@ -172,20 +172,24 @@ def test_every_controller_and_candidate_meets_the_same_draws(monkeypatch):
     seen: dict[str, list] = {}
     real = tuner._evaluate
 
+    def key(c):          # everything a run is made of (the profile by its name)
+        return (c.name, c.payload, c.profile.name, c.h, c.duration, c.disturbance, c.noise,
+                c.params, c.drive)
+
     def spy(name, gain_sets, cases, information="paper"):
-        seen.setdefault(name, []).append([dataclasses.asdict(c) for c in cases])
+        seen.setdefault(name, []).append([key(c) for c in cases])
         return real(name, gain_sets, cases, information)
 
     monkeypatch.setattr(tuner, "_evaluate", spy)
     tune_pareto(["pi", "fosmc"], budget=8, population=4, seed=2, h=H, duration=DURATION,
                 monte_carlo_runs=1)
-    train = [dataclasses.asdict(c) for c in training_cases(H, DURATION)]
+    train = [key(c) for c in training_cases(H, DURATION)]
     for name in ("pi", "fosmc"):
         assert seen[name][0] == train                     # the first generation's runs
         trainings = [c for c in seen[name] if c == train]
         assert len(trainings) >= 2, name                  # every generation, the same
     # the draws differ from each other (a real sample), with a weighing error each
-    assert len({c["params"].payload for c in training_cases(H, DURATION)}) == 8
+    assert len({c.params.payload for c in training_cases(H, DURATION)}) == 8
     assert all(abs(c.drive.load_weighing_error) <= 0.05 and c.drive.delay_samples == 1
                for c in training_cases(H, DURATION))
 
@@ -284,11 +288,9 @@ def test_the_finding_counts_the_cells_the_paper_method_wins():
 
 def test_a_boundary_layer_and_a_small_modulus_margin_are_said():
     rows = [{"controller": "pismc", "budget": 1e5, "point": 0, "boundary_layer": 3e-3,
-             "margins": {"modulus_margin": 0.3, "phase_margin_deg": 25.0,
-                         "gain_margin_db": 4.0}},
+             "margins": {"modulus_margin": 0.3, "phase_margin": 25.0, "gain_margin": 1.6}},
             {"controller": "pi", "budget": 1e5, "point": 0, "boundary_layer": math.nan,
-             "margins": {"modulus_margin": 0.7, "phase_margin_deg": 50.0,
-                         "gain_margin_db": 9.0}},
+             "margins": {"modulus_margin": 0.7, "phase_margin": 50.0, "gain_margin": 2.8}},
             {"controller": "fosmc", "budget": 1e5, "point": 0, "boundary_layer": 0.0,
              "margins": None}]
     s = boundary_layer_sentence(rows)

@@ -111,28 +111,28 @@ def test_links_render_as_page_anchors():
 
 
 # ------------------------------------------------------------ the generators flip
-def _rows(table):
-    return [{"budget": b, "controller": n, "held_out_rmse": r} for b, n, r in table]
+def _win(cells):
+    return [{"level": lv, "drive": d, "budget": b, "rim": r, "car": c,
+             "rim_out_of_spec_rate": 0.0, "car_out_of_spec_rate": 0.0}
+            for lv, d, b, r, c in cells]
 
 
-def test_fair_finding_names_the_winner_and_flips_with_the_budget():
-    same = _rows([(1e5, "pi", 1e-3), (1e5, "fosmc-obs", 2e-3),
-                  (2e5, "pi", 1e-3), (2e5, "fosmc-obs", 1.5e-3)])
-    text = fd.fair_finding(same, {"pi": 2.0, "fosmc-obs": 1.0})
-    assert "PI has the lowest held-out rim-speed RMSE within every" in text
-    assert "50.0 % below the next best, FOSMC + observer" in text
-    assert "PI's front covers the most hypervolume (2.00" in text
-    assert "FOSMC + observer wins within none" in text
-    flipped = _rows([(1e5, "pi", 1e-3), (1e5, "fosmc-obs", 2e-3),
-                     (2e5, "pi", 1e-3), (2e5, "fosmc-obs", 5e-4)])
-    text = fd.fair_finding(flipped, {"pi": 1.0, "fosmc-obs": 2.0})
-    assert "depends on the effort budget" in text
-    assert "PI within 1e+05 N·m" in text and "FOSMC + observer within 2e+05 N·m" in text
-    assert "FOSMC + observer's front covers the most" in text
-    assert "wins within 2e+05 N·m" in text
-    tie = _rows([(1e5, "pi", 1e-3), (1e5, "fosmc", 1e-3)])
-    assert "tie" in fd.fair_finding(tie, {})
-    assert fd.fair_finding(_rows([(1e5, "pi", float("nan"))]), {}) == ""
+def test_fair_finding_names_the_winner_per_level_and_drive_and_flips():
+    same = _win([("weighing", "ideal", 1e5, "pi", "pi"), ("weighing", "ideal", 2e5, "pi", "pi"),
+                 ("weighing", "realistic", 1e5, "pi", "pismc"),
+                 ("weighing", "realistic", 2e5, "pi", "pismc")])
+    text = fd.fair_finding(same)
+    assert "At level 'weighing' on the ideal drive, PI has the lowest held-out rim-speed RMSE " \
+           "within every budget" in text
+    assert "on the realistic drive, PI has the lowest" in text
+    assert "on car speed PISMC within every budget" in text
+    assert "FOSMC + observer has the lowest rim-speed RMSE in none of the 4" in text
+    flipped = _win([("paper", "ideal", 1e5, "pi", "pi"),
+                    ("paper", "ideal", 2e5, "fosmc-obs", "pi")])
+    text = fd.fair_finding(flipped)
+    assert "goes to PI within 1e+05 N·m, FOSMC + observer within 2e+05 N·m" in text
+    assert "in 1 of the 2 level × drive × budget cells" in text
+    assert fd.fair_finding(_win([("paper", "ideal", 1e5, None, None)])) == ""
 
 
 def test_paper_setup_finding_flips_with_the_ranking():

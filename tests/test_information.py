@@ -121,13 +121,16 @@ def test_weighing_takes_each_runs_weighed_payload_from_its_case():
 
 
 def test_a_front_point_runs_at_the_level_its_file_states():
-    fronts = load_fronts(shipped_fronts_path())
-    levels = fronts["settings"]["information"]
-    assert set(levels) == set(fronts["controllers"]) and levels["pi"] == "weighing"
-    for name in fronts["controllers"]:
-        c = controller(name, gains=shipped_fronts_path(), point=0)
-        assert c.information == levels[name]
-    assert controller("pi", gains=shipped_fronts_path(), point=0,
+    for level in ("paper", "nominal", "weighing"):
+        path = shipped_fronts_path(level)
+        fronts = load_fronts(path)
+        assert fronts["settings"]["information"] == level
+        for name, entry in fronts["controllers"].items():
+            if entry["front"]:
+                assert controller(name, gains=path, point=0).information == level
+    name = next(n for n, e in load_fronts(shipped_fronts_path("weighing"))["controllers"].items()
+                if e["front"])
+    assert controller(name, gains=shipped_fronts_path("weighing"), point=0,
                       information="paper").information == "paper"
 
 

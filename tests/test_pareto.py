@@ -35,6 +35,10 @@ from elevator_analysis.robustness.pareto import (
     shipped_fronts,
     tune_pareto,
 )
+from elevator_analysis.simulation.spec import Spec
+
+SPEC_OFF = Spec(max_rmse=math.inf, max_saturated_fraction=1.0, max_oscillation=math.inf,
+                max_stop_error=math.inf, max_rollback=math.inf)
 
 POINT_KEYS = {"gains", "rmse", "torque_variation", "car_rmse", "held_out_rmse",
               "held_out_torque_variation", "held_out_car_rmse", "held_out_realistic_rmse",
@@ -88,9 +92,10 @@ def test_sliding_mode_laws_share_the_boundary_layer_and_observer_rules():
 @pytest.fixture(scope="module")
 def small_fronts():
     # tiny budget, short rides, coarse h, few Monte Carlo runs: the whole procedure, not
-    # its numbers
+    # its numbers; a spec that counts divergence only, so that 12 candidates on 0.6 s rides
+    # leave every controller a front
     return tune_pareto(budget=12, population=4, seed=3, duration=0.6, h=2e-3,
-                       monte_carlo_runs=2)
+                       monte_carlo_runs=2, spec=SPEC_OFF)
 
 
 def test_small_front_contract_and_budget(small_fronts):
@@ -104,8 +109,9 @@ def test_small_front_contract_and_budget(small_fronts):
     assert len(st["heldout"]) == 6 and len(st["training"]["runs"]) == 8
     assert len(st["heldout_realistic"]) == 6 and len(st["robustness"]) == 16
     assert st["information"] == "paper" and len(st["budgets"]) == 3
-    assert any(e["front"] for e in fr["controllers"].values())
+    assert st["spec"]["text"] == SPEC_OFF.describe()
     for name, entry in fr["controllers"].items():
+        assert entry["front"], name
         assert len(entry["front"]) <= entry["feasible"] <= entry["evaluations"]
         F = np.array([[p["rmse"], p["torque_variation"]] for p in entry["front"]])
         for i, fi in enumerate(F):          # no front point dominates another
@@ -127,7 +133,7 @@ def test_small_front_points_reproduce_from_their_gains(small_fronts):
         p = entry["front"][-1]
         # a single gain set, in a batch of its own: a run does not depend on the batch's
         # other runs, so the means agree to the round-off of the mean (1e-12 relative)
-        tr = tuner._summarise(tuner._evaluate(name, [p["gains"]], train)[0])
+        tr = tuner._summarise(tuner._evaluate(name, [p["gains"]], train)[0], SPEC_OFF)
         ho = tuner._summarise(tuner._evaluate(name, [p["gains"]], held)[0])
         hr = tuner._summarise(tuner._evaluate(name, [p["gains"]], real)[0])
         assert tr["out_of_spec"] == 0

@@ -98,7 +98,7 @@ def test_the_grid_step_is_validated_with_its_range():
 def _fronts_file(tmp_path, change=None):
     from elevator_analysis.controllers.fronts import shipped_fronts
 
-    data = json.loads(json.dumps(shipped_fronts()))
+    data = json.loads(json.dumps(shipped_fronts("weighing")))   # its PISMC front has points
     if change is not None:
         change(data["controllers"]["pismc"]["front"])
     path = tmp_path / "fronts.json"
@@ -149,19 +149,19 @@ def test_a_damaged_front_file_is_a_value_error_naming_the_point(tmp_path, change
         assert "fronts.json" in str(err.value) and fragment in str(err.value)
 
 
-def test_a_front_point_whose_held_out_rmse_is_nan_is_never_the_best(tmp_path):
+def test_a_front_point_whose_training_rmse_is_nan_is_never_the_best(tmp_path):
     from elevator_analysis.controllers.fronts import best_within, front_point, load_fronts
 
     fronts = load_fronts(_fronts_file(tmp_path))
     front = fronts["controllers"]["pismc"]["front"]
-    finite = [p["held_out_rmse"] for p in front]
+    finite = [p["rmse"] for p in front]
     best_index = min(range(len(front)), key=finite.__getitem__)
-    front[best_index]["held_out_rmse"] = float("nan")
+    front[best_index]["rmse"] = float("nan")
     chosen = best_within(front, math.inf)
-    assert chosen is not front[best_index] and math.isfinite(chosen["held_out_rmse"])
-    assert chosen["held_out_rmse"] == min(v for k, v in enumerate(finite) if k != best_index)
+    assert chosen is not front[best_index] and math.isfinite(chosen["rmse"])
+    assert chosen["rmse"] == min(v for k, v in enumerate(finite) if k != best_index)
     for p in front:
-        p["held_out_rmse"] = float("nan")
+        p["rmse"] = float("nan")
     with pytest.raises(ValueError, match="no point of the 'pismc' front"):
         front_point(fronts, "pismc", max_torque_variation=1e9)
 

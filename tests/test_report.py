@@ -126,10 +126,10 @@ def test_text_columns_are_left_and_number_columns_right_aligned(quick_report):
 def test_dominance_is_a_matrix_of_shares(quick_sections):
     sec = quick_sections["comparison"]
     table = next(b for b in sec.blocks if isinstance(b, Table)
-                 and b.name == "comparison_dominance")
+                 and b.name == "comparison_dominance_weighing")
     names = [row[0] for row in table.rows]
     assert table.columns[1:-1] == [f"dominated by {n}" for n in names]
-    shares = sec.metrics["fair"]["dominance"]
+    shares = sec.metrics["fair"]["levels"]["weighing"]["dominance"]
     for i, a in enumerate(names):
         for j, b in enumerate(names):
             cell = table.rows[i][1 + j]

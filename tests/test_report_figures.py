@@ -87,7 +87,7 @@ def test_the_report_has_the_figures_checked_here(figures):
     # the figure test is only as good as the figures it sees: every section's figures, the
     # two case figures of the quick report with all five controllers in them
     assert {"comparison_case1", "comparison_case4", "comparison_case4_boundary_layer",
-            "comparison_car_vs_sheave", "comparison_fronts", "robustness_boxplots",
+            "comparison_car_vs_sheave", "comparison_fronts_weighing", "robustness_boxplots",
             "model_bode", "profiles_paper", "bounds_fixed_time"} <= set(figures)
     for name in ("comparison_case1", "comparison_case4", "compare --plot"):
         drawn = {_controller(a) for ax in figures[name].axes for a in _artists(ax)}

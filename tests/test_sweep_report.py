@@ -25,17 +25,14 @@ def test_quick_section_names_and_metrics(quick_sections):
     from elevator_analysis.robustness.pareto import shipped_fronts
 
     fronts = shipped_fronts()
-    least = max(min(p["held_out_torque_variation"] for p in e["front"]
-                    if not p.get("held_out_diverged"))
-                for e in fronts["controllers"].values())
+    least = fronts["settings"]["budgets"][0]          # the smallest, fixed before tuning
     fp = m["front_points"]
-    assert fp["budget"] == least                      # the smallest common budget, exactly
+    assert fp["budget"] == least
     assert fp["runs"] == min(robustness.QUICK["tuned_runs"], robustness.QUICK["runs"])
     for name, k in fp["points"].items():
         front = fronts["controllers"][name]["front"]
-        ok = [i for i, p in enumerate(front) if not p.get("held_out_diverged")
-              and p["held_out_torque_variation"] <= least]
-        assert k == min(ok, key=lambda i: front[i]["held_out_rmse"])
+        ok = [i for i, p in enumerate(front) if p["torque_variation"] <= least]
+        assert k == min(ok, key=lambda i: front[i]["rmse"])      # by the training values
     assert set(fp["controllers"]) == set(fp["points"])
     for v in fp["controllers"].values():
         assert 0.0 <= v["failure_rate"] <= 1.0

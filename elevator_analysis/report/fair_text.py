@@ -22,7 +22,8 @@ from elevator_analysis.robustness.pareto_effort import (
 from elevator_analysis.robustness.pareto_space import search_space_table
 
 __all__ = ["DRIVES", "MODULUS_MARGIN_FLAG", "label", "held_key", "equal_effort_sentence",
-           "winners_table", "level_sentence", "boundary_layer_sentence", "margins_sentence",
+           "winners_table", "level_sentence", "paper_method_sentence", "boundary_layer_sentence",
+           "margins_sentence",
            "dominance_sentence", "hypervolume_sentence", "fair_comparison_markdown",
            "winners_markdown", "paper_setup_sentence", "search_space_markdown"]
 
@@ -188,7 +189,7 @@ def level_sentence(rows: Sequence[Mapping[str, Any]], level: str, drive: str) ->
     ...          "rim_out_of_spec_rate": 0.25, "car_out_of_spec_rate": 0.0}
     ...         for b, c in ((1e5, "a"), (3e5, "b"))]
     >>> level_sentence(rows, "paper", "ideal")
-    "At level 'paper' on the ideal drive, a has the lowest held-out rim-speed RMSE within every budget (out of spec in 25 % and 25 % of its Monte Carlo runs); on car speed a within 1e+05 N·m, b within 3e+05 N·m."
+    "At level 'paper' on the ideal drive, a has the lowest held-out rim-speed RMSE within every budget (out of spec in 25 % of its Monte Carlo runs); on car speed a within 1e+05 N·m, b within 3e+05 N·m."
     """  # noqa: E501
     at = [r for r in rows if r["level"] == level and r["drive"] == drive]
     if not at:
@@ -199,7 +200,8 @@ def level_sentence(rows: Sequence[Mapping[str, Any]], level: str, drive: str) ->
 
     rim = list(dict.fromkeys(r["rim"] for r in at))
     car = list(dict.fromkeys(r["car"] for r in at))
-    rates = " and ".join(_rate(r["rim_out_of_spec_rate"]) for r in at if r["rim"])
+    each = [_rate(r["rim_out_of_spec_rate"]) for r in at if r["rim"]]
+    rates = each[0] if len(set(each)) == 1 else ", ".join(each)
     if rim == [None]:
         text = "no controller has a point within any budget"
     elif len(rim) == 1:
@@ -214,6 +216,23 @@ def level_sentence(rows: Sequence[Mapping[str, Any]], level: str, drive: str) ->
                  else ", ".join(f"{who(r['car'])} within {r['budget']:.3g} N·m"
                                 for r in at)))
     return f"At level {level!r} on the {drive} drive, {text}."
+
+
+def paper_method_sentence(rows: Sequence[Mapping[str, Any]], ours: str = "fosmc-obs") -> str:
+    """In how many of the level × drive × budget cells of :func:`winners_table` the paper's
+    method has the lowest held-out rim-speed RMSE (computed).
+
+    Examples
+    --------
+    >>> paper_method_sentence([{"rim": "pi"}, {"rim": "fosmc-obs"}])
+    "The paper's FOSMC + observer has the lowest rim-speed RMSE in 1 of the 2 level × drive × budget cells."
+    """  # noqa: E501
+    if not rows:
+        return ""
+    won = sum(r["rim"] == ours for r in rows)
+    return (f"The paper's {label(ours)} has the lowest rim-speed RMSE in "
+            + ("none" if not won else f"{won}") + f" of the {len(rows)} level × drive × "
+            "budget cells.")
 
 
 def boundary_layer_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
@@ -250,8 +269,8 @@ def margins_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     Examples
     --------
     >>> margins_sentence([{"controller": "pi", "budget": 1e5, "point": 0,
-    ...                    "margins": {"modulus_margin": 0.4, "phase_margin_deg": 20.0,
-    ...                                "gain_margin_db": 6.0}}])[:60]
+    ...                    "margins": {"modulus_margin": 0.4, "phase_margin": 20.0,
+    ...                                "gain_margin": 2.0}}])[:60]
     'Worst loop margins of the chosen points (python-control, cou'
     """
     parts, flagged = [], []
@@ -262,16 +281,17 @@ def margins_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
         if not isinstance(m, Mapping) or "modulus_margin" not in m:
             continue
         mm = float(m["modulus_margin"])
-        pm = m.get("phase_margin_deg", math.nan)
-        gm = m.get("gain_margin_db", math.nan)
+        pm = m.get("phase_margin", math.nan)
+        gm = m.get("gain_margin", math.nan)
         parts.append(f"{label(r['controller'])} within {r['budget']:.3g} N·m: gain "
-                     f"{_num(gm, ' dB')}, phase {_num(pm, '°')}, modulus {mm:.2f}")
+                     f"{_num(gm, '')}, phase {_num(pm, '°')}, modulus {mm:.2f}")
         if mm < MODULUS_MARGIN_FLAG:
             flagged.append(f"{label(r['controller'])} within {r['budget']:.3g} N·m")
     text = ""
     if parts:
         text = ("Worst loop margins of the chosen points (python-control, coupled model, "
-                "payload 0, half and rated × car at the bottom and the top): "
+                "realistic drive, payload 0, half and rated × car at the bottom and the "
+                "top; gain margin a factor): "
                 + "; ".join(parts) + ".")
         if flagged:
             text += (f" **Modulus margin below {MODULUS_MARGIN_FLAG:g}:** "
@@ -420,6 +440,8 @@ def fair_comparison_markdown(fronts: Mapping[str, Any]) -> str:
             text = level_sentence(win, level, drive)
             if text:
                 lines.append("- " + text)
+    if win:
+        lines.append("- " + paper_method_sentence(win))
     for level, fr in levels.items():
         rows = equal_effort_table(fr)
         for text in (boundary_layer_sentence(rows), margins_sentence(rows)):

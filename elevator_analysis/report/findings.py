@@ -91,7 +91,7 @@ def fair_finding(winners: Sequence[Mapping[str, Any]], ours: str = "fosmc-obs") 
     >>> fair_finding(rows).endswith("lowest rim-speed RMSE in none of the 2 level × drive × budget cells.")
     True
     """  # noqa: E501
-    from elevator_analysis.report.fair_text import level_sentence
+    from elevator_analysis.report.fair_text import level_sentence, paper_method_sentence
 
     cells = [r for r in winners if r["rim"] is not None]
     if not cells:
@@ -99,12 +99,8 @@ def fair_finding(winners: Sequence[Mapping[str, Any]], ours: str = "fosmc-obs") 
     levels = list(dict.fromkeys(r["level"] for r in winners))
     parts = [level_sentence(winners, lv, d) for lv in levels
              for d in ("ideal", "realistic")]
-    text = ("**At equal information and equal effort**: " + " ".join(p for p in parts if p))
-    won = sum(r["rim"] == ours for r in winners)
-    text += (f" The paper's {_label(ours)} has the lowest rim-speed RMSE in "
-             + ("none" if not won else f"{won}") + f" of the {len(winners)} level × drive × "
-             "budget cells.")
-    return text
+    return ("**At equal information and equal effort**: " + " ".join(p for p in parts if p)
+            + " " + paper_method_sentence(winners, ours))
 
 
 def dominance_headline(shares: Mapping[str, Mapping[str, float]]) -> str:

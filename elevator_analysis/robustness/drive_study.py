@@ -97,14 +97,18 @@ def _tuned_controllers(names: Sequence[str]) -> tuple[dict, float | None, list[s
         if name not in fronts.get("controllers", {}):
             notes.append(f"{name}: no front in the shipped fronts file")
             continue
-        gains = dict(front_point(fronts, name, max_torque_variation=budget)["gains"])
+        try:
+            gains = dict(front_point(fronts, name, max_torque_variation=budget)["gains"])
+        except ValueError:                  # no point of its front within the budget
+            notes.append(f"{name}: no front point within {budget:.3g} N·m")
+            continue
         # at the information level the front was tuned at
         out[name] = controller(name, information=front_information(fronts, name), **gains)
     return out, budget, notes
 
 
 def shipped_fronts_path_exists() -> bool:
-    """Whether the package ships its Pareto fronts (``data/fronts.json``)."""
+    """Whether the package ships its Pareto fronts (``data/fronts-paper.json``)."""
     from elevator_analysis.controllers.fronts import shipped_fronts_path
 
     return shipped_fronts_path().is_file()

@@ -74,8 +74,8 @@ from elevator_analysis.robustness.pareto_space import (
 )
 from elevator_analysis.simulation.spec import Spec
 
-__all__ = ["POPULATION", "DEFAULT_BUDGET", "MONTE_CARLO_RUNS", "ParetoProblem",
-           "ProgressCallback", "tune_pareto", "save_fronts"]
+__all__ = ["POPULATION", "DEFAULT_BUDGET", "MONTE_CARLO_RUNS", "MARGIN_DRIVE", "ParetoProblem",
+           "ProgressCallback", "tune_pareto", "save_fronts", "add_margins"]
 
 POPULATION = 50
 """NSGA-II population (and offspring per generation), the same for every controller."""
@@ -252,22 +252,59 @@ def _held_out_fields(ms: Sequence[Mapping], spec: Spec, prefix: str) -> dict[str
             f"{prefix}out_of_spec": s["out_of_spec"]}
 
 
+MARGIN_DRIVE = "realistic"
+"""The drive of the stored loop margins: the one the fronts are trained on."""
+
+
 def _margins(name: str, gains: Mapping[str, float], information: str, params, h: float
              ) -> dict[str, Any] | None:
-    """The worst loop margins of a linear point (the PI; PISMC with φ > 0), else None."""
+    """The worst loop margins of a linear point (the PI; PISMC with φ > 0) over payload
+    {0, half, rated} × car position {bottom, top} on the realistic drive, else None."""
     if name == "pismc" and not gains.get("boundary_layer", 0.0) > 0:
         return None
     if name not in ("pi", "pismc"):
         return None
     try:
-        from elevator_analysis.model.margins import loop_margins
+        from elevator_analysis.verification.margins import loop_margins
     except ImportError:                       # a build without the margins
         return None
-    try:
-        m = loop_margins(name, dict(gains), params=params, information=information, h=h)
-    except ValueError as exc:                 # e.g. a loop python-control cannot close
-        return {"error": str(exc)}
-    return m.to_dict() if hasattr(m, "to_dict") else dict(m)
+    from elevator_analysis.simulation.drive import drive_by_name
+
+    m = loop_margins(name, dict(gains), params=params, information=information, h=h,
+                     drive=drive_by_name(MARGIN_DRIVE))
+    if not m.applicable:
+        return None
+    return {"gain_margin": m.gain_margin, "phase_margin": m.phase_margin,
+            "modulus_margin": m.modulus_margin, "stable": m.stable, "worst": m.worst,
+            "drive": MARGIN_DRIVE}
+
+
+def add_margins(fronts: Mapping[str, Any], params=None) -> int:
+    """Store the loop margins of every linear front point of ``fronts`` (in place), as
+    :func:`tune_pareto` does; returns how many points got them.
+
+    Examples
+    --------
+    >>> add_margins({"controllers": {"fosmc": {"front": [{"gains": {}}]}},
+    ...              "settings": {"information": "paper", "h": 1e-3}})
+    0
+    """
+    st = fronts.get("settings", {})
+    level, h = st.get("information", "paper"), float(st.get("h", 1e-3))
+    n = 0
+    for name, entry in fronts["controllers"].items():
+        for p in entry["front"]:
+            m = _margins(name, p["gains"], level, params, h)
+            if m is not None:
+                p["margins"] = m
+                n += 1
+    if n and isinstance(fronts.get("settings"), dict):
+        fronts["settings"]["margins"] = (
+            "python-control (elevator_analysis.verification.margins.loop_margins): worst "
+            "gain, phase and modulus margins over payload 0, half and rated × car at the "
+            f"bottom and the top, coupled model, {MARGIN_DRIVE} drive; for the PI and PISMC "
+            "with φ > 0")
+    return n
 
 
 def _monte_carlo(name: str, gains: Mapping[str, float], cases: Sequence, information: str,

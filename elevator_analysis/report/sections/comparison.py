@@ -256,7 +256,8 @@ def build(ctx) -> Section:
     """
     t0 = time.perf_counter()
     h = 2e-3 if ctx.quick else 1e-3
-    sec = Section(SECTION_ID, "Comparison of the controllers: at equal effort, then the "
+    sec = Section(SECTION_ID, "Comparison of the controllers: at equal information and "
+                              "equal effort, then the "
                               "paper's setup (§5.2)")
     from elevator_analysis.report.sections.fair import add_fair_comparison
 

@@ -18,7 +18,7 @@ import math
 from collections.abc import Mapping
 
 from elevator_analysis.controllers.fronts import SHIPPED_LEVELS, shipped_fronts
-from elevator_analysis.plots import new_figure
+from elevator_analysis.plots import legend_outside, new_figure
 from elevator_analysis.plots.pareto import plot_fronts
 from elevator_analysis.report.fair_text import (
     DRIVES,
@@ -29,6 +29,7 @@ from elevator_analysis.report.fair_text import (
     label,
     level_sentence,
     margins_sentence,
+    paper_method_sentence,
     winners_table,
 )
 from elevator_analysis.report.findings import dominance_headline
@@ -60,7 +61,7 @@ def _margin_cells(m) -> list:
     if not isinstance(m, Mapping) or "modulus_margin" not in m:
         return [math.nan, math.nan, math.nan, ""]
     mm = float(m["modulus_margin"])
-    return [float(m.get("gain_margin_db", math.nan)), float(m.get("phase_margin_deg", math.nan)),
+    return [float(m.get("gain_margin", math.nan)), float(m.get("phase_margin", math.nan)),
             mm, "below 0.5" if mm < MODULUS_MARGIN_FLAG else ""]
 
 
@@ -75,7 +76,7 @@ def _level(sec, level: str, fronts) -> dict:
                "training torque variation [N·m]", "held-out RMSE, ideal [m/s]",
                "held-out car RMSE, ideal [m/s]", "held-out RMSE, realistic [m/s]",
                "held-out car RMSE, realistic [m/s]", "Monte Carlo out of spec [-]",
-               "gain margin [dB]", "phase margin [°]", "modulus margin [-]", "flag"],
+               "gain margin [-]", "phase margin [°]", "modulus margin [-]", "flag"],
               [[r["budget"], r["controller"], "" if r["point"] is None else r["point"],
                 r["boundary_layer"], r["rmse"], r["torque_variation"], r["held_out_rmse"],
                 r["held_out_car_rmse"], r["held_out_realistic_rmse"],
@@ -93,6 +94,10 @@ def _level(sec, level: str, fronts) -> dict:
     for ax, metric in zip(axes, ("rmse", "car_rmse"), strict=True):
         plot_fronts(fronts, budgets=budgets, metric=metric, ax=ax,
                     title=f"{'rim' if metric == 'rmse' else 'car'} speed, level {level}")
+        if ax.get_legend() is not None:          # one legend for both panels, outside
+            ax.get_legend().remove()
+    legend_outside(fig, where="right upper", title="held out, ideal drive (markers);\n"
+                   "training (thin)", title_fontsize=8)
     sec.figure(f"comparison_fronts_{level}", fig,
                f"Level `{level}`: held-out rim-speed (left) and car-speed (right) RMSE on the "
                "ideal drive (markers) and the training front (thin lines) against the "
@@ -190,8 +195,9 @@ def add_fair_comparison(ctx, sec) -> dict:
               "Level × drive × budget: the controller with the lowest held-out rim-speed and "
               "car-speed RMSE among the points chosen within the budget by their training "
               "values.", float_format="{:.3g}")
-    sec.text("\n".join(f"- {s}" for s in (level_sentence(win, lv, d) for lv in levels
-                                          for d in DRIVES) if s))
+    sec.text("\n".join(f"- {s}" for s in [*(level_sentence(win, lv, d) for lv in levels
+                                            for d in DRIVES), paper_method_sentence(win)]
+                       if s))
     skipped = st.get("skipped", [])
     sec.table("comparison_search_space",
               ["controller", "gain", "symbol", "unit", "designed", "search range"],
