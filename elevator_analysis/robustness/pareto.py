@@ -49,6 +49,7 @@ from elevator_analysis.robustness.pareto_space import (
     SEARCH_SPACE,
     SearchDim,
     SearchSpace,
+    inertia_ratio,
     search_space,
     search_space_table,
 )
@@ -63,6 +64,7 @@ from elevator_analysis.robustness.pareto_tuner import (
 __all__ = [
     "SEARCH_SPACE", "SEARCH_FACTOR", "BOUNDARY_LAYER_RANGE", "POPULATION", "DEFAULT_BUDGET",
     "MONTE_CARLO_RUNS", "HV_REFERENCE_RMSE", "SearchDim", "SearchSpace", "search_space",
+    "inertia_ratio",
     "search_space_table", "training_cases", "heldout_cases", "robustness_cases",
     "monte_carlo_cases", "torque_budgets", "BUDGET_FACTORS", "TRAINING_DRAWS", "tune_pareto",
     "save_fronts", "load_fronts", "is_front_file", "front_point", "front_gains",

@@ -6,7 +6,11 @@ instead of assuming it (docs: theory/laws, equal freedoms).
 The search space (:data:`SEARCH_SPACE`, one table for every controller)
 -----------------------------------------------------------------------
 - **Loop gains.** Every positive loop gain listed for a controller is searched log-uniformly
-  within a factor :data:`SEARCH_FACTOR` (30) of its designed value
+  within a factor :data:`SEARCH_FACTOR` (30) of its designed value (at an information level
+  other than ``"paper"`` down to ``g0/(30 r)`` instead, with ``r = J_n/J`` of the level,
+  :func:`inertia_ratio`: the designed gains are for the paper's model ``b = R/J``, and the
+  same torque loop on a model that knows the inertia ``J_n`` needs gains ``r`` times
+  smaller)
   (:func:`elevator_analysis.controllers.gains.design_gains`): ``ln g ∈ [ln(g0/30), ln(30·g0)]``. A
   gain
   whose designed value is 0 (a term the design procedure leaves off) is centred instead on
@@ -51,7 +55,7 @@ import numpy as np
 from elevator_analysis.controllers import registry
 
 __all__ = ["SEARCH_SPACE", "SEARCH_FACTOR", "BOUNDARY_LAYER_RANGE", "SearchDim", "SearchSpace",
-           "search_space", "search_space_table"]
+           "inertia_ratio", "search_space", "search_space_table"]
 
 SEARCH_FACTOR = 30.0
 """Every tuned loop gain is searched in ``[g0 / 30, 30 · g0]`` (log-uniform) around its
@@ -187,13 +191,46 @@ def _fast_rate() -> float:
     return SEPARATION * float(default_gains()["pismc"]["gains"].integral_gain)
 
 
-def search_space(name: str) -> SearchSpace:
+def inertia_ratio(information: str = "paper", params=None) -> float:
+    """``r = J_n / J`` [-]: the nominal inertia of an information level over the sheave's,
+    at the design payload (half the rated load; 1 at ``"paper"``).
+
+    The designed gains are acceleration-level gains for the paper's model ``b = R/J``; a law
+    at a level with ``J_n`` applies ``J_n/R`` per unit of acceleration, so the same torque
+    loop on the same elevator needs gains ``r`` times smaller. The search range of every
+    loop gain reaches that far down (module docstring).
+
+    Examples
+    --------
+    >>> inertia_ratio("paper"), round(inertia_ratio("weighing"), 2)
+    (1.0, 10.73)
+    """
+    from elevator_analysis.controllers.information import (
+        check_design_payload,
+        check_level,
+        nominal_model,
+    )
+    from elevator_analysis.model.params import ElevatorParams
+
+    if check_level(information) == "paper":
+        return 1.0
+    p = params or ElevatorParams()
+    m_d = check_design_payload(p, None)
+    return float(nominal_model(p, "nominal", m_d, None, 1).inv_b[0] * p.control_gain)
+
+
+def search_space(name: str, information: str = "paper", params=None) -> SearchSpace:
     """The decision variables of controller ``name`` by the one rule (module docstring).
 
     Parameters
     ----------
     name : str
         A controller name of :data:`SEARCH_SPACE`.
+    information : {"paper", "nominal", "weighing"}
+        The information level: every loop gain's range reaches down by
+        :func:`inertia_ratio` more (the same factor for every controller).
+    params : ElevatorParams, optional
+        The nominal elevator of that ratio.
 
     Returns
     -------
@@ -213,6 +250,7 @@ def search_space(name: str) -> SearchSpace:
     """
     registry.spec(name)
     values, meta = _accepted_gains(name)
+    down = math.log(inertia_ratio(information, params))
     dims = []
     for field_name in SEARCH_SPACE[name]:
         md = meta[field_name]
@@ -225,8 +263,8 @@ def search_space(name: str) -> SearchSpace:
         centre = g0 if g0 > 0 else _fast_rate()
         c = math.log(centre)
         dims.append(SearchDim(field_name, md.get("symbol", ""), md.get("unit", ""), g0,
-                              "loop", c - math.log(SEARCH_FACTOR), c + math.log(SEARCH_FACTOR),
-                              centre))
+                              "loop", c - math.log(SEARCH_FACTOR) - down,
+                              c + math.log(SEARCH_FACTOR), centre))
     return SearchSpace(name, tuple(dims), values)
 
 

@@ -70,6 +70,7 @@ from elevator_analysis.robustness.pareto_space import (
     SEARCH_FACTOR,
     SEARCH_SPACE,
     SearchSpace,
+    inertia_ratio,
     search_space,
 )
 from elevator_analysis.simulation.spec import Spec
@@ -446,7 +447,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     timings, spaces = {}, {}
     for name in names:
         t0 = time.perf_counter()
-        sp = search_space(name)
+        sp = search_space(name, information, params)
         spaces[name] = sp
         problem = ParetoProblem(name, sp, train, robust, information, spec)
         rng = np.random.default_rng([int(seed), 12])
@@ -471,7 +472,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         seed=seed, budget=budget, population=population, n_gen=n_gen, h=h,
         duration=duration, information=information, spec=spec, spaces=spaces, train=train,
         robust=robust, held=held, held_real=held_real, mc=mc, budgets=budgets,
-        timings=timings, revision=revision, draws=draws))
+        timings=timings, revision=revision, draws=draws, params=params))
     return Fronts(out)
 
 
@@ -489,6 +490,9 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
         "duration": float(v["duration"]),
         "information": v["information"],
         "search_factor": SEARCH_FACTOR, "boundary_layer_range": list(BOUNDARY_LAYER_RANGE),
+        "search_rule": ("every loop gain log-uniform in [g0 / (search_factor · r), "
+                        "search_factor · g0], g0 its designed value, r = J_n/J of the level "
+                        f"({inertia_ratio(v['information'], v['params']):.4g})"),
         "objectives": [f"mean rim-speed RMSE over the {n_train} training runs [m/s]",
                        f"mean torque total variation over the {n_train} training runs [N·m]"],
         "constraints": [
