@@ -307,3 +307,28 @@ def test_the_equal_effort_rows_carry_both_drives(tiny):
     rows = equal_effort_table(tiny)
     assert {"held_out_realistic_rmse", "held_out_realistic_car_rmse", "out_of_spec_rate",
             "margins", "boundary_layer"} <= set(rows[0])
+
+
+# ------------------------------------------------------------------ the search range per level
+def test_the_search_range_reaches_down_by_the_levels_inertia_ratio():
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.robustness.pareto import SEARCH_FACTOR, inertia_ratio
+
+    p = ElevatorParams()
+    # J_eq at the design payload (half the rated load) over the sheave's J, by hand
+    m_d = 0.5 * p.rated_load
+    J_eq = p.sheave_inertia + p.sheave_radius ** 2 * (
+        p.car_total_mass - p.payload + m_d + p.counterweight_mass)
+    assert inertia_ratio("paper") == 1.0
+    for level in ("nominal", "weighing"):
+        r = inertia_ratio(level)
+        assert r == pytest.approx(J_eq / p.sheave_inertia, rel=1e-12)
+        for name in ("pi", "pismc", "fosmc-obs"):
+            paper, here = search_space(name), search_space(name, level)
+            for a, b in zip(paper.dims, here.dims, strict=True):
+                if a.kind == "layer":
+                    assert (a.low, a.high) == (b.low, b.high)     # φ is in m/s: unchanged
+                    continue
+                assert b.high == a.high and b.centre == a.centre
+                assert math.exp(b.low) == pytest.approx(b.centre / (SEARCH_FACTOR * r),
+                                                        rel=1e-12)
