@@ -51,7 +51,8 @@ def main(argv: list[str] | None = None) -> int:
         "single_ms_per_run": round(1e3 * t_single, 3),
         "single_extrapolated_seconds": round(t_single * args.runs, 2),
         "throughput_ratio": round(t_single / per_run, 2),
-        "failure_rate": res.summary()["fosmc-obs"]["failure_rate"],
+        "out_of_spec_rate": res.summary()["fosmc-obs"]["out_of_spec_rate"],
+        "divergence_rate": res.summary()["fosmc-obs"]["divergence_rate"],
         "target_seconds": 20.0, "target_ratio": 10.0,
     }
     out["meets_time_target"] = t_sweep <= 20.0

@@ -1,6 +1,6 @@
 """TOML configuration: an elevator and its cases, for ``elevator-analysis report --config``.
 
-A configuration file has up to three tables, all optional::
+A configuration file has these tables, all optional::
 
     [elevator]            # any ElevatorParams field, SI units
     car_mass = 1200.0
@@ -27,6 +27,13 @@ A configuration file has up to three tables, all optional::
     chunk_size = 100      # runs per batch simulation, 1 ... 10 000
     tuning_budget = 20    # candidate gain sets per controller, 0 (no tuning) ... 100 000
     tuned_runs = 100      # runs of the tuned gains, 0 ... 1 000 000
+
+    [spec]                # what counts as a run in spec (elevator_analysis.Spec)
+    max_rmse = 0.005      # rim-speed RMSE [m/s], >= 0
+    max_saturated_fraction = 0.01   # share of samples at the torque limit, in [0, 1]
+    max_oscillation = 0.001         # sustained rim-speed oscillation [m/s], >= 0
+    max_stop_error = 0.01           # stopping error [m], >= 0
+    max_rollback = 0.01             # rollback at brake release [m], >= 0
 
 Every key is checked: an unknown key, a value of the wrong type or out of range raises
 ``ValueError`` naming the file, the table and the key, e.g.
@@ -57,7 +64,7 @@ if TYPE_CHECKING:
 __all__ = ["load_config", "parse_config", "load_cases", "load_controller_settings",
            "read_toml", "TOP_LEVEL_KEYS", "SECTION_IDS"]
 
-TOP_LEVEL_KEYS = ("elevator", "report", "cases", "robustness")
+TOP_LEVEL_KEYS = ("elevator", "report", "cases", "robustness", "spec")
 _CASES_FILE_KEYS = (*TOP_LEVEL_KEYS, "controllers")
 _REPORT_KEYS = {"quick": bool, "sections": list}
 
@@ -147,6 +154,23 @@ def _parse_robustness(table: Any, where: str) -> dict:
     return out
 
 
+def _parse_spec(table: Any, where: str):
+    """The :class:`~elevator_analysis.simulation.spec.Spec` of a ``[spec]`` table (its
+    defaults for the keys it lacks)."""
+    from elevator_analysis.simulation.spec import Spec
+
+    if not isinstance(table, dict):
+        raise ValueError(f"{where} must be a table")
+    names = [f.name for f in dataclasses.fields(Spec)]
+    for key in table:
+        if key not in names:
+            raise _unknown(where, key, names)
+    try:
+        return Spec(**table)
+    except ValueError as exc:
+        raise ValueError(f"{where} {exc}") from None
+
+
 def _parse_controllers(table: Any, where: str, params: ElevatorParams) -> dict:
     """``{"information": level, "design_payload": kg}`` of a ``[controllers]`` table (the
     keys it has)."""
@@ -192,7 +216,7 @@ def parse_config(data: dict, source: str = "<config>", *,
     -------
     dict
         ``{"params": ElevatorParams, "report": dict, "cases": dict or None,
-        "robustness": dict, "controllers": dict, "source": str}``.
+        "robustness": dict, "controllers": dict, "spec": Spec, "source": str}``.
     """
     for key in data:
         if key not in allowed:
@@ -207,8 +231,9 @@ def parse_config(data: dict, source: str = "<config>", *,
     robustness = _parse_robustness(data.get("robustness", {}), f"{source}: [robustness]")
     controllers = _parse_controllers(data.get("controllers", {}), f"{source}: [controllers]",
                                      params)
+    spec = _parse_spec(data.get("spec", {}), f"{source}: [spec]")
     return {"params": params, "report": report, "cases": cases, "robustness": robustness,
-            "controllers": controllers, "source": source}
+            "controllers": controllers, "spec": spec, "source": source}
 
 
 def read_toml(path: str | Path, what: str = "config") -> dict:

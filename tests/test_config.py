@@ -135,3 +135,22 @@ def test_shipped_example_configuration_builds_the_whole_quick_report(tmp_path, c
     assert metrics["meta"]["params"]["sheave_inertia"] == 18.0
     user = metrics["comparison"]["metrics"]["user_cases"]
     assert {r["case"] for r in user} == {"empty-comfort", "half-load", "full-noisy"}
+
+
+def test_spec_table_sets_the_limits_and_the_rest_keep_their_defaults():
+    import elevator_analysis as ea
+
+    cfg = parse_config({"spec": {"max_rmse": 0.01, "max_rollback": 0}})
+    assert cfg["spec"] == ea.Spec(max_rmse=0.01, max_rollback=0.0)
+    assert parse_config({})["spec"] == ea.Spec()
+
+
+@pytest.mark.parametrize("table, fragment", [
+    ({"max_rmse": -0.005}, "max_rmse must be a number in [0, inf] m/s"),
+    ({"max_saturated_fraction": 2}, "max_saturated_fraction must be a number in [0, 1] -"),
+    ({"max_jerk": 1.0}, "unknown key 'max_jerk'"),
+])
+def test_bad_spec_table_names_the_key_unit_and_range(table, fragment):
+    with pytest.raises(ValueError) as err:
+        parse_config({"spec": table})
+    assert fragment in str(err.value) and "[spec]" in str(err.value)

@@ -54,7 +54,8 @@ THEORY_LABELS = {
     "theory-equal-freedoms", "theory-gains", "theory-cases", "theory-paper-reductions",
     "theory-paper-figures", "theory-fixed-time", "theory-lemma-3", "theory-reaching-bound",
     "theory-sliding-phase", "theory-observer-bound", "theory-drive", "theory-drive-metrics",
-    "theory-information-levels", "theory-in-spec", "theory-identification",
+    "theory-information-levels", "theory-in-spec", "theory-identification", "theory-spec",
+    "theory-spec-oscillation",
 }
 
 

@@ -431,6 +431,18 @@ def test_drive_section_sentences_follow_from_its_rows(quick_sections):
     assert ("the paper's ranking survives the drive as built." in out["sentences"][0]) \
         == survives
     assert out["sentences"][0] in m["sentences"]
+    # the runs out of spec: each limit the rows show broken is named, and the sentence
+    # counts the rows so judged
+    spec = ea.Spec()
+    for r in out["rows"]:
+        for metric, limit in spec.limits.items():
+            if metric in r and r[metric] > limit and not r["diverged"]:
+                assert metric in r["out_of_spec"], (r, metric)
+    real = [r for r in out["rows"] if r["effect"] == "all together"]
+    bad = sum(bool(r["out_of_spec"]) for r in real)
+    assert f", {bad} of {len(real)} runs are out of spec" in out["spec_sentences"][0]
+    assert m["out_of_spec_runs"] >= m["diverged_runs"]
+    assert any(m["spec_sentences"][-1] in f.text for f in sec.findings)
 
 
 @pytest.mark.parametrize("ideal, real, verdict", [

@@ -187,16 +187,29 @@ def test_profile_finding_picks_the_fastest_comfortable_drive():
     assert "None of the drives" in fd.profile_finding(8.566, over, 1.0)
 
 
-def test_robustness_finding_reports_each_rate_and_the_best_median():
-    same = fd.robustness_finding(200, {"pi": 0.0, "fosmc": 0.0})
-    assert "is 0 for every controller" in same
-    differ = fd.robustness_finding(200, {"pi": 0.0, "fosmc": 0.015}, 100,
+def test_robustness_finding_reports_each_out_of_spec_rate_its_diverged_part_and_the_best():
+    same = fd.robustness_finding(200, {"pi": 1.0, "fosmc": 1.0}, {"pi": 0.0, "fosmc": 0.0},
+                                 "rim RMSE ≤ 5 mm/s")
+    assert "out-of-spec rate" in same and "rim RMSE ≤ 5 mm/s" in same
+    assert "is 1 for every controller, of which diverged 0 for every controller" in same
+    assert "lowest out-of-spec" not in same                  # a tie names no one
+    differ = fd.robustness_finding(200, {"pi": 0.2, "fosmc": 0.9}, {"pi": 0.0, "fosmc": 0.015},
+                                   "rim RMSE ≤ 5 mm/s", 100, {"pi": 0.01, "fosmc": 0.5},
                                    {"pi": 0.01, "fosmc": 0.0}, {"pi": 2e-3, "fosmc": 1e-3})
-    assert "0 for PI, 0.015 for FOSMC" in differ and "0.01 for PI, 0 for FOSMC" in differ
+    assert "0.2 for PI, 0.9 for FOSMC, of which diverged 0 for PI, 0.015 for FOSMC" in differ
+    assert "PI has the lowest out-of-spec rate" in differ
+    assert "it is 0.01 for PI, 0.5 for FOSMC, of which diverged 0.01 for PI, 0 for FOSMC" in differ
     assert "FOSMC has the lowest median rim-speed RMSE there (0.001 m/s)" in differ
-    flipped = fd.robustness_finding(200, {"pi": 0.0}, 100, {"pi": 0.0, "fosmc": 0.0},
-                                    {"pi": 1e-4, "fosmc": 1e-3})
-    assert "PI has the lowest median" in flipped
+
+
+def test_profile_finding_counts_a_limit_met_to_the_solver_model_accuracy_as_met():
+    cands = [("paper's", 8.566, 1.26), ("rigid", 8.45, 1.55), ("rope-aware", 8.46, 1.501, 1e-3)]
+    met = fd.profile_finding(8.566, cands, 1.5)
+    assert "is **the rope-aware**" in met and "to the solver model's accuracy of 0.001" in met
+    assert "Faster, but above the limit in the car: the rigid (8.45 s" in met
+    # beyond the accuracy it is above the limit, as any other drive
+    off = fd.profile_finding(8.566, [*cands[:2], ("rope-aware", 8.46, 1.502, 1e-3)], 1.5)
+    assert "is **the paper's**" in off and "the rope-aware (8.46 s, 1.502 m/s²)" in off
 
 
 def test_model_finding_prints_the_numbers_as_the_model_section_does():

@@ -288,7 +288,9 @@ def test_sweep_to_pandas_matches_its_csv_file(sweep):
     disk["order"] = disk["controller"].map({"fosmc-obs": 0, "pismc": 1})
     disk = disk.sort_values(["order", "run"]).drop(columns="order").reset_index(drop=True)
     pd.testing.assert_frame_equal(df, disk, check_exact=True)
-    assert load_sweep_csv(out) == res.rows
+    # repr: exact floats, and a NaN (the oscillation of a run too short for its window)
+    # equal to itself
+    assert repr(load_sweep_csv(out)) == repr(res.rows)
     assert df.attrs["units"]["rmse"] == METRIC_COLUMN_UNITS["rmse"] == "m/s"
     assert df.attrs["units"]["payload"] == "kg"
     assert df.attrs["settings"]["seed"] == res.spec.seed
@@ -344,9 +346,12 @@ def test_profile_repr():
 def test_sweep_repr_is_short(sweep):
     res, out = sweep
     text = repr(res)
-    rates = {n: s["failure_rate"] for n, s in res.summary().items()}
+    rates = {n: (s["out_of_spec_rate"], s["divergence_rate"])
+             for n, s in res.summary().items()}
     assert text.startswith(f"SweepResult(rows={len(res.rows)}, seed={res.spec.seed}")
-    assert f"fosmc-obs {rates['fosmc-obs']:.1%}, pismc {rates['pismc']:.1%}" in text
+    (o1, d1), (o2, d2) = rates["fosmc-obs"], rates["pismc"]
+    assert (f"fosmc-obs {o1:.1%} (diverged {d1:.1%}), pismc {o2:.1%} (diverged {d2:.1%})"
+            in text)
     assert "\n" not in text and "'rmse'" not in text      # no rows dumped
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import elevator_analysis as ea
 from elevator_analysis.errors import ElevatorAnalysisError
 from elevator_analysis.robustness.distributions import Uncertainty, parse_distribution, sample_runs
 from elevator_analysis.robustness.executors import (
@@ -44,7 +45,8 @@ def fake_run(spec: SweepSpec, name: str, runs) -> list[dict]:
         metrics.append({"rmse": x, "mae": 0.8 * x, "car_rmse": 1.1 * x, "car_mae": x,
                         "peak_torque": 100 * x, "torque_variation": 1e3 * x,
                         "saturated_fraction": 0.0, "ride_peak_acceleration": x,
-                        "ride_peak_jerk": x, "ride_a95": x, "diverged": s["payload"][j] > 1500})
+                        "ride_peak_jerk": x, "ride_a95": x, "oscillation": 1e-3 * x,
+                        "diverged": s["payload"][j] > 1500})
     return _result_rows(name, s, metrics, spec.uncertainty)
 
 
@@ -258,10 +260,29 @@ def test_summary_statistics():
     summ = res.summary()
     assert set(summ) == {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
     div = res.column("diverged", "fosmc")
-    assert summ["fosmc"]["failure_rate"] == pytest.approx(div.mean(), abs=0)
+    assert summ["fosmc"]["divergence_rate"] == pytest.approx(div.mean(), abs=0)
     ok = res.column("rmse", "fosmc")[div == 0]
     assert summ["fosmc"]["rmse"]["median"] == np.median(ok)
     assert summarize([])  == {}
+
+
+def test_summary_counts_out_of_spec_runs_with_divergence_as_their_part():
+    res = run_sweep(40, SweepSpec(seed=1, chunk_size=10), run_fn=fake_run, workers=1)
+    # the limit at the median of fake_run's rmse: about half of the runs pass it
+    rows = [r for r in res.rows if r["controller"] == "fosmc-obs"]
+    limit = float(np.median([r["rmse"] for r in rows]))
+    spec = ea.Spec(max_rmse=limit)
+    s = res.summary(spec)["fosmc-obs"]
+    div = np.array([r["diverged"] for r in rows], dtype=bool)
+    over = np.array([r["rmse"] > limit for r in rows]) & ~div
+    assert s["divergence_rate"] == s["out_of_spec"]["diverged"] == div.mean()
+    assert s["out_of_spec"]["rmse"] == over.mean()
+    assert s["out_of_spec_rate"] == (div | over).mean() > div.mean()
+    # the sweep's own limits are the default of summary()
+    res2 = run_sweep(40, SweepSpec(seed=1, chunk_size=10, limits=spec), run_fn=fake_run,
+                     workers=1)
+    assert res2.summary()["fosmc-obs"] == s
+    assert "limits" not in res2.spec.to_dict()          # limits judge rows, not make them
 
 
 def test_unreachable_scheduler_is_a_quick_clear_error():

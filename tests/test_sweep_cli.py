@@ -34,6 +34,11 @@ def _one_line_error(capsys, argv, match):
     (["sweep", "--runs", "3", "--workers", "0"], "must be in [1, 512]"),
     (["tune", "--controller", "lqr"], "unknown controller 'lqr'"),
     (["tune", "--budget", "0"], "must be in [1, 100000]"),
+    (["sweep", "--runs", "3", "--spec-max-rmse", "-0.001"],
+     "--spec-max-rmse: must be a number in [0, inf] m/s"),
+    (["sweep", "--runs", "3", "--spec-max-saturated-fraction", "2"],
+     "--spec-max-saturated-fraction: must be a number in [0, 1] -"),
+    (["sweep", "--runs", "3", "--spec-max-rollback", "nan"], "--spec-max-rollback"),
 ])
 def test_bad_input_is_one_line(capsys, tmp_path, argv, match):
     _one_line_error(capsys, [*argv, "--out", str(tmp_path / "x.csv")], match)
@@ -145,3 +150,20 @@ def test_ctrl_c_on_a_real_sweep_keeps_whole_chunks_and_resume_completes(tmp_path
     subprocess.run(cmd + ["--resume"], check=True, capture_output=True)
     rows = list(csv.DictReader(out.open()))
     assert sorted(int(r["run"]) for r in rows) == list(range(600))
+
+
+def test_the_summary_reports_the_out_of_spec_rate_by_the_limits_given(capsys, tmp_path):
+    import json
+
+    argv = ["sweep", "--runs", "2", "--controller", "pismc-obs", "--h", "0.002",
+            "--workers", "1", "--quiet", "--json", "--out", str(tmp_path / "s.csv")]
+    assert main([*argv, "--spec-max-rmse", "inf"]) == 0
+    loose = json.loads(capsys.readouterr().out)
+    assert loose["spec"]["max_rmse"] is None              # JSON has no inf: null, unchecked
+    assert main([*argv, "--spec-max-rmse", "0", "--resume"]) == 0      # same rows, judged again
+    strict = json.loads(capsys.readouterr().out)
+    a, b = loose["controllers"]["pismc-obs"], strict["controllers"]["pismc-obs"]
+    assert a["rmse"] == b["rmse"] and a["divergence_rate"] == b["divergence_rate"] == 0.0
+    # every run has a positive RMSE: a zero limit puts each out of spec, by its RMSE
+    assert b["out_of_spec_rate"] == b["out_of_spec"]["rmse"] == 1.0
+    assert a["out_of_spec"]["rmse"] == 0.0

@@ -19,7 +19,7 @@ def test_quick_section_names_and_metrics(quick_sections):
     assert m["runs"] == robustness.QUICK["runs"]
     assert set(m["controllers"]) == {"fosmc-obs", "fosmc", "pismc", "pismc-obs", "pi"}
     for v in m["controllers"].values():
-        assert 0.0 <= v["failure_rate"] <= 1.0
+        assert 0.0 <= v["divergence_rate"] <= v["out_of_spec_rate"] <= 1.0
     assert "tuning" not in m                                   # the quick report skips it
     # the front points: recomputed here by brute force from the shipped fronts
     from elevator_analysis.robustness.pareto import shipped_fronts
@@ -38,7 +38,7 @@ def test_quick_section_names_and_metrics(quick_sections):
         assert k == min(ok, key=lambda i: front[i]["held_out_rmse"])
     assert set(fp["controllers"]) == set(fp["points"])
     for v in fp["controllers"].values():
-        assert 0.0 <= v["failure_rate"] <= 1.0
+        assert 0.0 <= v["divergence_rate"] <= v["out_of_spec_rate"] <= 1.0
     assert [f.section for f in sec.findings] == ["robustness"]
     assert "front points" in sec.findings[0].text
 

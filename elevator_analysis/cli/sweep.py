@@ -24,6 +24,7 @@ evaluations each, held-out evaluation of every front point (regenerates the ship
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import sys
 
@@ -48,7 +49,7 @@ from elevator_analysis.robustness.limits import (
     MAX_WORKERS,
 )
 
-__all__ = ["register"]
+__all__ = ["register", "add_spec_arguments", "spec_from_args"]
 
 
 
@@ -110,6 +111,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="FILE", default=None,
                    help="write box plots of the metrics per controller to FILE, PNG or SVG "
                         "by its extension")
+    add_spec_arguments(p)
     p.set_defaults(func=run_sweep_cmd)
 
     t = sub.add_parser(
@@ -142,6 +144,41 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.set_defaults(func=run_tune_cmd)
 
 
+_SPEC_FLAGS = {
+    "max_rmse": "rim-speed RMSE [m/s]",
+    "max_saturated_fraction": "share of samples at the torque limit [-]",
+    "max_oscillation": "sustained rim-speed oscillation [m/s]",
+    "max_stop_error": "stopping error [m]",
+    "max_rollback": "rollback at brake release [m]",
+}
+
+
+def add_spec_arguments(p: argparse.ArgumentParser) -> None:
+    """The ``--spec-max-...`` flags: the limits of a run in spec (``elevator_analysis.Spec``;
+    a limit out of range is a one-line error, exit 2, when the Spec is built)."""
+    from elevator_analysis.simulation.spec import Spec
+
+    default = Spec()
+    for name, what in _SPEC_FLAGS.items():
+        p.add_argument(f"--spec-{name.replace('_', '-')}", dest=f"spec_{name}", type=float,
+                       default=None, metavar="X",
+                       help=f"largest {what} of a run in spec (default "
+                            f"{getattr(default, name):g}; inf: not checked)")
+
+
+def spec_from_args(args: argparse.Namespace):
+    """The :class:`~elevator_analysis.simulation.spec.Spec` of the ``--spec-...`` flags."""
+    from elevator_analysis.simulation.spec import Spec
+
+    given = {n: getattr(args, f"spec_{n}") for n in _SPEC_FLAGS
+             if getattr(args, f"spec_{n}", None) is not None}
+    try:
+        return Spec(**given)
+    except ValueError as exc:
+        raise ValueError(f"--spec-{str(exc).split(' ', 1)[0].replace('_', '-')}: "
+                         f"{str(exc).split(' ', 1)[1]}") from None
+
+
 def _parse_dists(items: list[str]) -> dict[str, str]:
     out = {}
     for item in items:
@@ -161,6 +198,7 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     from elevator_analysis.robustness.sweep import SweepSpec, check_controllers, run_sweep
 
     check_plot(args.plot)               # a bad file fails before the sweep runs
+    limits = spec_from_args(args)
     controllers = check_controllers(args.controllers)
     check_output_path(args.out, "--out")
     uncertainty = Uncertainty().with_overrides(_parse_dists(args.dist))
@@ -175,7 +213,7 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
                      profile=args.profile, duration=args.duration, h=args.h,
                      chunk_size=args.chunk_size, gains=gains,
                      drive=drive_by_name(args.drive or "ideal"),
-                     information=args.information or "paper")
+                     information=args.information or "paper", limits=limits)
     if args.workers is not None and args.scheduler not in (None, "local"):
         raise ValueError("--workers applies to local processes or --scheduler local; a remote "
                          "Dask cluster has its own workers")
@@ -198,12 +236,14 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"runs": args.runs, "seed": args.seed, "out": str(args.out),
                     "computed": res.computed, "settings": spec.to_dict(),
-                    "controllers": summary})
+                    "spec": dataclasses.asdict(limits), "controllers": summary})
         return 0
-    print(f"{'controller':<10} {'runs':>5} {'failed':>7} {'RMSE med':>9} {'RMSE p95':>9} "
-          f"{'MAE med':>9} {'car RMSE':>9} {'peak T':>8} {'sat':>6}")
+    print(f"in spec: not diverged, {limits.describe()}")
+    print(f"{'controller':<10} {'runs':>5} {'out spec':>8} {'diverged':>8} {'RMSE med':>9} "
+          f"{'RMSE p95':>9} {'MAE med':>9} {'car RMSE':>9} {'peak T':>8} {'sat':>6}")
     for name, s in summary.items():
-        print(f"{name:<10} {s['runs']:>5} {s['failure_rate']:>7.2%} "
+        print(f"{name:<10} {s['runs']:>5} {s['out_of_spec_rate']:>8.2%} "
+              f"{s['divergence_rate']:>8.2%} "
               f"{_fmt(s['rmse']['median']):>9} {_fmt(s['rmse']['p95']):>9} "
               f"{_fmt(s['mae']['median']):>9} {_fmt(s['car_rmse']['median']):>9} "
               f"{_fmt(s['peak_torque']['max']):>8} "

@@ -321,9 +321,12 @@ def profile_finding(paper_time: float, candidates: Sequence[tuple[str, float, fl
     ----------
     paper_time : float
         The paper's comfort profile's trip time [s].
-    candidates : sequence of (label, trip time [s], max car acceleration [m/s²])
+    candidates : sequence of (label, trip time [s], max car acceleration [m/s²][, tolerance])
         The drives compared on the elastic car (the profiles section's table), the paper's
-        included.
+        included. The optional tolerance [m/s²] of a drive whose profile a solver planned
+        under the limit: how closely the solver's model reproduces the simulated car (0
+        without); within it, the limit counts as met, and the sentence says to what
+        tolerance.
     limit : float
         Comfort limit on the car's acceleration [m/s²].
 
@@ -332,20 +335,28 @@ def profile_finding(paper_time: float, candidates: Sequence[tuple[str, float, fl
     >>> profile_finding(8.566, [("paper", 8.566, 1.2), ("fast", 7.9, 1.7),
     ...                         ("rope-aware", 8.0, 1.49)], 1.5).split(":")[0]
     'The best drive for the comfort travel is **the rope-aware**'
-    """
-    ok = [c for c in candidates if c[2] <= limit]
+    >>> print(profile_finding(8.566, [("paper", 8.566, 1.2),
+    ...                               ("rope-aware", 8.0, 1.501, 0.0012)], 1.5).split(": ")[1])
+    8 s, the fastest that keeps the acceleration felt in the car within 1.5 m/s² (1.501 m/s², within the limit to the solver model's accuracy of 0.0012 m/s²), against the paper's 8.566 s.
+    """  # noqa: E501
+    def tol(c):
+        return float(c[3]) if len(c) > 3 else 0.0
+
+    ok = [c for c in candidates if c[2] <= limit + tol(c)]
     if not ok:
         return (f"None of the drives compared keeps the car's acceleration within "
                 f"{limit:g} m/s².")
     best = min(ok, key=lambda c: c[1])
+    within = (f", within the limit to the solver model's accuracy of {tol(best):.2g} m/s²"
+              if best[2] > limit else "")
     text = (f"The best drive for the comfort travel is **the {best[0]}**: {best[1]:.5g} s, the "
             f"fastest that keeps the acceleration felt in the car within {limit:g} m/s² "
-            f"({best[2]:.5g} m/s²)")
+            f"({best[2]:.5g} m/s²{within})")
     if best[1] < paper_time:
         text += f", against the paper's {paper_time:.5g} s"
     elif best[1] > paper_time:
         text += f", slower than the paper's {paper_time:.5g} s"
-    faster = sorted((c for c in candidates if c[1] < best[1] and c[2] > limit),
+    faster = sorted((c for c in candidates if c[1] < best[1] and c[2] > limit + tol(c)),
                     key=lambda c: c[1])
     if faster:
         text += (". Faster, but above the limit in the car: "
@@ -353,30 +364,61 @@ def profile_finding(paper_time: float, candidates: Sequence[tuple[str, float, fl
     return text + "."
 
 
-def robustness_finding(runs: int, failure: Mapping[str, float],
-                       front_runs: int = 0, front_failure: Mapping[str, float] | None = None,
+def robustness_finding(runs: int, out_of_spec: Mapping[str, float],
+                       diverged: Mapping[str, float], limits: str, front_runs: int = 0,
+                       front_out_of_spec: Mapping[str, float] | None = None,
+                       front_diverged: Mapping[str, float] | None = None,
                        front_median_rmse: Mapping[str, float] | None = None) -> str:
-    """The Monte Carlo failure rates (fractions of diverged runs, as the tables print them),
-    with the designed gains and at the fair comparison's front points.
+    """The Monte Carlo out-of-spec rates, with divergence as their part (fractions of the
+    runs, as the tables print them), with the designed gains and at the fair comparison's
+    front points.
+
+    Parameters
+    ----------
+    runs : int
+        Runs per controller with the designed gains.
+    out_of_spec, diverged : Mapping[str, float]
+        ``{controller: share}`` of the runs out of spec and of those that diverged [-].
+    limits : str
+        The limits of a run in spec, in words (:meth:`~elevator_analysis.simulation.spec.Spec.describe`).
+    front_runs : int
+        Runs per controller at the front points (0: none).
+    front_out_of_spec, front_diverged, front_median_rmse : Mapping[str, float], optional
+        The same shares, and the median rim-speed RMSE [m/s], at the front points.
 
     Examples
     --------
-    >>> robustness_finding(200, {"a": 0.0, "b": 0.0})
-    'Over 200 Monte Carlo elevators per controller, with the designed gains the failure rate (the share of diverged runs) is 0 for every controller.'
+    >>> robustness_finding(200, {"a": 1.0, "b": 1.0}, {"a": 0.0, "b": 0.0}, "rim RMSE ≤ 5 mm/s")
+    'Over 200 Monte Carlo elevators per controller, with the designed gains the out-of-spec rate (the share of runs that diverged or broke one of rim RMSE ≤ 5 mm/s) is 1 for every controller, of which diverged 0 for every controller.'
     """  # noqa: E501
     def rates(fr):
         vals = set(fr.values())
+        if not vals:
+            return "not recorded"
         if len(vals) == 1:
             return f"{next(iter(vals)):.4g} for every controller"
         return ", ".join(f"{fr[n]:.4g} for {_label(n)}" for n in fr)
 
-    if not failure:
+    def lowest(fr):
+        vals = {n: v for n, v in fr.items() if math.isfinite(v)}
+        if len(vals) < 2 or len(set(vals.values())) == 1:
+            return ""
+        least = min(vals.values())
+        who = [n for n, v in vals.items() if v == least]
+        return (f"; {_label(who[0])} has the lowest out-of-spec rate" if len(who) == 1 else
+                "; the lowest out-of-spec rate is shared by "
+                + ", ".join(_label(n) for n in who))
+
+    if not out_of_spec:
         return ""
     text = (f"Over {runs} Monte Carlo elevators per controller, with the designed gains the "
-            f"failure rate (the share of diverged runs) is {rates(failure)}")
-    if front_runs and front_failure:
-        text += (f"; at the fair comparison's front points (the first {front_runs} draws) "
-                 f"it is {rates(front_failure)}")
+            f"out-of-spec rate (the share of runs that diverged or broke one of {limits}) "
+            f"is {rates(out_of_spec)}, of which diverged {rates(diverged)}"
+            + lowest(out_of_spec))
+    if front_runs and front_out_of_spec:
+        text += (f". At the fair comparison's front points (the first {front_runs} draws) it "
+                 f"is {rates(front_out_of_spec)}, of which diverged "
+                 f"{rates(front_diverged or {})}" + lowest(front_out_of_spec))
         med = {n: v for n, v in (front_median_rmse or {}).items() if math.isfinite(v)}
         if med:
             best = min(med, key=med.get)

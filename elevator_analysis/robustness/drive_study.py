@@ -1,4 +1,4 @@
-"""The drive as built, studied (issue 15): every controller on the paper's cases with the
+"""The drive as built, studied: every controller on the paper's cases with the
 realistic drive, at its default gains and at its fair-tuned point, and each drive effect
 alone.
 
@@ -11,15 +11,17 @@ controllers at their default gains and, where the shipped Pareto fronts
 (:func:`elevator_analysis.robustness.pareto.shipped_fronts`) hold a front for them, at their
 fair-tuned point: the point with the lowest held-out rim RMSE within the smallest
 torque-variation budget at which every front has a point
-(:func:`~elevator_analysis.robustness.pareto.effort_budgets`). Every sentence it returns is
-generated
-from the numbers it computed.
+(:func:`~elevator_analysis.robustness.pareto.effort_budgets`). Every run is judged against a
+:class:`~elevator_analysis.simulation.spec.Spec` (docs: theory/spec): out of spec when it
+diverged or broke a limit. Every sentence it returns is generated from the numbers it
+computed.
 
 Examples
 --------
 >>> out = drive_as_built(h=5e-3, duration=10.0, tuned=False)   # doctest: +SKIP
 >>> sorted(out)                                                # doctest: +SKIP
-['budget', 'effects', 'h', 'ranking', 'rows', 'sentences', 'tuned', 'untuned']
+['budget', 'effects', 'h', 'ranking', 'rows', 'sentences', 'spec', 'spec_sentences', 'tuned',
+ 'untuned']
 """
 
 from __future__ import annotations
@@ -35,9 +37,10 @@ from elevator_analysis.controllers.factory import controller
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES, REGISTRY
 from elevator_analysis.simulation.cases import paper_cases
 from elevator_analysis.simulation.drive import Drive, realistic_drive
+from elevator_analysis.simulation.spec import Spec
 
 __all__ = ["EFFECTS", "STUDY_METRICS", "PAPER_THREE", "drive_effects", "drive_as_built",
-           "ranking_sentence", "effect_table"]
+           "ranking_sentence", "effect_table", "spec_sentence"]
 
 EFFECTS = ("ideal", "encoder alone", "lag alone", "delay alone", "load weighing alone",
            "all together", "all + observer preset")
@@ -186,9 +189,38 @@ def ranking_sentence(ranking: Mapping[str, Mapping[str, Any]], what: str, n_case
             f"{tail}: {verdict}.")
 
 
+def spec_sentence(rows: Sequence[Mapping], gains: str, effect: str = "all together",
+                  limits: str = "") -> str:
+    """One sentence, from the rows, on how many runs of one drive are out of spec, how many
+    of them diverged, and which controllers stay in spec in every case.
+
+    Examples
+    --------
+    >>> rows = [{"effect": "all together", "gains": "default", "controller": c, "case": k,
+    ...          "out_of_spec": bad, "diverged": False}
+    ...         for c, bad in (("pi", ["rmse"]), ("fosmc-obs", [])) for k in (1, 2)]
+    >>> spec_sentence(rows, "default", limits="rim RMSE ≤ 5 mm/s")
+    'With the realistic drive at default gains, 2 of 4 runs are out of spec (diverged, or broke one of rim RMSE ≤ 5 mm/s), 0 of them diverged; in spec in every case: FOSMC + observer.'
+    """  # noqa: E501
+    sel = [r for r in rows if r["gains"] == gains and r["effect"] == effect]
+    if not sel:
+        return ""
+    bad = [r for r in sel if r["out_of_spec"]]
+    names = list(dict.fromkeys(r["controller"] for r in sel))
+    clean = [n for n in names if not any(r["out_of_spec"] for r in sel
+                                         if r["controller"] == n)]
+    where = "the realistic drive" if effect == "all together" else f"the drive '{effect}'"
+    what = "default gains" if gains == "default" else "the fair-tuned points"
+    rule = f" (diverged, or broke one of {limits})" if limits else ""
+    return (f"With {where} at {what}, {len(bad)} of {len(sel)} runs are out of spec{rule}, "
+            f"{sum(bool(r['diverged']) for r in bad)} of them diverged; in spec in every "
+            "case: " + (", ".join(_label(n) for n in clean) if clean else "no controller")
+            + ".")
+
+
 def drive_as_built(*, h: float = 1e-3, duration: float = 10.0, tuned: bool = True,
-                   names: Sequence[str] = CONTROLLER_NAMES, params=None, progress=None
-                   ) -> dict[str, Any]:
+                   names: Sequence[str] = CONTROLLER_NAMES, params=None, progress=None,
+                   limits: Spec | None = None) -> dict[str, Any]:
     """Run the study in one batched time loop and return its rows and sentences.
 
     Parameters
@@ -205,18 +237,24 @@ def drive_as_built(*, h: float = 1e-3, duration: float = 10.0, tuned: bool = Tru
         The elevator (nominal by default; the shipped fronts were tuned for the nominal one).
     progress : callable, optional
         ``progress(message)``.
+    limits : Spec, optional
+        What counts as a run in spec (default ``Spec()``).
 
     Returns
     -------
     dict
         ``rows``: one per (effect, gains, controller, case) with :data:`STUDY_METRICS`
-        (``stop_error`` NaN when the reference has not stopped); ``effects``: the drives;
+        (``stop_error`` NaN when the reference has not stopped), ``diverged`` and
+        ``out_of_spec`` (the criteria of ``limits`` the run broke); ``effects``: the drives;
         ``tuned``: the tuned controllers and their front points; ``budget``: the
         torque-variation budget [N·m] of the tuned points (None without);
         ``untuned``: notes on controllers without a front; ``ranking``: the rim-RMSE
-        winners; ``sentences``: the generated conclusions; ``h``.
+        winners; ``sentences``: the generated conclusions on the ranking;
+        ``spec_sentences``: on the runs out of spec with the realistic drive, default gains
+        then fair-tuned; ``spec``: ``limits``; ``h``.
     """
     progress = progress or (lambda message: None)
+    limits = Spec() if limits is None else limits
     effects = drive_effects()
     base = paper_cases(h=h, duration=duration, params=params)
     cases = {(effect, k): dataclasses.replace(c, drive=d)
@@ -237,10 +275,11 @@ def drive_as_built(*, h: float = 1e-3, duration: float = 10.0, tuned: bool = Tru
         gains, name = label.split("/", 1)
         rows.append({"effect": effect, "gains": gains, "controller": name, "case": case,
                      **{m: float(r.metrics[m]) for m in STUDY_METRICS},
-                     "diverged": bool(r.diverged)})
+                     "diverged": bool(r.diverged),
+                     "out_of_spec": list(limits.check(r.metrics))})
     case_ids = list(base)
     ranking = {}
-    sentences = []
+    sentences, spec_sentences = [], []
     for gains in ("default", "tuned"):
         if not any(r["gains"] == gains for r in rows):
             continue
@@ -264,16 +303,21 @@ def drive_as_built(*, h: float = 1e-3, duration: float = 10.0, tuned: bool = Tru
             s = ranking_sentence(ranking[key], what, len(case_ids))
             if s:
                 sentences.append(s)
+        s = spec_sentence(rows, gains, limits=limits.describe())
+        if s:
+            spec_sentences.append(s)
     tuned_info = {n: {"budget": budget} for (g, n) in ctrls if g == "tuned"}
     return {"rows": rows, "effects": {k: v.to_dict() for k, v in effects.items()},
             "tuned": tuned_info, "budget": budget, "untuned": notes, "ranking": ranking,
-            "sentences": sentences, "h": h}
+            "sentences": sentences, "spec_sentences": spec_sentences,
+            "spec": dataclasses.asdict(limits), "h": h}
 
 
 def effect_table(rows: Sequence[Mapping], gains: str = "default") -> list[dict[str, Any]]:
-    """Rows ``{"effect", "controller", <metric>: mean over the cases}`` of
-    :data:`STUDY_METRICS` (``rollback``: the largest over the cases; a metric is NaN when a
-    case diverged or, for ``stop_error``, did not stop).
+    """Rows ``{"effect", "controller", <metric>: mean over the cases, "out_of_spec": share
+    of the cases out of spec, "diverged": share that diverged}`` of :data:`STUDY_METRICS`
+    (``rollback``: the largest over the cases; a metric is NaN when a case diverged or, for
+    ``stop_error``, did not stop).
 
     Examples
     --------
@@ -295,5 +339,7 @@ def effect_table(rows: Sequence[Mapping], gains: str = "default") -> list[dict[s
                 row[m] = float(np.max(vals))
             else:
                 row[m] = float(np.mean(vals))
+        row["out_of_spec"] = float(np.mean([bool(r.get("out_of_spec")) for r in sel]))
+        row["diverged"] = float(np.mean([bool(r.get("diverged")) for r in sel]))
         out.append(row)
     return out

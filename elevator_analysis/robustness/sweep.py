@@ -26,8 +26,11 @@ The module is the run; the settings and the cases of the runs are
 :mod:`~elevator_analysis.robustness.sweep_store`; their public names are importable from
 here too.
 
-Divergent runs are kept and marked (``diverged = 1``, ``on_divergence="mark"``); the failure
-rate is their fraction. Statistics of the metrics are over the runs that did not diverge.
+Divergent runs are kept and marked (``diverged = 1``, ``on_divergence="mark"``). A summary
+gives each controller's out-of-spec rate (the share of runs that diverged or passed a limit
+of the sweep's :class:`~elevator_analysis.simulation.spec.Spec`), with divergence and each
+criterion as its parts (docs: theory/spec). Statistics of the metrics are over the runs
+that did not diverge.
 
 Examples
 --------
@@ -36,8 +39,8 @@ Examples
 >>> [r["run"] for r in res.rows]
 [0, 1, 2, 3]
 >>> s = res.summary()["fosmc-obs"]
->>> s["failure_rate"], s["rmse"]["median"] > 0
-(0.0, True)
+>>> s["divergence_rate"], 0.0 <= s["out_of_spec_rate"] <= 1.0, s["rmse"]["median"] > 0
+(0.0, True, True)
 """
 
 from __future__ import annotations
@@ -74,6 +77,7 @@ from elevator_analysis.robustness.sweep_store import (
     results_lock,
     sort_rows,
 )
+from elevator_analysis.simulation.spec import Spec, out_of_spec_rate
 
 __all__ = [
     "CONTROLLERS",
@@ -211,21 +215,28 @@ class SweepResult:
         return np.array([r[name] for r in self.rows
                          if controller is None or r["controller"] == controller])
 
-    def summary(self) -> dict:
-        """Per-controller statistics, see :func:`summarize`.
+    def summary(self, limits: Spec | None = None) -> dict:
+        """Per-controller statistics and out-of-spec rates, see :func:`summarize`.
+
+        Parameters
+        ----------
+        limits : Spec, optional
+            What counts as in spec (default the sweep's ``spec.limits``).
 
         Returns
         -------
         dict
-            ``{controller: {"runs", "diverged", "failure_rate", <metric>: {...}}}``.
+            ``{controller: {"runs", "diverged", "divergence_rate", "out_of_spec_rate",
+            "out_of_spec", <metric>: {...}}}``.
         """
-        return summarize(self.rows)
+        return summarize(self.rows, self.spec.limits if limits is None else limits)
 
     def __repr__(self) -> str:
-        per = {name: s["failure_rate"] for name, s in self.summary().items()}
-        failed = ", ".join(f"{n} {r:.1%}" for n, r in per.items())
+        per = {name: (s["out_of_spec_rate"], s["divergence_rate"])
+               for name, s in self.summary().items()}
+        rates = ", ".join(f"{n} {o:.1%} (diverged {d:.1%})" for n, (o, d) in per.items())
         return (f"SweepResult(rows={len(self.rows)}, seed={self.spec.seed}, "
-                f"failure rates: {failed or 'none'}, path={self.path!r})")
+                f"out of spec: {rates or 'none'}, path={self.path!r})")
 
     def _columns(self) -> list[str]:
         cols = sweep_columns(self.spec.uncertainty)
@@ -282,7 +293,7 @@ class SweepResult:
         kind : {"box", "ecdf"}
             ``"box"``: box plots (whiskers 5th-95th percentile) of the runs that did not
             diverge, one panel per metric; ``"ecdf"``: the empirical CDF of one metric,
-            diverged runs counted as +inf (the curve stops below 1 by the failure rate).
+            diverged runs counted as +inf (the curve stops below 1 by the divergence rate).
         metrics : str or sequence of str, optional
             Columns of :data:`METRIC_COLUMNS` (default: ``rmse, car_rmse, peak_torque,
             ride_peak_jerk`` for box plots, ``rmse`` for the ECDF).
@@ -322,36 +333,48 @@ class SweepResult:
         return box_plots(self.rows) if metrics is None else box_plots(self.rows, metrics)
 
 
-def summarize(rows: Sequence[Mapping]) -> dict:
-    """Per-controller statistics of sweep rows.
+def summarize(rows: Sequence[Mapping], limits: Spec | None = None) -> dict:
+    """Per-controller statistics and out-of-spec rates of sweep rows.
 
     Parameters
     ----------
     rows : sequence of mapping
         Sweep rows (``controller``, ``run``, ``diverged`` and metric columns).
+    limits : Spec, optional
+        What counts as a run in spec (default ``Spec()``; docs: theory/spec).
 
     Returns
     -------
     dict
-        ``{controller: {"runs", "diverged", "failure_rate", <metric>: {"mean", "median",
-        "p95", "min", "max"}}}``; metric statistics are over the runs that did not diverge
-        (NaN when all diverged).
+        ``{controller: {"runs", "diverged", "divergence_rate", "out_of_spec_rate",
+        "out_of_spec", <metric>: {"mean", "median", "p95", "min", "max"}}}``:
+        ``diverged`` is the number of diverged runs, ``divergence_rate`` their share,
+        ``out_of_spec_rate`` the share of runs out of spec (divergence included) and
+        ``out_of_spec`` the share per criterion (:func:`~elevator_analysis.simulation.spec.
+        out_of_spec_rate`); metric statistics are over the runs that did not diverge (NaN
+        when all diverged).
 
     Examples
     --------
-    >>> rows = [{"controller": "fosmc", "run": i, "rmse": float(i), "diverged": 0}
+    >>> rows = [{"controller": "fosmc", "run": i, "rmse": 0.004 * i, "diverged": 0}
     ...         for i in range(3)]
-    >>> summarize(rows)["fosmc"]["rmse"]["median"]
-    1.0
+    >>> s = summarize(rows)["fosmc"]
+    >>> s["rmse"]["median"], s["out_of_spec_rate"], s["divergence_rate"]
+    (0.004, 0.3333333333333333, 0.0)
     """
+    limits = Spec() if limits is None else limits
     out: dict[str, dict] = {}
     names = [c for c in CONTROLLERS if any(r["controller"] == c for r in rows)]
     names += sorted({r["controller"] for r in rows} - set(names))
     for name in names:
         sel = [r for r in rows if r["controller"] == name]
         div = np.array([bool(int(r.get("diverged", 0))) for r in sel])
+        rates = out_of_spec_rate(sel, limits)
         entry: dict[str, Any] = {"runs": len(sel), "diverged": int(div.sum()),
-                                 "failure_rate": float(div.mean()) if sel else math.nan}
+                                 "divergence_rate": rates["diverged"],
+                                 "out_of_spec_rate": rates["out_of_spec"],
+                                 "out_of_spec": {k: v for k, v in rates.items()
+                                                 if k not in ("runs", "out_of_spec")}}
         for c in STAT_COLUMNS:
             if c not in sel[0]:
                 continue

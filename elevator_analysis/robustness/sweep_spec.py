@@ -31,6 +31,7 @@ from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.robustness.distributions import Uncertainty
 from elevator_analysis.robustness.limits import MAX_BATCH_SAMPLES, MAX_CHUNK_SIZE, MAX_RUNS
 from elevator_analysis.simulation.drive import Drive
+from elevator_analysis.simulation.spec import Spec
 
 __all__ = [
     "CONTROLLERS",
@@ -123,6 +124,11 @@ class SweepSpec:
         The controllers' information level
         (:mod:`~elevator_analysis.controllers.information`): one for all (default
         ``"paper"``), or ``{controller: level}`` (the others at ``"paper"``).
+    limits : Spec
+        What counts as a run in spec in the summaries
+        (:class:`~elevator_analysis.simulation.spec.Spec`, default its defaults). The limits
+        judge the rows; they do not make them, so they are not part of :meth:`to_dict` and
+        a resume with other limits is the same sweep.
 
     Examples
     --------
@@ -141,6 +147,7 @@ class SweepSpec:
     chunk_size: int = 100
     drive: Drive = field(default_factory=Drive)
     information: str | Mapping[str, str] = "paper"
+    limits: Spec = field(default_factory=Spec)
 
     def __post_init__(self) -> None:
         from elevator_analysis.errors import check_range
@@ -186,6 +193,8 @@ class SweepSpec:
             raise ValueError(f"gains given for unknown controller {bad[0]!r}")
         if not isinstance(self.drive, Drive):
             raise ValueError(f"drive must be a Drive, got {self.drive!r}")
+        if not isinstance(self.limits, Spec):
+            raise ValueError(f"limits must be a Spec, got {self.limits!r:.60}")
         from elevator_analysis.controllers.information import check_level
 
         if isinstance(self.information, Mapping):

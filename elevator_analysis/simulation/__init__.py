@@ -4,4 +4,5 @@
 - ``simulator``: ``simulate``, ``simulate_batch``, ``compare`` (prepare → run → assemble).
 - ``results``: the one list of signals, ``SimulationResult``, ``BatchResult``.
 - ``metrics`` and ``_metrics``: MAE, RMSE, reductions, ride-quality metrics.
+- ``spec``: ``Spec``, what counts as a run in spec, and the out-of-spec rate.
 """

@@ -23,19 +23,28 @@ __all__ = ["build", "SECTION_ID"]
 SECTION_ID = "drive"
 
 _COLUMNS = ["drive", "controller", "rim RMSE [m/s]", "car RMSE [m/s]",
-            "torque variation [N·m]", "largest rollback [m]", "stop error [m]"]
+            "torque variation [N·m]", "largest rollback [m]", "stop error [m]",
+            "out of spec [share of cases]", "of which diverged"]
 
 
 def _rows(table):
     return [[r["effect"], r["controller"], r["rmse"], r["car_rmse"], r["torque_variation"],
-             r["rollback"], r["stop_error"]] for r in table]
+             r["rollback"], r["stop_error"], r["out_of_spec"], r["diverged"]] for r in table]
+
+
+def _limits(ctx):
+    from elevator_analysis.simulation.spec import Spec
+
+    spec = (ctx.config or {}).get("spec")
+    return spec if isinstance(spec, Spec) else Spec()
 
 
 def build(ctx) -> Section:
     """Build the section (see the module docstring)."""
     h = 2e-3 if ctx.quick else 1e-3
     ctx.progress(f"drive as built at h = {h * 1e3:g} ms ...")
-    out = drive_as_built(h=h, params=ctx.params, progress=ctx.progress)
+    limits = _limits(ctx)
+    out = drive_as_built(h=h, params=ctx.params, progress=ctx.progress, limits=limits)
     sec = Section(SECTION_ID, "The drive as built")
     sec.text(
         "The paper's loop has an ideal drive: the controller sees the true rim speed and its "
@@ -47,7 +56,8 @@ def build(ctx) -> Section:
         "together, in one batched time loop. The rim and car RMSE, the torque variation, "
         "the largest rollback after brake release (the car displacement against the travel "
         "direction) and the stop error (the car's distance from the reference's end "
-        "position at the end of the run) are computed by the simulator for every run.")
+        "position at the end of the run) are computed by the simulator for every run. A run "
+        f"is out of spec when it diverges or breaks one of {limits.describe()} (`ea.Spec`).")
     sec.table("drive_effects_settings",
               ["drive", "encoder [counts/rev]", "current-loop τ [s]", "delay [samples]",
                "load-weighing error [× rated load]", "observers preset"],
@@ -91,16 +101,20 @@ def build(ctx) -> Section:
     sec.table("drive_ranking", ["gains / controllers", "drive",
                                 *[f"case {i + 1}" for i in range(n_cases)]], rank_rows,
               "The controller with the lowest rim RMSE in each case.")
-    sec.text("\n".join(f"- {s}" for s in out["sentences"]))
-    if out["sentences"]:
-        # the fairest of the comparisons it makes: every controller, at its fair-tuned point
-        # when the fronts have one (the last sentence), else at its default gains
-        sec.finding(out["sentences"][-1])
+    sec.text("\n".join(f"- {s}" for s in out["sentences"] + out["spec_sentences"]))
+    # the fairest of the comparisons it makes: every controller, at its fair-tuned point
+    # when the fronts have one (the last sentence), else at its default gains; and how many
+    # of those runs a drive engineer would accept, at the same gains (one bullet)
+    bullet = " ".join(s[-1] for s in (out["sentences"], out["spec_sentences"]) if s)
+    if bullet:
+        sec.finding(bullet)
     finite = [r for r in out["rows"] if not r["diverged"]]
     sec.metrics = {
         "h": h, "budget": out["budget"], "untuned": out["untuned"],
         "sentences": out["sentences"],
         "diverged_runs": sum(r["diverged"] for r in out["rows"]),
+        "out_of_spec_runs": sum(bool(r["out_of_spec"]) for r in out["rows"]),
+        "spec": out["spec"], "spec_sentences": out["spec_sentences"],
         "runs": len(out["rows"]),
         "effects_default": effect_table(out["rows"], "default"),
         "effects_tuned": effect_table(out["rows"], "tuned"),

@@ -184,7 +184,14 @@ def build(ctx) -> Section:
         rigid_residual_vibration=r_rigid["residual_vibration"],
         flexible_max_car_acceleration=r_flex["max_car_acceleration"],
         flexible_residual_vibration=r_flex["residual_vibration"],
-        paper_comfort_residual_vibration=r_paper["residual_vibration"])
+        paper_comfort_residual_vibration=r_paper["residual_vibration"],
+        # how closely the NLP's transcription (piecewise-constant rope stiffness, RK4
+        # substeps) reproduces the simulated car: max |ẍ2| difference at the substeps
+        # [m/s²]; the car-acceleration limit the solver met holds in the simulation only to
+        # this accuracy
+        flexible_model_accuracy=float(np.max(np.abs(
+            np.interp(flex.t, r_flex["t"], r_flex["car_acceleration"])
+            - flex.car_acceleration))))
     sec.text(
         "**The car on its elastic rope.** The rigid optimum's jerk steps excite the car-side "
         "rope mode. Driven by the rigid optimum (sheave kinematically on the profile, car "
@@ -260,8 +267,8 @@ def build(ctx) -> Section:
          r_paper["max_car_acceleration"]),
         (f"rigid minimum-time profile at a ≤ {COMFORT_LIMIT:g} m/s²", rigid.duration,
          r_rigid["max_car_acceleration"]),
-        ("rope-aware minimum-time profile", flex.duration, r_flex["max_car_acceleration"])],
-        COMFORT_LIMIT))
+        ("rope-aware minimum-time profile", flex.duration, r_flex["max_car_acceleration"],
+         metrics["flexible_model_accuracy"])], COMFORT_LIMIT))
     ctx.cache["profiles"] = {"paper": paper, "optimal_comfort": comfort_c,
                              "flexible": flex, **{k: v for k, v in metrics.items()
                                                   if not isinstance(v, list)}}

@@ -1,5 +1,6 @@
-"""Report section "robustness": Monte Carlo distributions and failure rates, with the
-designed gains and at the fair comparison's front points.
+"""Report section "robustness": Monte Carlo distributions and out-of-spec rates (divergence
+their part; docs: theory/spec), with the designed gains and at the fair comparison's front
+points.
 
 Full report: :data:`FULL`: 200 runs per controller of the 10 s comfort ride at h = 1 ms with
 the designed gains; then the first 100 of the same draws with each controller at its best
@@ -10,12 +11,14 @@ point, the first budget of the fair comparison's equal-effort table. No tuning i
 Quick report: :data:`QUICK`: 20 runs, and the same 20 draws at the front points, at h = 2 ms.
 A ``ctx.config["robustness"]`` mapping overrides these keys (the ``[robustness]`` table of the
 TOML configuration; ``tuned_runs`` is the number of draws run at the front points, 0 for
-none; ``tuning_budget`` is accepted and no longer used). The settings used are shown in the
-section.
+none; ``tuning_budget`` is accepted and no longer used). The limits of a run in spec are
+``ctx.config["spec"]`` (the ``[spec]`` table; :class:`~elevator_analysis.simulation.spec.Spec`'s
+defaults without it). The settings used are shown in the section.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 
@@ -31,7 +34,20 @@ QUICK = {"runs": 20, "seed": 2024, "h": 2e-3, "duration": 10.0, "chunk_size": 10
 _TABLE_METRICS = [("rmse", "RMSE [m/s]"), ("mae", "MAE [m/s]"), ("car_rmse", "car RMSE [m/s]"),
                   ("peak_torque", "peak torque [N·m]"),
                   ("torque_variation", "torque TV [N·m]"),
-                  ("ride_peak_jerk", "car peak jerk [m/s³]")]
+                  ("ride_peak_jerk", "car peak jerk [m/s³]"),
+                  ("oscillation", "oscillation [m/s]")]
+
+_CRITERIA = [("diverged", "diverged"), ("rmse", "rim RMSE"),
+             ("saturated_fraction", "at the torque limit"), ("oscillation", "oscillation"),
+             ("stop_error", "stopping error"), ("rollback", "rollback")]
+"""The columns of the out-of-spec table: each criterion of the spec (docs: theory/spec)."""
+
+
+def _limits(ctx):
+    from elevator_analysis.simulation.spec import Spec
+
+    spec = (ctx.config or {}).get("spec")
+    return spec if isinstance(spec, Spec) else Spec()
 
 
 def _settings(ctx) -> dict:
@@ -49,7 +65,8 @@ def _monte_carlo(ctx, st: dict, runs: int, gains=None, controllers=None, informa
     spec = SweepSpec(seed=st["seed"], h=st["h"], duration=st["duration"],
                      chunk_size=st["chunk_size"], params=ctx.params, gains=gains or {},
                      uncertainty=Uncertainty.around(ctx.params),
-                     controllers=tuple(controllers or CONTROLLERS), information=information)
+                     controllers=tuple(controllers or CONTROLLERS), information=information,
+                     limits=_limits(ctx))
     workers = max(1, min(2, os.cpu_count() or 1))
     return run_sweep(runs, spec, workers=workers)
 
@@ -57,7 +74,7 @@ def _monte_carlo(ctx, st: dict, runs: int, gains=None, controllers=None, informa
 def _summary_rows(summary: dict) -> list[list]:
     rows = []
     for name, s in summary.items():
-        row = [name, s["runs"], s["failure_rate"]]
+        row = [name, s["runs"], s["out_of_spec_rate"], s["divergence_rate"]]
         for key, _ in _TABLE_METRICS:
             row += [s[key]["median"], s[key]["p95"]]
         row.append(s["saturated_fraction"]["mean"])
@@ -66,10 +83,27 @@ def _summary_rows(summary: dict) -> list[list]:
 
 
 def _summary_columns() -> list[str]:
-    cols = ["controller", "runs", "failure rate [-]"]
+    cols = ["controller", "runs", "out of spec [-]", "of which diverged [-]"]
     for _, label in _TABLE_METRICS:
         cols += [f"{label} median", f"{label} p95"]
     return cols + ["time saturated [-] mean"]
+
+
+def _spec_rows(summary: dict) -> list[list]:
+    return [[name, s["out_of_spec_rate"], *[s["out_of_spec"].get(k, float("nan"))
+                                           for k, _ in _CRITERIA]]
+            for name, s in summary.items()]
+
+
+def _spec_columns() -> list[str]:
+    return ["controller", "out of spec [-]", *[f"{label} [-]" for _, label in _CRITERIA]]
+
+
+def _rates(summary: dict) -> dict:
+    return {k: {"out_of_spec_rate": v["out_of_spec_rate"],
+                "divergence_rate": v["divergence_rate"], "out_of_spec": v["out_of_spec"],
+                "rmse_median": v["rmse"]["median"], "rmse_p95": v["rmse"]["p95"]}
+            for k, v in summary.items()}
 
 
 def build(ctx) -> Section:
@@ -91,6 +125,7 @@ def build(ctx) -> Section:
     from elevator_analysis.robustness.sweep import CONTROLLERS
 
     st = _settings(ctx)
+    limits = _limits(ctx)
     sec = Section("robustness", "Robustness: Monte Carlo with the designed gains and at the "
                                 "fair comparison's front points", settings=dict(st))
     unc = Uncertainty.around(ctx.params)
@@ -104,8 +139,10 @@ def build(ctx) -> Section:
         "Each Monte Carlo run draws one elevator and one disturbance from the distributions "
         "below (seeded per run index, so every controller meets the **same** draws). The "
         "controllers keep their nominal design model, so every deviation is a disturbance "
-        "to reject. A run *fails* when the simulation diverges; metric statistics are over "
-        "the runs that did not. Runs are simulated in chunks, each one batch simulation.")
+        "to reject. A run is *out of spec* when it diverges or breaks one of "
+        f"{limits.describe()} (`ea.Spec`); divergence is one part of being out of spec, "
+        "not the whole of it. Metric statistics are over the runs that did not diverge. "
+        "Runs are simulated in chunks, each one batch simulation.")
     sec.table("robustness_distributions", ["parameter", "distribution", "unit", "meaning"],
               [[r["name"], r["distribution"], r["unit"], r["meaning"]]
                for r in unc.describe()], caption="Uncertain parameters", fold=True)
@@ -119,22 +156,26 @@ def build(ctx) -> Section:
     sec.table("robustness_summary", _summary_columns(), _summary_rows(summary),
               caption=f"Monte Carlo summary with the designed gains, {st['runs']} runs per "
                       f"controller (comfort profile, h = {st['h'] * 1e3:g} ms, "
-                      f"{st['duration']:g} s)")
+                      f"{st['duration']:g} s); out of spec: diverged, or a limit broken")
+    sec.table("robustness_out_of_spec", _spec_columns(), _spec_rows(summary),
+              caption="Share of the runs out of spec with the designed gains, and by each "
+                      f"criterion ({limits.describe()}; a diverged run counts under "
+                      "diverged only)", fold=True)
     sec.figure("robustness_boxplots", box_plots(res.rows),
                "Distributions over the Monte Carlo runs (whiskers 5th–95th percentile).")
     sec.figure("robustness_ecdf_rmse", ecdf_plot(res.rows, "rmse"),
-               "Empirical CDF of the rim-speed RMSE; a curve ending below 1 shows failures.")
+               "Empirical CDF of the rim-speed RMSE; a curve ending below 1 shows diverged "
+               "runs.")
     sec.figure("robustness_ecdf_car_rmse", ecdf_plot(res.rows, "car_rmse"),
                "Empirical CDF of the car-speed RMSE (what passengers feel).", fold=True)
     sec.figure("robustness_payload", sensitivity_plot(res.rows, "payload", "rmse"),
                "Rim-speed RMSE against the sampled payload.", fold=True)
     metrics = {"runs": st["runs"], "seconds": round(mc_seconds, 2),
-               "controllers": {k: {"failure_rate": v["failure_rate"],
-                                   "rmse_median": v["rmse"]["median"],
-                                   "rmse_p95": v["rmse"]["p95"],
-                                   "mae_median": v["mae"]["median"],
-                                   "saturated_fraction_mean": v["saturated_fraction"]["mean"]}
-                               for k, v in summary.items()}}
+               "spec": dataclasses.asdict(limits),
+               "controllers": {k: {**r, "mae_median": summary[k]["mae"]["median"],
+                                   "saturated_fraction_mean":
+                                       summary[k]["saturated_fraction"]["mean"]}
+                               for k, r in _rates(summary).items()}}
     front = {}
     if st["tuned_runs"] > 0:
         front = _front_points(ctx, sec, st, res)
@@ -145,8 +186,10 @@ def build(ctx) -> Section:
                  "(`tuned_runs = 0`); the comparison section has the fronts.")
     fr = front.get("controllers", {})
     sec.finding(robustness_finding(
-        st["runs"], {k: v["failure_rate"] for k, v in summary.items()},
-        front.get("runs", 0), {k: v["failure_rate"] for k, v in fr.items()},
+        st["runs"], {k: v["out_of_spec_rate"] for k, v in summary.items()},
+        {k: v["divergence_rate"] for k, v in summary.items()}, limits.describe(),
+        front.get("runs", 0), {k: v["out_of_spec_rate"] for k, v in fr.items()},
+        {k: v["divergence_rate"] for k, v in fr.items()},
         {k: v["rmse_median"] for k, v in fr.items()}))
     sec.metrics = metrics
     return sec
@@ -211,11 +254,12 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
     sec.table("robustness_front_summary", _summary_columns(), _summary_rows(summary),
               caption=f"Monte Carlo at the front points: the first {n} draws of the sweep "
                       "above")
+    sec.table("robustness_front_out_of_spec", _spec_columns(), _spec_rows(summary),
+              caption="Share of the runs out of spec at the front points, and by each "
+                      "criterion", fold=True)
     sec.figure("robustness_before_after", before_after_ecdf(first, tuned.rows),
                f"RMSE and torque total variation over the same {n} draws with the designed "
                "gains (dashed) and at the front points, tuned by NSGA-II (solid).")
     return {"budget": budget, "runs": n, "seconds": round(seconds, 2),
             "points": {r["controller"]: r["point"] for r in rows if r["controller"] in names},
-            "controllers": {k: {"failure_rate": v["failure_rate"],
-                                "rmse_median": v["rmse"]["median"],
-                                "rmse_p95": v["rmse"]["p95"]} for k, v in summary.items()}}
+            "controllers": _rates(summary)}
