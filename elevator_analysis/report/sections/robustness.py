@@ -210,8 +210,8 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
     fronts = shipped_fronts()
     budgets = effort_budgets(fronts)
     if not budgets:
-        sec.text("The shipped fronts have no budget at which every controller has a "
-                 "held-out point, so no Monte Carlo at the front points is run.")
+        sec.text("The shipped fronts state no torque-variation budget, so no Monte Carlo "
+                 "at the front points is run.")
         return {}
     budget = budgets[0]
     rows = [r for r in equal_effort_table(fronts, [budget]) if r["point"] is not None
@@ -233,9 +233,10 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
         "### At the fair comparison's front points\n"
         "The fair comparison (comparison section) tunes every controller by one rule and "
         "compares the Pareto fronts shipped with the package. Here each controller runs at "
-        "its best front point (lowest held-out rim-speed RMSE) within the smallest "
-        "torque-variation budget at which every controller has a point, "
-        f"{budget:.3g} N·m, the first budget of the equal-effort table, on the first {n} "
+        "the point the comparison chooses within the smallest torque-variation budget "
+        "(the lowest training rim-speed RMSE within the training torque variation; the "
+        f"budgets are fixed before tuning), {budget:.3g} N·m, at the information level "
+        f"`{fronts.get('settings', {}).get('information', 'paper')}`, on the first {n} "
         "draws of the sweep above. No tuning is run here."
         + ("" if ctx.params == ElevatorParams() else
            " *The fronts were computed for the nominal elevator, not the configured one.*")
@@ -249,7 +250,8 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
                 r["held_out_torque_variation"],
                 ", ".join(f"{k} = {v:.4g}" for k, v in gains[r["controller"]].items())]
                for r in rows if r["controller"] in names],
-              caption=f"The front points used: best held-out point within {budget:.3g} N·m",
+              caption=f"The front points used: chosen by their training values within "
+                      f"{budget:.3g} N·m",
               fold=True)
     sec.table("robustness_front_summary", _summary_columns(), _summary_rows(summary),
               caption=f"Monte Carlo at the front points: the first {n} draws of the sweep "
