@@ -304,7 +304,7 @@ def add_margins(fronts: Mapping[str, Any], params=None) -> int:
             "python-control (elevator_analysis.verification.margins.loop_margins): worst "
             "gain, phase and modulus margins over payload 0, half and rated × car at the "
             f"bottom and the top, coupled model, {MARGIN_DRIVE} drive; for the PI and PISMC "
-            "with φ > 0")
+            f"with φ > 0; code revision {_revision()}")
     return n
 
 
