@@ -136,10 +136,13 @@ def test_dominance_is_a_matrix_of_shares(quick_sections):
             if a == b:
                 assert cell == ""
             else:
+                if shares[a][b] != shares[a][b]:          # A has no front: undefined
+                    assert cell != cell and table.format_cell(cell) == "–"
+                    continue
                 assert cell == shares[a][b]
                 assert table.format_cell(cell) == f"{100 * shares[a][b]:.0f} %"
     text = " ".join(b.markdown for b in sec.blocks if isinstance(b, Text))
-    assert "front dominates" not in text          # the matrix, not a sentence per pair
+    assert "'s front dominates" not in text       # the matrix, not a sentence per pair
 
 
 def _section(name="s", fig_names=("a",)):

@@ -22,7 +22,8 @@ from elevator_analysis.robustness.pareto_effort import (
 from elevator_analysis.robustness.pareto_space import search_space_table
 
 __all__ = ["DRIVES", "MODULUS_MARGIN_FLAG", "label", "held_key", "equal_effort_sentence",
-           "winners_table", "level_sentence", "paper_method_sentence", "boundary_layer_sentence",
+           "winners_table", "level_sentence", "paper_method_sentence",
+           "empty_fronts_sentence", "boundary_layer_sentence",
            "margins_sentence",
            "dominance_sentence", "hypervolume_sentence", "fair_comparison_markdown",
            "winners_markdown", "paper_setup_sentence", "search_space_markdown"]
@@ -216,6 +217,32 @@ def level_sentence(rows: Sequence[Mapping[str, Any]], level: str, drive: str) ->
                  else ", ".join(f"{who(r['car'])} within {r['budget']:.3g} N·m"
                                 for r in at)))
     return f"At level {level!r} on the {drive} drive, {text}."
+
+
+def empty_fronts_sentence(fronts_by_level: Mapping[str, Mapping[str, Any]]) -> str:
+    """Which controllers have no feasible candidate at which level (computed from each
+    controller's ``feasible`` count and its ``evaluations``).
+
+    Examples
+    --------
+    >>> empty_fronts_sentence({"paper": {"controllers": {
+    ...     "pi": {"evaluations": 8, "feasible": 3, "front": [{}]},
+    ...     "fosmc": {"evaluations": 8, "feasible": 0, "front": []}}}})
+    "No candidate of FOSMC (of 8) kept every training and robustness run in spec at level 'paper', so it has no front there."
+    """  # noqa: E501
+    parts = []
+    for level, fronts in fronts_by_level.items():
+        empty = [(n, e.get("evaluations", 0)) for n, e in fronts["controllers"].items()
+                 if not e["front"]]
+        if not empty:
+            continue
+        who = ", ".join(label(n) for n, _ in empty)
+        evals = sorted({k for _, k in empty})
+        of = "/".join(str(k) for k in evals)
+        parts.append(f"No candidate of {who} (of {of}{' each' if len(empty) > 1 else ''}) "
+                     f"kept every training and robustness run in spec at level {level!r}, "
+                     f"so {'they have' if len(empty) > 1 else 'it has'} no front there.")
+    return " ".join(parts)
 
 
 def paper_method_sentence(rows: Sequence[Mapping[str, Any]], ours: str = "fosmc-obs") -> str:
@@ -442,6 +469,9 @@ def fair_comparison_markdown(fronts: Mapping[str, Any]) -> str:
                 lines.append("- " + text)
     if win:
         lines.append("- " + paper_method_sentence(win))
+    empty = empty_fronts_sentence(levels)
+    if empty:
+        lines.append("- " + empty)
     for level, fr in levels.items():
         rows = equal_effort_table(fr)
         for text in (boundary_layer_sentence(rows), margins_sentence(rows)):

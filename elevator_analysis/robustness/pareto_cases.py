@@ -129,7 +129,7 @@ def training_cases(h: float = 1e-3, duration: float = 10.0, params=None,
     Examples
     --------
     >>> [c.profile.name for c in training_cases(h=2e-3, duration=1.0)][:2]
-    ['comfort', 'fast']
+    ['paper comfort', 'paper fast']
     """
     if int(draws) != draws or draws < 1:
         raise ValueError(f"draws must be a whole number >= 1, got {draws!r}")

@@ -24,6 +24,7 @@ from elevator_analysis.report.fair_text import (
     DRIVES,
     MODULUS_MARGIN_FLAG,
     boundary_layer_sentence,
+    empty_fronts_sentence,
     equal_effort_sentence,
     hypervolume_sentence,
     label,
@@ -196,7 +197,8 @@ def add_fair_comparison(ctx, sec) -> dict:
               "car-speed RMSE among the points chosen within the budget by their training "
               "values.", float_format="{:.3g}")
     sec.text("\n".join(f"- {s}" for s in [*(level_sentence(win, lv, d) for lv in levels
-                                            for d in DRIVES), paper_method_sentence(win)]
+                                            for d in DRIVES), paper_method_sentence(win),
+                                          empty_fronts_sentence(levels)]
                        if s))
     skipped = st.get("skipped", [])
     sec.table("comparison_search_space",
