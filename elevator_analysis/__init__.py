@@ -139,6 +139,8 @@ _EXPORTS = {
     "lyapunov_check": "verification.checks",
     "lyapunov_checks": "verification.checks",
     "worst_case_search": "verification.checks",
+    "loop_margins": "verification.margins",
+    "LoopMargins": "verification.margins",
     # robustness sweeps and tuning
     "Uncertainty": "robustness.distributions",
     "Distribution": "robustness.distributions",

@@ -55,7 +55,7 @@ THEORY_LABELS = {
     "theory-paper-figures", "theory-fixed-time", "theory-lemma-3", "theory-reaching-bound",
     "theory-sliding-phase", "theory-observer-bound", "theory-drive", "theory-drive-metrics",
     "theory-information-levels", "theory-in-spec", "theory-identification", "theory-spec",
-    "theory-spec-oscillation",
+    "theory-spec-oscillation", "theory-laws-margins",
 }
 
 

@@ -25,7 +25,8 @@ By domain (the names of :data:`__all__`):
   :func:`plot_reductions`, :func:`plot_disturbance_estimate`, :func:`plot_car_vs_sheave`,
   :func:`envelope`, :data:`PANELS`;
 - ``bounds``: :func:`plot_convergence_times` (``FixedTimeResult``),
-  :func:`plot_observer_times`, :func:`plot_physical_times`;
+  :func:`plot_observer_times`, :func:`plot_physical_times`, :func:`plot_loop_margins`
+  (``LoopMargins``);
 - ``robustness``: :func:`box_plots` and :func:`ecdf_plot` (``SweepResult``),
   :func:`sensitivity_plot`, :func:`tuning_plot`, :func:`before_after_ecdf`,
   :data:`METRIC_LABELS`;
@@ -70,8 +71,8 @@ _EXPORTS = {
                      "plot_reductions", "plot_disturbance_estimate", "plot_car_vs_sheave",
                      "envelope", "band", "switches", "BAND_SAMPLES", "BAND_FRACTION",
                      "SWITCHING_RATIO"], "simulation"),
-    **dict.fromkeys(["plot_convergence_times", "plot_observer_times", "plot_physical_times"],
-                    "bounds"),
+    **dict.fromkeys(["plot_convergence_times", "plot_observer_times", "plot_physical_times",
+                     "plot_loop_margins"], "bounds"),
     **dict.fromkeys(["METRIC_LABELS", "box_plots", "ecdf_plot", "sensitivity_plot",
                      "tuning_plot", "before_after_ecdf"], "robustness"),
     "plot_fronts": "pareto",

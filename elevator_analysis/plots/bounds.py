@@ -1,4 +1,5 @@
-"""Figures of the fixed-time experiment (:mod:`elevator_analysis.verification.fixed_time`).
+"""Figures of the fixed-time experiment (:mod:`elevator_analysis.verification.fixed_time`)
+and of the speed loop's margins (:mod:`elevator_analysis.verification.margins`).
 
 Every function returns a :class:`matplotlib.figure.Figure` (no pyplot); ``ax=`` draws into
 an Axes you give.
@@ -21,7 +22,8 @@ from elevator_analysis.plots import (
     legend_outside,
 )
 
-__all__ = ["plot_convergence_times", "plot_observer_times", "plot_physical_times"]
+__all__ = ["plot_convergence_times", "plot_observer_times", "plot_physical_times",
+           "plot_loop_margins"]
 
 _LAW_STYLE = {
     "fosmc-obs": ("tab:red", "o", "FOSMC + Obs (paper law, α0 = 0.8)"),
@@ -182,4 +184,59 @@ def plot_physical_times(result, *, ax=None):
                  f"{result.settings['physical_band']:g} m/s; grey line: horizon")
     legend_outside(fig, ncols=2)
     ax.grid(True, which="both", alpha=0.3)
+    return fig
+
+
+def plot_loop_margins(margins, ax=None):
+    """The Nyquist curves of a :class:`~elevator_analysis.verification.margins.LoopMargins`
+    grid near −1, with the circle of its worst modulus margin around −1.
+
+    Parameters
+    ----------
+    margins : LoopMargins
+        The margins of one controller (:func:`~elevator_analysis.verification.margins.
+        loop_margins`); one curve per elevator of its grid.
+    ax : matplotlib.axes.Axes, optional
+        Draw into this axes (a new figure otherwise).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel: Re L against Im L, the point −1 and the modulus-margin circle; a law
+        without margins draws its reason instead.
+
+    Examples
+    --------
+    >>> from elevator_analysis.verification.margins import loop_margins
+    >>> fig = plot_loop_margins(loop_margins("pi", payloads=[0.0], positions=[0.0]))
+    >>> fig.axes[0].get_ylabel()
+    'Im L'
+    """
+    import math
+
+    from matplotlib.patches import Circle
+
+    from elevator_analysis.verification.margins import GRID_POINTS, _response
+
+    fig, ax = figure_axes(ax, name="LoopMargins.plot", figsize=(5.5, 5.0))
+    ax.set_xlabel("Re L")
+    ax.set_ylabel("Im L")
+    if not margins.applicable:
+        ax.text(0.5, 0.5, margins.reason, ha="center", va="center", wrap=True,
+                transform=ax.transAxes, fontsize=8)
+        return fig
+    for row, L in margins.loops():
+        w = np.geomspace(1e-2, math.pi / L.dt, GRID_POINTS // 10)
+        Lw = _response(L, w)
+        ax.plot(Lw.real, Lw.imag, lw=1.0,
+                label=f"{row['payload']:g} kg, {row['position']:g} m")
+    mm = margins.modulus_margin
+    ax.add_patch(Circle((-1.0, 0.0), mm, fill=False, ls="--", color="tab:red"))
+    ax.plot([-1.0], [0.0], "x", color="tab:red", ms=8)
+    ax.set_xlim(-1.0 - 2.0 * max(mm, 0.5), 1.0)
+    ax.set_ylim(-1.5 - mm, 1.5 + mm)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_title(f"{CONTROLLER_LABELS.get(margins.name, margins.name)}: modulus margin "
+                 f"{mm:.3g} (dashed)", fontsize=9)
+    legend_outside(fig, [ax])
     return fig

@@ -141,6 +141,16 @@ class Spec:
     def in_spec(self, metrics: Mapping[str, float]) -> bool:
         """Whether a run's metrics violate no criterion (:meth:`check` is empty).
 
+        Parameters
+        ----------
+        metrics : Mapping[str, float]
+            A run's metrics.
+
+        Returns
+        -------
+        bool
+            True in spec.
+
         Examples
         --------
         >>> Spec().in_spec({"diverged": 0.0, "rmse": 0.001})
@@ -151,9 +161,14 @@ class Spec:
     def describe(self) -> str:
         """The limits in one line, for a table's caption or a bullet.
 
+        Returns
+        -------
+        str
+            Each checked limit in the unit a drive engineer reads (mm/s, %, mm).
+
         Examples
         --------
-        >>> Spec().describe()[:52]
+        >>> Spec().describe()[:51]
         'rim RMSE ≤ 5 mm/s, time at the torque limit ≤ 1 %, '
         >>> Spec(max_oscillation=float("inf")).describe().count("oscillation")
         0
