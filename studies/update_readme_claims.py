@@ -1,7 +1,7 @@
 """Regenerate the README's fixed-time paragraph (between the ``fixed-time-claims`` markers).
 
-The paragraph is :func:`elevator_analysis.verification.fixed_time.convergence_claims` of the default
-experiment and the measured observer residual; ``tests/test_fixed_time.py`` checks it.
+The paragraph is :func:`elevator_analysis.report.fixed_time_claims.convergence_claims` of the
+default experiment and the measured observer residual; ``tests/test_fixed_time.py`` checks it.
 
 Usage
 -----
@@ -18,8 +18,8 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from elevator_analysis.io import atomic_write_text  # noqa: E402
+from elevator_analysis.report.fixed_time_claims import convergence_claims  # noqa: E402
 from elevator_analysis.verification.fixed_time import (  # noqa: E402
-    convergence_claims,
     fixed_time_experiment,
     observer_residual,
 )

@@ -153,11 +153,11 @@ def test_fixed_time_finding_flips_with_the_exponents():
     assert "**reaching time levels off**" in grow and "within T1 = 1.63 s" in grow
     assert "settling time keeps growing** as e(0)^0.3" in grow
     assert "not fixed-time convergence" in grow
-    assert "integer-order reduction's settling time levels off (p = 0.03)" in grow
+    assert "integer-order law's (α0 = 1) settling time levels off (p = 0.03)" in grow
     flat = fd.fixed_time_finding(0.3, 2.0, 1.63, 0.05, None, 0.4)
     assert "**reaching time keeps growing**" in flat and "NOT within" in flat
     assert "settling time levels off**" in flat and "not fixed-time" not in flat
-    assert "integer-order reduction's settling time keeps growing" in flat
+    assert "integer-order law's (α0 = 1) settling time keeps growing" in flat
     undecided = fd.fixed_time_finding(float("nan"), float("nan"), 1.63, float("nan"), None)
     assert undecided.count("is undecided") == 2
 

@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from elevator_analysis.report.fixed_time_claims import convergence_claims
 from elevator_analysis.verification.fixed_time import (
     FLAT_EXPONENT,
-    convergence_claims,
     fixed_time_experiment,
     growth_exponent,
 )
@@ -339,3 +339,25 @@ def test_fractional_operator_refuses_orders_it_is_not_accurate_for():
     for k in range(1001):
         y = op.step(k * 1e-3)
     assert abs(y / (1.0 / 6.0) - 1.0) < 3.1e-3
+
+
+@pytest.mark.parametrize("derivative", ["difference", "operator"])
+def test_the_integer_order_law_at_alpha0_one_integrates_exactly(derivative):
+    # α0 = 1: ρ I^{α0} g(e) is the ordinary integral h Σ g(e_k), and D^{1−α0} = D^0 the
+    # identity; the surface the kernel logs must be e + h Σ ρ g(e) of its own error
+    import dataclasses
+
+    import elevator_analysis as ea
+    from elevator_analysis.verification.convergence import DEFAULT_LAWS
+
+    assert DEFAULT_LAWS["integer-order"][1] == {"surface_order": 1.0}
+    case = dataclasses.replace(ea.paper_cases()[1], duration=2.0)
+    c = ea.FOSMC(ea.FOSMCGains(surface_order=1.0), derivative=derivative)
+    r = ea.simulate(case, c)
+    g = c.gains
+    e = r.v_ref - r.v_meas
+    ge = np.sign(e) * (g.surface_weight * g.high_power_gain * np.abs(e) ** g.high_power_exponent
+                       + g.surface_weight * g.low_power_gain * np.abs(e) ** g.low_power_exponent)
+    assert r.metrics["saturated_fraction"] == 0.0        # every sample integrates
+    # summation order differs (running sum against cumsum): rounding only, ~N ε relative
+    np.testing.assert_allclose(r.s, e + case.h * np.cumsum(ge), rtol=1e-9, atol=1e-12)

@@ -272,7 +272,7 @@ def run_fixed_time(args: argparse.Namespace) -> int:
     if args.json:
         print_json(d)
         return 0
-    from elevator_analysis.verification.fixed_time import convergence_claims
+    from elevator_analysis.report.fixed_time_claims import convergence_claims
 
     print(f"Ideal loop: bound T1 + T = {res.bound:.4g} s with d = 0 (T1 = "
           f"{res.bounds.reaching_time:.4g} s; with the design d_max = "

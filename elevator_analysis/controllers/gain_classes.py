@@ -31,7 +31,8 @@ class FOSMCGains(GainsBase):
         ``ρ`` [-], > 0: weight of the fractional integral in the surface (the units of
         ``ρ I^{α0} g``, m/s, sit in ``k1`` and ``k2``).
     surface_order : float
-        ``α0`` [-], in (0, 1): order of the Riemann–Liouville integral (scalar only).
+        ``α0`` [-], in (0, 1]: order of the Riemann–Liouville integral (scalar only); 1 is
+        the integer-order law (the ordinary integral, exactly).
     low_power_gain : float
         ``k1`` [(m/s)^(1−α1)·s^(−α0)], > 0.
     low_power_exponent : float
@@ -58,7 +59,7 @@ class FOSMCGains(GainsBase):
     """
 
     surface_weight: float = gain("ρ", "-", 0.0, None)
-    surface_order: float = gain("α0", "-", 0.0, 1.0)
+    surface_order: float = gain("α0", "-", 0.0, 1.0, high_inclusive=True)
     low_power_gain: float = gain("k1", "(m/s)^(1-α1)·s^-α0", 0.0, None)
     low_power_exponent: float = gain("α1", "-", 0.0, 1.0)
     high_power_gain: float = gain("k2", "(m/s)^(1-α2)·s^-α0", 0.0, None)

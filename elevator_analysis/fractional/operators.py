@@ -459,16 +459,24 @@ class FractionalOperator:
 
         For the controllers, which step the operator inside their compiled law: ``decay``
         (n_exp,) per-sample decay of each exponential, ``coef`` (n_exp + k0,) the weight of
-        each state row (``h^{-γ}`` included). Only ``"soe"`` operators of order in (-1, 1]
-        have them.
+        each state row (``h^{-γ}`` included). Only ``"soe"`` operators of order in [-1, 1]
+        have them; order −1, the ordinary integral, is exact: one exponential that does not
+        decay, of weight ``h`` (its GL weights are all 1).
 
         Returns
         -------
         tuple
             ``(decay, coef, n_exp)``: two ndarrays and an int.
+
+        Examples
+        --------
+        >>> FractionalOperator(-1.0, 1e-3).kernel_arrays()
+        (array([1.]), array([0.001]), 1)
         """
+        if self.method == "soe" and self.order == -1.0:
+            return np.array([1.0]), np.array([self._scale]), 1
         if self.method != "soe" or self._n_sums:
-            raise ValueError("kernel_arrays needs method 'soe' and an order in (-1, 1], got "
+            raise ValueError("kernel_arrays needs method 'soe' and an order in [-1, 1], got "
                              f"method {self.method!r}, order {self.order:g}")
         return (np.array(self._kern.decay, dtype=float), np.array(self._coef, dtype=float),
                 int(self.n_exp))

@@ -265,7 +265,7 @@ def fixed_time_finding(reaching_exponent: float, max_reaching_time: float,
         ``(e_low [m/s], t_low [s], e_high [m/s], t_high [s])`` of the settling time over the
         top two decades, as the bounds section prints it; None if a point did not settle.
     integer_exponent : float, optional
-        p of the integer-order reduction's settling time.
+        p of the integer-order law's settling time (the contrast at α0 = 1).
 
     Examples
     --------
@@ -291,7 +291,7 @@ def fixed_time_finding(reaching_exponent: float, max_reaching_time: float,
     if math.isfinite(settling_exponent) and settling_exponent < FLAT_EXPONENT:
         text = text.replace(", but the **", ", and the **")
     if integer_exponent is not None:
-        text += (". The integer-order reduction's settling time "
+        text += (". The integer-order law's (α0 = 1) settling time "
                  + verdict(integer_exponent, "levels off", "keeps growing")
                  + f" (p = {_g(integer_exponent)})")
     return text + "."
