@@ -259,7 +259,7 @@ def test_overrides_gains_mappings_and_design():
     assert c5.to_dict() == d
 
 
-FOSMC_BAD = [("surface_weight", 0.0), ("surface_order", 1.0), ("surface_order", 0.0),
+FOSMC_BAD = [("surface_weight", 0.0), ("surface_order", 1.5), ("surface_order", 0.0),
              ("low_power_gain", -1.0), ("low_power_exponent", 1.0), ("high_power_gain", 0.0),
              ("high_power_exponent", 1.0), ("reaching_gain", float("inf")),
              ("switching_gain", 0.0), ("boundary_layer", -1e-3)]

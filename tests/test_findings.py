@@ -200,6 +200,11 @@ def test_robustness_finding_reports_each_out_of_spec_rate_its_diverged_part_and_
     assert "PI has the lowest out-of-spec rate" in differ
     assert "it is 0.01 for PI, 0.5 for FOSMC, of which diverged 0.01 for PI, 0 for FOSMC" in differ
     assert "FOSMC has the lowest median rim-speed RMSE there (0.001 m/s)" in differ
+    same_best = fd.robustness_finding(200, {"pi": 0.2, "fosmc": 0.9}, {"pi": 0.0, "fosmc": 0.0},
+                                      "rim RMSE ≤ 5 mm/s", 100, {"pi": 0.0, "fosmc": 0.5},
+                                      {"pi": 0.0, "fosmc": 0.0}, {"pi": 1e-3, "fosmc": 2e-3})
+    assert same_best.endswith("PI has the lowest out-of-spec rate, and the lowest median "
+                              "rim-speed RMSE there (0.001 m/s).")
 
 
 def test_profile_finding_counts_a_limit_met_to_the_solver_model_accuracy_as_met():

@@ -42,7 +42,8 @@ def test_local_and_dask_are_bit_identical(dask_executor, tmp_path):
     local = run_sweep(20, SPEC, run_fn=stand_in.fake_run, workers=1)
     out = tmp_path / "dask.csv"
     remote = run_sweep(20, SPEC, run_fn=stand_in.fake_run, executor=dask_executor, out=out)
-    assert remote.rows == local.rows                         # exact equality, no tolerance
+    # exact equality, no tolerance (repr: a NaN oscillation of a short run equals itself)
+    assert repr(remote.rows) == repr(local.rows)
     assert sorted(load_sweep_csv(out), key=lambda r: (r["controller"], r["run"])) == \
         sorted(local.rows, key=lambda r: (r["controller"], r["run"]))
 
@@ -59,4 +60,5 @@ def test_real_simulation_on_dask_is_bit_identical(dask_executor):
     spec = SweepSpec(duration=1.5, h=2e-3, seed=5, chunk_size=3)
     local = run_sweep(6, spec, workers=1)
     remote = run_sweep(6, spec, executor=dask_executor)
-    assert remote.rows == local.rows                         # exact equality, no tolerance
+    # exact equality, no tolerance (repr: a NaN oscillation of a short run equals itself)
+    assert repr(remote.rows) == repr(local.rows)

@@ -30,7 +30,9 @@ METRICS = ("rmse", "mae", "car_rmse", "car_mae", "peak_torque", "torque_variatio
 def test_process_pool_equals_in_process():
     local = run_sweep(6, SPEC, workers=1)
     pooled = run_sweep(6, SPEC, workers=2)
-    assert pooled.rows == local.rows                                   # bit-identical
+    # bit-identical; repr compares floats exactly and a NaN (the oscillation of a run too
+    # short for its window) as equal to itself
+    assert repr(pooled.rows) == repr(local.rows)
 
 
 def _interrupt_after(counter: str, k: int, spec, name, runs):
@@ -51,5 +53,6 @@ def test_interrupted_real_sweep_resumes_to_the_same_rows(tmp_path):
     assert sorted(r["run"] for r in load_sweep_csv(out)) == [0, 1, 2, 3]
     resumed = run_sweep(7, spec, workers=1, out=out, resume=True)
     assert resumed.computed == 3
-    assert resumed.rows == run_sweep(7, spec, workers=1).rows          # bit-identical
+    # bit-identical (repr: NaN equal to itself)
+    assert repr(resumed.rows) == repr(run_sweep(7, spec, workers=1).rows)
     assert np.array_equal(np.sort([r["run"] for r in load_sweep_csv(out)]), np.arange(7))

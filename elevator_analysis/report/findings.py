@@ -422,7 +422,9 @@ def robustness_finding(runs: int, out_of_spec: Mapping[str, float],
         med = {n: v for n, v in (front_median_rmse or {}).items() if math.isfinite(v)}
         if med:
             best = min(med, key=med.get)
-            text += (f", and {_label(best)} has the lowest median rim-speed RMSE there "
+            who = ("" if text.endswith(f"; {_label(best)} has the lowest out-of-spec rate")
+                   else f" {_label(best)} has")
+            text += (f", and{who} the lowest median rim-speed RMSE there "
                      f"({med[best]:.4g} m/s)")
     return text + "."
 

@@ -473,13 +473,17 @@ class LoopMargins(Tabular):
         -------
         dict
             ``applicable``, ``reason``, ``gain_margin`` [-], ``phase_margin`` [deg],
-            ``modulus_margin`` [-], ``stable``, ``worst`` (:attr:`worst`) and ``settings``.
+            ``modulus_margin`` [-], ``stable``, ``worst`` (:attr:`worst`) and the grid's
+            ``settings`` (``h``, ``drive``, ``payloads``, ``positions``; the gains are the
+            caller's).
         """
+        s = self.settings
         return {"controller": self.name, "information": self.information,
                 "applicable": self.applicable, "reason": self.reason,
                 "gain_margin": self.gain_margin, "phase_margin": self.phase_margin,
                 "modulus_margin": self.modulus_margin, "stable": self.stable,
-                "worst": self.worst, "settings": self.settings}
+                "worst": self.worst,
+                "settings": {k: s[k] for k in ("h", "drive", "payloads", "positions")}}
 
     def __repr__(self) -> str:
         if not self.applicable:
