@@ -98,3 +98,15 @@ def test_the_out_of_spec_rate_counts_divergence_as_its_part():
     assert (r["rmse"], r["rollback"], r["oscillation"], r["stop_error"]) == (
         0.25, 0.25, 0.25, 0.0)
     assert math.isnan(ea.out_of_spec_rate([])["out_of_spec"])
+
+
+def test_a_batch_is_checked_run_by_run_as_its_runs_are_one_by_one():
+    cases = [dataclasses.replace(c, duration=10.0) for c in ea.paper_cases().values()]
+    batch = ea.simulate_batch(cases, ea.controller("fosmc-obs"), on_divergence="mark",
+                              ride=False, store_signals=False)
+    spec = ea.Spec()
+    per_run = [spec.check({k: v[i] for k, v in batch.metrics.items()})
+               for i in range(len(cases))]
+    assert spec.check_batch(batch.metrics) == per_run
+    with pytest.raises(ValueError, match="one value per run"):
+        spec.check_batch({"rmse": [1.0, 2.0], "diverged": [0.0]})

@@ -14,6 +14,7 @@ Examples
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -124,11 +125,14 @@ def _ecdf(ax, rows: Sequence[Mapping], name: str, metric: str, label: str, **kw)
             gid=name, **kw)
 
 
-def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True, ax=None):
+def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True, ax=None,
+              limit: float | None = None):
     """Empirical CDF of one metric per controller.
 
-    A diverged run counts as +inf, so a controller's curve stops below 1 by its failure
-    rate; the legend gives each controller's number of runs.
+    A diverged run counts as +inf, so a controller's curve stops below 1 by its divergence
+    rate; the legend gives each controller's number of runs. With ``limit`` a dashed
+    vertical line marks the spec's limit of the metric: where a curve crosses it, the rest
+    of its runs are out of spec by that criterion (docs: theory/spec).
 
     Parameters
     ----------
@@ -142,6 +146,9 @@ def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True
     ax : matplotlib.axes.Axes, optional
         Axes to draw into, its legend inside it; a new figure, with the legend to the right
         of the axes, by default.
+    limit : float, optional
+        The spec's limit of ``metric``, in its unit (e.g. ``Spec().max_rmse``), drawn as a
+        dashed line (gid ``"limit"``).
 
     Returns
     -------
@@ -158,6 +165,8 @@ def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True
     ['fosmc-obs', 'fosmc']
     >>> float(fig.axes[0].lines[1].get_ydata().max())   # one run of five diverged
     0.8
+    >>> [l.get_gid() for l in ecdf_plot(rows, "rmse", limit=5e-3).axes[0].lines][-1]
+    'limit'
 
     Into Axes of your own, the legend inside them:
 
@@ -171,6 +180,8 @@ def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True
     for name in _controllers(rows):
         n = sum(r["controller"] == name for r in rows)
         _ecdf(ax, rows, name, metric, f"{CONTROLLER_LABELS.get(name, name)} (n={n})")
+    if limit is not None and math.isfinite(limit) and limit > 0:
+        ax.axvline(limit, color="k", ls="--", lw=1.0, gid="limit", label="spec limit")
     ax.set_xlabel(METRIC_LABELS.get(metric, metric))
     ax.set_ylabel("fraction of runs ≤ x")
     if log:

@@ -30,6 +30,9 @@ import dataclasses
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 __all__ = ["Spec", "SPEC_CRITERIA", "out_of_spec_rate"]
 
@@ -137,6 +140,32 @@ class Spec:
             if not math.isnan(v) and v > limit:
                 out.append(name)
         return tuple(out)
+
+    def check_batch(self, metrics: Mapping[str, Any]) -> list[tuple[str, ...]]:
+        """:meth:`check` of every run of a batch (``BatchResult.metrics``: ``(B,)`` arrays).
+
+        Parameters
+        ----------
+        metrics : Mapping[str, array_like]
+            Each metric's values, one per run (scalars count as one run).
+
+        Returns
+        -------
+        list of tuple of str
+            The violated criteria of each run, in run order.
+
+        Examples
+        --------
+        >>> nan = float("nan")
+        >>> Spec().check_batch({"diverged": [0.0, 0.0, 1.0], "rmse": [1e-3, 9e-3, nan]})
+        [(), ('rmse',), ('diverged',)]
+        """
+        cols = {k: np.atleast_1d(np.asarray(v, dtype=float)) for k, v in metrics.items()}
+        n = {c.size for c in cols.values()}
+        if len(n) > 1:
+            raise ValueError(f"metrics must have one value per run each; got sizes {sorted(n)}")
+        size = n.pop() if n else 0
+        return [self.check({k: c[i] for k, c in cols.items()}) for i in range(size)]
 
     def in_spec(self, metrics: Mapping[str, float]) -> bool:
         """Whether a run's metrics violate no criterion (:meth:`check` is empty).

@@ -163,9 +163,10 @@ def build(ctx) -> Section:
                       "diverged only)", fold=True)
     sec.figure("robustness_boxplots", box_plots(res.rows),
                "Distributions over the Monte Carlo runs (whiskers 5th–95th percentile).")
-    sec.figure("robustness_ecdf_rmse", ecdf_plot(res.rows, "rmse"),
+    sec.figure("robustness_ecdf_rmse", ecdf_plot(res.rows, "rmse", limit=limits.max_rmse),
                "Empirical CDF of the rim-speed RMSE; a curve ending below 1 shows diverged "
-               "runs.")
+               f"runs, the dashed line the spec's {limits.max_rmse * 1e3:g} mm/s (runs to its "
+               "right are out of spec).")
     sec.figure("robustness_ecdf_car_rmse", ecdf_plot(res.rows, "car_rmse"),
                "Empirical CDF of the car-speed RMSE (what passengers feel).", fold=True)
     sec.figure("robustness_payload", sensitivity_plot(res.rows, "payload", "rmse"),
