@@ -131,7 +131,7 @@ def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True
 
     A diverged run counts as +inf, so a controller's curve stops below 1 by its divergence
     rate; the legend gives each controller's number of runs. With ``limit`` a dashed
-    vertical line marks the spec's limit of the metric: where a curve crosses it, the rest
+    vertical line marks the metric's limit of a run in spec: where a curve crosses it, the rest
     of its runs are out of spec by that criterion (docs: theory/spec).
 
     Parameters
@@ -147,7 +147,7 @@ def ecdf_plot(rows: Sequence[Mapping], metric: str = "rmse", *, log: bool = True
         Axes to draw into, its legend inside it; a new figure, with the legend to the right
         of the axes, by default.
     limit : float, optional
-        The spec's limit of ``metric``, in its unit (e.g. ``Spec().max_rmse``), drawn as a
+        The limit of ``metric`` of a run in spec, in its unit (e.g. ``Spec().max_rmse``), drawn as a
         dashed line (gid ``"limit"``).
 
     Returns

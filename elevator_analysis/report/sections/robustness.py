@@ -165,7 +165,7 @@ def build(ctx) -> Section:
                "Distributions over the Monte Carlo runs (whiskers 5th–95th percentile).")
     sec.figure("robustness_ecdf_rmse", ecdf_plot(res.rows, "rmse", limit=limits.max_rmse),
                "Empirical CDF of the rim-speed RMSE; a curve ending below 1 shows diverged "
-               f"runs, the dashed line the spec's {limits.max_rmse * 1e3:g} mm/s (runs to its "
+               f"runs, the dashed line the limit of {limits.max_rmse * 1e3:g} mm/s (runs to its "
                "right are out of spec).")
     sec.figure("robustness_ecdf_car_rmse", ecdf_plot(res.rows, "car_rmse"),
                "Empirical CDF of the car-speed RMSE (what passengers feel).", fold=True)
