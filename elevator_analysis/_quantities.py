@@ -111,8 +111,9 @@ METRICS = (
     Metric("stop_error", "m", "car position error at the end (NaN while the reference moves)",
            "loop", table=True),
     Metric("start_jerk", "m/s³", "peak car jerk over the first 0.5 s", "loop", table=True),
-    Metric("oscillation", "m/s", "RMS rim-speed error about its mean over the second half of "
-           "the final constant-reference phase (NaN without one)", "loop", column=11),
+    # the RMS rim-speed error about its mean over the second half of the final
+    # constant-reference phase, NaN without one (docs: theory/spec, oscillation)
+    Metric("oscillation", "m/s", "sustained rim-speed oscillation (RMS)", "loop", column=11),
     Metric("ride_max_accel", "m/s²", "car peak |a|", "ride", ride_field="max_acceleration"),
     Metric("ride_max_jerk", "m/s³", "car peak |jerk|", "ride", ride_field="max_jerk"),
     Metric("ride_a95", "m/s²", "car A95", "ride", column=9, ride_field="a95"),
