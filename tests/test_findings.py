@@ -153,11 +153,11 @@ def test_fixed_time_finding_flips_with_the_exponents():
     assert "**reaching time levels off**" in grow and "within T1 = 1.63 s" in grow
     assert "settling time keeps growing** as e(0)^0.3" in grow
     assert "not fixed-time convergence" in grow
-    assert "integer-order reduction's settling time levels off (p = 0.03)" in grow
+    assert "integer-order law's (α0 = 1) settling time levels off (p = 0.03)" in grow
     flat = fd.fixed_time_finding(0.3, 2.0, 1.63, 0.05, None, 0.4)
     assert "**reaching time keeps growing**" in flat and "NOT within" in flat
     assert "settling time levels off**" in flat and "not fixed-time" not in flat
-    assert "integer-order reduction's settling time keeps growing" in flat
+    assert "integer-order law's (α0 = 1) settling time keeps growing" in flat
     undecided = fd.fixed_time_finding(float("nan"), float("nan"), 1.63, float("nan"), None)
     assert undecided.count("is undecided") == 2
 
@@ -200,6 +200,11 @@ def test_robustness_finding_reports_each_out_of_spec_rate_its_diverged_part_and_
     assert "PI has the lowest out-of-spec rate" in differ
     assert "it is 0.01 for PI, 0.5 for FOSMC, of which diverged 0.01 for PI, 0 for FOSMC" in differ
     assert "FOSMC has the lowest median rim-speed RMSE there (0.001 m/s)" in differ
+    same_best = fd.robustness_finding(200, {"pi": 0.2, "fosmc": 0.9}, {"pi": 0.0, "fosmc": 0.0},
+                                      "rim RMSE ≤ 5 mm/s", 100, {"pi": 0.0, "fosmc": 0.5},
+                                      {"pi": 0.0, "fosmc": 0.0}, {"pi": 1e-3, "fosmc": 2e-3})
+    assert same_best.endswith("PI has the lowest out-of-spec rate, and the lowest median "
+                              "rim-speed RMSE there (0.001 m/s).")
 
 
 def test_profile_finding_counts_a_limit_met_to_the_solver_model_accuracy_as_met():

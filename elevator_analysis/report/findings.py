@@ -206,7 +206,7 @@ def fixed_time_finding(reaching_exponent: float, max_reaching_time: float,
         ``(e_low [m/s], t_low [s], e_high [m/s], t_high [s])`` of the settling time over the
         top two decades, as the bounds section prints it; None if a point did not settle.
     integer_exponent : float, optional
-        p of the integer-order reduction's settling time.
+        p of the integer-order law's settling time (the contrast at α0 = 1).
 
     Examples
     --------
@@ -232,7 +232,7 @@ def fixed_time_finding(reaching_exponent: float, max_reaching_time: float,
     if math.isfinite(settling_exponent) and settling_exponent < FLAT_EXPONENT:
         text = text.replace(", but the **", ", and the **")
     if integer_exponent is not None:
-        text += (". The integer-order reduction's settling time "
+        text += (". The integer-order law's (α0 = 1) settling time "
                  + verdict(integer_exponent, "levels off", "keeps growing")
                  + f" (p = {_g(integer_exponent)})")
     return text + "."
@@ -363,7 +363,9 @@ def robustness_finding(runs: int, out_of_spec: Mapping[str, float],
         med = {n: v for n, v in (front_median_rmse or {}).items() if math.isfinite(v)}
         if med:
             best = min(med, key=med.get)
-            text += (f", and {_label(best)} has the lowest median rim-speed RMSE there "
+            who = ("" if text.endswith(f"; {_label(best)} has the lowest out-of-spec rate")
+                   else f" {_label(best)} has")
+            text += (f", and{who} the lowest median rim-speed RMSE there "
                      f"({med[best]:.4g} m/s)")
     return text + "."
 
