@@ -305,11 +305,11 @@ def margins_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
                         and r["controller"].startswith("fosmc")})
     for r in rows:
         m = r.get("margins")
-        if not isinstance(m, Mapping) or "modulus_margin" not in m:
+        if not isinstance(m, Mapping) or m.get("modulus_margin") is None:
             continue
         mm = float(m["modulus_margin"])
-        pm = m.get("phase_margin", math.nan)
-        gm = m.get("gain_margin", math.nan)
+        pm = math.inf if m.get("phase_margin") is None else m["phase_margin"]
+        gm = math.inf if m.get("gain_margin") is None else m["gain_margin"]
         parts.append(f"{label(r['controller'])} within {r['budget']:.3g} N·m: gain "
                      f"{_num(gm, '')}, phase {_num(pm, '°')}, modulus {mm:.2f}")
         if mm < MODULUS_MARGIN_FLAG:

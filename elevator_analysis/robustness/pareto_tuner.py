@@ -275,9 +275,14 @@ def _margins(name: str, gains: Mapping[str, float], information: str, params, h:
                      drive=drive_by_name(MARGIN_DRIVE))
     if not m.applicable:
         return None
-    return {"gain_margin": m.gain_margin, "phase_margin": m.phase_margin,
-            "modulus_margin": m.modulus_margin, "stable": m.stable, "worst": m.worst,
-            "drive": MARGIN_DRIVE}
+
+    def finite(v):                 # JSON has no infinity: a margin without a crossing is null
+        return float(v) if isinstance(v, int | float) and math.isfinite(v) else None
+
+    worst = {k: {kk: finite(vv) for kk, vv in w.items()} for k, w in m.worst.items()}
+    return {"gain_margin": finite(m.gain_margin), "phase_margin": finite(m.phase_margin),
+            "modulus_margin": finite(m.modulus_margin), "stable": bool(m.stable),
+            "worst": worst, "drive": MARGIN_DRIVE}
 
 
 def add_margins(fronts: Mapping[str, Any], params=None) -> int:

@@ -59,11 +59,15 @@ def shipped_levels() -> dict:
 
 
 def _margin_cells(m) -> list:
-    if not isinstance(m, Mapping) or "modulus_margin" not in m:
+    if not isinstance(m, Mapping) or m.get("modulus_margin") is None:
         return [math.nan, math.nan, math.nan, ""]
+
+    def num(k):                    # null: no crossing (an infinite margin)
+        return math.inf if m.get(k) is None else float(m[k])
+
     mm = float(m["modulus_margin"])
-    return [float(m.get("gain_margin", math.nan)), float(m.get("phase_margin", math.nan)),
-            mm, "below 0.5" if mm < MODULUS_MARGIN_FLAG else ""]
+    return [num("gain_margin"), num("phase_margin"), mm,
+            "below 0.5" if mm < MODULUS_MARGIN_FLAG else ""]
 
 
 def _level(sec, level: str, fronts) -> dict:
