@@ -88,10 +88,14 @@ def check_fronts(data: Mapping[str, Any], source: str = "fronts") -> None:
 class Fronts(dict):
     """Pareto fronts in the JSON-contract structure: a plain ``dict`` that draws itself.
 
-    ``{"controllers": {NAME: {"evaluations", "front": [point, ...]}}, "settings": {...}}``,
-    each point ``{"gains": {...}, "rmse", "torque_variation", "car_rmse", "held_out_rmse",
-    "held_out_torque_variation", "held_out_car_rmse"}`` (errors in m/s, torque variations
-    in N·m). Everything a dict does works as before.
+    ``{"controllers": {NAME: {"evaluations", "feasible", "front": [point, ...]}},
+    "settings": {"information", "budgets", ...}}``, each point ``{"gains": {...}, "rmse",
+    "torque_variation", "car_rmse"`` (the training means), ``"held_out_rmse",
+    "held_out_torque_variation", "held_out_car_rmse"`` (ideal drive),
+    ``"held_out_realistic_..."`` (realistic drive), and where they apply ``"margins"`` (the
+    loop margins of a linear point) and ``"monte_carlo"`` (the out-of-spec rate of a point
+    chosen within a budget)``}`` (errors in m/s, torque variations in N·m). Everything a
+    dict does works as before.
 
     Examples
     --------
