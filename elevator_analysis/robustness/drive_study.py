@@ -9,9 +9,9 @@ the paper's four cases under the ideal drive, each effect of :func:`realistic_dr
 (encoder, current-loop lag, computation delay, load weighing) and all together, for the five
 controllers at their default gains and, where the shipped Pareto fronts
 (:func:`elevator_analysis.robustness.pareto.shipped_fronts`) hold a front for them, at their
-fair-tuned point: the point with the lowest held-out rim RMSE within the smallest
-torque-variation budget at which every front has a point
-(:func:`~elevator_analysis.robustness.pareto.effort_budgets`). Every run is judged against a
+fair-tuned point: the point the comparison chooses within the smallest torque-variation
+budget, fixed before tuning (:func:`~elevator_analysis.robustness.pareto.effort_budgets`),
+by its training values. Every run is judged against a
 :class:`~elevator_analysis.simulation.spec.Spec` (docs: theory/spec): out of spec when it
 diverged or broke a limit. Every sentence it returns is generated from the numbers it
 computed.

@@ -79,9 +79,9 @@ def build(ctx) -> Section:
                 if ctx.params != ElevatorParams() else "")
         sec.text(
             f"**Fair-tuned points.** For each controller with a shipped front ({tuned}), the "
-            "point with the lowest held-out rim RMSE whose held-out torque variation is "
-            f"within the smallest budget at which every front has a point, "
-            f"{out['budget']:.4g} N·m (`ea.shipped_fronts()`)."
+            "point the comparison chooses within its smallest torque-variation budget (fixed "
+            "before tuning): the lowest training rim RMSE within the training torque "
+            f"variation, {out['budget']:.4g} N·m (`ea.shipped_fronts()`, level `paper`)."
             + (f" Not tuned: {'; '.join(out['untuned'])}." if out["untuned"] else "") + note)
         sec.table("drive_effects_tuned", _COLUMNS, _rows(effect_table(out["rows"], "tuned")),
                   "The same at the fair-tuned points.", float_format="{:.3g}")
