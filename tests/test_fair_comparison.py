@@ -332,3 +332,16 @@ def test_the_search_range_reaches_down_by_the_levels_inertia_ratio():
                 assert b.high == a.high and b.centre == a.centre
                 assert math.exp(b.low) == pytest.approx(b.centre / (SEARCH_FACTOR * r),
                                                         rel=1e-12)
+
+
+def test_each_front_says_why_candidates_were_infeasible(tiny):
+    for name, entry in tiny["controllers"].items():
+        v = entry["training_violations"]
+        assert all(0 < k <= entry["evaluations"] for k in v.values()), name
+        assert set(v) <= {"diverged", *Spec().limits}
+        # a candidate is feasible, out of spec in training, or clean there and not robust
+        assert entry["feasible"] + entry["robustness_failures"] <= entry["evaluations"]
+    assert tuner._why([{"violations": ["rmse"], "out_of_spec": 1, "robust_out_of_spec": None},
+                       {"violations": [], "out_of_spec": 0, "robust_out_of_spec": 2},
+                       {"violations": [], "out_of_spec": 0, "robust_out_of_spec": 0}]) == {
+        "training_violations": {"rmse": 1}, "robustness_failures": 1}

@@ -227,8 +227,9 @@ def empty_fronts_sentence(fronts_by_level: Mapping[str, Mapping[str, Any]]) -> s
     --------
     >>> empty_fronts_sentence({"paper": {"controllers": {
     ...     "pi": {"evaluations": 8, "feasible": 3, "front": [{}]},
-    ...     "fosmc": {"evaluations": 8, "feasible": 0, "front": []}}}})
-    "No candidate of FOSMC (of 8) kept every training and robustness run in spec at level 'paper', so it has no front there."
+    ...     "fosmc": {"evaluations": 8, "feasible": 0, "front": [],
+    ...               "training_violations": {"oscillation": 8, "rmse": 2}}}}})
+    "No candidate of FOSMC (of 8) kept every training and robustness run in spec at level 'paper', so it has no front there (candidates with a training run out of spec, by criterion: FOSMC: oscillation in 8, rmse in 2)."
     """  # noqa: E501
     parts = []
     for level, fronts in fronts_by_level.items():
@@ -239,9 +240,20 @@ def empty_fronts_sentence(fronts_by_level: Mapping[str, Mapping[str, Any]]) -> s
         who = ", ".join(label(n) for n, _ in empty)
         evals = sorted({k for _, k in empty})
         of = "/".join(str(k) for k in evals)
-        parts.append(f"No candidate of {who} (of {of}{' each' if len(empty) > 1 else ''}) "
-                     f"kept every training and robustness run in spec at level {level!r}, "
-                     f"so {'they have' if len(empty) > 1 else 'it has'} no front there.")
+        text = (f"No candidate of {who} (of {of}{' each' if len(empty) > 1 else ''}) "
+                f"kept every training and robustness run in spec at level {level!r}, "
+                f"so {'they have' if len(empty) > 1 else 'it has'} no front there")
+        why = []
+        for n, _ in empty:
+            e = fronts["controllers"][n]
+            v = e.get("training_violations")
+            if isinstance(v, Mapping) and v:
+                top = sorted(v.items(), key=lambda kv: -kv[1])[:3]
+                why.append(f"{label(n)}: " + ", ".join(f"{c} in {k}" for c, k in top)
+                           + (f", and {e['robustness_failures']} clean in training failed "
+                              "a robustness run" if e.get("robustness_failures") else ""))
+        parts.append(text + (" (candidates with a training run out of spec, by criterion: "
+                             + "; ".join(why) + ")" if why else "") + ".")
     return " ".join(parts)
 
 

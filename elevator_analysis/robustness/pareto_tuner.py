@@ -359,6 +359,18 @@ def _front(problem: ParetoProblem, held: Sequence, held_real: Sequence, mc: Sequ
     return front, len(feasible)
 
 
+def _why(archive: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """How many candidates broke each criterion on a training run, and how many clean in
+    training failed a robustness run: why a front is small or empty."""
+    crit: dict[str, int] = {}
+    for m in archive:
+        for c in m["violations"]:
+            crit[c] = crit.get(c, 0) + 1
+    return {"training_violations": dict(sorted(crit.items(), key=lambda kv: -kv[1])),
+            "robustness_failures": sum(bool(m["robust_out_of_spec"]) for m in archive
+                                       if m["out_of_spec"] == 0)}
+
+
 # ----------------------------------------------------------------- the tuning
 def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUDGET,
                 seed: int = 0, population: int = POPULATION, h: float = 1e-3,
@@ -471,7 +483,8 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
             random.setstate(py_state)
         front, n_feasible = _front(problem, held, held_real, mc, budgets, params, h)
         out["controllers"][name] = {"evaluations": len(problem.archive),
-                                    "feasible": n_feasible, "front": front}
+                                    "feasible": n_feasible, **_why(problem.archive),
+                                    "front": front}
         timings[name] = round(time.perf_counter() - t0, 2)
     out["settings"] = _settings(locals_=dict(
         seed=seed, budget=budget, population=population, n_gen=n_gen, h=h,
