@@ -118,6 +118,8 @@ _EXPORTS = {
     "rmse": "simulation.metrics",
     "total_variation": "simulation.metrics",
     "reduction_percent": "simulation.metrics",
+    "Spec": "simulation.spec",
+    "out_of_spec_rate": "simulation.spec",
     # bounds
     "settling_bounds": "verification.bounds",
     "SettlingBounds": "verification.bounds",
@@ -137,6 +139,8 @@ _EXPORTS = {
     "lyapunov_check": "verification.checks",
     "lyapunov_checks": "verification.checks",
     "worst_case_search": "verification.checks",
+    "loop_margins": "verification.margins",
+    "LoopMargins": "verification.margins",
     # robustness sweeps and tuning
     "Uncertainty": "robustness.distributions",
     "Distribution": "robustness.distributions",
