@@ -7,6 +7,12 @@ A configuration file has up to three tables, all optional::
     rated_load = 1000.0
     counterweight_mass = 1700.0
 
+    [trip]                # rated speed, limits and travel (Trip fields, SI units)
+    rated_speed = 1.6     # m/s, the comfort trip's top speed
+    acceleration = 0.8    # m/s², the comfort trip's acceleration limit
+    jerk = 0.9            # m/s³
+    distance = 12.0       # m, the comfort trip's travel (fast_* keys: the fast trip)
+
     [report]
     quick = false         # reduced report
     sections = ["model", "profiles", "comparison"]
@@ -30,7 +36,8 @@ A configuration file has up to three tables, all optional::
 
 Every key is checked: an unknown key, a value of the wrong type or out of range raises
 ``ValueError`` naming the file, the table and the key, e.g.
-``"my.toml: [elevator] sheave_radius must be in (0, 5] m, got -1.0"``. The file itself is
+``"my.toml: [elevator] sheave_radius must be in (0, 5] m, got -1.0"``; a misspelt key or
+table gets the nearest valid name (``did you mean 'sheave_radius'?``). The file itself is
 read within bounds (a regular file of at most 64 MiB, see :func:`read_toml`).
 
 Examples
@@ -45,11 +52,13 @@ Examples
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.profiles.trip import TRIP_FIELDS, Trip
 
 if TYPE_CHECKING:
     from elevator_analysis.simulation.cases import Case
@@ -57,13 +66,43 @@ if TYPE_CHECKING:
 __all__ = ["load_config", "parse_config", "load_cases", "load_controller_settings",
            "read_toml", "TOP_LEVEL_KEYS", "SECTION_IDS"]
 
-TOP_LEVEL_KEYS = ("elevator", "report", "cases", "robustness")
+TOP_LEVEL_KEYS = ("elevator", "trip", "report", "cases", "robustness")
 _CASES_FILE_KEYS = (*TOP_LEVEL_KEYS, "controllers")
 _REPORT_KEYS = {"quick": bool, "sections": list}
 
 
 def _unknown(where: str, key: str, allowed) -> ValueError:
-    return ValueError(f"{where} unknown key {key!r}; expected one of: {', '.join(allowed)}")
+    allowed = list(allowed)
+    near = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
+    hint = f" did you mean {near[0]!r}?" if near else ""
+    return ValueError(f"{where} unknown key {key!r};{hint} expected one of: "
+                      f"{', '.join(allowed)}")
+
+
+def _parse_trip(table: Any, where: str, params: ElevatorParams) -> Trip:
+    """A :class:`Trip` from a ``[trip]`` table, whose trips must fit the elevator's travel."""
+    if not isinstance(table, dict):
+        raise ValueError(f"{where} must be a table of Trip fields")
+    for key, value in table.items():
+        if key not in TRIP_FIELDS:
+            raise _unknown(where, key, TRIP_FIELDS)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(f"{where} {key} must be a number [{TRIP_FIELDS[key][0]}], got "
+                             f"{value!r}")
+        if isinstance(value, int) and abs(value) > 2**63:      # float() would overflow
+            raise ValueError(f"{where} {key} is an integer of {len(str(abs(value)))} digits, "
+                             "far outside its range")
+    try:
+        trip = Trip(**{k: float(v) for k, v in table.items()})
+    except ValueError as exc:
+        raise ValueError(f"{where} {exc}") from None
+    for name, key in (("comfort", "distance"), ("fast", "fast_distance")):
+        d = trip.limits(name)["distance"]
+        if d > params.travel:
+            raise ValueError(f"{where} {key}: the {name} trip travels {d:.4g} m, more than "
+                             f"the elevator's travel of {params.travel:g} m ([elevator] "
+                             "travel)")
+    return trip
 
 
 def _parse_elevator(table: Any, where: str) -> ElevatorParams:
@@ -98,8 +137,10 @@ def _parse_report(table: Any, where: str) -> dict:
     if "sections" in out:
         bad = [s for s in out["sections"] if s not in SECTION_IDS]
         if bad:
-            raise ValueError(f"{where} sections: unknown section(s) {bad}; "
-                             f"choose from {SECTION_IDS}")
+            near = difflib.get_close_matches(str(bad[0]), SECTION_IDS, n=1, cutoff=0.6)
+            raise ValueError(f"{where} sections: unknown section(s) {bad};"
+                             + (f" did you mean {near[0]!r}?" if near else "")
+                             + f" choose from {SECTION_IDS}")
     return out
 
 
@@ -191,24 +232,26 @@ def parse_config(data: dict, source: str = "<config>", *,
     Returns
     -------
     dict
-        ``{"params": ElevatorParams, "report": dict, "cases": dict or None,
+        ``{"params": ElevatorParams, "trip": Trip, "report": dict, "cases": dict or None,
         "robustness": dict, "controllers": dict, "source": str}``.
     """
     for key in data:
         if key not in allowed:
             raise _unknown(f"{source}:", key, allowed)
     params = _parse_elevator(data.get("elevator", {}), f"{source}: [elevator]")
+    trip = _parse_trip(data.get("trip", {}), f"{source}: [trip]", params)
     report = _parse_report(data.get("report", {}), f"{source}: [report]")
     cases = None
     if "cases" in data:
         from elevator_analysis.simulation.cases import cases_from_mapping
 
-        cases = cases_from_mapping(data["cases"], params=params, source=f"{source}: [cases]")
+        cases = cases_from_mapping(data["cases"], params=params, source=f"{source}: [cases]",
+                                   trip=trip)
     robustness = _parse_robustness(data.get("robustness", {}), f"{source}: [robustness]")
     controllers = _parse_controllers(data.get("controllers", {}), f"{source}: [controllers]",
                                      params)
-    return {"params": params, "report": report, "cases": cases, "robustness": robustness,
-            "controllers": controllers, "source": source}
+    return {"params": params, "trip": trip, "report": report, "cases": cases,
+            "robustness": robustness, "controllers": controllers, "source": source}
 
 
 def read_toml(path: str | Path, what: str = "config") -> dict:
@@ -235,7 +278,7 @@ def load_config(path: str | Path) -> dict:
 SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness", "drive"]
 
 
-def load_cases(path: str | Path) -> dict[str, Case]:
+def load_cases(path: str | Path, *, config: dict | None = None) -> dict[str, Case]:
     """Read user-defined cases from a TOML file.
 
     The file has ``[cases.NAME]`` tables (see :func:`cases_from_mapping`) and optionally a
@@ -247,6 +290,9 @@ def load_cases(path: str | Path) -> dict[str, Case]:
     ----------
     path : str or pathlib.Path
         The TOML file.
+    config : dict, optional
+        A configuration (:func:`load_config`) whose elevator and trip the cases run on; the
+        file may then have no ``[elevator]`` or ``[trip]`` table of its own.
 
     Returns
     -------
@@ -266,17 +312,32 @@ def load_cases(path: str | Path) -> dict[str, Case]:
     >>> list(cases)
     ['light-comfort', 'full-fast', 'gusty', 'short-hop']
     """
-    return _cases_file(path)["cases"]
+    return _cases_file(path, config)["cases"]
 
 
-def _cases_file(path: str | Path) -> dict:
+def _cases_file(path: str | Path, config: dict | None = None) -> dict:
     data = read_toml(path, "cases")
     if "cases" not in data:
         raise ValueError(f"{path}: no [cases] table")
-    return parse_config(data, source=str(path), allowed=_CASES_FILE_KEYS)
+    if config is None:
+        return parse_config(data, source=str(path), allowed=_CASES_FILE_KEYS)
+    own = [f"[{k}]" for k in ("elevator", "trip") if k in data]
+    if own:
+        raise ValueError(f"{path}: has its own {' and '.join(own)} while the configuration "
+                         f"{config['source']} sets the elevator; keep one of them")
+    from elevator_analysis.simulation.cases import cases_from_mapping
+
+    out = parse_config({k: v for k, v in data.items() if k != "cases"}, source=str(path),
+                       allowed=_CASES_FILE_KEYS)
+    out["cases"] = cases_from_mapping(data["cases"], params=config["params"],
+                                      source=f"{path}: [cases]", trip=config["trip"])
+    out["controllers"] = _parse_controllers(data.get("controllers", {}),
+                                            f"{path}: [controllers]", config["params"])
+    out["params"], out["trip"] = config["params"], config["trip"]
+    return out
 
 
-def load_controller_settings(path: str | Path) -> dict:
+def load_controller_settings(path: str | Path, *, config: dict | None = None) -> dict:
     """The ``[controllers]`` table of a cases file: ``{"information", "design_payload"}``
     (the keys it sets; see the module docstring), for
     :func:`~elevator_analysis.controllers.factory.controller`.
@@ -285,6 +346,8 @@ def load_controller_settings(path: str | Path) -> dict:
     ----------
     path : str or pathlib.Path
         The TOML cases file.
+    config : dict, optional
+        As for :func:`load_cases`.
 
     Returns
     -------
@@ -305,4 +368,4 @@ def load_controller_settings(path: str | Path) -> dict:
     >>> load_controller_settings(p)
     {'information': 'nominal'}
     """
-    return dict(_cases_file(path)["controllers"])
+    return dict(_cases_file(path, config)["controllers"])

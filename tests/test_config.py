@@ -97,14 +97,15 @@ def test_robustness_table_is_passed_through():
     assert cfg["robustness"] == {"runs": 10, "h": 0.002}
 
 
-def test_paper_cases_on_a_smaller_elevator_carry_its_rated_load():
+def test_paper_cases_keep_their_share_of_the_rated_load_on_another_elevator():
     from elevator_analysis.simulation.cases import paper_cases
 
     small = ElevatorParams(car_mass=800.0, rated_load=1000.0, counterweight_mass=1300.0)
     cases = paper_cases(params=small)
-    assert cases[4].payload == 1000.0 and "rated load" in cases[4].name
-    assert [cases[k].payload for k in (1, 2, 3)] == [0.0, 325.0, 325.0]
-    assert paper_cases()[4].payload == 1300.0  # the nominal elevator carries all four
+    # 325 kg and 1300 kg are 13/64 and 13/16 of the nominal 1600 kg: exact in binary
+    assert [cases[k].payload for k in (1, 2, 3, 4)] == [0.0, 203.125, 203.125, 812.5]
+    assert [c.name for c in cases.values()] == ["case1", "case2", "case3", "case4"]
+    assert [c.payload for c in paper_cases().values()] == [0.0, 325.0, 325.0, 1300.0]
 
 
 def test_designed_controllers_follow_the_configured_elevator():

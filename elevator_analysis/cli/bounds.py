@@ -9,6 +9,7 @@ Examples
     elevator-analysis bounds --lyapunov-starts 0  # formulas only, no IPOPT check
     elevator-analysis fixed-time --json           # {"bound": s, "points": [...], ...}
     elevator-analysis fixed-time --quick
+    elevator-analysis bounds --config my_elevator.toml --lyapunov-starts 0
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from elevator_analysis.cli._common import (
     progress,
     ranged,
 )
+from elevator_analysis.cli._config import add_config_argument, configured
 
 __all__ = ["register", "run_bounds", "run_fixed_time", "MAX_LYAPUNOV_STARTS", "THETA_MAX"]
 
@@ -74,6 +76,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=ranged(int, 0, MAX_SEED, "", low_inclusive=True), default=0,
                    help=f"seed of the starts, 0 ... {MAX_SEED}")
     p.add_argument("--json", action="store_true", help="print JSON")
+    add_config_argument(p, "the gains and their disturbance bounds designed for it")
     p.set_defaults(func=run_bounds)
 
     q = sub.add_parser(
@@ -104,18 +107,21 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="write the settling/reaching-time figure, PNG or SVG by the "
                         "extension")
     q.add_argument("--json", action="store_true", help="print JSON")
+    add_config_argument(q, "its nominal model and the gains designed for it")
     q.set_defaults(func=run_fixed_time)
 
 
 def run_bounds(args: argparse.Namespace) -> int:
     """Run ``bounds``; returns the exit code (errors are raised as ``ValueError``)."""
-    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.controllers.factory import designed_controllers
     from elevator_analysis.verification.bounds import design_disturbance, settling_bounds
 
     if not 0.0 < args.splitting < 1.0:
         raise ValueError(f"--splitting must be in (0, 1), got {args.splitting:g}")
-    c = controller(args.controller)
-    dd = design_disturbance(args.controller)
+    params = configured(args).params
+    c = designed_controllers(params, [args.controller])[args.controller]
+    dd = design_disturbance(args.controller, params,
+                            observer_gains=c.observer.gains if c.observer is not None else None)
     d_max = dd["d_max"] if args.d_max is None else args.d_max
     theta = dd["theta"] if args.theta is None else args.theta
     og = c.observer.gains if c.observer is not None else None
@@ -258,7 +264,8 @@ def run_fixed_time(args: argparse.Namespace) -> int:
         check_plot(args.plot)
     e0 = None if args.points is None else np.logspace(-3, 3, args.points)
     res = fixed_time_experiment(initial_errors=e0, h=args.h, duration=args.duration,
-                                band=args.band, quick=args.quick, progress=progress)
+                                band=args.band, quick=args.quick,
+                                params=configured(args).params, progress=progress)
     if res.settings["horizon_extended"]:
         progress(f"--duration {args.duration:g} s is shorter than the bound T1 + T = "
                  f"{res.bound:.4g} s it checks: extended to it")

@@ -7,6 +7,7 @@ Examples
     elevator-analysis modal                       # empty car, bottom landing, coupled model
     elevator-analysis modal --payload 1600 --position 30 --model paper
     elevator-analysis modal --json                # {"modes": [{"name": ..., ...}, ...]}
+    elevator-analysis modal --config my_elevator.toml   # your elevator's modes
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import argparse
 import math
 
 from elevator_analysis.cli._common import nonnegative_float, print_json
+from elevator_analysis.cli._config import add_config_argument, configured
 
 __all__ = ["register", "run_modal"]
 
@@ -35,15 +37,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", choices=["coupled", "paper"], default="coupled",
                    help="coupled physical plant (default) or the paper's model")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    add_config_argument(p)
     p.set_defaults(func=run_modal)
 
 
 def run_modal(args: argparse.Namespace) -> int:
     """Run ``modal``; returns the exit code (errors are raised as ``ValueError``)."""
     from elevator_analysis.model.analysis import modal_table
-    from elevator_analysis.model.params import ElevatorParams
 
-    params = ElevatorParams().with_payload(args.payload)
+    params = configured(args).params.with_payload(args.payload)
     modes = modal_table(params, args.position, model=args.model)
     if args.json:
         print_json({"payload": params.payload, "position": float(args.position),

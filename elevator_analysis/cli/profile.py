@@ -4,6 +4,7 @@ Examples
 --------
 ``elevator-analysis optimize-profile --distance 13.2075 --a-max 1.5 --json``
 ``elevator-analysis optimize-profile --flexible --csv profile.csv``
+``elevator-analysis optimize-profile --flexible --config my_elevator.toml``
 """
 
 from __future__ import annotations
@@ -13,11 +14,12 @@ import csv
 import io
 
 from elevator_analysis.cli._common import check_output_path, positive_float, print_json, ranged
+from elevator_analysis.cli._config import add_config_argument, configured
 
 __all__ = ["register", "run", "MAX_INTERVALS", "MAX_RESIDUAL_TOL"]
 
 DEFAULT_DISTANCE = 13.2075
-"""Default travel [m]: that of the paper's comfort profile, Eq. (68)."""
+"""Default travel [m] without ``--config``: that of the paper's comfort profile, Eq. (68)."""
 
 MAX_INTERVALS = 5000
 """Most shooting intervals of the flexible problem (``--intervals``): five states and a jerk
@@ -35,15 +37,18 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Compute the minimum-time rest-to-rest profile under speed, acceleration "
                     "and jerk limits with CasADi/IPOPT and compare it with the closed form. "
                     "With --flexible the car hangs on its elastic rope (nominal elevator) and "
-                    "the acceleration felt in the car and its residual vibration are limited.")
-    p.add_argument("--distance", type=positive_float, default=DEFAULT_DISTANCE, metavar="M",
-                   help=f"travel [m] (default {DEFAULT_DISTANCE}, the comfort profile's)")
-    p.add_argument("--v-max", type=positive_float, default=2.5, metavar="V",
-                   help="speed limit [m/s] (default 2.5)")
-    p.add_argument("--a-max", type=positive_float, default=1.5, metavar="A",
-                   help="acceleration (comfort) limit [m/s^2] (default 1.5)")
-    p.add_argument("--j-max", type=positive_float, default=1.0, metavar="J",
-                   help="jerk limit [m/s^3] (default 1.0)")
+                    "the acceleration felt in the car and its residual vibration are limited. The "
+                    "defaults are the comfort trip of --config (the paper's without it).")
+    p.add_argument("--distance", type=positive_float, default=None, metavar="M",
+                   help=f"travel [m] (default: the trip's distance, {DEFAULT_DISTANCE} for "
+                        "the paper's comfort profile)")
+    p.add_argument("--v-max", type=positive_float, default=None, metavar="V",
+                   help="speed limit [m/s] (default: the trip's rated_speed, 2.5)")
+    p.add_argument("--a-max", type=positive_float, default=None, metavar="A",
+                   help="acceleration (comfort) limit [m/s^2] (default: the trip's "
+                        "comfort_limit, 1.5)")
+    p.add_argument("--j-max", type=positive_float, default=None, metavar="J",
+                   help="jerk limit [m/s^3] (default: the trip's jerk, 1.0)")
     p.add_argument("--flexible", action="store_true",
                    help="optimise for the car on its elastic rope (limits |car acceleration| "
                         "to --a-max and the residual vibration to --residual-tol)")
@@ -61,6 +66,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="write the sampled profile (t, position, velocity, acceleration, jerk"
                         "[, car_acceleration]) to FILE")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
+    add_config_argument(p, "with --flexible the car hangs on that elevator's ropes")
     p.set_defaults(func=run)
 
 
@@ -69,6 +75,12 @@ def run(args: argparse.Namespace) -> int:
     from elevator_analysis.profiles.optimal import optimal_profile
     from elevator_analysis.profiles.reference import MAX_PROFILE_SAMPLES, min_time
 
+    cfg = configured(args)
+    trip = cfg.trip
+    for key, value in (("distance", trip.distance), ("v_max", trip.rated_speed),
+                       ("a_max", trip.comfort_limit), ("j_max", trip.jerk)):
+        if getattr(args, key) is None:
+            setattr(args, key, value)
     closed = min_time(args.distance, args.v_max, args.a_max, args.j_max)
     # the flexible trip is a little longer than the rigid one: the check is repeated when
     # the profile is sampled; this one refuses before the (longer) solve
@@ -84,9 +96,10 @@ def run(args: argparse.Namespace) -> int:
         from elevator_analysis.profiles.flexible import car_response, optimal_flexible_profile
 
         res = optimal_flexible_profile(args.distance, args.v_max, args.a_max, args.j_max,
-                                       residual_tol=args.residual_tol, n=args.intervals)
+                                       params=cfg.params, residual_tol=args.residual_tol,
+                                       n=args.intervals)
         prof = res.profile
-        car = car_response(prof, h=args.h)
+        car = car_response(prof, cfg.params, h=args.h)
         out.update(max_car_acceleration=res.max_car_acceleration,
                    residual_vibration=res.residual_vibration,
                    simulated_max_car_acceleration=car["max_car_acceleration"],

@@ -6,6 +6,7 @@ import argparse
 import time
 
 from elevator_analysis.cli._common import progress
+from elevator_analysis.cli._config import add_config_argument, configured
 
 __all__ = ["register"]
 
@@ -17,8 +18,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", default="reports", metavar="DIR",
                    help="output directory (default: reports)")
     p.add_argument("--quick", action="store_true", help="reduced report in about 15 s")
-    p.add_argument("--config", metavar="FILE", default=None,
-                   help="TOML file describing the elevator and its cases")
+    add_config_argument(p, "also its [cases], [report] and [robustness] tables")
     p.add_argument("--section", action="append", dest="sections", metavar="ID",
                    help="build only this section (repeatable)")
     p.set_defaults(func=run)
@@ -28,11 +28,10 @@ def run(args: argparse.Namespace) -> int:
     from elevator_analysis.report import build_report
 
     params, config, quick, sections = None, None, args.quick, args.sections
-    if args.config:
-        from elevator_analysis.config import load_config
-
-        config = load_config(args.config)
-        params = config["params"]
+    cfg = configured(args)
+    if cfg.config is not None:
+        config = cfg.config
+        params = cfg.params
         quick = quick or bool(config["report"].get("quick", False))
         sections = sections or config["report"].get("sections")
     t0 = time.perf_counter()

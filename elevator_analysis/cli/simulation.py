@@ -13,6 +13,7 @@ Examples
     elevator-analysis compare --plot compare.svg
     elevator-analysis simulate --case 4 --controller pi --drive realistic   # encoder, lag...
     elevator-analysis compare --drive realistic
+    elevator-analysis compare --config my_elevator.toml      # the cases scaled to your car
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import dataclasses
 import math
 
 from elevator_analysis.cli._common import check_output_path, check_plot, print_json, progress
+from elevator_analysis.cli._config import add_config_argument, configured
 from elevator_analysis.controllers.information import LEVELS
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.simulation.drive import DRIVE_NAMES
@@ -90,6 +92,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_drive_argument(p)
     add_information_argument(p, "the --cases file's [controllers] information, else paper")
     p.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    add_config_argument(p, "the paper cases scaled to it and the --cases run on it, with "
+                           "gains designed for it")
     p.set_defaults(func=run_simulate)
 
     c = sub.add_parser(
@@ -109,21 +113,22 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--plot", metavar="FILE", default=None,
                    help="write the figure of every case (speed, error, torque of the three "
                         "controllers) to FILE, PNG or SVG by its extension")
+    add_config_argument(c, "the paper cases scaled to it, with gains designed for it")
     c.set_defaults(func=run_compare)
 
 
-def _select_case(args):
+def _select_case(args, cfg):
     from elevator_analysis.config import load_cases
     from elevator_analysis.simulation.cases import paper_cases
 
     if args.cases:
-        cases = load_cases(args.cases)
+        cases = load_cases(args.cases, config=cfg.config)
         if args.case not in cases:
             raise ValueError(f"unknown case {args.case!r}; {args.cases} defines: "
                              f"{', '.join(cases)}")
         case = cases[args.case]
     else:
-        table = paper_cases()
+        table = paper_cases(params=cfg.params, trip=cfg.trip)
         try:
             number = int(args.case)
         except ValueError:
@@ -159,21 +164,25 @@ def _csv_name(case: int, name: str) -> str:
 
 def run_simulate(args: argparse.Namespace) -> int:
     """Run ``simulate``; returns the exit code (errors are raised as ``ValueError``)."""
-    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.controllers.factory import controller, designed_controllers
     from elevator_analysis.simulation.simulator import simulate
 
+    cfg = configured(args)
     check_plot(args.plot)
     if args.csv:
         check_output_path(args.csv, "--csv")       # before the run, not after it
-    case = _select_case(args)
+    case = _select_case(args, cfg)
     settings = {}
     if args.cases:
         from elevator_analysis.config import load_controller_settings
 
-        settings = load_controller_settings(args.cases)
+        settings = load_controller_settings(args.cases, config=cfg.config)
     if args.information is not None:
         settings["information"] = args.information
-    ctrl = controller(args.controller, **settings)
+    if cfg.config is None:
+        ctrl = controller(args.controller, **settings)
+    else:                                           # gains designed for the configured car
+        ctrl = designed_controllers(cfg.params, [args.controller], **settings)[args.controller]
     progress(f"simulating {case.name} ({case.payload:g} kg, {case.profile.name}, "
              f"h = {case.h * 1e3:g} ms, {case.duration:g} s) with {args.controller} ...")
     res = simulate(case, ctrl)
@@ -201,13 +210,15 @@ def run_compare(args: argparse.Namespace) -> int:
     from elevator_analysis.simulation.cases import paper_cases
     from elevator_analysis.simulation.simulator import compare, comparison_rows, reductions
 
+    cfg = configured(args)
     check_plot(args.plot)
     if args.csv_dir:
         check_output_path(args.csv_dir, "--csv-dir", folder=True)
         for case in (1, 2, 3, 4):                  # every file it will write, before the run
             for name in CONTROLLERS:
                 check_output_path(Path(args.csv_dir) / _csv_name(case, name), "--csv-dir file")
-    cases = paper_cases(h=args.h) if args.h is not None else paper_cases()
+    cases = paper_cases(params=cfg.params, trip=cfg.trip,
+                        **({} if args.h is None else {"h": args.h}))
     if args.drive is not None:
         from elevator_analysis.simulation.drive import drive_by_name
 
@@ -215,7 +226,13 @@ def run_compare(args: argparse.Namespace) -> int:
         cases = {k: dataclasses.replace(c, drive=drive) for k, c in cases.items()}
     progress(f"simulating 4 cases x {len(CONTROLLERS)} controllers at "
              f"h = {cases[1].h * 1e3:g} ms, {args.drive or 'ideal'} drive ...")
-    res = compare(cases, information=args.information)
+    if cfg.config is None:
+        res = compare(cases, information=args.information)
+    else:                                           # gains designed for the configured car
+        from elevator_analysis.controllers.factory import designed_controllers
+
+        info = {} if args.information is None else {"information": args.information}
+        res = compare(cases, controllers=designed_controllers(cfg.params, **info))
     rows = comparison_rows(res)
     red = reductions(res)
     if args.csv_dir:

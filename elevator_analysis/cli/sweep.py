@@ -19,6 +19,11 @@ Pareto fronts of (rim-speed RMSE, torque variation) of every controller, NSGA-II
 evaluations each, held-out evaluation of every front point (regenerates the shipped fronts)::
 
     elevator-analysis tune --pareto --out elevator_analysis/data/fronts.json
+
+Your elevator (its spreads, trip and designed gains; its own fronts)::
+
+    elevator-analysis sweep --runs 200 --config my_elevator.toml
+    elevator-analysis tune --pareto --config my_elevator.toml --out reports/my_fronts.json
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ from elevator_analysis.cli._common import (
     progress,
     ranged,
 )
+from elevator_analysis.cli._config import add_config_argument, configured
 from elevator_analysis.cli.simulation import add_drive_argument, add_information_argument
 from elevator_analysis.robustness.limits import (
     MAX_BUDGET,
@@ -97,12 +103,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--dist", action="append", default=[], metavar="KEY=DIST",
                    help="override a distribution, e.g. payload='uniform(0,1600)' "
                         "(uniform, normal, lognormal, fixed; repeatable)")
-    p.add_argument("--profile", choices=["comfort", "fast"], default="comfort")
+    p.add_argument("--profile", choices=["comfort", "fast"], default="comfort",
+                   help="the trip every run follows (default comfort)")
     add_drive_argument(p, default_is_case=False)
     add_information_argument(p, "paper")
-    p.add_argument("--duration", type=ranged(float, 0, MAX_DURATION, " s"), default=10.0,
+    p.add_argument("--duration", type=ranged(float, 0, MAX_DURATION, " s"), default=None,
                    metavar="S", help=f"simulated time per run [s], in (0, {MAX_DURATION:g}] "
-                                     "(default 10)")
+                                     "(default: the trip's run duration, 10 for the paper's)")
     p.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
                    help="sample period [s] (default 0.001)")
     p.add_argument("--gains", metavar="FILE", default=None,
@@ -110,6 +117,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="FILE", default=None,
                    help="write box plots of the metrics per controller to FILE, PNG or SVG "
                         "by its extension")
+    add_config_argument(p, "the spreads centred on that elevator (payload up to its rated "
+                           "load), its trip and gains designed for it")
     p.set_defaults(func=run_sweep_cmd)
 
     t = sub.add_parser(
@@ -139,6 +148,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     t.add_argument("--duration", type=ranged(float, 0, MAX_DURATION, " s"), default=10.0,
                    metavar="S", help=f"simulated time per case [s], in (0, {MAX_DURATION:g}] "
                                      "(default 10)")
+    add_config_argument(t, "tuned (and its fronts computed) for that elevator")
     t.set_defaults(func=run_tune_cmd)
 
 
@@ -163,7 +173,8 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     check_plot(args.plot)               # a bad file fails before the sweep runs
     controllers = check_controllers(args.controllers)
     check_output_path(args.out, "--out")
-    uncertainty = Uncertainty().with_overrides(_parse_dists(args.dist))
+    cfg = configured(args)
+    uncertainty = Uncertainty.around(cfg.params).with_overrides(_parse_dists(args.dist))
     gains = {}
     if args.gains:
         from elevator_analysis.robustness.tuning import load_tuned_gains
@@ -172,7 +183,9 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     from elevator_analysis.simulation.drive import drive_by_name
 
     spec = SweepSpec(controllers=controllers, seed=args.seed, uncertainty=uncertainty,
-                     profile=args.profile, duration=args.duration, h=args.h,
+                     profile=args.profile, h=args.h, params=cfg.params, trip=cfg.trip,
+                     duration=cfg.trip.run_duration if args.duration is None
+                     else args.duration,
                      chunk_size=args.chunk_size, gains=gains,
                      drive=drive_by_name(args.drive or "ideal"),
                      information=args.information or "paper")
@@ -232,7 +245,7 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
     check_output_path(args.out, "--out")             # before the tuning, not after it
     fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
                          population=args.population or POPULATION, h=args.h,
-                         duration=args.duration,
+                         duration=args.duration, params=configured(args).params,
                          progress=None if args.quiet else progress)
     path = save_fronts(args.out, fronts)
     if not args.quiet:
@@ -264,12 +277,14 @@ def run_tune_cmd(args: argparse.Namespace) -> int:
     controllers = check_controllers(args.controllers)
     check_output_path(args.out, "--out")             # before the tuning, not after it
     check_output_path(Path(args.out).with_suffix(".tuning.json"), "--out's tuning record")
+    params = configured(args).params
     results = {}
     for name in controllers:
         if not args.quiet:
             progress(f"tuning {name} (budget {args.budget}) ...")
         results[name] = tune(name, budget=args.budget, seed=args.seed, h=args.h,
-                             duration=args.duration, progress=not args.quiet)
+                             duration=args.duration, params=params,
+                             progress=not args.quiet)
     path = save_tuned_gains(args.out, results)
     if not args.quiet:
         progress(f"tuned gains written to {path}")

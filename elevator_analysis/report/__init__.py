@@ -63,6 +63,14 @@ class ReportContext:
     cache: dict[str, Any] = field(default_factory=dict)
     progress: Callable[[str], None] = lambda message: None
 
+    @property
+    def trip(self):
+        """The configuration's :class:`~elevator_analysis.profiles.trip.Trip` (the paper's
+        without one)."""
+        from elevator_analysis.profiles.trip import Trip
+
+        return self.config.get("trip") or Trip()
+
 
 def _git_revision() -> str:
     """Short git revision of the toolkit's checkout (``-dirty`` if modified), else unknown.

@@ -28,7 +28,7 @@ from typing import Any
 
 from elevator_analysis.report.document import Finding, Section
 
-__all__ = ["SUMMARY_ID", "findings_section", "model_finding", "fair_finding",
+__all__ = ["SUMMARY_ID", "findings_section", "model_finding", "fair_finding", "fronts_caveat",
            "paper_setup_finding", "fixed_time_finding", "premise_finding",
            "profile_finding", "robustness_finding", "dominance_headline"]
 
@@ -160,6 +160,60 @@ def fair_finding(rows: Sequence[Mapping[str, Any]], hypervolume: Mapping[str, fl
         text += (f" The paper's {_label(ours)} wins within "
                  + ", ".join(f"{w['budget']:.3g}" for w in won) + " N·m.")
     return text
+
+
+def fronts_caveat(params, fronts_params: Mapping[str, float] | None = None,
+                  source: str | None = None, shown: int = 3) -> str:
+    """The sentence a fair-comparison bullet ends with when its fronts are not the
+    configured elevator's ("" when they are).
+
+    Parameters
+    ----------
+    params : ElevatorParams
+        The elevator the report analyses.
+    fronts_params : mapping, optional
+        The :class:`~elevator_analysis.model.params.ElevatorParams` fields of the elevator
+        the fronts were tuned on (a fronts file's ``settings["params"]``); ``None`` for a
+        file that records none, which ``tune --pareto`` without ``--config`` wrote: the
+        nominal elevator.
+    source : str, optional
+        The configuration file, named in the command to run.
+    shown : int
+        How many differing fields to name.
+
+    Returns
+    -------
+    str
+        ``""``, or the caveat with the differing values and the command that tunes for the
+        configured elevator.
+
+    Examples
+    --------
+    >>> from elevator_analysis.model.params import ElevatorParams
+    >>> fronts_caveat(ElevatorParams())
+    ''
+    >>> print(fronts_caveat(ElevatorParams(sheave_radius=0.2), source="my.toml"))
+     These fronts are the nominal elevator's (sheave_radius 0.26 m; yours 0.2 m), not the \
+configured one's: `elevator-analysis tune --pareto --config my.toml` computes yours.
+    """
+    import dataclasses
+
+    from elevator_analysis.model.params import ElevatorParams
+
+    fronts = ElevatorParams(**dict(fronts_params)) if fronts_params else ElevatorParams()
+    mine = dataclasses.replace(params, payload=fronts.payload)      # the payload varies
+    if mine == fronts:
+        return ""
+    diff = [f for f in dataclasses.fields(ElevatorParams)
+            if getattr(fronts, f.name) != getattr(mine, f.name)]
+    parts = "; ".join(f"{f.name} {getattr(fronts, f.name):g} {f.metadata['unit']}"
+                      for f in diff[:shown])
+    yours = "; ".join(f"{getattr(mine, f.name):g} {f.metadata['unit']}" for f in diff[:shown])
+    more = f" and {len(diff) - shown} more" if len(diff) > shown else ""
+    whose = "the nominal elevator's" if fronts == ElevatorParams() else "another elevator's"
+    return (f" These fronts are {whose} ({parts}{more}; yours {yours}), not the configured "
+            f"one's: `elevator-analysis tune --pareto --config {source or 'FILE'}` computes "
+            "yours.")
 
 
 def dominance_headline(shares: Mapping[str, Mapping[str, float]]) -> str:

@@ -28,6 +28,7 @@ import numpy as np
 from elevator_analysis._quantities import METRICS, metric
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.model.params import ElevatorParams
+from elevator_analysis.profiles.trip import Trip
 from elevator_analysis.robustness.distributions import Uncertainty
 from elevator_analysis.robustness.limits import MAX_BATCH_SAMPLES, MAX_CHUNK_SIZE, MAX_RUNS
 from elevator_analysis.simulation.drive import Drive
@@ -103,7 +104,7 @@ class SweepSpec:
     uncertainty : Uncertainty
         Distributions of the uncertain parameters.
     profile : str
-        Reference profile, ``"comfort"`` or ``"fast"`` (paper Eq. 68/69).
+        Reference profile, ``"comfort"`` or ``"fast"``: that trip of ``trip``.
     duration : float
         Simulated time per run [s] (default 10, the paper's).
     h : float
@@ -123,6 +124,10 @@ class SweepSpec:
         The controllers' information level
         (:mod:`~elevator_analysis.controllers.information`): one for all (default
         ``"paper"``), or ``{controller: level}`` (the others at ``"paper"``).
+    trip : Trip
+        The trips (:class:`~elevator_analysis.profiles.trip.Trip`; default the paper's, whose
+        profiles are Eq. 68/69). Recorded in :meth:`to_dict` only when it is not the
+        paper's, so earlier sweeps still resume.
 
     Examples
     --------
@@ -141,6 +146,7 @@ class SweepSpec:
     chunk_size: int = 100
     drive: Drive = field(default_factory=Drive)
     information: str | Mapping[str, str] = "paper"
+    trip: Trip = field(default_factory=Trip)
 
     def __post_init__(self) -> None:
         from elevator_analysis.errors import check_range
@@ -158,6 +164,8 @@ class SweepSpec:
         if not isinstance(self.params, ElevatorParams):
             raise TypeError(f"params must be an ElevatorParams, got "
                             f"{type(self.params).__name__}")
+        if not isinstance(self.trip, Trip):
+            raise TypeError(f"trip must be a Trip, got {type(self.trip).__name__}")
         if not isinstance(self.gains, Mapping) or not all(
                 isinstance(v, Mapping) for v in self.gains.values()):
             raise TypeError("gains must be a mapping {controller: {gain: value}}, got "
@@ -170,7 +178,7 @@ class SweepSpec:
         # every run is a Case: the sweep accepts exactly the settings a case accepts (h,
         # duration, their sample count, the profile within the travel), checked here once
         # on the nominal elevator rather than in the first chunk, after the file was touched
-        case = Case(name="sweep", payload=0.0, profile=self.profile, h=self.h,
+        case = Case(name="sweep", payload=0.0, profile=self.reference(), h=self.h,
                     duration=self.duration, params=self.params.with_payload(0.0))
         if (isinstance(self.chunk_size, bool) or int(self.chunk_size) != self.chunk_size
                 or not 0 < self.chunk_size <= MAX_CHUNK_SIZE):
@@ -216,8 +224,20 @@ class SweepSpec:
         }
         if self.drive != Drive():
             out["drive"] = self.drive.to_dict()
+        if not self.trip.is_paper:
+            out["trip"] = self.trip.to_dict()
         out["information"] = {n: self.level(n) for n in self.controllers}
         return out
+
+    def reference(self):
+        """The reference profile of every run: trip ``profile`` of ``trip``.
+
+        Returns
+        -------
+        Profile
+            The paper's literal profile on the paper's trip, else the trip's S-curve.
+        """
+        return self.trip.profile(self.profile)
 
     def level(self, name: str) -> str:
         """The information level of controller ``name`` in this sweep.
@@ -259,12 +279,16 @@ def nominal_case(params: ElevatorParams, payload: float, profile: str, *, h: flo
                  external_torque: float = 0.0):
     """One case built exactly as a sweep run is, with the elevator's own (nominal) values.
 
+    The payloads of the tuners' cases are the nominal elevator's; on an elevator of another
+    rated load ``Q`` a case keeps its share of the rated load, ``payload × Q / 1600 kg``, as
+    the paper's cases do (:func:`~elevator_analysis.simulation.cases.paper_cases`).
+
     Parameters
     ----------
     params : ElevatorParams
         The elevator; its uncertain parameters keep their values.
     payload : float
-        Payload [kg].
+        Payload [kg] on the nominal elevator (1600 kg rated), scaled to ``params``.
     profile : {"comfort", "fast"}
         The paper's profile.
     h, duration : float
@@ -286,8 +310,15 @@ def nominal_case(params: ElevatorParams, payload: float, profile: str, *, h: flo
     ...                  noise_std=1e-3, noise_seed=7)
     >>> c.payload, c.noise.std
     (325.0, 0.001)
+    >>> small = ElevatorParams(rated_load=630.0, counterweight_mass=1250.0)
+    >>> nominal_case(small, 1300.0, "fast", h=2e-3, duration=1.0, noise_std=0.0,
+    ...              noise_seed=0).payload
+    511.875
     """
+    from elevator_analysis.simulation.cases import NOMINAL_RATED_LOAD
+
     spec = SweepSpec(profile=profile, h=h, duration=duration, params=params)
+    payload = payload * (params.rated_load / NOMINAL_RATED_LOAD)
     samples = {"run": np.array([0]), "payload": np.array([payload]),
                **{k: np.array([getattr(params, k)]) for k in (
                    "rope_axial_stiffness", "rope_retardation_time", "sheave_inertia",
@@ -309,10 +340,9 @@ def build_cases(spec: SweepSpec, samples: Mapping[str, np.ndarray]) -> list:
     -------
     list of Case
     """
-    from elevator_analysis.profiles.reference import paper_profile
     from elevator_analysis.simulation.cases import Case, Disturbance, Noise
 
-    profile = paper_profile(spec.profile)
+    profile = spec.reference()
     cases = []
     for j, run in enumerate(samples["run"]):
         params = dataclasses.replace(

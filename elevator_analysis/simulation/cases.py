@@ -36,6 +36,8 @@ import numpy as np
 
 from elevator_analysis.errors import check_range
 from elevator_analysis.model.params import PASSENGER_MASS, ElevatorParams
+from elevator_analysis.profiles.trip import TRIP_NAMES as PAPER_PROFILE_NAMES
+from elevator_analysis.profiles.trip import Trip
 from elevator_analysis.simulation.drive import Drive, drive_by_name
 
 __all__ = [
@@ -63,7 +65,11 @@ DISTURBANCE_KINDS = ("none", "step", "pulse", "sine")
 """Shapes of the external torque :class:`Disturbance`."""
 
 PAPER_CASE_TABLE = {1: (0, "comfort"), 2: (5, "comfort"), 3: (5, "fast"), 4: (20, "fast")}
-"""Spec §7: case number → (passengers of 65 kg, paper profile)."""
+"""The paper's cases: case number → (passengers of 65 kg, paper profile)."""
+
+NOMINAL_RATED_LOAD = 1600.0
+"""Rated load [kg] of the nominal elevator, on which the paper's payloads are counted;
+:func:`paper_cases` scales them by another elevator's rated load over this one."""
 
 
 PAPER_REDUCTIONS = {
@@ -346,8 +352,9 @@ class Case:
 
 
 def paper_cases(*, h: float = 1e-3, params: ElevatorParams | None = None,
-                variant: str = "clean", duration: float = 10.0) -> dict[int, Case]:
-    """The four cases of the paper (spec §7) as ``{1: Case, …, 4: Case}``.
+                variant: str = "clean", duration: float | None = None,
+                trip: Trip | None = None) -> dict[int, Case]:
+    """The four cases of the paper as ``{1: Case, …, 4: Case}``, scaled to an elevator.
 
     =====  =======================  ========
     case   load                     profile
@@ -358,21 +365,26 @@ def paper_cases(*, h: float = 1e-3, params: ElevatorParams | None = None,
     4      20 × 65 kg = 1300 kg     fast
     =====  =======================  ========
 
-    On an elevator that may not carry a paper case's payload (more than 1.25 × its rated
-    load, e.g. case 4's 1300 kg in a 1000 kg car), that case carries the rated load instead,
-    and its name says so (``"case4 (rated load)"``). The nominal elevator carries all four.
+    On another elevator the cases keep their share of the rated load (325 kg and 1300 kg
+    are 13/64 and 13/16 of the nominal 1600 kg: 128 kg and 512 kg of a 630 kg car) and run
+    the trip's profiles (:meth:`Trip.profile <elevator_analysis.profiles.trip.Trip.profile>`,
+    S-curves of its limits) for the trip's run duration. The nominal elevator on the
+    paper's trip gives the paper's cases exactly (docs: theory/cases, Your elevator).
 
     Parameters
     ----------
     h : float
         Sample period [s] (1 ms in the paper).
     params : ElevatorParams, optional
-        Elevator (the spec §2 nominal elevator by default).
+        Elevator (the nominal elevator by default).
     variant : {"clean", "disturbed"}
         ``clean`` (default): no external torque, no noise, as the paper shows.
         ``disturbed``: the environmental variant of the module docstring.
-    duration : float
-        Simulated time [s] (10 s in the paper).
+    duration : float, optional
+        Simulated time [s]; default the trip's :attr:`~elevator_analysis.profiles.trip.
+        Trip.run_duration` (the paper's 10 s for its trip).
+    trip : Trip, optional
+        Rated speed, limits and travel of the trips (the paper's by default).
 
     Returns
     -------
@@ -383,21 +395,27 @@ def paper_cases(*, h: float = 1e-3, params: ElevatorParams | None = None,
     --------
     >>> paper_cases()[4].params.car_total_mass
     2300.0
+    >>> small = ElevatorParams(car_mass=1000.0, rated_load=630.0, counterweight_mass=1250.0)
+    >>> [c.payload for c in paper_cases(params=small).values()]
+    [0.0, 127.96875, 127.96875, 511.875]
     """
     if variant not in ("clean", "disturbed"):
         raise ValueError(f"variant must be 'clean' or 'disturbed', got {variant!r}")
     params = params or ElevatorParams()
+    trip = trip or Trip()
+    if not isinstance(trip, Trip):
+        raise ValueError(f"trip must be a Trip, got {type(trip).__name__}")
+    duration = trip.run_duration if duration is None else duration
+    share = params.rated_load / NOMINAL_RATED_LOAD      # exactly 1.0 for the nominal car
     out = {}
     for number, (passengers, profile) in PAPER_CASE_TABLE.items():
         dist = noise = None
         if variant == "disturbed":
             dist = Disturbance("sine", 100.0, start=0.0, frequency=1.0)
             noise = Noise(0.002, seed=number)
-        payload = passengers * PASSENGER_MASS
-        name = f"case{number}"
-        if payload > 1.25 * params.rated_load:     # more than this elevator may carry
-            payload, name = params.rated_load, f"case{number} (rated load)"
-        out[number] = Case(name, payload, profile, h, duration, dist, noise, params)
+        payload = passengers * PASSENGER_MASS * share
+        prof = profile if trip.is_paper else trip.profile(profile)
+        out[number] = Case(f"case{number}", payload, prof, h, duration, dist, noise, params)
     return out
 
 
@@ -451,7 +469,8 @@ def _drive_table(where: str, value) -> Drive:
         raise ValueError(f"{where} drive: {exc}") from None
 
 
-def _case_from_table(name: str, table, params: ElevatorParams, where: str) -> Case:
+def _case_from_table(name: str, table, params: ElevatorParams, where: str,
+                     trip: Trip | None = None) -> Case:
     if not isinstance(table, dict):
         raise ValueError(f"{where} must be a table, got {table!r}")
     for key in table:
@@ -480,9 +499,13 @@ def _case_from_table(name: str, table, params: ElevatorParams, where: str) -> Ca
             for k, v in prof.items():
                 _number(where, f"profile.{k}", v)
         try:
-            kw["profile"] = _profile(prof)
+            kw["profile"] = trip.profile(prof) if isinstance(prof, str) and trip is not None \
+                and not trip.is_paper and prof in PAPER_PROFILE_NAMES else _profile(prof)
         except ValueError as exc:
             raise ValueError(f"{where} profile: {exc}") from None
+    if trip is not None and not trip.is_paper:     # the trip's comfort run by default
+        kw.setdefault("profile", trip.profile("comfort"))
+        kw.setdefault("duration", trip.run_duration)
     if "disturbance" in table:
         kw["disturbance"] = _sub_table(where, "disturbance", table["disturbance"], Disturbance)
     if "noise" in table:
@@ -496,7 +519,7 @@ def _case_from_table(name: str, table, params: ElevatorParams, where: str) -> Ca
 
 
 def cases_from_mapping(mapping, *, params: ElevatorParams | None = None,
-                       source: str = "[cases]") -> dict[str, Case]:
+                       source: str = "[cases]", trip: Trip | None = None) -> dict[str, Case]:
     """Cases from a parsed ``[cases]`` TOML table ``{name: {key: value}}``.
 
     Keys of a case (all optional): ``payload`` [kg] *or* ``passengers`` (65 kg each),
@@ -506,6 +529,24 @@ def cases_from_mapping(mapping, *, params: ElevatorParams | None = None,
     ``[cases.NAME.drive]`` table of :class:`~elevator_analysis.simulation.drive.Drive` fields
     (``preset = "realistic"`` starts from
     :func:`~elevator_analysis.simulation.drive.realistic_drive`).
+
+    Parameters
+    ----------
+    mapping : dict
+        The parsed ``[cases]`` table.
+    params : ElevatorParams, optional
+        The elevator of every case (nominal by default).
+    source : str
+        The file and table, for the messages.
+    trip : Trip, optional
+        The configuration's trip: ``"comfort"`` and ``"fast"`` name its profiles, and a case
+        without ``profile`` or ``duration`` runs its comfort trip for its run duration
+        (the paper's literal profiles and 10 s for the paper's trip, the default).
+
+    Returns
+    -------
+    dict of str to Case
+        The cases by name, in table order.
 
     Raises
     ------
@@ -519,7 +560,7 @@ def cases_from_mapping(mapping, *, params: ElevatorParams | None = None,
     base = source[:-1] if source.endswith("]") else source
     out = {}
     for name, table in mapping.items():
-        out[name] = _case_from_table(name, table, params, f"{base}.{name}]")
+        out[name] = _case_from_table(name, table, params, f"{base}.{name}]", trip)
     return out
 
 

@@ -261,7 +261,7 @@ def build(ctx) -> Section:
     from elevator_analysis.report.sections.fair import add_fair_comparison
 
     fair = add_fair_comparison(ctx, sec)
-    cases = paper_cases(h=h, params=ctx.params)
+    cases = paper_cases(h=h, params=ctx.params, trip=ctx.trip)
     ctx.progress(f"comparison: 4 cases x {len(NAMES)} controllers at h = {h * 1e3:g} ms (one loop)")
     from elevator_analysis.controllers.factory import designed_controllers
 
@@ -342,9 +342,10 @@ def build(ctx) -> Section:
                   "Gains of the five controllers (designed by one procedure, see the "
                   "control-laws documentation).")
 
-    from elevator_analysis.report.findings import fair_finding, paper_setup_finding
+    from elevator_analysis.report.findings import fair_finding, fronts_caveat, paper_setup_finding
 
-    sec.finding(fair_finding(fair["equal_effort"], fair["hypervolume"]))
+    sec.finding(fair_finding(fair["equal_effort"], fair["hypervolume"]) + fronts_caveat(
+        ctx.params, fair["settings"].get("params"), ctx.config.get("source")))
     sec.finding(paper_setup_finding(
         rows, [r["ours"] for r in red if r["metric"] == "mae"],
         [r["paper"] for r in red if r["metric"] == "mae" and r["paper"] is not None]))
