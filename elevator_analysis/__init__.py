@@ -65,6 +65,7 @@ _EXPORTS = {
     "RideQuality": "profiles.reference",
     "min_time": "profiles.reference",
     "scurve_regime": "profiles.reference",
+    "Trip": "profiles.trip",
     # CasADi optimisation
     "optimal_profile": "profiles.optimal",
     "min_jerk_profile": "profiles.optimal",

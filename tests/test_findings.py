@@ -213,3 +213,35 @@ def test_a_built_section_carries_its_findings(sid, quick_sections):
                       for t in [b] for row in b.rows for v in row)
     for f in sec.findings:
         assert all(_appears(n, text) for n in _numbers(f.text))
+
+
+def test_the_fronts_caveat_names_the_differences_and_the_command_only_off_nominal():
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.report.findings import fronts_caveat
+
+    assert fronts_caveat(ElevatorParams()) == ""
+    assert fronts_caveat(ElevatorParams().with_payload(325.0)) == ""   # a payload is no car
+    small = ElevatorParams(car_mass=1000.0, rated_load=630.0, counterweight_mass=1250.0,
+                           sheave_radius=0.20)
+    text = fronts_caveat(small, source="my.toml")
+    assert "it differs in car_mass" not in text              # the car is the nominal's
+    assert "it differs in rated_load, counterweight_mass, sheave_radius)" in text
+    assert "`elevator-analysis tune --pareto --config my.toml`" in text
+    # fronts tuned on the configured elevator itself need no caveat
+    assert fronts_caveat(small, {"car_mass": 1000.0, "rated_load": 630.0,
+                                 "counterweight_mass": 1250.0, "sheave_radius": 0.2}) == ""
+
+
+@pytest.mark.slow
+def test_the_fair_comparison_bullet_itself_says_whose_fronts_it_shows():
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.report import ReportContext
+    from elevator_analysis.report.sections.comparison import build
+
+    small = ElevatorParams(car_mass=1000.0, rated_load=630.0, counterweight_mass=1250.0,
+                           sheave_radius=0.20)
+    sec = build(ReportContext(params=small, quick=True, config={"source": "small.toml"}))
+    fair = sec.findings[0].text
+    assert "At equal effort" in fair
+    assert "These fronts are the nominal elevator's" in fair
+    assert "tune --pareto --config small.toml" in fair

@@ -184,8 +184,9 @@ def fronts_caveat(params, fronts_params: Mapping[str, float] | None = None,
     Returns
     -------
     str
-        ``""``, or the caveat with the differing values and the command that tunes for the
-        configured elevator.
+        ``""``, or the caveat naming the differing fields (no numbers: every number of a
+        bullet must appear in its section) and the command that tunes for the configured
+        elevator.
 
     Examples
     --------
@@ -193,8 +194,8 @@ def fronts_caveat(params, fronts_params: Mapping[str, float] | None = None,
     >>> fronts_caveat(ElevatorParams())
     ''
     >>> print(fronts_caveat(ElevatorParams(sheave_radius=0.2), source="my.toml"))
-     These fronts are the nominal elevator's (sheave_radius 0.26 m; yours 0.2 m), not the \
-configured one's: `elevator-analysis tune --pareto --config my.toml` computes yours.
+     These fronts are the nominal elevator's, not the configured one's (it differs in \
+sheave_radius): `elevator-analysis tune --pareto --config my.toml` computes yours.
     """
     import dataclasses
 
@@ -204,16 +205,13 @@ configured one's: `elevator-analysis tune --pareto --config my.toml` computes yo
     mine = dataclasses.replace(params, payload=fronts.payload)      # the payload varies
     if mine == fronts:
         return ""
-    diff = [f for f in dataclasses.fields(ElevatorParams)
+    diff = [f.name for f in dataclasses.fields(ElevatorParams)
             if getattr(fronts, f.name) != getattr(mine, f.name)]
-    parts = "; ".join(f"{f.name} {getattr(fronts, f.name):g} {f.metadata['unit']}"
-                      for f in diff[:shown])
-    yours = "; ".join(f"{getattr(mine, f.name):g} {f.metadata['unit']}" for f in diff[:shown])
-    more = f" and {len(diff) - shown} more" if len(diff) > shown else ""
+    named = ", ".join(diff[:shown]) + (f" and {len(diff) - shown} more" if len(diff) > shown
+                                       else "")
     whose = "the nominal elevator's" if fronts == ElevatorParams() else "another elevator's"
-    return (f" These fronts are {whose} ({parts}{more}; yours {yours}), not the configured "
-            f"one's: `elevator-analysis tune --pareto --config {source or 'FILE'}` computes "
-            "yours.")
+    return (f" These fronts are {whose}, not the configured one's (it differs in {named}): "
+            f"`elevator-analysis tune --pareto --config {source or 'FILE'}` computes yours.")
 
 
 def dominance_headline(shares: Mapping[str, Mapping[str, float]]) -> str:

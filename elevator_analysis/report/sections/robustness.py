@@ -46,7 +46,10 @@ def _monte_carlo(ctx, st: dict, runs: int, gains=None, controllers=None, informa
     from elevator_analysis.robustness.distributions import Uncertainty
     from elevator_analysis.robustness.sweep import CONTROLLERS, SweepSpec, run_sweep
 
-    spec = SweepSpec(seed=st["seed"], h=st["h"], duration=st["duration"],
+    duration = st["duration"]
+    if "duration" not in (ctx.config or {}).get("robustness", {}):   # the trip's whole run
+        duration = max(duration, ctx.trip.run_duration)
+    spec = SweepSpec(seed=st["seed"], h=st["h"], duration=duration, trip=ctx.trip,
                      chunk_size=st["chunk_size"], params=ctx.params, gains=gains or {},
                      uncertainty=Uncertainty.around(ctx.params),
                      controllers=tuple(controllers or CONTROLLERS), information=information)
