@@ -122,6 +122,21 @@ def test_readme_has_no_typed_ranking():
         assert claim not in outside, claim
 
 
+def test_the_quick_subset_command_names_a_marker_that_pyproject_declares():
+    import tomllib
+
+    commands = re.findall(r'python -m pytest -q -m "not (\w+)"', README)
+    assert commands, "README documents a quick subset: python -m pytest -q -m \"not MARK\""
+    declared = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"][
+        "ini_options"]["markers"]
+    names = {m.split(":")[0].strip() for m in declared}
+    for mark in commands:
+        assert mark in names, f"README's quick subset deselects {mark!r}, not a marker"
+    # the full command CI runs selects every test: no marker filter
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert "python -m pytest -q\n" in ci and "-m " not in ci.split("python -m pytest -q")[1][:5]
+
+
 if __name__ == "__main__":
     import sys
 

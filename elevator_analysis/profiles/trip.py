@@ -7,7 +7,7 @@ scaled from it by the paper's ratios, its fast trip (Eq. 69: 4 m/s, 1.5 m/s², 1
 over about 18.98 m). The default trip gives the paper's literal profiles; any other trip
 gives the continuous minimum-time S-curves of its limits
 (:func:`~elevator_analysis.profiles.reference.scurve`), which is what the paper's rounded
-formulas approximate (docs: theory/profiles, The paper's profiles).
+formulas approximate (docs: theory/profiles, Your elevator's trip).
 
 Examples
 --------

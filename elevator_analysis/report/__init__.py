@@ -256,7 +256,7 @@ def _build_into(stage: Path, wanted, builders, ctx, quick, progress) -> dict:
         built.insert(0, findings_section(built))
         info = environment_info()
         built.append(_reproducibility_section(info, timings, quick))
-        meta = dict(info, quick=quick, params=ctx.params.to_dict())
+        meta = dict(info, quick=quick, params=ctx.params.to_dict(), trip=ctx.trip.to_dict())
         progress("writing figures and pages ...")
         return write_outputs(stage, TITLE, built, meta, writer=writer)
     except BaseException:
