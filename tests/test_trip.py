@@ -150,3 +150,20 @@ def test_the_tuners_cases_keep_their_share_of_the_rated_load():
     assert small == [p * share for p in nominal]
     assert max(c.payload for c in heldout_cases(h=5e-3, duration=1.0, params=SMALL)) \
         <= 1.25 * 630.0
+
+
+@pytest.mark.slow
+def test_the_profiles_section_shows_the_configured_trips():
+    from elevator_analysis.report import ReportContext
+    from elevator_analysis.report.document import Table
+    from elevator_analysis.report.sections.profiles import build
+
+    trip = Trip(rated_speed=1.6)
+    sec = build(ReportContext(quick=True, config={"trip": trip}))
+    table = next(b for b in sec.blocks if isinstance(b, Table)
+                 and b.name == "profiles_configured_trips")
+    assert [r[0] for r in table.rows] == ["comfort", "fast"]
+    assert table.rows[0][2] == 1.6 and table.rows[1][2] == trip.fast_speed
+    assert sec.metrics["trip_run_duration"] == trip.run_duration
+    assert sec.metrics["trip_arrival_comfort"] == pytest.approx(
+        min_time(13.2075, 1.6, 1.2, 1.0), rel=1e-12)

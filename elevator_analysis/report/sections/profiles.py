@@ -51,13 +51,36 @@ def _rq_row(label: str, t, a, v, arrival: float) -> list:
             rq.residual_vibration_pp, rq.max_velocity, rq.flight_time]
 
 
+def _configured_trips(sec: Section, trip, metrics: dict) -> None:
+    """The configuration's trips (docs: theory/profiles, Your elevator's trip): a table of
+    their limits and arrival times, and the run duration the cases use."""
+    rows = []
+    for name in ("comfort", "fast"):
+        lim, prof = trip.limits(name), trip.profile(name)
+        rows.append([name, lim["distance"], lim["v_max"], lim["a_max"], lim["j_max"],
+                     prof.duration])
+        metrics[f"trip_arrival_{name}"] = prof.duration
+    metrics["trip_run_duration"] = trip.run_duration
+    sec.text(
+        "**The configured trips.** This report's cases, comparison and Monte Carlo runs "
+        "follow the configuration's trips, the minimum-time S-curves of their limits, in "
+        f"runs of {trip.run_duration:g} s; the paper's profiles above and the optimised "
+        "trips below are the paper's, for reference.")
+    sec.table("profiles_configured_trips",
+              ["trip", "travel [m]", "v_max [m/s]", "a_max [m/s²]", "jerk [m/s³]",
+               "arrival [s]"], rows,
+              caption="The configured trips ([trip] table) and their arrival times",
+              float_format="{:.4g}")
+
+
 def build(ctx) -> Section:
     """Build the "profiles" section (``ctx.quick``: 5 Pareto points, coarse flexible problem).
 
     Parameters
     ----------
     ctx : ReportContext
-        Uses ``params`` (car mass, ropes; the flexible problem), ``quick`` and ``cache``.
+        Uses ``params`` (car mass, ropes; the flexible problem), ``trip`` (a table of the
+        configured trips when they are not the paper's), ``quick`` and ``cache``.
 
     Returns
     -------
@@ -107,6 +130,9 @@ def build(ctx) -> Section:
               [r for r in jump_rows if abs(r[2]) > 1e-12] or jump_rows,
               caption="Velocity jumps v(t⁺) − v(t⁻) of the literal profiles (nonzero ones)",
               float_format="{:.4g}", fold=True)
+
+    if not ctx.trip.is_paper:
+        _configured_trips(sec, ctx.trip, metrics)
 
     # ------------------------------------------------------------ optimised profiles
     trip_rows, optimised = [], {}
