@@ -41,12 +41,17 @@ def _mode(out: str) -> float:
                 if m["name"] == "car-side rope")
 
 
-# command -> (arguments after the command, with {tmp} for a scratch folder; the number of
-# its output that depends on the elevator). Cheap settings: the numbers only have to
-# differ between two elevators.
+# command line -> (further arguments, with {tmp} for a scratch folder; the number of its
+# output that depends on the elevator). The first word is the command; every command
+# appears at least once. Cheap settings: the numbers only have to differ between two
+# elevators.
 RUNS = {
     "modal": (["--json"], _mode),
     "optimize-profile": (["--json"], lambda out: json.loads(out)["duration"]),
+    # the rope-flexible trip: the small elevator's empty car and ropes are the nominal's
+    # (1000 kg on the same EA), so what moves its optimum is the trip's 1.6 m/s
+    "optimize-profile --flexible": (["--intervals", "100", "--json"],
+                                    lambda out: json.loads(out)["duration"]),
     "simulate": (["--case", "4", "--controller", "pi", "--h", "0.005", "--json"],
                  lambda out: json.loads(out)["case"]["payload"]),
     "compare": (["--h", "0.005", "--json"],
@@ -62,7 +67,7 @@ RUNS = {
              lambda out: json.loads(out)["controllers"]["pi"]["objective_before"]),
     "report": (["--quick", "--section", "model", "--out", "{tmp}/report"], _report_number),
 }
-SLOW = {"report", "fixed-time"}      # each 15-25 s on 2 loaded cores
+SLOW = {"report", "fixed-time", "optimize-profile --flexible"}  # 15-25 s on 2 loaded cores
 
 
 def _commands() -> set[str]:
@@ -78,8 +83,8 @@ def _option_strings(command: str) -> set[str]:
 
 
 def test_every_command_is_checked_with_a_configured_elevator():
-    assert _commands() == set(RUNS)
-    for command in RUNS:
+    assert _commands() == {line.split()[0] for line in RUNS}
+    for command in _commands():
         assert "--config" in _option_strings(command), command
 
 
@@ -95,7 +100,8 @@ def test_the_output_is_about_the_configured_elevator(command, tmp_path, capsys):
     cfg = tmp_path / "small.toml"
     cfg.write_text(SMALL)
     args, number = RUNS[command]
-    args = [a.replace("{tmp}", str(tmp_path / "nominal")) for a in args]
+    command, *first = command.split()
+    args = [a.replace("{tmp}", str(tmp_path / "nominal")) for a in first + args]
     (tmp_path / "nominal").mkdir()
     (tmp_path / "small").mkdir()
     code, out, err = _run(capsys, [command, *args])
@@ -123,8 +129,9 @@ def test_a_bad_configuration_is_one_line_naming_file_table_and_key_on_every_comm
         text, fragments, tmp_path, capsys):
     cfg = tmp_path / "bad.toml"
     cfg.write_text(text)
-    for command, (args, _) in RUNS.items():
-        args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    for line, (args, _) in RUNS.items():
+        command, *first = line.split()
+        args = [a.replace("{tmp}", str(tmp_path)) for a in first + args]
         code, out, err = _run(capsys, [command, *args, "--config", str(cfg)])
         assert code == 2, (command, err)
         lines = err.strip().splitlines()
@@ -135,8 +142,9 @@ def test_a_bad_configuration_is_one_line_naming_file_table_and_key_on_every_comm
 
 
 def test_a_missing_configuration_file_is_one_line_on_every_command(tmp_path, capsys):
-    for command, (args, _) in RUNS.items():
-        args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    for line, (args, _) in RUNS.items():
+        command, *first = line.split()
+        args = [a.replace("{tmp}", str(tmp_path)) for a in first + args]
         code, _, err = _run(capsys, [command, *args, "--config", str(tmp_path / "no.toml")])
         assert code == 2 and len(err.strip().splitlines()) == 1, (command, err)
         assert "no.toml" in err and "not found" in err, (command, err)
