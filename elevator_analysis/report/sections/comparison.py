@@ -275,13 +275,15 @@ def build(ctx) -> Section:
                     "plant": "physical coupled plant, exact ZOH, stiffness following the car"}
     sec.text(
         "### The paper's setup: sign switching, designed gains\n"
-        "The paper's four cases (empty car and 325 kg on the comfort profile, "
-        "325 kg and 1300 kg on the fast profile), each run with FOSMC + FASMO observer, "
+        f"The paper's four cases (empty car and {cases[2].payload:g} kg on the comfort "
+        f"profile, {cases[3].payload:g} kg and {cases[4].payload:g} kg on the fast profile), "
+        "each run with FOSMC + FASMO observer, "
         "FOSMC alone and PISMC, all twelve in one batched simulation of the physical "
         f"rope-elastic plant, sampled at h = {h * 1e3:g} ms with a zero-order-hold torque, "
         "from rest at brake release (δ = 0, no pre-torque). Errors are over all sample "
-        "instants of the 10 s runs (Eq. 70/71). The PISMC form (PI sliding surface with "
-        "equivalent control) is the project's choice; the paper does not give it. "
+        f"instants of the {cases[1].duration:g} s runs (Eq. 70/71). The PISMC form (PI "
+        "sliding surface with equivalent control) is the project's choice; the paper does "
+        "not give it. "
         + ("*Quick report: h = 2 ms and the case figures of cases 1 and 4 only.*"
            if ctx.quick else ""))
 
