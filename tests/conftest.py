@@ -1,5 +1,6 @@
 """Shared test configuration: a non-interactive matplotlib backend, and the quick report
-built once per test session for every test that only reads it.
+built once per test session for every test that only reads it (such a test is marked
+``slow`` here, so the quick subset ``pytest -m "not slow"`` never builds it).
 
 ``quick_report`` is the folder ``build_report(quick=True)`` wrote; ``quick_sections`` and
 ``quick_context`` are the very :class:`~elevator_analysis.report.document.Section` objects
@@ -58,3 +59,16 @@ def quick_sections(_quick_build) -> dict:
 def quick_context(_quick_build):
     """The ``ReportContext`` the quick report's sections were built with (its ``cache``)."""
     return _quick_build[3]
+
+
+QUICK_REPORT_FIXTURES = {"quick_report", "quick_sections", "quick_context", "_quick_build"}
+"""The fixtures of the session's quick report: a test that takes one is ``slow``."""
+
+
+def pytest_collection_modifyitems(config, items):
+    """Mark ``slow`` every test that takes the session's quick report (building it costs
+    about a minute on 2 shared cores), so that ``pytest -m "not slow"``, the README's quick
+    subset, never builds it; the full suite (CI) runs them all."""
+    for item in items:
+        if QUICK_REPORT_FIXTURES & set(getattr(item, "fixturenames", ())):
+            item.add_marker(pytest.mark.slow)
