@@ -218,6 +218,7 @@ def test_cli_bounds_json_keys(capsys):
     assert {"reaching", "observer", "sliding"} <= kinds
 
 
+@pytest.mark.slow
 def test_cli_fixed_time_json(capsys):
     import json
 

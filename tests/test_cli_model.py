@@ -76,6 +76,7 @@ def test_out_of_range_values_are_one_line_errors(argv, words, capsys):
         assert w in err
 
 
+@pytest.mark.slow
 def test_done_when_subprocess_modal_json_car_mode_near_4_5_hz():
     res = subprocess.run([sys.executable, "-m", "elevator_analysis", "modal", "--json"],
                          capture_output=True, text=True, timeout=120)

@@ -76,6 +76,7 @@ def test_sliding_variable_identity_in_the_symbolic_loop():
 
 
 @pytest.mark.parametrize("name", ["fosmc-obs", "fosmc"])
+@pytest.mark.slow
 def test_cross_check_against_numpy_simulator(name):
     # Tolerance 2.5 k4 h (rim/car speed): two independently chattering sampled loops stay
     # within k4 h of the ideal sliding motion each (cross_check docstring).
@@ -84,6 +85,7 @@ def test_cross_check_against_numpy_simulator(name):
     assert res.passed, res.errors
 
 
+@pytest.mark.slow
 def test_cross_check_difference_is_first_order_in_h():
     # The two implementations converge to the same continuous loop: halving h halves the
     # rim-speed difference (first order; 0.65 allows for the noise of chattering phases).

@@ -53,6 +53,7 @@ def test_missing_file_is_a_value_error(tmp_path):
         load_config(tmp_path / "nope.toml")
 
 
+@pytest.mark.slow
 def test_shipped_example_config_is_valid():
     examples = sorted((ROOT / "examples").glob("*.toml"))
     assert examples, "the repo ships an example configuration"
@@ -108,6 +109,7 @@ def test_paper_cases_keep_their_share_of_the_rated_load_on_another_elevator():
     assert [c.payload for c in paper_cases().values()] == [0.0, 325.0, 325.0, 1300.0]
 
 
+@pytest.mark.slow
 def test_designed_controllers_follow_the_configured_elevator():
     from elevator_analysis.controllers.factory import controller, designed_controllers
     from elevator_analysis.controllers.gains import design_gains

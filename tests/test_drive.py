@@ -283,6 +283,7 @@ def test_massless_ropes_keep_the_constant_gravity_torque():
     assert p.lumped_masses(20.0) == (1800.0, 1650.0, 25.0)
 
 
+@pytest.mark.slow
 def test_rope_mass_lowers_the_car_rope_mode_as_rayleigh_says():
     """With a near-fixed sheave (J at its maximum) the car-rope mode tends to
     ``sqrt(k2/(m_car + μ L2/3))``: Rayleigh's third of the span at the car."""
@@ -312,6 +313,7 @@ def _csv_columns(text):
 
 
 @pytest.mark.parametrize("name", ["fosmc", "pismc", "fosmc-obs"])
+@pytest.mark.slow
 def test_rollback_stop_error_and_start_jerk_recomputed_from_the_csv(name):
     case = dataclasses.replace(paper_cases()[4], drive=realistic_drive())
     r = simulate(case, controller(name))

@@ -74,6 +74,7 @@ def test_every_number_of_a_finding_is_in_the_section_it_links_to(quick_report):
     assert checked >= 20
 
 
+@pytest.mark.slow
 def test_a_section_build_summarises_only_its_sections(tmp_path):
     from elevator_analysis.report import build_report
 

@@ -69,6 +69,7 @@ def test_growth_exponent_of_a_power_law_is_its_power():
     assert math.isnan(growth_exponent(e0, t))
 
 
+@pytest.mark.slow
 def test_json_growth_exponent_recomputed_from_the_points(quick):
     d = json.loads(json.dumps(quick.to_dict(), allow_nan=True))
     pts = d["points"]
@@ -123,6 +124,7 @@ def test_every_point_of_the_default_grid_is_decided(quick):
     assert d["horizon"] <= d["settings"]["duration"] + 1e-9
 
 
+@pytest.mark.slow
 def test_short_duration_is_extended_to_the_bound():
     # 0.5 s is far shorter than T1 + T (17 s) and than the settling time at 100 m/s
     # (about 1.5 s): the run is extended, the point decided, and the extension recorded
@@ -134,6 +136,7 @@ def test_short_duration_is_extended_to_the_bound():
     assert res.horizon > 0.5
 
 
+@pytest.mark.slow
 def test_a_point_that_cannot_settle_is_null_after_a_horizon_as_long_as_the_bound():
     # band 1e-5 m/s is below the sampled loop's chattering band at h = 1 ms (~1e-4 m/s):
     # nothing can settle, so the run must last the whole bound and every point is a violation
@@ -160,6 +163,7 @@ def test_bad_experiment_inputs_raise_value_error_naming_the_field():
 
 
 # ----------------------------------------------------------------------- JSON contract
+@pytest.mark.slow
 def test_cli_fixed_time_json_contract(capsys):
     rc, out, _ = _cli(capsys, "fixed-time", "--quick", "--json")
     assert rc == 0
@@ -240,6 +244,7 @@ def test_readme_claims_are_the_generated_ones(default):
 
 
 # ------------------------------------------------------------------ plot and pandas
+@pytest.mark.slow
 def test_plot_returns_a_figure_and_pandas_one_row_per_point(quick):
     from matplotlib.figure import Figure
 
@@ -269,6 +274,7 @@ def test_to_pandas_without_pandas_says_pip_install(quick, monkeypatch):
 
 
 @pytest.mark.parametrize("ext,magic", [("png", b"\x89PNG"), ("svg", b"<?xml")])
+@pytest.mark.slow
 def test_cli_plot_writes_png_or_svg(capsys, tmp_path, ext, magic):
     path = tmp_path / f"ft.{ext}"
     rc, _, _ = _cli(capsys, "fixed-time", "--quick", "--json", "--plot", str(path))
@@ -289,6 +295,7 @@ def test_cli_plot_writes_png_or_svg(capsys, tmp_path, ext, magic):
     (("bounds", "--theta", "nan"), "--theta"),
     (("bounds", "--lyapunov-starts", "100000"), "--lyapunov-starts"),
 ])
+@pytest.mark.slow
 def test_cli_refuses_with_one_line_exit_2(argv, needle):
     r = _run(*argv)
     assert r.returncode == 2, r.stderr
@@ -297,6 +304,7 @@ def test_cli_refuses_with_one_line_exit_2(argv, needle):
     assert r.stdout == ""
 
 
+@pytest.mark.slow
 def test_bounds_ctrl_c_stops_the_multistart_keeps_what_finished_and_exits_130():
     # 200 starts x 8 checks would take far over an hour; one SIGINT must end it at the next
     # start with the finished checks printed (JSON) and exit 130

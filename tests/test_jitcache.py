@@ -50,6 +50,7 @@ def _files(root: Path) -> list[Path]:
     return sorted(p for p in root.rglob("*") if p.suffix in (".nbi", ".nbc"))
 
 
+@pytest.mark.slow
 def test_cache_lives_in_numba_cache_dir_and_is_loaded_by_the_next_process(module, tmp_path):
     cache = tmp_path / "cache"
     hits, notes = _run(module, NUMBA_CACHE_DIR=str(cache))
@@ -68,6 +69,7 @@ def test_default_cache_is_the_users_cache_directory(module, tmp_path):
 
 
 @pytest.mark.parametrize("damage", ["scrambled", "truncated", "empty"])
+@pytest.mark.slow
 def test_a_damaged_cache_is_set_aside_and_rebuilt_with_one_note(module, tmp_path, damage):
     cache = tmp_path / "cache"
     _run(module, NUMBA_CACHE_DIR=str(cache))
@@ -87,6 +89,7 @@ def test_a_damaged_cache_is_set_aside_and_rebuilt_with_one_note(module, tmp_path
     assert hits == 1 and notes == [], "the rebuilt cache is used by the next process"
 
 
+@pytest.mark.slow
 def test_an_unwritable_cache_falls_back_to_the_temporary_directory(module, tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")

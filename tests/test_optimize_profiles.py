@@ -161,6 +161,7 @@ def flexible():
     return optimal_flexible_profile(13.2075, 2.5, 1.5, 1.0, residual_tol=0.01, n=100)
 
 
+@pytest.mark.slow
 def test_flexible_meets_constraints_in_independent_integrator(flexible):
     params = ElevatorParams()
     res = flexible

@@ -41,6 +41,7 @@ def test_expm_stacked_matches_scipy_on_random_matrices():
     assert np.max(np.abs(_expm_stacked(M) - expm(M)) / np.abs(expm(M)).max()) < 1e-12
 
 
+@pytest.mark.slow
 def test_coupled_model_is_the_same_dynamics():
     # the sampled plant's continuous matrices are those of the lead's coupled_model
     A, _ = _continuous(P, 7.5)

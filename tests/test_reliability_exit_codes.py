@@ -147,6 +147,7 @@ def test_the_table_has_at_least_100_bad_inputs_over_every_command():
 
 
 @pytest.mark.parametrize("argv", BAD_INPUTS, ids=lambda a: " ".join(a)[:60])
+@pytest.mark.slow
 def test_bad_input_is_exit_2_one_line_no_traceback(argv, bad_files, capsys, monkeypatch,
                                                   tmp_path):
     monkeypatch.chdir(tmp_path)                  # default outputs (reports/) go here
@@ -171,6 +172,7 @@ def test_a_non_utf8_toml_names_the_file(tmp_path):
         load_config(p)
 
 
+@pytest.mark.slow
 def test_a_closed_pipe_ends_quietly():
     # ``| head -1``: the reader goes away after one line
     cmd = (f"{sys.executable} -m elevator_analysis modal --json | head -c 10 >/dev/null; "
@@ -246,6 +248,7 @@ def _limited_fsize(limit: int):
      "run.csv"),
     (["optimize-profile", "--csv", "profile.csv"], "profile.csv"),
 ], ids=["sweep-out", "simulate-csv", "optimize-profile-csv"])
+@pytest.mark.slow
 def test_a_file_size_limit_is_one_line_naming_the_file(tmp_path, argv, name):
     """``ulimit -f`` (EFBIG): the write fails, the message names the file; an atomic output
     leaves nothing, a sweep keeps whole chunks only."""

@@ -112,6 +112,7 @@ def _signal_a_report(out: Path, sig) -> tuple:
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.slow
 def test_an_interrupted_report_leaves_the_old_one_whole_and_no_stage(tmp_path, sig):
     out = tmp_path / "R"
     before, proc, err, survivors = _signal_a_report(out, sig)
@@ -124,6 +125,7 @@ def test_an_interrupted_report_leaves_the_old_one_whole_and_no_stage(tmp_path, s
     assert ("terminated" if sig == signal.SIGTERM else "interrupted") in last
 
 
+@pytest.mark.slow
 def test_a_killed_report_keeps_the_old_one_and_leaves_no_process(tmp_path, capsys):
     out = tmp_path / "R"
     before, _, _, survivors = _signal_a_report(out, signal.SIGKILL)
@@ -143,6 +145,7 @@ def test_a_killed_report_keeps_the_old_one_and_leaves_no_process(tmp_path, capsy
     assert _stages(out) == []
 
 
+@pytest.mark.slow
 def test_user_files_caught_in_a_killed_swap_are_moved_back(tmp_path):
     from elevator_analysis.report import build_report
 
@@ -217,6 +220,7 @@ def test_a_write_failure_inside_the_report_names_the_report_folder(tmp_path, mon
     assert not (tmp_path / "R").exists() and _stages(tmp_path / "R") == []
 
 
+@pytest.mark.slow
 def test_build_report_in_a_script_without_a_main_guard_works_as_written(tmp_path):
     import textwrap
 

@@ -69,6 +69,7 @@ def test_a_killed_sweep_leaves_no_worker_within_5_s(tmp_path):
 
 @pytest.mark.parametrize("sig, group", [(signal.SIGTERM, False), (signal.SIGINT, True)],
                          ids=["sigterm", "ctrl-c-on-the-group"])
+@pytest.mark.slow
 def test_an_interrupted_sweep_keeps_finished_chunks_in_one_line(tmp_path, sig, group):
     # Ctrl-C reaches every process of the group: the workers leave it to the parent
     out = tmp_path / "s.csv"
@@ -89,6 +90,7 @@ def test_an_interrupted_sweep_keeps_finished_chunks_in_one_line(tmp_path, sig, g
     assert survivors == []
 
 
+@pytest.mark.slow
 def test_sigterm_under_a_dask_local_cluster_is_one_line_and_leaves_no_process(tmp_path):
     pytest.importorskip("dask.distributed")
     out = tmp_path / "s.csv"
@@ -114,6 +116,7 @@ def test_sigterm_under_a_dask_local_cluster_is_one_line_and_leaves_no_process(tm
     (["optimize-profile", "--flexible", "--json"], signal.SIGTERM),
     (["optimize-profile", "--flexible", "--json"], signal.SIGINT),
 ], ids=["bounds-sigterm", "flexible-sigterm", "flexible-ctrl-c"])
+@pytest.mark.slow
 def test_an_interrupt_inside_ipopt_ends_the_command_at_once(argv, sig):
     with reaped(start(argv)) as proc:
         # IPOPT's library is mapped once the first solver is made; a little later a solve
@@ -156,6 +159,7 @@ def _in_imports(proc) -> bool:
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 @pytest.mark.parametrize("when", ["importing the compiled laws", "a moment later"])
+@pytest.mark.slow
 def test_an_interrupt_during_start_up_is_one_line_without_traceback(sig, when):
     with reaped(start(["simulate", "--case", "1", "--controller", "pi", "--h", "0.002"])
                 ) as proc:
@@ -262,6 +266,7 @@ def test_nested_native_sections_raise_the_interrupt_once_at_the_outermost(raisin
     assert reached
 
 
+@pytest.mark.slow
 def test_ipopt_stops_at_its_next_iteration_on_an_interrupt(raising_sigterm):
     from elevator_analysis.profiles.flexible import optimal_flexible_profile
 

@@ -189,6 +189,7 @@ def test_report_cli_bad_config_is_one_line(capsys, tmp_path):
     assert not (tmp_path / "r").exists()  # nothing half-written
 
 
+@pytest.mark.slow
 def test_report_cli_with_config_builds_selected_section(capsys, tmp_path):
     cfg = tmp_path / "e.toml"
     cfg.write_text("[elevator]\ncar_mass = 1100.0\ncounterweight_mass = 1900.0\n"

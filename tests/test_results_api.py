@@ -403,6 +403,7 @@ def test_bad_plot_extension_is_one_line_before_any_work(argv, tmp_path, capsys, 
 
 
 # ------------------------------------------------------------ the example
+@pytest.mark.slow
 def test_api_tour_example_runs(tmp_path):
     """examples/api_tour.py (percent-format cells) runs end to end and saves its figures."""
     import os
