@@ -52,11 +52,11 @@ Examples
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from elevator_analysis.errors import did_you_mean
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.profiles.trip import TRIP_FIELDS, Trip
 
@@ -73,10 +73,8 @@ _REPORT_KEYS = {"quick": bool, "sections": list}
 
 def _unknown(where: str, key: str, allowed) -> ValueError:
     allowed = list(allowed)
-    near = difflib.get_close_matches(str(key), allowed, n=1, cutoff=0.6)
-    hint = f" did you mean {near[0]!r}?" if near else ""
-    return ValueError(f"{where} unknown key {key!r};{hint} expected one of: "
-                      f"{', '.join(allowed)}")
+    return ValueError(f"{where} unknown key {key!r};{did_you_mean(key, allowed)} expected "
+                      f"one of: {', '.join(allowed)}")
 
 
 def _parse_trip(table: Any, where: str, params: ElevatorParams) -> Trip:
@@ -137,10 +135,8 @@ def _parse_report(table: Any, where: str) -> dict:
     if "sections" in out:
         bad = [s for s in out["sections"] if s not in SECTION_IDS]
         if bad:
-            near = difflib.get_close_matches(str(bad[0]), SECTION_IDS, n=1, cutoff=0.6)
             raise ValueError(f"{where} sections: unknown section(s) {bad};"
-                             + (f" did you mean {near[0]!r}?" if near else "")
-                             + f" choose from {SECTION_IDS}")
+                             f"{did_you_mean(bad[0], SECTION_IDS)} choose from {SECTION_IDS}")
     return out
 
 

@@ -18,6 +18,7 @@ __all__ = [
     "Terminated",
     "check_range",
     "check_finite",
+    "did_you_mean",
     "deferred_interrupts",
     "interrupt_pending",
 ]
@@ -182,6 +183,34 @@ class OptimizationError(ElevatorAnalysisError, RuntimeError):
 
 def _fmt(x: float) -> str:
     return f"{x:g}"
+
+
+def did_you_mean(word: object, choices) -> str:
+    """``" did you mean 'x'?"`` for the valid name nearest a misspelt one, else ``""``.
+
+    Parameters
+    ----------
+    word : object
+        The unknown name (a key or table of a configuration file).
+    choices : iterable of str
+        The valid names.
+
+    Returns
+    -------
+    str
+        The hint, with a leading space, for the end of a one-line message.
+
+    Examples
+    --------
+    >>> did_you_mean("sheave_radious", ["sheave_radius", "car_mass"])
+    " did you mean 'sheave_radius'?"
+    >>> did_you_mean("zzz", ["car_mass"])
+    ''
+    """
+    import difflib
+
+    near = difflib.get_close_matches(str(word), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f" did you mean {near[0]!r}?" if near else ""
 
 
 def check_range(

@@ -124,6 +124,10 @@ def test_the_output_is_about_the_configured_elevator(command, tmp_path, capsys):
                                     "did you mean 'rated_speed'?"]),
     ("[trip]\nrated_speed = 0.0\n", ["[trip] rated_speed must be in [0.001, 50] m/s"]),
     ("[elevator]\nsheave_radius = -1\n", ["[elevator] sheave_radius must be in (0, 5] m"]),
+    ("[cases.a]\nprofil = \"fast\"\n", ["[cases.a] unknown key 'profil'",
+                                        "did you mean 'profile'?"]),
+    ("[cases.a]\nnoise = { std = 0.001, sed = 3 }\n", ["[cases.a] noise.sed: unknown key",
+                                                      "did you mean 'seed'?"]),
 ])
 def test_a_bad_configuration_is_one_line_naming_file_table_and_key_on_every_command(
         text, fragments, tmp_path, capsys):

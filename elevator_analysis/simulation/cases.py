@@ -34,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from elevator_analysis.errors import check_range
+from elevator_analysis.errors import check_range, did_you_mean
 from elevator_analysis.model.params import PASSENGER_MASS, ElevatorParams
 from elevator_analysis.profiles.trip import TRIP_NAMES as PAPER_PROFILE_NAMES
 from elevator_analysis.profiles.trip import Trip
@@ -436,8 +436,8 @@ def _sub_table(where: str, key: str, value, kind):
     names = [f.name for f in dataclasses.fields(kind)]
     for k, v in value.items():
         if k not in names:
-            raise ValueError(f"{where} {key}.{k}: unknown key; expected one of: "
-                             f"{', '.join(names)}")
+            raise ValueError(f"{where} {key}.{k}: unknown key;{did_you_mean(k, names)} "
+                             f"expected one of: {', '.join(names)}")
         if k != "kind" and (isinstance(v, bool) or not isinstance(v, int | float)):
             raise ValueError(f"{where} {key}.{k} must be a number, got {v!r}")
     try:
@@ -461,7 +461,8 @@ def _drive_table(where: str, value) -> Drive:
     base = table.pop("preset", "ideal")
     for k in table:
         if k not in names:
-            raise ValueError(f"{where} drive.{k}: unknown key; expected one of: "
+            raise ValueError(f"{where} drive.{k}: unknown key;"
+                             f"{did_you_mean(k, ['preset', *names])} expected one of: "
                              f"preset, {', '.join(names)}")
     try:
         return dataclasses.replace(drive_by_name(base), **table)
@@ -475,8 +476,8 @@ def _case_from_table(name: str, table, params: ElevatorParams, where: str,
         raise ValueError(f"{where} must be a table, got {table!r}")
     for key in table:
         if key not in _CASE_KEYS:
-            raise ValueError(f"{where} unknown key {key!r}; expected one of: "
-                             f"{', '.join(_CASE_KEYS)}")
+            raise ValueError(f"{where} unknown key {key!r};{did_you_mean(key, _CASE_KEYS)} "
+                             f"expected one of: {', '.join(_CASE_KEYS)}")
     if "payload" in table and "passengers" in table:
         raise ValueError(f"{where} give payload or passengers, not both")
     kw: dict[str, Any] = {}
