@@ -179,7 +179,7 @@ def fronts_caveat(params, fronts_params: Mapping[str, float] | None = None,
     source : str, optional
         The configuration file, named in the command to run.
     shown : int
-        How many differing fields to name.
+        How many differing fields to name ("and more" after them).
 
     Returns
     -------
@@ -207,8 +207,7 @@ sheave_radius): `elevator-analysis tune --pareto --config my.toml` computes your
         return ""
     diff = [f.name for f in dataclasses.fields(ElevatorParams)
             if getattr(fronts, f.name) != getattr(mine, f.name)]
-    named = ", ".join(diff[:shown]) + (f" and {len(diff) - shown} more" if len(diff) > shown
-                                       else "")
+    named = ", ".join(diff[:shown]) + (" and more" if len(diff) > shown else "")
     whose = "the nominal elevator's" if fronts == ElevatorParams() else "another elevator's"
     return (f" These fronts are {whose}, not the configured one's (it differs in {named}): "
             f"`elevator-analysis tune --pareto --config {source or 'FILE'}` computes yours.")
