@@ -228,6 +228,13 @@ def test_the_fronts_caveat_names_the_differences_and_the_command_only_off_nomina
     assert "it differs in car_mass" not in text              # the car is the nominal's
     assert "it differs in rated_load, counterweight_mass, sheave_radius)" in text
     assert "`elevator-analysis tune --pareto --config my.toml`" in text
+    # no number in the sentence (every number of a bullet must appear in its section),
+    # however many fields differ
+    many = ElevatorParams(car_mass=800.0, rated_load=1000.0, counterweight_mass=1300.0,
+                          sheave_radius=0.24, sheave_inertia=18.0, travel=40.0,
+                          car_rope_length_start=45.0)
+    text = fronts_caveat(many, source="cfg.toml")
+    assert "and more" in text and not re.search(r"\d", text)
     # fronts tuned on the configured elevator itself need no caveat
     assert fronts_caveat(small, {"car_mass": 1000.0, "rated_load": 630.0,
                                  "counterweight_mass": 1250.0, "sheave_radius": 0.2}) == ""
