@@ -63,6 +63,14 @@ class ReportContext:
     cache: dict[str, Any] = field(default_factory=dict)
     progress: Callable[[str], None] = lambda message: None
 
+    @property
+    def trip(self):
+        """The configuration's :class:`~elevator_analysis.profiles.trip.Trip` (the paper's
+        without one)."""
+        from elevator_analysis.profiles.trip import Trip
+
+        return self.config.get("trip") or Trip()
+
 
 def _git_revision() -> str:
     """Short git revision of the toolkit's checkout (``-dirty`` if modified), else unknown.
@@ -248,7 +256,7 @@ def _build_into(stage: Path, wanted, builders, ctx, quick, progress) -> dict:
         built.insert(0, findings_section(built))
         info = environment_info()
         built.append(_reproducibility_section(info, timings, quick))
-        meta = dict(info, quick=quick, params=ctx.params.to_dict())
+        meta = dict(info, quick=quick, params=ctx.params.to_dict(), trip=ctx.trip.to_dict())
         progress("writing figures and pages ...")
         return write_outputs(stage, TITLE, built, meta, writer=writer)
     except BaseException:
