@@ -20,6 +20,7 @@ from elevator_analysis.robustness.executors import (
     CsvAppender,
     SerialExecutor,
     chunk_runs,
+    end_pool,
     open_executor,
     read_csv_rows,
     run_chunks,
@@ -232,6 +233,26 @@ def test_dead_worker_process_is_replaced_and_its_chunk_retried(tmp_path):
         res = run_sweep(16, SPEC, run_fn=run, executor=ex)
         assert ex.restarts >= 1
     assert res.rows == run_sweep(16, SPEC, run_fn=fake_run, workers=1).rows
+
+
+@pytest.mark.skipif(not Path("/dev/shm").is_dir(),
+                    reason="POSIX named semaphores are files in /dev/shm on Linux only")
+def test_an_ended_pool_has_released_its_named_semaphores():
+    """A spawn pool's queues hold named semaphores; once ``end_pool`` returns they are
+    unlinked, so a process ending at once (``os._exit``) leaves none to the resource
+    tracker (which would warn about them after the command's last line)."""
+    import multiprocessing as mp
+    import time
+
+    pool = cf.ProcessPoolExecutor(1, mp_context=mp.get_context("spawn"))
+    pool.submit(time.sleep, 60)                          # a running task, ended with it
+    locks = [getattr(q, a) for q in (pool._call_queue, pool._result_queue)
+             for a in ("_rlock", "_wlock", "_sem") if getattr(q, a, None) is not None]
+    files = [Path("/dev/shm") / f"sem.{lock._semlock.name.lstrip('/')}" for lock in locks]
+    del locks                                            # no reference kept here
+    assert len(files) == 5 and all(f.exists() for f in files)   # seen while it runs
+    end_pool(pool)
+    assert [f for f in files if f.exists()] == []
 
 
 def test_chunk_failing_after_retries_raises():

@@ -191,15 +191,10 @@ class FigureWriter:
         dropped, since the staging folder they would go to is removed anyway."""
         if self._pool is None:
             return
-        # no public way to end running workers before Python 3.14 (terminate_workers)
-        procs = list((getattr(self._pool, "_processes", None) or {}).values())
-        self._pool.shutdown(wait=False, cancel_futures=True)
-        for proc in procs:
-            if proc.is_alive():
-                proc.terminate()
-        for proc in procs:
-            proc.join(timeout=5)
-        self._pool = None
+        from elevator_analysis.robustness.executors import end_pool
+
+        pool, self._pool = self._pool, None
+        end_pool(pool)      # its semaphores released before an interrupted command ends
 
 
 def _inline_html(text: str) -> str:

@@ -60,6 +60,7 @@ __all__ = [
     "read_csv_rows",
     "format_value",
     "die_with_parent",
+    "end_pool",
 ]
 
 
@@ -111,6 +112,46 @@ def die_with_parent(parent_pid: int | None) -> None:
         _watch_parent(parent_pid)
     if os.getppid() != parent_pid:           # the parent died before the signal was armed
         os._exit(1)
+
+
+def end_pool(pool: cf.ProcessPoolExecutor, timeout: float = 5.0) -> None:
+    """Stop a process pool at once: drop its queued work, end its workers, and release its
+    queues before returning.
+
+    A ``spawn`` or ``forkserver`` pool's queues hold named semaphores that multiprocessing's
+    resource tracker (a process of its own) unlinks and warns about if this process ends
+    with them still registered. The pool's management thread releases them as it finishes;
+    it is waited for here, since an interrupted command ends with ``os._exit`` (which skips
+    multiprocessing's clean-up at exit) right after this returns.
+
+    Parameters
+    ----------
+    pool : concurrent.futures.ProcessPoolExecutor
+        The pool; unusable afterwards.
+    timeout : float
+        Seconds to wait for each worker, then for the management thread [s].
+
+    Examples
+    --------
+    >>> import concurrent.futures as cf
+    >>> pool = cf.ProcessPoolExecutor(1)
+    >>> pool.submit(abs, -1).result()
+    1
+    >>> end_pool(pool)
+    """
+    # ProcessPoolExecutor has no public way to end running workers before Python 3.14
+    # (terminate_workers); its ``_processes`` map and management thread are the
+    # documented-by-source fallback
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    manager = getattr(pool, "_executor_manager_thread", None)
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        if proc.is_alive():
+            proc.terminate()
+    for proc in processes:
+        proc.join(timeout=timeout)
+    if manager is not None and manager.is_alive():
+        manager.join(timeout=timeout)     # it has seen the workers end: closes the queues
 
 
 def _watch_parent(parent_pid: int) -> None:
@@ -293,15 +334,7 @@ class RestartingProcessPool(cf.Executor):
         Used on Ctrl-C or an error, where the results of chunks still running would be
         thrown away anyway: waiting for them could take a whole chunk's time.
         """
-        # ProcessPoolExecutor has no public way to end running workers before Python 3.14
-        # (terminate_workers); its ``_processes`` map is the documented-by-source fallback.
-        processes = list(getattr(self._pool, "_processes", {}).values())
-        self._pool.shutdown(wait=False, cancel_futures=True)
-        for proc in processes:
-            if proc.is_alive():
-                proc.terminate()
-        for proc in processes:
-            proc.join(timeout=5)
+        end_pool(self._pool)
 
 
 def chunk_runs(runs: Iterable[int], chunk_size: int) -> list[np.ndarray]:
