@@ -9,6 +9,11 @@ import math
 import numpy as np
 
 from elevator_analysis._kernels.common import law
+from elevator_analysis._kernels.excitation import (
+    EXCITATION_DTYPE,
+    excitation_setup,
+    excitation_step,
+)
 from elevator_analysis._kernels.plant import Z_OMEGA, Z_THETA
 
 __all__ = ["DELAY_SLOTS", "DRIVE_DTYPE", "drive_setup", "drive_step", "measure"]
@@ -28,10 +33,13 @@ DRIVE_DTYPE = np.dtype([
     ("lag_y", np.float64),
     # computation delay [samples], the delay line's next slot and its torques [N·m]
     ("delay", np.int64), ("head", np.int64), ("line", np.float64, (DELAY_SLOTS,)),
+    # the commissioning excitation superimposed on the command (kind 0: none)
+    ("exc", EXCITATION_DTYPE),
 ], align=True)
 """One run's drive (:mod:`elevator_analysis.simulation.drive`): torque limit [N·m], the torque it
 applied over the last sample, the encoder, the current-loop lag and the delay line
-(:func:`drive_step`, :func:`measure`); the brake-release pre-torque is the initial ``lag_y``,
+(:func:`drive_step`, :func:`measure`) and the case's excitation; the brake-release
+pre-torque is the initial ``lag_y``,
 ``line`` and ``u_applied``."""
 
 
@@ -41,7 +49,10 @@ def drive_setup(rec, cases, h: float) -> None:
     low-pass factor ``exp(−h/τ_f)``; the current loop's ``a = exp(−h/τ)`` and mean factor
     ``τ(1 − a)/h``; the delay; and the held pre-torque in the lag's state and the delay line
     (brake release at t = 0). The ideal drive only saturates (its pre-torque acts on
-    nothing)."""
+    nothing). A case's ``excitation`` fills the nested excitation record, whatever the
+    drive."""
+    excitation_setup(rec["exc"].view(np.recarray),
+                     [getattr(c, "excitation", None) for c in cases], h)
     for r, c in enumerate(cases):
         d, limit = c.drive, float(c.params.torque_limit)
         rec.limit[r] = limit
@@ -69,12 +80,16 @@ def drive_setup(rec, cases, h: float) -> None:
 def drive_step(d, u_cmd):
     """The torque the drive applies over this sample for the command ``u_cmd`` [N·m].
 
-    Saturation at ``±limit``, then the computation delay (the command leaves the delay line
+    The case's excitation, if any, is added to the command first (a commissioning tool
+    superimposes it on the torque reference, :func:`excitation_step`). Saturation at
+    ``±limit``, then the computation delay (the command leaves the delay line
     ``delay`` samples later), then the current loop: a first-order lag discretised exactly
     for a command held over the sample, ``y ← u + (y − u) a`` with ``a = exp(−h/τ)``; the
     torque applied is the lag's mean over the sample, ``u + (y − u) τ(1 − a)/h``
     (:mod:`elevator_analysis.simulation.drive`). The ideal drive (no delay, no lag) only saturates.
     """
+    if d.exc.kind != 0:
+        u_cmd = u_cmd + excitation_step(d.exc)
     u = min(u_cmd, d.limit) if u_cmd == u_cmd else u_cmd
     u = max(u, -d.limit) if u == u else u
     if d.delay > 0:

@@ -37,6 +37,7 @@ import numpy as np
 from elevator_analysis.errors import check_range
 from elevator_analysis.model.params import PASSENGER_MASS, ElevatorParams
 from elevator_analysis.simulation.drive import Drive, drive_by_name
+from elevator_analysis.simulation.excitation import Excitation
 
 __all__ = [
     "Case",
@@ -257,6 +258,10 @@ class Case:
         current-loop
         lag, computation delay, load weighing); the default ``Drive()`` is the paper's ideal
         drive.
+    excitation : Excitation, optional
+        A torque superimposed on the drive's command
+        (:class:`~elevator_analysis.simulation.excitation.Excitation`, for identification;
+        none by default). Its band must lie below the Nyquist frequency ``1/(2h)``.
 
     Examples
     --------
@@ -278,6 +283,7 @@ class Case:
     noise: Noise | None = None
     params: ElevatorParams = field(default_factory=ElevatorParams)
     drive: Drive = field(default_factory=Drive)
+    excitation: Excitation | None = None
 
     def __post_init__(self) -> None:
         set_ = lambda k, v: object.__setattr__(self, k, v)  # noqa: E731
@@ -309,10 +315,13 @@ class Case:
                              f"elevator's travel of {self.params.travel:g} m")
         if not isinstance(self.drive, Drive):
             raise ValueError(f"drive must be a Drive, got {self.drive!r}")
-        for name, kind in (("disturbance", Disturbance), ("noise", Noise)):
+        for name, kind in (("disturbance", Disturbance), ("noise", Noise),
+                           ("excitation", Excitation)):
             value = getattr(self, name)
             if value is not None and not isinstance(value, kind):
                 raise ValueError(f"{name} must be a {kind.__name__} or None, got {value!r}")
+        if self.excitation is not None:
+            self.excitation.check_sampling(self.h, self.duration)
 
     @property
     def n_samples(self) -> int:
@@ -342,7 +351,7 @@ class Case:
             else dataclasses.asdict(self.disturbance),
             "noise": None if self.noise is None else dataclasses.asdict(self.noise),
             "drive": self.drive.to_dict(),
-        }
+        } | ({} if self.excitation is None else {"excitation": self.excitation.to_dict()})
 
 
 def paper_cases(*, h: float = 1e-3, params: ElevatorParams | None = None,
@@ -403,7 +412,7 @@ def paper_cases(*, h: float = 1e-3, params: ElevatorParams | None = None,
 
 # ----------------------------------------------------------------------- TOML
 _CASE_KEYS = ("payload", "passengers", "profile", "h", "duration", "disturbance", "noise",
-              "drive")
+              "drive", "excitation")
 
 
 def _number(where: str, key: str, value) -> float:
@@ -451,6 +460,28 @@ def _drive_table(where: str, value) -> Drive:
         raise ValueError(f"{where} drive: {exc}") from None
 
 
+def _excitation_table(where: str, value) -> Excitation:
+    """An :class:`Excitation` from a ``[cases.NAME.excitation]`` table of its fields."""
+    if not isinstance(value, dict):
+        raise ValueError(f"{where} excitation must be a table, got {value!r}")
+    names = ("kind", "amplitude", "band", "start", "duration", "seed")
+    for k, v in value.items():
+        if k not in names:
+            raise ValueError(f"{where} excitation.{k}: unknown key; expected one of: "
+                             f"{', '.join(names)}")
+        if k == "band":
+            if not isinstance(v, list) or len(v) != 2 or any(
+                    isinstance(b, bool) or not isinstance(b, int | float) for b in v):
+                raise ValueError(f"{where} excitation.band must be two numbers [Hz], "
+                                 f"got {v!r}")
+        elif k != "kind" and (isinstance(v, bool) or not isinstance(v, int | float)):
+            raise ValueError(f"{where} excitation.{k} must be a number, got {v!r}")
+    try:
+        return Excitation(**{k: (tuple(v) if k == "band" else v) for k, v in value.items()})
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where} excitation: {exc}") from None
+
+
 def _case_from_table(name: str, table, params: ElevatorParams, where: str) -> Case:
     if not isinstance(table, dict):
         raise ValueError(f"{where} must be a table, got {table!r}")
@@ -489,6 +520,8 @@ def _case_from_table(name: str, table, params: ElevatorParams, where: str) -> Ca
         kw["noise"] = _sub_table(where, "noise", table["noise"], Noise)
     if "drive" in table:
         kw["drive"] = _drive_table(where, table["drive"])
+    if "excitation" in table:
+        kw["excitation"] = _excitation_table(where, table["excitation"])
     try:
         return Case(name=name, params=params, **kw)
     except ValueError as exc:
@@ -502,7 +535,9 @@ def cases_from_mapping(mapping, *, params: ElevatorParams | None = None,
     Keys of a case (all optional): ``payload`` [kg] *or* ``passengers`` (65 kg each),
     ``profile`` (``"comfort"``, ``"fast"`` or ``{distance, v_max, a_max, j_max}`` for an
     S-curve), ``h`` [s], ``duration`` [s], ``disturbance = {kind, amplitude, start, width,
-    frequency}``, ``noise = {std, seed}`` and ``drive``: ``"ideal"``, ``"realistic"`` or a
+    frequency}``, ``noise = {std, seed}``, ``excitation = {kind, amplitude, band, start,
+    duration, seed}`` (:class:`~elevator_analysis.simulation.excitation.Excitation`) and
+    ``drive``: ``"ideal"``, ``"realistic"`` or a
     ``[cases.NAME.drive]`` table of :class:`~elevator_analysis.simulation.drive.Drive` fields
     (``preset = "realistic"`` starts from
     :func:`~elevator_analysis.simulation.drive.realistic_drive`).
