@@ -10,8 +10,9 @@
   without blocking, so a FIFO never hangs the reader, and checked on the open descriptor),
   up to :data:`MAX_INPUT_BYTES`; :func:`read_input_text` decodes it as UTF-8 and
   :func:`read_json` / :func:`read_toml` parse it with at most :data:`MAX_NESTING` levels of
-  nesting, integers within ± :data:`MAX_INTEGER` and finite floats only. Every error names
-  the file (and, for a value, its key).
+  nesting, integers within ± :data:`MAX_INTEGER` and finite floats only;
+  :func:`read_csv_columns` reads a numeric CSV table by column. Every error names the file
+  (and, for a value, its key, or its column and row).
 """
 
 from __future__ import annotations
@@ -28,7 +29,8 @@ from typing import Any
 __all__ = ["atomic_write_text", "atomic_write_bytes", "atomic_path", "check_output_path",
            "check_output_file", "check_output_dir", "file_kind", "read_input_bytes",
            "read_input_text", "read_json", "read_toml", "check_tree", "to_jsonable",
-           "format_value", "MAX_INPUT_BYTES", "MAX_NESTING", "MAX_INTEGER"]
+           "format_value", "read_csv_columns", "MAX_INPUT_BYTES", "MAX_NESTING",
+           "MAX_INTEGER"]
 
 MAX_INPUT_BYTES = 64 * 2**20
 """Largest file the toolkit reads as a whole (64 MiB): configurations, cases and gains
@@ -568,3 +570,63 @@ def read_toml(path: str | os.PathLike, what: str = "file", *,
     except ValueError as exc:        # TOMLDecodeError is a ValueError; so is a huge integer
         raise ValueError(f"{path}: invalid TOML: {' '.join(str(exc).split())}") from None
     return check_tree(data, str(path))
+
+
+def read_csv_columns(path: str | os.PathLike, what: str = "CSV file", *,
+                     max_bytes: int = MAX_INPUT_BYTES) -> dict[str, list[float]]:
+    """Read a numeric CSV table (a header row, then numbers) within bounds, by column.
+
+    Cells are parsed as floats; an empty cell or ``nan`` is NaN (the caller decides whether
+    a column may hold one). Lines starting with ``#`` are comments.
+
+    Returns
+    -------
+    dict of str to list of float
+        Each header name to its column, in file order.
+
+    Raises
+    ------
+    ValueError
+        Unreadable or not UTF-8, no header, a repeated or empty column name, a row of the
+        wrong length or a cell that is not a number: the message names the file, the column
+        and the row (rows count from 1 after the header).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "log.csv"
+    >>> _ = p.write_text("t,torque\\n0,1.5\\n0.001,x\\n")
+    >>> read_csv_columns(p)                              # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: ...log.csv: column 'torque', row 2: 'x' is not a number
+    """
+    import csv
+
+    text = read_input_text(path, what, max_bytes=max_bytes)
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise ValueError(f"{path}: empty {what}, expected a header row of column names")
+    rows = csv.reader(lines)
+    header = [h.strip() for h in next(rows)]
+    if any(not h for h in header):
+        raise ValueError(f"{path}: the header has an empty column name: {lines[0]!r}")
+    seen = set()
+    for h in header:
+        if h in seen:
+            raise ValueError(f"{path}: column {h!r} appears twice in the header")
+        seen.add(h)
+    cols: dict[str, list[float]] = {h: [] for h in header}
+    lists = [cols[h] for h in header]
+    for i, row in enumerate(rows, start=1):
+        if len(row) != len(header):
+            raise ValueError(f"{path}: row {i} has {len(row)} cells, the header "
+                             f"{len(header)}")
+        for j, cell in enumerate(row):
+            cell = cell.strip()
+            try:
+                lists[j].append(float(cell) if cell else math.nan)
+            except ValueError:
+                raise ValueError(f"{path}: column {header[j]!r}, row {i}: {cell!r} is not a "
+                                 "number") from None
+    return cols

@@ -58,6 +58,7 @@ from elevator_analysis._kernels.control import (
 from elevator_analysis._kernels.drive import (
     DELAY_SLOTS,
     DRIVE_DTYPE,
+    drive_series,
     drive_setup,
     drive_step,
     measure,
@@ -115,7 +116,7 @@ __all__ = [
     "Fields", "jit", "law", "max_nan", "power", "records",
     "CONTROLLER_DTYPE", "FOSMC", "KINDS", "PI", "PISMC", "control_batch", "control_setup",
     "control_step",
-    "DELAY_SLOTS", "DRIVE_DTYPE", "drive_setup", "drive_step", "measure",
+    "DELAY_SLOTS", "DRIVE_DTYPE", "drive_series", "drive_setup", "drive_step", "measure",
     "FOSMC_DTYPE", "PHI_FLOOR", "fosmc_setup", "fosmc_step",
     "soe_batch", "soe_step",
     "CAUSES", "CHECK_DTYPE", "LOG_A_CAR", "LOG_A_SHEAVE", "LOG_D_HAT", "LOG_D_TRUE", "LOG_S",

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from elevator_analysis._kernels.common import law
+from elevator_analysis._kernels.common import jit, law
 from elevator_analysis._kernels.excitation import (
     EXCITATION_DTYPE,
     excitation_setup,
@@ -16,7 +16,8 @@ from elevator_analysis._kernels.excitation import (
 )
 from elevator_analysis._kernels.plant import Z_OMEGA, Z_THETA
 
-__all__ = ["DELAY_SLOTS", "DRIVE_DTYPE", "drive_setup", "drive_step", "measure"]
+__all__ = ["DELAY_SLOTS", "DRIVE_DTYPE", "drive_setup", "drive_step", "drive_series",
+           "measure"]
 
 DELAY_SLOTS = 16
 """Slots of the drive's delay line
@@ -105,6 +106,14 @@ def drive_step(d, u_cmd):
         u = u + dy * d.lag_mean
     d.u_applied = u
     return u
+
+
+@jit
+def drive_series(d, u_cmd, out):
+    """:func:`drive_step` over a whole command sequence ``u_cmd`` into ``out`` [N·m] (the
+    torque a logged command applied, for identification)."""
+    for k in range(u_cmd.shape[0]):
+        out[k] = drive_step(d, u_cmd[k])
 
 
 @law

@@ -1,0 +1,1 @@
+"""Identification of an elevator from its own ride log (docs: theory/identification)."""
