@@ -166,6 +166,15 @@ _EXPORTS = {
     "run_chunks": "robustness.executors",
     "SerialExecutor": "robustness.executors",
     "ChunkFailedError": "robustness.executors",
+    # identification from ride logs
+    "identify": "identification.fit",
+    "Identification": "identification.result",
+    "identify_frequency": "identification.frequency",
+    "FrequencyIdentification": "identification.frequency",
+    "RideLog": "identification.logs",
+    "read_log": "identification.logs",
+    "excitation": "simulation.excitation",
+    "Excitation": "simulation.excitation",
     # report
     "build_report": "report",
 }

@@ -29,7 +29,7 @@ from elevator_analysis.errors import ElevatorAnalysisError, Terminated
 __all__ = ["main", "build_parser", "CliError", "Terminated"]
 
 # Command-group modules, in the order they appear in ``--help``.
-COMMAND_MODULES = ["model", "profile", "simulation", "bounds", "sweep", "report"]
+COMMAND_MODULES = ["model", "profile", "simulation", "bounds", "sweep", "report", "identify"]
 
 PROG = "elevator-analysis"
 

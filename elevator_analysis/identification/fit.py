@@ -28,11 +28,12 @@ from elevator_analysis.identification.model import (
     parameter_vector,
     step_function,
 )
+from elevator_analysis.identification.result import Z95, Identification
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.profiles.minimum_time import ipopt_options, stop_callback
 from elevator_analysis.simulation.drive import Drive, realistic_drive
 
-__all__ = ["identify", "FITTABLE", "DEFAULT_FIT", "DEFAULT_NOISE", "Z95",
+__all__ = ["identify", "FITTABLE", "DEFAULT_FIT", "DEFAULT_NOISE",
            "applied_torque", "speed_model"]
 
 FITTABLE = ("sheave_inertia", "viscous_friction", "coulomb_friction",
@@ -48,13 +49,9 @@ DEFAULT_NOISE = {"v_sheave": 1e-3, "a_car": 0.02, "x_car": 1e-3}
 """Noise levels [m/s, m/s², m] that weight the channels unless given: a differentiated
 encoder at 1 kHz, a ride-quality accelerometer, a shaft encoder's position."""
 
-Z95 = 1.959963984540054
-"""The 97.5 % quantile of the standard normal: a 95 % interval is ± ``Z95`` standard
-errors."""
-
 _BOUNDS = {"payload": (0.0, 1.25), "car_mass": (0.5, 2.0), "counterweight_mass": (0.5, 2.0)}
 """Search bounds of the scaled fields [-] (a field divided by its scale); others lie in
-[0.02, 50] × their base value."""
+[0.1, 10] × their base value (a base from data sheets is rarely a factor of 10 off)."""
 
 
 def applied_torque(log: RideLog, drive: Drive, torque_limit: float) -> np.ndarray:
@@ -226,7 +223,7 @@ def _bounds(name: str, base: ElevatorParams) -> tuple[float, float]:
     if name in _BOUNDS:
         lo, hi = _BOUNDS[name]
         return lo, hi
-    return 0.02, 50.0
+    return 0.1, 10.0
 
 
 class _Data:
@@ -428,7 +425,6 @@ def identify(logs, base: ElevatorParams | None = None, fit=DEFAULT_FIT, *,
     (28.0, 325)
     """
     from elevator_analysis.identification.logs import read_log
-    from elevator_analysis.identification.result import Identification
 
     t_start = time.perf_counter()
     base = base or ElevatorParams()
@@ -495,7 +491,7 @@ def identify(logs, base: ElevatorParams | None = None, fit=DEFAULT_FIT, *,
                 if not active:
                     break
                 continue
-        theta, stats = _solve(lay, datas, base, theta0, scales, globals_)
+        theta, stats = _staged_solve(lay, datas, base, theta0, scales, globals_)
         sens = _sensitivity(lay, datas, base, theta, names, scales, speed)
         cov, sig, lags = _covariance(sens, datas, len(theta), robust=True)
         drop = _undetermined(cov, scales, names, threshold, "after the fit")
@@ -527,6 +523,30 @@ def _undetermined(cov, scales, names, threshold, when):
             out[name if field == "payload" else field] = (
                 f"95 % half-width {rel:.3g} × its scale {when} (> {threshold:g})")
     return out
+
+
+ROPE_FIELDS = ("rope_axial_stiffness", "rope_retardation_time")
+"""The fields of the rope modes, fitted in a second stage."""
+
+
+def _staged_solve(lay, datas, base, theta0, scales, globals_):
+    """The fit in two stages when it has rope fields and others: first the rigid body (the
+    rope at its base values), then everything from there. Fitted at once from base values
+    that are tens of per cent off, the rope's oscillation can lock onto a wrong cycle, a
+    local minimum (seen: a rope ten times too stiff, so rigid that it cannot ring); with the
+    rigid body right first, the rope starts near its own minimum."""
+    rope = [i for i, g in enumerate(globals_) if g in ROPE_FIELDS]
+    if not rope or len(rope) == len(theta0):
+        return _solve(lay, datas, base, theta0, scales, globals_)
+    keep = [i for i in range(len(theta0)) if i not in rope]
+    rigid = dataclasses.replace(lay, globals_=tuple(g for g in globals_ if g not in ROPE_FIELDS))
+    th1, st1 = _solve(rigid, datas, base, theta0[keep], scales[keep], rigid.globals_)
+    start = theta0.copy()
+    start[keep] = th1
+    theta, st2 = _solve(lay, datas, base, start, scales, globals_)
+    st2 = dict(st2, iter_count=st1.get("iter_count", 0) + st2.get("iter_count", 0),
+               wall_time=st1["wall_time"] + st2["wall_time"])
+    return theta, st2
 
 
 def _solve(lay, datas, base, theta0, scales, globals_):

@@ -206,6 +206,34 @@ class RideLog:
                    result.a_car if accelerometer else None, None, "applied",
                    name or result.case.name, f"simulated run {result.case.name!r}")
 
+    def to_csv(self, path=None) -> str:
+        """The log as CSV text (columns ``t, torque, v_sheave`` and the optional ones), floats
+        at full precision, written atomically to ``path`` if given.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            File to write.
+
+        Returns
+        -------
+        str
+            The CSV text.
+        """
+        from elevator_analysis._tabular import columns_csv
+
+        cols = {"t": (self.t, "s"), "torque": (self.torque, "N·m"),
+                "v_sheave": (self.v_sheave, "m/s")}
+        for c, unit in (("a_car", "m/s²"), ("x_car", "m")):
+            if getattr(self, c) is not None:
+                cols[c] = (getattr(self, c), unit)
+        text = columns_csv(cols)
+        if path is not None:
+            from elevator_analysis.io import atomic_write_text, check_output_path
+
+            atomic_write_text(check_output_path(path, "ride log"), text)
+        return text
+
     @property
     def h(self) -> float:
         """Sample period [s]."""

@@ -11,7 +11,11 @@ from elevator_analysis._tabular import Tabular
 from elevator_analysis.io import atomic_write_text, check_output_path
 from elevator_analysis.model.params import ElevatorParams
 
-__all__ = ["Identification", "field_unit"]
+__all__ = ["Identification", "field_unit", "Z95"]
+
+Z95 = 1.959963984540054
+"""The 97.5 % quantile of the standard normal: a 95 % interval is ± ``Z95`` standard
+errors."""
 
 
 def field_unit(name: str) -> str:
@@ -71,8 +75,6 @@ class Identification(Tabular):
         se = np.sqrt(np.maximum(np.diag(cov_si), 0.0))
         d = np.where(se > 0, se, 1.0)
         corr = cov_si / np.outer(d, d)
-        from elevator_analysis.identification.fit import Z95
-
         estimates = {n: float(v) for n, v in zip(names, values, strict=True)}
         std_errors = {n: float(s) for n, s in zip(names, se, strict=True)}
         intervals = {n: (float(v - Z95 * s), float(v + Z95 * s))

@@ -30,6 +30,8 @@ By domain (the names of :data:`__all__`):
   :func:`sensitivity_plot`, :func:`tuning_plot`, :func:`before_after_ecdf`,
   :data:`METRIC_LABELS`;
 - ``pareto``: :func:`plot_fronts` (``Fronts``);
+- ``identification``: :func:`identification_figure` (``Identification``),
+  :func:`frequency_identification_figure` (``FrequencyIdentification``);
 - helpers: :func:`new_figure`, :func:`figure_axes`, :func:`legend_outside`, :func:`save_figure`,
   :func:`figure_format`, :data:`FIGURE_FORMATS`, :data:`CONTROLLER_COLORS`,
   :data:`CONTROLLER_LABELS`.
@@ -75,6 +77,8 @@ _EXPORTS = {
     **dict.fromkeys(["METRIC_LABELS", "box_plots", "ecdf_plot", "sensitivity_plot",
                      "tuning_plot", "before_after_ecdf"], "robustness"),
     "plot_fronts": "pareto",
+    **dict.fromkeys(["identification_figure", "frequency_identification_figure"],
+                    "identification"),
 }
 """Each figure function (and constant) of a domain module, and the module it lives in."""
 
