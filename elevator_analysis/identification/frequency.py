@@ -22,8 +22,8 @@ import numpy as np
 from elevator_analysis._tabular import Tabular
 from elevator_analysis.errors import check_range
 from elevator_analysis.identification.fit import speed_model
-from elevator_analysis.identification.result import Z95
 from elevator_analysis.identification.logs import RideLog
+from elevator_analysis.identification.result import Z95
 from elevator_analysis.model.params import ElevatorParams
 from elevator_analysis.model.plant import coupled_state_matrices
 from elevator_analysis.simulation.drive import Drive, realistic_drive
