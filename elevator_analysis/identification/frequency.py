@@ -105,6 +105,11 @@ class FrequencyIdentification(Tabular):
     One row of the table is one frequency: ``f`` [Hz], the measured and the fitted
     response's magnitude [m/s per N·m] and phase [deg], and the coherence.
 
+    Parameters
+    ----------
+    **kw
+        The attributes below, as :func:`identify_frequency` computes them.
+
     Attributes
     ----------
     f : ndarray
@@ -126,6 +131,17 @@ class FrequencyIdentification(Tabular):
         resonance_pair`).
     settings : dict
         Welch's segment length, the band, the car position, the wall time.
+
+    Examples
+    --------
+    >>> import elevator_analysis as ea
+    >>> e = ea.excitation("prbs", 150.0, (0.5, 40.0), start=2.0, duration=10.0)
+    >>> prof = ea.scurve(distance=6.0, v_max=0.5, a_max=0.5, j_max=1.0)
+    >>> run = ea.simulate(ea.Case("x", profile=prof, duration=12.0, excitation=e),
+    ...                   ea.controller("pi"))
+    >>> fr = identify_frequency(RideLog.from_result(run), excitation=e, drive=ea.Drive())
+    >>> 3.0 < fr.antiresonance_hz < fr.resonance_hz < 6.0
+    True
     """
 
     def __init__(self, **kw):
@@ -171,7 +187,8 @@ class FrequencyIdentification(Tabular):
 def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
                        fit=FREQUENCY_FIT, *, excitation=None, drive: Drive | None = None,
                        band: tuple[float, float] | None = None, segment: float = 4.0,
-                       car_position: float | None = None) -> FrequencyIdentification:
+                       car_position: float | None = None, start_position: float = 0.0
+                       ) -> FrequencyIdentification:
     """The frequency response torque → sheave speed of a ride, and the model fitted to it.
 
     Parameters
@@ -197,7 +214,10 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
         Welch segment length [s], in [0.5, 60]; the resolution is ``1/segment`` Hz.
     car_position : float, optional
         The car's mean position in the log [m] (its ``x_car`` column's mean by default,
-        else the travel's middle).
+        else ``start_position`` plus the mean of the rim's travel integrated from the
+        logged speed).
+    start_position : float
+        The car's position at the log's start [m], in [0, travel].
 
     Returns
     -------
@@ -208,6 +228,17 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
     ValueError
         A band outside the Nyquist frequency, a log shorter than two segments, no frequency
         of enough coherence, an unknown field.
+
+    Examples
+    --------
+    >>> import elevator_analysis as ea
+    >>> e = ea.excitation("prbs", 150.0, (0.5, 40.0), start=2.0, duration=10.0)
+    >>> prof = ea.scurve(distance=6.0, v_max=0.5, a_max=0.5, j_max=1.0)
+    >>> run = ea.simulate(ea.Case("x", profile=prof, duration=12.0, excitation=e),
+    ...                   ea.controller("pi"))
+    >>> fr = identify_frequency(RideLog.from_result(run), excitation=e, drive=ea.Drive())
+    >>> abs(fr.estimates["sheave_inertia"] / 25.0 - 1.0) < 0.05
+    True
     """
     from scipy.optimize import least_squares
     from scipy.signal import csd, welch
@@ -236,9 +267,13 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
     bad = [f for f in fit if f not in allowed]
     if bad or not fit:
         raise ValueError(f"fit: unknown field(s) {bad}; choose from {allowed}")
+    check_range("start_position", start_position, "m", 0.0, base.travel, low_inclusive=True)
     if car_position is None:
+        travelled = np.cumsum(np.asarray(log.v_sheave, float)) * h
         car_position = (float(np.mean(log.x_car)) if log.x_car is not None
-                        else 0.5 * base.travel)
+                        else start_position + float(np.mean(travelled)))
+    car_position = check_range("car_position", car_position, "m", 0.0, base.travel,
+                               low_inclusive=True)
     T = np.asarray(log.torque, float)
     v = np.asarray(log.v_sheave, float)
     if excitation is not None:

@@ -281,6 +281,16 @@ def read_log(source, *, columns: dict | None = None, torque_kind: str = "applied
     ValueError
         A missing required column, NaN, time that does not increase or is irregular, a
         speed in the wrong unit: the message names the file, the column and the row.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "ride.csv"
+    >>> _ = p.write_text("t,torque,rpm\\n0,0,0\\n0.001,0,600\\n0.002,0,600\\n")
+    >>> read_log(p, columns={"v_sheave": "rpm"})          # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: ...ride.csv: column 'v_sheave', row 2: 600 is not a v_sheave in m/s ...
     """
     columns = dict(columns or {})
     unknown = [k for k in columns if k not in LOG_COLUMNS]

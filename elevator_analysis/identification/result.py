@@ -35,6 +35,11 @@ class Identification(Tabular):
     95 % interval and base value; a field the logs cannot determine has a row whose
     ``determined`` is 0, its base value and no interval.
 
+    Parameters
+    ----------
+    **kw
+        The attributes below, as :func:`~elevator_analysis.identify` computes them.
+
     Attributes
     ----------
     params : ElevatorParams
@@ -62,6 +67,17 @@ class Identification(Tabular):
         The residuals' RMS per ``(log, channel)``.
     settings : dict
         The fit's settings, the speed measurement model, IPOPT's status and the wall time.
+
+    Examples
+    --------
+    >>> import elevator_analysis as ea
+    >>> case = ea.Case("ride", payload=325.0, duration=4.0)
+    >>> log = ea.RideLog.from_result(ea.simulate(case, ea.controller("pi")))
+    >>> idf = ea.identify(log, ea.ElevatorParams(payload=325.0), fit=("sheave_inertia",),
+    ...                   drive=ea.Drive())
+    >>> idf.names, bool(idf.intervals["sheave_inertia"][0] < 25.0 < idf.intervals[
+    ...     "sheave_inertia"][1])
+    (['sheave_inertia'], True)
     """
 
     def __init__(self, **kw: Any):
@@ -102,7 +118,18 @@ class Identification(Tabular):
     # ------------------------------------------------------------------ views
     def relative_half_width(self, name: str) -> float:
         """The 95 % interval's half-width over the estimate's scale (its base value; the
-        rated load for a payload) [-]."""
+        rated load for a payload) [-].
+
+        Parameters
+        ----------
+        name : str
+            An estimated quantity (of :attr:`names`).
+
+        Returns
+        -------
+        float
+            The relative half-width [-].
+        """
         lo, hi = self.intervals[name]
         if name.startswith("payload["):
             scale = self.base.rated_load

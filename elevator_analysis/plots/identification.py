@@ -27,6 +27,15 @@ def identification_figure(result, ax=None) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import elevator_analysis as ea
+    >>> log = ea.RideLog.from_result(ea.simulate(ea.Case("r", duration=3.0),
+    ...                                          ea.controller("pi")))
+    >>> idf = ea.identify(log, fit=("sheave_inertia",), drive=ea.Drive())
+    >>> len(identification_figure(idf).axes)
+    2
     """
     fig, axes = figure_axes(ax, 2, 1, name="Identification.plot", sharex=True,
                             figsize=(8.0, 5.5))
@@ -65,6 +74,18 @@ def frequency_identification_figure(result, ax=None) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import elevator_analysis as ea
+    >>> e = ea.excitation("prbs", 150.0, (0.5, 40.0), start=2.0, duration=10.0)
+    >>> prof = ea.scurve(distance=6.0, v_max=0.5, a_max=0.5, j_max=1.0)
+    >>> run = ea.simulate(ea.Case("x", profile=prof, duration=12.0, excitation=e),
+    ...                   ea.controller("pi"))
+    >>> fr = ea.identify_frequency(ea.RideLog.from_result(run), excitation=e,
+    ...                            drive=ea.Drive())
+    >>> len(frequency_identification_figure(fr).axes)
+    3
     """
     fig, axes = figure_axes(ax, 3, 1, name="FrequencyIdentification.plot", sharex=True,
                             figsize=(8.0, 7.0))

@@ -128,15 +128,36 @@ class Excitation:
                              f"duration), got {self.start:g}")
 
     def window_samples(self, h: float) -> int:
-        """Samples of the window at sample period ``h`` [s] (a very large number for a
-        window that lasts to the run's end)."""
+        """Samples of the window at sample period ``h`` [s].
+
+        Parameters
+        ----------
+        h : float
+            Sample period [s].
+
+        Returns
+        -------
+        int
+            The window's samples (a very large number for a window that lasts to the run's
+            end).
+        """
         if self.duration is None:
             return 2 ** 62
         return max(1, int(round(self.duration / h)))
 
     def prbs_shape(self, h: float) -> tuple[int, int]:
-        """``(bits, hold)`` of the PRBS at sample period ``h`` [s]: the register length
-        (2 … 20) and the samples per bit."""
+        """The shape of the PRBS at sample period ``h`` [s].
+
+        Parameters
+        ----------
+        h : float
+            Sample period [s].
+
+        Returns
+        -------
+        tuple of int
+            ``(bits, hold)``: the register length (2 … 20) and the samples per bit.
+        """
         hold = max(1, int(round(PRBS_BANDWIDTH / (self.band[1] * h))))
         bits = 2
         while bits < 20 and (2 ** bits - 1) * hold * h < 1.0 / self.band[0]:
