@@ -96,10 +96,10 @@ def _parse_report(table: Any, where: str) -> dict:
                              f"got {value!r}")
         out[key] = value
     if "sections" in out:
-        bad = [s for s in out["sections"] if s not in SECTION_IDS]
+        bad = [s for s in out["sections"] if s not in SECTION_IDS + OPTIONAL_SECTION_IDS]
         if bad:
             raise ValueError(f"{where} sections: unknown section(s) {bad}; "
-                             f"choose from {SECTION_IDS}")
+                             f"choose from {SECTION_IDS + OPTIONAL_SECTION_IDS}")
     return out
 
 
@@ -233,6 +233,7 @@ def load_config(path: str | Path) -> dict:
 
 
 SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness", "drive"]
+OPTIONAL_SECTION_IDS = ["identification"]   # built only when asked (--section ID)
 
 
 def load_cases(path: str | Path) -> dict[str, Case]:

@@ -157,8 +157,9 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     config : dict, optional
         Parsed configuration (see :mod:`elevator_analysis.config`).
     sections : list of str, optional
-        Section ids to build (all by default; a repeated id is built once), see
-        :data:`elevator_analysis.report.sections.SECTION_IDS`.
+        Section ids to build (all of :data:`elevator_analysis.report.sections.SECTION_IDS`
+        by default; a repeated id is built once); the optional ones
+        (``OPTIONAL_SECTION_IDS``: ``"identification"``) only when named.
     progress : callable, optional
         Called with one message per section.
 
@@ -205,7 +206,10 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
                         progress=progress)
     builders = available_sections()
     # a repeated section is built once (``--section model --section model``)
-    wanted = list(builders) if sections is None else list(dict.fromkeys(sections))
+    from elevator_analysis.config import SECTION_IDS
+
+    wanted = ([s for s in builders if s in SECTION_IDS] if sections is None
+              else list(dict.fromkeys(sections)))
     unknown = [s for s in wanted if s not in builders]
     if unknown:
         raise ValueError(f"unknown report section(s) {unknown}; choose from {list(builders)}")

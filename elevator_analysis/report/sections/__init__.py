@@ -13,15 +13,15 @@ from __future__ import annotations
 import importlib
 from collections.abc import Callable
 
-from elevator_analysis.config import SECTION_IDS
+from elevator_analysis.config import OPTIONAL_SECTION_IDS, SECTION_IDS
 
-__all__ = ["SECTION_IDS", "available_sections"]
+__all__ = ["SECTION_IDS", "OPTIONAL_SECTION_IDS", "available_sections"]
 
 
 def available_sections() -> dict[str, Callable]:
-    """Map section id to its builder, in report order."""
+    """Map section id to its builder, in report order (the optional sections last)."""
     out = {}
-    for sid in SECTION_IDS:
+    for sid in SECTION_IDS + OPTIONAL_SECTION_IDS:
         try:
             module = importlib.import_module(f"{__name__}.{sid}")
         except ModuleNotFoundError as exc:  # section not written yet
