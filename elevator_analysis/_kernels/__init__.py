@@ -10,7 +10,9 @@ law with its record, the setup of its coefficients and its step:
   :mod:`.control`: :func:`control_step`, which runs the observer and the law of a record's
   ``kind`` and turns its command into a torque on the nominal model, in one place for all;
 * :mod:`.drive`: :func:`drive_setup`, :func:`measure` and :func:`drive_step`, the drive
-  between the controller and the motor;
+  between the controller and the motor (:func:`drive_series`: a logged command applied);
+* :mod:`.excitation`: :func:`excitation_step`, the commissioning excitation the drive adds
+  to the command (a record nested in the drive's);
 * :mod:`.plant`: :func:`plant_step`, the sampled plant (exact ZOH on the interpolated
   stiffness tables);
 * :mod:`.loop`: :func:`run_batch`, the time loop, one run per iteration of a
@@ -62,6 +64,12 @@ from elevator_analysis._kernels.drive import (
     drive_setup,
     drive_step,
     measure,
+)
+from elevator_analysis._kernels.excitation import (
+    EXCITATION_DTYPE,
+    excitation_series,
+    excitation_setup,
+    excitation_step,
 )
 from elevator_analysis._kernels.fosmc import FOSMC_DTYPE, PHI_FLOOR, fosmc_setup, fosmc_step
 from elevator_analysis._kernels.fractional import soe_batch, soe_step
@@ -117,6 +125,7 @@ __all__ = [
     "CONTROLLER_DTYPE", "FOSMC", "KINDS", "PI", "PISMC", "control_batch", "control_setup",
     "control_step",
     "DELAY_SLOTS", "DRIVE_DTYPE", "drive_series", "drive_setup", "drive_step", "measure",
+    "EXCITATION_DTYPE", "excitation_series", "excitation_setup", "excitation_step",
     "FOSMC_DTYPE", "PHI_FLOOR", "fosmc_setup", "fosmc_step",
     "soe_batch", "soe_step",
     "CAUSES", "CHECK_DTYPE", "LOG_A_CAR", "LOG_A_SHEAVE", "LOG_D_HAT", "LOG_D_TRUE", "LOG_S",
