@@ -199,3 +199,29 @@ def test_identify_command_prints_one_line_and_exits_2_on_a_bad_log(tmp_path):
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "rpm.csv" in lines[0] and "row 301" in lines[0]
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.slow
+def test_identify_command_writes_a_configuration_the_report_reads(realistic_log, tmp_path):
+    import json
+
+    _, _, log = realistic_log
+    csv = tmp_path / "ride.csv"
+    log.to_csv(csv)
+    mine, fig = tmp_path / "mine.toml", tmp_path / "fit.png"
+    proc = subprocess.run([sys.executable, "-m", "elevator_analysis", "identify", str(csv),
+                           "--fit", "sheave_inertia,viscous_friction,payload", "--out",
+                           str(mine), "--plot", str(fig), "--json"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    names = [r["name"] for r in out["rows"] if r["determined"]]
+    assert names == ["sheave_inertia", "viscous_friction", "payload[ride]"]
+    assert fig.stat().st_size > 0
+    report = tmp_path / "report"
+    proc = subprocess.run([sys.executable, "-m", "elevator_analysis", "report", "--quick",
+                           "--config", str(mine), "--section", "model", "--out", str(report)],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    inertia = out["params"]["sheave_inertia"]
+    assert f"{inertia:.4g}" in (report / "report.md").read_text()
