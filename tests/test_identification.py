@@ -225,3 +225,35 @@ def test_identify_command_writes_a_configuration_the_report_reads(realistic_log,
     assert proc.returncode == 0, proc.stderr
     inertia = out["params"]["sheave_inertia"]
     assert f"{inertia:.4g}" in (report / "report.md").read_text()
+
+
+def test_a_commanded_torque_goes_through_the_drives_delay_and_current_loop():
+    from elevator_analysis.identification.fit import applied_torque
+
+    h, tau = 1e-3, 1e-3
+    t = np.arange(50) * h
+    cmd = np.where(t >= 0.01, 500.0, 100.0)
+    log = RideLog(t, cmd, np.zeros_like(t), torque_kind="commanded")
+    out = applied_torque(log, ea.realistic_drive(), 8000.0)
+    # the exact discretisation of the lag held over each sample, one sample of delay,
+    # started in the steady state of the first command
+    a = math.exp(-h / tau)
+    y, expected = 100.0, []
+    for k in range(len(t)):
+        u = cmd[max(k - 1, 0)]
+        expected.append(u + (y - u) * tau * (1 - a) / h)
+        y = u + (y - u) * a
+    assert np.allclose(out, expected, rtol=0, atol=1e-9)    # the same arithmetic, rounding
+
+
+def test_encoder_counts_stand_for_the_speed(tmp_path):
+    n = 2 ** 20
+    counts = np.array([0, 10, 30, 60, 100]).cumsum()
+    rows = "".join(f"{k * 1e-3!r},0.0,{c}\n" for k, c in enumerate(counts))
+    path = tmp_path / "counts.csv"
+    path.write_text("t,torque,counts\n" + rows)
+    log = read_log(path, counts_per_rev=n, sheave_radius=0.26)
+    quantum = 0.26 * 2 * math.pi / n / 1e-3
+    assert np.allclose(log.v_sheave, np.concatenate(([0.0], np.diff(counts))) * quantum)
+    with pytest.raises(ValueError, match="counts.csv: column 'counts' needs the encoder"):
+        read_log(path)
