@@ -96,6 +96,12 @@ BAD_INPUTS = [
     ["report", "--config", "{badelevator}"], ["report", "--config", "{badsection}"],
     ["report", "--config", "{badh}"], ["report", "--config", "{dir}"],
     ["report", "--out", "{file}"], ["report", "--out", "{repo}"], ["report", "--out", "{file}/R"],
+    # identify
+    ["identify"], ["identify", "{missing}"], ["identify", "{file}"], ["identify", "{dir}"],
+    ["identify", "{nometa}"], ["identify", "{nometa}", "--config", "{badelevator}"],
+    ["identify", "{nometa}", "--fit", "foo"], ["identify", "{nometa}", "--out", "{dir}"],
+    ["identify", "{nometa}", "--plot", "{file}"], ["identify", "{nometa}", "--drive", "psychic"],
+    ["identify", "{nometa}", "--band", "0", "10"],
 ]
 
 # A flag no command has (the laws always run compiled, so there is no choice of engine):
@@ -105,6 +111,7 @@ UNKNOWN_FLAGS = [
     ["compare", "--backend", "numba"],
     ["sweep", "--runs", "4", "--backend", "numba"],
     ["report", "--backend", "numba"],
+    ["identify", "ride.csv", "--backend", "numba"],
 ]
 
 
