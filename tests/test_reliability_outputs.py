@@ -275,6 +275,8 @@ OUTPUT_OPTIONS = [
     ["optimize-profile", "--csv", "{x}"],
     ["fixed-time", "--quick", "--plot", "{x}"],
     ["report", "--quick", "--out", "{x}"],
+    ["identify", "{d}/ride.csv", "--out", "{x}"],
+    ["identify", "{d}/ride.csv", "--plot", "{x}"],
 ]
 SPECIAL_KINDS = ["fifo", "device", "devnull", "socket", "dangling"]
 
