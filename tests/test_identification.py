@@ -150,6 +150,12 @@ def test_identification_writes_a_configuration_every_config_reads(realistic_log,
     assert loaded == idf.params
     frame = idf.to_pandas()
     assert list(frame["name"]) == idf.names
+    import io
+
+    import pandas as pd
+
+    back = pd.read_csv(io.StringIO(idf.to_csv()))
+    pd.testing.assert_frame_equal(frame, back, check_dtype=False)
     assert "sheave_inertia" in repr(idf)
     fig = idf.plot()
     assert len(fig.axes) == 2
@@ -257,3 +263,16 @@ def test_encoder_counts_stand_for_the_speed(tmp_path):
     assert np.allclose(log.v_sheave, np.concatenate(([0.0], np.diff(counts))) * quantum)
     with pytest.raises(ValueError, match="counts.csv: column 'counts' needs the encoder"):
         read_log(path)
+
+
+@pytest.mark.slow
+def test_the_optional_report_section_says_what_its_table_shows(tmp_path):
+    out = tmp_path / "report"
+    ea.build_report(out, quick=True, sections=["identification"])
+    import json
+
+    metrics = json.loads((out / "metrics.json").read_text())
+    finding = metrics["findings"][0]["text"]
+    table = (out / "tables" / "identification_fields.csv").read_text().splitlines()[1:]
+    inside = sum(line.rstrip().endswith("yes") for line in table)
+    assert finding.startswith(f"{inside} of {len(table)} identified quantities")
