@@ -109,4 +109,10 @@ def test_frequency_identification_finds_the_rope_pair_of_a_hidden_elevator():
     assert fr.estimates["rope_axial_stiffness"] == pytest.approx(3.3e7, rel=0.05)
     assert fr.estimates["sheave_inertia"] == pytest.approx(29.0, rel=0.02)
     assert len(fr.plot().axes) == 3
+    # the same from the log's own excitation column, through a CSV file
+    full = ea.RideLog.from_result(run)
+    sub = dataclasses.replace(log, excitation=full.excitation[k0:])
+    again = ea.identify_frequency(sub, ea.ElevatorParams().with_payload(480.0), band=e.band)
+    assert again.settings["reference"] == "the log's excitation column"
+    assert again.estimates == pytest.approx(fr.estimates, rel=1e-9)   # the same reference
     assert list(fr.to_pandas().columns)[:2] == ["f", "measured_magnitude"]

@@ -204,7 +204,8 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
         ``payload``).
     excitation : Excitation, optional
         The excitation superimposed during the ride: the reference of the estimate, and its
-        band the band of the fit.
+        band the band of the fit. Without it, the log's ``excitation`` column is the
+        reference if it has one, else the torque (which the loop's feedback biases).
     drive : Drive, optional
         The drive that logged the ride (:func:`~elevator_analysis.realistic_drive` by
         default): how it measures the speed.
@@ -279,8 +280,11 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
     if excitation is not None:
         excitation.check_sampling(h)
         ref = excitation.torque(h, log.n_samples)
+        reference = "excitation"
+    elif log.excitation is not None:
+        ref, reference = np.asarray(log.excitation, float), "the log's excitation column"
     else:
-        ref = T
+        ref, reference = T, "torque"
     kw = {"fs": 1.0 / h, "nperseg": nper, "detrend": "linear"}
     f, s_rv = csd(ref, v, **kw)
     _, s_rt = csd(ref, T, **kw)
@@ -337,5 +341,5 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
         intervals={n: (est[n] - Z95 * se[n], est[n] + Z95 * se[n]) for n in fit},
         antiresonance_hz=anti, resonance_hz=res, log=log,
         settings={"segment": segment, "band": (lo, hi), "car_position": car_position,
-                  "reference": "excitation" if excitation is not None else "torque",
+                  "reference": reference,
                   "speed_model": speed, "wall_time": time.perf_counter() - t0})

@@ -13,6 +13,8 @@ column     unit     meaning
 ``counts`` —        the encoder's count (``R Δn (2π/N)/h`` is then the speed)
 ``a_car``  m/s²     optional: the car's acceleration (a ride-quality accelerometer)
 ``x_car``  m        optional: the car's position above the bottom landing
+``excitation`` N·m  optional: the excitation a commissioning tool superimposed (the
+                    reference of :func:`~elevator_analysis.identify_frequency`)
 ========== ======== ========================================================================
 
 Examples
@@ -36,7 +38,7 @@ from elevator_analysis.io import read_csv_columns
 __all__ = ["RideLog", "read_log", "LOG_COLUMNS", "TORQUE_KINDS", "MAX_SPEED",
            "MAX_ACCELERATION"]
 
-LOG_COLUMNS = ("t", "torque", "v_sheave", "counts", "a_car", "x_car")
+LOG_COLUMNS = ("t", "torque", "v_sheave", "counts", "a_car", "x_car", "excitation")
 """The columns a log may have (``v_sheave`` or ``counts`` is required, with ``t`` and
 ``torque``)."""
 
@@ -71,6 +73,8 @@ class RideLog:
         The log's name (its file, in messages).
     source : str
         Where it came from (a path, or ``"array"``), in error messages.
+    excitation : ndarray, optional
+        The excitation superimposed on the command [N·m].
 
     Examples
     --------
@@ -89,6 +93,7 @@ class RideLog:
     torque_kind: str = "applied"
     name: str = "log"
     source: str = field(default="array", repr=False)
+    excitation: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         src = self.source
@@ -96,7 +101,7 @@ class RideLog:
             raise ValueError(f"{src}: torque_kind must be one of {TORQUE_KINDS}, "
                              f"got {self.torque_kind!r}")
         n = len(self.t)
-        for col in ("t", "torque", "v_sheave", "a_car", "x_car"):
+        for col in ("t", "torque", "v_sheave", "a_car", "x_car", "excitation"):
             value = getattr(self, col)
             if value is None:
                 continue
@@ -134,7 +139,7 @@ class RideLog:
     @classmethod
     def from_arrays(cls, t, *, torque, v_sheave=None, counts=None, counts_per_rev=None,
                     sheave_radius=None, a_car=None, x_car=None, torque_kind="applied",
-                    name="log", source="array") -> RideLog:
+                    name="log", source="array", excitation=None) -> RideLog:
         """A log from arrays; ``counts`` (with ``counts_per_rev`` and ``sheave_radius`` [m])
         stand for ``v_sheave`` as the count difference ``R Δn (2π/N)/h`` [m/s].
 
@@ -156,6 +161,8 @@ class RideLog:
             What ``torque`` is.
         name, source : str
             The log's name and origin, for messages.
+        excitation : array_like, optional
+            The excitation superimposed on the command [N·m].
 
         Returns
         -------
@@ -181,13 +188,15 @@ class RideLog:
         return cls(t, np.asarray(torque, dtype=float), np.asarray(v_sheave, dtype=float),
                    None if a_car is None else np.asarray(a_car, dtype=float),
                    None if x_car is None else np.asarray(x_car, dtype=float),
-                   torque_kind, name, source)
+                   torque_kind, name, source,
+                   None if excitation is None else np.asarray(excitation, dtype=float))
 
     @classmethod
     def from_result(cls, result, *, name: str | None = None, accelerometer: bool = True
                     ) -> RideLog:
         """The log a drive would record of a simulated run: the applied torque, the speed
-        the controller saw (``v_meas``) and, with ``accelerometer``, the car's acceleration.
+        the controller saw (``v_meas``), with ``accelerometer`` the car's acceleration, and
+        the case's excitation if it has one.
 
         Parameters
         ----------
@@ -202,9 +211,11 @@ class RideLog:
         -------
         RideLog
         """
+        exc = getattr(result.case, "excitation", None)
         return cls(result.t, result.torque, result.v_meas,
                    result.a_car if accelerometer else None, None, "applied",
-                   name or result.case.name, f"simulated run {result.case.name!r}")
+                   name or result.case.name, f"simulated run {result.case.name!r}",
+                   None if exc is None else exc.torque(result.case.h, len(result.t)))
 
     def to_csv(self, path=None) -> str:
         """The log as CSV text (columns ``t, torque, v_sheave`` and the optional ones), floats
@@ -224,7 +235,7 @@ class RideLog:
 
         cols = {"t": (self.t, "s"), "torque": (self.torque, "N·m"),
                 "v_sheave": (self.v_sheave, "m/s")}
-        for c, unit in (("a_car", "m/s²"), ("x_car", "m")):
+        for c, unit in (("a_car", "m/s²"), ("x_car", "m"), ("excitation", "N·m")):
             if getattr(self, c) is not None:
                 cols[c] = (getattr(self, c), unit)
         text = columns_csv(cols)
@@ -322,4 +333,5 @@ def read_log(source, *, columns: dict | None = None, torque_kind: str = "applied
                                counts=None if "v_sheave" in get else get.get("counts"),
                                counts_per_rev=counts_per_rev, sheave_radius=sheave_radius,
                                a_car=get.get("a_car"), x_car=get.get("x_car"),
-                               torque_kind=torque_kind, name=name or "log", source=where)
+                               torque_kind=torque_kind, name=name or "log", source=where,
+                               excitation=get.get("excitation"))
