@@ -26,9 +26,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Fit ElevatorParams fields (sheave inertia, friction, rope stiffness and "
                     "damping, payload per log) to logged rides: CSV files with columns t [s], "
                     "torque [N·m], v_sheave [m/s] (or counts), optional a_car [m/s²] and "
-                    "x_car [m]. Prints each estimate with its 95 %% interval and names the "
-                    "fields the logs cannot determine; --out writes a configuration every "
-                    "--config reads.")
+                    "x_car [m], excitation [N·m]. Prints each estimate with its 95 % "
+                    "interval and names the fields the logs cannot determine; --out writes a "
+                    "configuration every --config reads.")
     p.add_argument("logs", nargs="+", metavar="LOG.csv", help="ride logs (CSV)")
     p.add_argument("--config", metavar="BASE.toml", default=None,
                    help="the known elevator ([elevator] table) to start from")
