@@ -191,6 +191,14 @@ def test_too_short_log_is_refused_naming_the_row(tmp_path):
                                       "rope_retardation_time", "payload"))
 
 
+def test_a_log_that_does_not_start_at_rest_is_refused_naming_the_row(tmp_path):
+    path = tmp_path / "moving.csv"
+    path.write_text("t,torque,v_sheave\n" + "".join(f"{k * 1e-3!r},100.0,2.5\n"
+                                                     for k in range(400)))
+    with pytest.raises(ValueError, match=r"moving.csv: column 'v_sheave', row 1: .* from rest"):
+        identify(read_log(path), fit=("sheave_inertia",))
+
+
 def test_excitation_above_nyquist_is_refused_by_the_case():
     with pytest.raises(ValueError, match=r"excitation band upper edge .* Nyquist"):
         ea.Case("x", h=5e-3, excitation=ea.excitation("prbs", 10.0, (1.0, 150.0)))

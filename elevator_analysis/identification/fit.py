@@ -49,6 +49,10 @@ DEFAULT_NOISE = {"v_sheave": 1e-3, "a_car": 0.02, "x_car": 1e-3}
 """Noise levels [m/s, m/s², m] that weight the channels unless given: a differentiated
 encoder at 1 kHz, a ride-quality accelerometer, a shaft encoder's position."""
 
+START_SPEED = 0.05
+"""Largest mean rim speed [m/s] over a log's first 10 samples: a ride starts at rest at
+brake release (an encoder's noise and a roll-back stay far below it)."""
+
 _BOUNDS = {"payload": (0.0, 1.25), "car_mass": (0.5, 2.0), "counterweight_mass": (0.5, 2.0)}
 """Search bounds of the scaled fields [-] (a field divided by its scale); others lie in
 [0.1, 10] × their base value (a base from data sheets is rarely a factor of 10 off)."""
@@ -463,6 +467,13 @@ def identify(logs, base: ElevatorParams | None = None, fit=DEFAULT_FIT, *,
             raise ValueError(f"{d.log.source}: column 't', row {d.log.n_samples}: the log has "
                              f"{d.log.n_samples} samples, too short to identify {len(fit)} "
                              f"field(s); at least {max(n_needed, 2 * interval + 1)} are needed")
+    for d in datas:
+        start = np.abs(d.meas["v_sheave"][:10])
+        if float(start.mean()) > START_SPEED:
+            raise ValueError(f"{d.log.source}: column 'v_sheave', row 1: the ride moves at "
+                             f"{float(start.mean()):.3g} m/s at its start; identify fits rides "
+                             f"from rest at brake release (|v| <= {START_SPEED:g} m/s over the "
+                             "first 10 samples)")
     speed = speed_model(drive)
     active = list(fit)
     undetermined: dict[str, str] = {}
