@@ -153,11 +153,11 @@ def test_fixed_time_finding_flips_with_the_exponents():
     assert "**reaching time levels off**" in grow and "within T1 = 1.63 s" in grow
     assert "settling time keeps growing** as e(0)^0.3" in grow
     assert "not fixed-time convergence" in grow
-    assert "integer-order reduction's settling time levels off (p = 0.03)" in grow
+    assert "integer-order law's (α0 = 1) settling time levels off (p = 0.03)" in grow
     flat = fd.fixed_time_finding(0.3, 2.0, 1.63, 0.05, None, 0.4)
     assert "**reaching time keeps growing**" in flat and "NOT within" in flat
     assert "settling time levels off**" in flat and "not fixed-time" not in flat
-    assert "integer-order reduction's settling time keeps growing" in flat
+    assert "integer-order law's (α0 = 1) settling time keeps growing" in flat
     undecided = fd.fixed_time_finding(float("nan"), float("nan"), 1.63, float("nan"), None)
     assert undecided.count("is undecided") == 2
 
@@ -187,16 +187,34 @@ def test_profile_finding_picks_the_fastest_comfortable_drive():
     assert "None of the drives" in fd.profile_finding(8.566, over, 1.0)
 
 
-def test_robustness_finding_reports_each_rate_and_the_best_median():
-    same = fd.robustness_finding(200, {"pi": 0.0, "fosmc": 0.0})
-    assert "is 0 for every controller" in same
-    differ = fd.robustness_finding(200, {"pi": 0.0, "fosmc": 0.015}, 100,
+def test_robustness_finding_reports_each_out_of_spec_rate_its_diverged_part_and_the_best():
+    same = fd.robustness_finding(200, {"pi": 1.0, "fosmc": 1.0}, {"pi": 0.0, "fosmc": 0.0},
+                                 "rim RMSE ≤ 5 mm/s")
+    assert "out-of-spec rate" in same and "rim RMSE ≤ 5 mm/s" in same
+    assert "is 1 for every controller, of which diverged 0 for every controller" in same
+    assert "lowest out-of-spec" not in same                  # a tie names no one
+    differ = fd.robustness_finding(200, {"pi": 0.2, "fosmc": 0.9}, {"pi": 0.0, "fosmc": 0.015},
+                                   "rim RMSE ≤ 5 mm/s", 100, {"pi": 0.01, "fosmc": 0.5},
                                    {"pi": 0.01, "fosmc": 0.0}, {"pi": 2e-3, "fosmc": 1e-3})
-    assert "0 for PI, 0.015 for FOSMC" in differ and "0.01 for PI, 0 for FOSMC" in differ
+    assert "0.2 for PI, 0.9 for FOSMC, of which diverged 0 for PI, 0.015 for FOSMC" in differ
+    assert "PI has the lowest out-of-spec rate" in differ
+    assert "it is 0.01 for PI, 0.5 for FOSMC, of which diverged 0.01 for PI, 0 for FOSMC" in differ
     assert "FOSMC has the lowest median rim-speed RMSE there (0.001 m/s)" in differ
-    flipped = fd.robustness_finding(200, {"pi": 0.0}, 100, {"pi": 0.0, "fosmc": 0.0},
-                                    {"pi": 1e-4, "fosmc": 1e-3})
-    assert "PI has the lowest median" in flipped
+    same_best = fd.robustness_finding(200, {"pi": 0.2, "fosmc": 0.9}, {"pi": 0.0, "fosmc": 0.0},
+                                      "rim RMSE ≤ 5 mm/s", 100, {"pi": 0.0, "fosmc": 0.5},
+                                      {"pi": 0.0, "fosmc": 0.0}, {"pi": 1e-3, "fosmc": 2e-3})
+    assert same_best.endswith("PI has the lowest out-of-spec rate, and the lowest median "
+                              "rim-speed RMSE there (0.001 m/s).")
+
+
+def test_profile_finding_counts_a_limit_met_to_the_solver_model_accuracy_as_met():
+    cands = [("paper's", 8.566, 1.26), ("rigid", 8.45, 1.55), ("rope-aware", 8.46, 1.501, 1e-3)]
+    met = fd.profile_finding(8.566, cands, 1.5)
+    assert "is **the rope-aware**" in met and "to the solver model's accuracy of 0.001" in met
+    assert "Faster, but above the limit in the car: the rigid (8.45 s" in met
+    # beyond the accuracy it is above the limit, as any other drive
+    off = fd.profile_finding(8.566, [*cands[:2], ("rope-aware", 8.46, 1.502, 1e-3)], 1.5)
+    assert "is **the paper's**" in off and "the rope-aware (8.46 s, 1.502 m/s²)" in off
 
 
 def test_model_finding_prints_the_numbers_as_the_model_section_does():
