@@ -140,10 +140,11 @@ def _parse_report(table: Any, where: str) -> dict:
                              f"got {value!r}")
         out[key] = value
     if "sections" in out:
-        bad = [s for s in out["sections"] if s not in SECTION_IDS]
+        bad = [s for s in out["sections"] if s not in SECTION_IDS + OPTIONAL_SECTION_IDS]
         if bad:
             raise ValueError(f"{where} sections: unknown section(s) {bad};"
-                             f"{did_you_mean(bad[0], SECTION_IDS)} choose from {SECTION_IDS}")
+                             f"{did_you_mean(bad[0], SECTION_IDS + OPTIONAL_SECTION_IDS)} "
+                             f"choose from {SECTION_IDS + OPTIONAL_SECTION_IDS}")
     return out
 
 
@@ -298,6 +299,7 @@ def load_config(path: str | Path) -> dict:
 
 
 SECTION_IDS = ["model", "profiles", "comparison", "bounds", "robustness", "drive"]
+OPTIONAL_SECTION_IDS = ["identification"]   # built only when asked (--section ID)
 
 
 def load_cases(path: str | Path, *, config: dict | None = None) -> dict[str, Case]:
