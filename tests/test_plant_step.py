@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,7 +13,6 @@ from elevator_analysis.model.params import GRAVITY, ElevatorParams
 from elevator_analysis.model.plant import (
     SampledPlant,
     _continuous,
-    _expm_stacked,
     coupled_model,
     zoh_matrices,
 )
@@ -34,11 +34,38 @@ def test_zoh_matches_scipy_expm_of_the_augmented_matrix():
     assert np.max(np.abs(Gamma - E[:, :6, 6])) < 1e-12 * np.max(np.abs(Gamma))
 
 
-def test_expm_stacked_matches_scipy_on_random_matrices():
+def test_zoh_matches_scipy_expm_over_random_elevators_and_steps():
+    # steps up to 20 ms take the scaling and squaring through several squarings
     rng = np.random.default_rng(0)
-    M = rng.standard_normal((20, 7, 7)) * rng.uniform(0.01, 5.0, (20, 1, 1))
-    # relative round-off of scaling and squaring with up to ~5 squarings
-    assert np.max(np.abs(_expm_stacked(M) - expm(M)) / np.abs(expm(M)).max()) < 1e-12
+    for _ in range(12):
+        p = dataclasses.replace(
+            P, payload=float(rng.uniform(0.0, 1600.0)),
+            rope_axial_stiffness=float(P.rope_axial_stiffness * rng.uniform(0.5, 2.0)),
+            rope_linear_mass=float(rng.choice([0.0, 1.5])))
+        h = float(rng.choice([1e-4, 1e-3, 5e-3, 2e-2]))
+        pos = rng.uniform(0.0, 19.0, 5)
+        A, B = _continuous(p, pos)
+        aug = np.zeros((5, 7, 7))
+        aug[:, :6, :6] = A * h
+        aug[:, :6, 6] = B[..., 0] * h
+        E = expm(aug)
+        Phi, Gamma = zoh_matrices(p, h, pos)
+        # round-off of two exact algorithms, relative to the largest entry of each block
+        assert np.max(np.abs(Phi - E[:, :6, :6])) < 1e-11 * np.abs(E[:, :6, :6]).max()
+        assert np.max(np.abs(Gamma - E[:, :6, 6])) < 1e-11 * np.abs(E[:, :6, 6]).max()
+
+
+def test_compiled_fma_rounds_once_like_the_exact_rational_result():
+    from fractions import Fraction
+
+    from elevator_analysis._jitcache import compiled
+    from elevator_analysis._kernels.common import fma
+
+    fused = compiled()(lambda x, y, z: fma(x, y, z))
+    rng = np.random.default_rng(1)
+    for x, y, z in rng.standard_normal((200, 3)) * 10.0 ** rng.integers(-8, 8, (200, 3)):
+        exact = float(Fraction(float(x)) * Fraction(float(y)) + Fraction(float(z)))
+        assert fused(float(x), float(y), float(z)) == exact == fma(float(x), float(y), float(z))
 
 
 def test_coupled_model_is_the_same_dynamics():

@@ -44,7 +44,7 @@ One sample of run ``r`` at ``t_k = k h`` (:func:`run_one`):
 
 from __future__ import annotations
 
-from elevator_analysis._kernels.common import Fields, jit, law, max_nan, power, records
+from elevator_analysis._kernels.common import Fields, fma, jit, law, max_nan, power, records
 from elevator_analysis._kernels.control import (
     CONTROLLER_DTYPE,
     FOSMC,
@@ -98,6 +98,7 @@ from elevator_analysis._kernels.observer import (
 from elevator_analysis._kernels.pi import PI_DTYPE, pi_setup, pi_step
 from elevator_analysis._kernels.pismc import PISMC_DTYPE, pismc_setup, pismc_step
 from elevator_analysis._kernels.plant import (
+    ELEVATOR_DTYPE,
     PLANT_DTYPE,
     Z_A_CAR,
     Z_A_RIM,
@@ -109,10 +110,12 @@ from elevator_analysis._kernels.plant import (
     Z_X_CWT,
     plant_batch,
     plant_step,
+    table_balance,
+    table_expm,
 )
 
 __all__ = [
-    "Fields", "jit", "law", "max_nan", "power", "records",
+    "Fields", "fma", "jit", "law", "max_nan", "power", "records",
     "CONTROLLER_DTYPE", "FOSMC", "KINDS", "PI", "PISMC", "control_batch", "control_setup",
     "control_step",
     "DELAY_SLOTS", "DRIVE_DTYPE", "drive_setup", "drive_step", "measure",
@@ -126,5 +129,6 @@ __all__ = [
     "PI_DTYPE", "pi_setup", "pi_step",
     "PISMC_DTYPE", "pismc_setup", "pismc_step",
     "PLANT_DTYPE", "Z_A_CAR", "Z_A_RIM", "Z_OMEGA", "Z_THETA", "Z_V_CAR", "Z_V_CWT",
-    "Z_X_CAR", "Z_X_CWT", "plant_batch", "plant_step",
+    "Z_X_CAR", "Z_X_CWT", "plant_batch", "plant_step", "ELEVATOR_DTYPE", "table_balance",
+    "table_expm",
 ]

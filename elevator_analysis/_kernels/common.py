@@ -9,12 +9,16 @@ loop.
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic, overload
 
 from elevator_analysis._jitcache import compiled
 
-__all__ = ["jit", "law", "records", "Fields", "power", "max_nan"]
+__all__ = ["jit", "law", "records", "Fields", "power", "max_nan", "fma"]
 
 jit = compiled(nogil=True, error_model="numpy")
 """The one compilation setting of the laws (``error_model="numpy"``: x/0 is inf, not an
@@ -69,3 +73,37 @@ def power(x, p):
 def max_nan(x, y):
     """``max(x, y)`` that propagates a NaN ``x`` (as ``np.maximum``)."""
     return x if (x >= y or x != x) else y
+
+
+def fma(x, y, z):
+    """``x·y + z`` rounded once (IEEE 754 fused multiply-add), as compiled code computes it.
+
+    Compiled, it is the processor's instruction (``llvm.fma``); as plain Python
+    (``NUMBA_DISABLE_JIT=1``) the exact rational result rounded once, which is the same
+    number.
+
+    Examples
+    --------
+    >>> fma(0.1, 10.0, -1.0) == 0.1 * 10.0 - 1.0     # one rounding keeps the error of 0.1
+    False
+    """
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
+        return x * y + z
+    return float(Fraction(x) * Fraction(y) + Fraction(z))
+
+
+@intrinsic
+def _fma(typingctx, x, y, z):
+    sig = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context, builder, signature, args):
+        d = ir.DoubleType()
+        f = builder.module.declare_intrinsic("llvm.fma", [d], ir.FunctionType(d, [d, d, d]))
+        return builder.call(f, args)
+
+    return sig, codegen
+
+
+@overload(fma, inline="always")
+def _fma_compiled(x, y, z):
+    return lambda x, y, z: _fma(x, y, z)

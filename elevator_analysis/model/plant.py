@@ -277,24 +277,43 @@ def _continuous(params: ElevatorParams, car_position):
         tau * k2)
 
 
-def _expm_stacked(M: np.ndarray) -> np.ndarray:
-    """Matrix exponential of a stack of small matrices (..., n, n).
+def _squarings(norm: float) -> int:
+    """The squarings that bring a 1-norm ``norm`` to at most 1/4."""
+    return max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
 
-    Scaling and squaring with a degree-12 Taylor polynomial (Horner form), all in stacked
-    ``matmul``: the scaled 1-norm is at most 1/4, so the truncation error is below
-    ``0.25**13 / 13! ≈ 2e-18`` relative before squaring. It is 10–30× faster than calling
-    :func:`scipy.linalg.expm` on the same stack and agrees with it to round-off (tested).
+
+def _elevators(params) -> np.ndarray:
+    """The (S,) :data:`._kernels.ELEVATOR_DTYPE` records of S elevators."""
+    rec = K.records(K.ELEVATOR_DTYPE, len(params))
+    f = K.Fields(rec)
+    for name in K.ELEVATOR_DTYPE.names:
+        setattr(f, name, [getattr(q, name) for q in params])
+    return rec
+
+
+def _tables(elevators: np.ndarray, h: float, pos: np.ndarray, nodes: np.ndarray,
+            table: np.ndarray | None = None, dtable: np.ndarray | None = None):
+    """Table rows ``[[Φ, Γ, 0], [A_car, 0, 0], [R A_sheave, R/J, 0]]`` of S elevators at
+    (S, G) car positions [m], and their differences to the next node (the ``nodes[j]``-th
+    repeated, zero past it), (S, G, 8, 8) each (into ``table``, ``dtable`` when given).
+
+    ``Φ``, ``Γ``: the exponential of the balanced augmented matrix (:func:`zoh_matrices`),
+    by scaling and squaring with a degree-12 Taylor polynomial in Horner form: the scaled
+    1-norm (the largest over an elevator's first ``nodes[j]`` nodes) is at most 1/4, so the
+    truncation error is below ``0.25**13 / 13! ≈ 2e-18`` relative before squaring.
+    Compiled (:func:`._kernels.table_balance`, :func:`._kernels.table_expm`).
     """
-    norm = float(np.max(np.sum(np.abs(M), axis=-2))) if M.size else 0.0
-    s = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
-    X = M / 2.0**s
-    eye = np.broadcast_to(np.eye(M.shape[-1]), M.shape)
-    E = eye + X / 12.0
-    for j in range(11, 0, -1):
-        E = eye + np.matmul(X, E) / j
-    for _ in range(s):
-        E = np.matmul(E, E)
-    return E
+    S, G = pos.shape
+    work = np.empty((S, G, 7, 7))
+    table = np.empty((S, G, 8, 8)) if table is None else table
+    dtable = np.empty((S, G, 8, 8)) if dtable is None else dtable
+    norms = np.empty(S)
+    pos = np.ascontiguousarray(pos, dtype=float)
+    nodes = np.ascontiguousarray(nodes, dtype=np.int64)
+    K.table_balance(float(h), elevators, pos, nodes, work, table, norms)
+    squarings = np.array([_squarings(float(x)) for x in norms], dtype=np.int64)
+    K.table_expm(float(h), elevators, work, squarings, nodes, table, dtable)
+    return table, dtable
 
 
 def zoh_matrices(params: ElevatorParams, h: float, car_position=0.0):
@@ -329,16 +348,42 @@ def zoh_matrices(params: ElevatorParams, h: float, car_position=0.0):
     >>> Phi.shape, Gamma.shape
     ((6, 6), (6,))
     """
-    A, B = _continuous(params, car_position)
-    if not np.allclose(B[..., 1], -B[..., 0]):  # pragma: no cover - structural invariant
-        raise AssertionError("T_e and T_load must enter with opposite signs")
-    R, J = params.sheave_radius, params.sheave_inertia
-    d = np.array([1.0, h, 1.0, h, R, R * h, R * h * h / J])
-    aug = np.zeros(A.shape[:-2] + (7, 7))
-    aug[..., :6, :6] = A * h
-    aug[..., :6, 6] = B[..., 0] * h
-    E = _expm_stacked(aug * d[:, None] / d[None, :]) / d[:, None] * d[None, :]
-    return E[..., :6, :6], E[..., :6, 6]
+    pos = np.asarray(car_position, dtype=float)
+    flat = pos.reshape(1, -1)
+    if flat.size == 0:
+        return np.zeros(pos.shape + (6, 6)), np.zeros(pos.shape + (6,))
+    table, _ = _tables(_elevators([params]), h, flat, np.array([flat.size]))
+    Phi = table[0, :, :6, :6].reshape(pos.shape + (6, 6))
+    return Phi, table[0, :, :6, 6].reshape(pos.shape + (6,))
+
+
+_SETS_PER_CHUNK = 32
+"""Distinct parameter sets whose stiffness tables are built in one stacked computation (a
+chunk of 32 sets of ~100 nodes holds a few MB per intermediate)."""
+
+
+def _table_threads() -> int:
+    """Threads that build the stiffness tables: numba's (a sweep worker sets it to its share
+    of the cores)."""
+    import numba
+
+    return max(1, int(numba.get_num_threads()))
+
+
+def _node_tables(elevators: np.ndarray, h: float, sets: np.ndarray, nodes: np.ndarray,
+                 table: np.ndarray, dtable: np.ndarray) -> None:
+    """Stiffness tables of S elevators (:func:`_tables`) at the ``nodes[j]`` grid points
+    spanning ``u = ln(L1/L2) ∈ sets[j]`` (``numpy.linspace``); the rows past them repeat the
+    last node (never read). Into ``table``, ``dtable`` (S, n_nodes, 8, 8)."""
+    u_lo, u_hi = sets[:, :1], sets[:, 1:]
+    k = np.arange(table.shape[1], dtype=float)[None, :]
+    step = (u_hi - u_lo) / (nodes[:, None] - 1.0)
+    u = np.where(step == 0.0, k / (nodes[:, None] - 1.0) * (u_hi - u_lo), k * step) + u_lo
+    u = np.where(k >= nodes[:, None] - 1, u_hi, u)    # numpy.linspace ends exactly at u_hi
+    r = np.exp(u)
+    L1s = elevators["counterweight_rope_length_start"][:, None]
+    L2s = elevators["car_rope_length_start"][:, None]
+    _tables(elevators, h, (r * L2s - L1s) / (1.0 + r), nodes, table, dtable)
 
 
 class SampledPlant:
@@ -450,16 +495,27 @@ class SampledPlant:
             index[r] = keys.setdefault(key, len(keys))
         uniq = list(keys)
         n_uniq = len(uniq)
-        tables = np.zeros((n_uniq, n_nodes, 8, 8))
-        diff = np.zeros_like(tables)
-        for j, (q, ulo, uhi) in enumerate(uniq):
-            g = int(max(2, np.ceil((uhi - ulo) / self.grid_step) + 1))
-            u_nodes = np.linspace(ulo, uhi, g)
-            pos = _rope_lengths_from_u(u_nodes, q.counterweight_rope_length_start,
-                                       q.car_rope_length_start)
-            tables[j, :g] = self._node_matrices(q, pos)
-            diff[j, :g - 1] = tables[j, 1:g] - tables[j, :g - 1]
-            diff[j, g - 1] = diff[j, g - 2]
+        tables = np.empty((n_uniq, n_nodes, 8, 8))
+        diff = np.empty_like(tables)
+        sets = np.array([[ulo, uhi] for _, ulo, uhi in uniq]).reshape(n_uniq, 2)
+        nodes = np.maximum(2, np.ceil((sets[:, 1] - sets[:, 0]) / self.grid_step) + 1
+                           ).astype(np.int64)
+        elevators = _elevators([q for q, _, _ in uniq]).view(np.ndarray)
+        chunks = [slice(j, min(n_uniq, j + _SETS_PER_CHUNK))
+                  for j in range(0, n_uniq, _SETS_PER_CHUNK)]
+
+        def build(c: slice) -> None:
+            _node_tables(elevators[c], self.h, sets[c], nodes[c], tables[c], diff[c])
+
+        workers = min(len(chunks), _table_threads())
+        if workers > 1:   # the compiled tables release the GIL
+            from concurrent.futures import ThreadPoolExecutor
+
+            with ThreadPoolExecutor(workers) as pool:
+                list(pool.map(build, chunks))
+        else:
+            for c in chunks:
+                build(c)
         self.u0 = u_lo.copy()
         self.inv_du = (counts - 1) / (u_hi - u_lo)
         self._table = np.ascontiguousarray(tables.reshape(n_uniq * n_nodes, 64))
@@ -484,18 +540,6 @@ class SampledPlant:
         rec.offset = self._offset
         rec.last = self._last
         rec.row0 = self._base
-
-    def _node_matrices(self, q: ElevatorParams, pos: np.ndarray) -> np.ndarray:
-        """Table rows ``[[Φ, Γ, 0], [A_car, 0, 0], [R A_sheave, R/J, 0]]`` at positions."""
-        A, _ = _continuous(q, pos)
-        Phi, Gamma = zoh_matrices(q, self.h, pos)
-        M = np.zeros(pos.shape + (8, 8))
-        M[..., :6, :6] = Phi
-        M[..., :6, 6] = Gamma
-        M[..., 6, :6] = A[..., 3, :]
-        M[..., 7, :6] = q.sheave_radius * A[..., 5, :]
-        M[..., 7, 6] = q.sheave_radius / q.lumped_masses(pos)[2]
-        return M
 
     # ------------------------------------------------------------------ the records
     @classmethod
