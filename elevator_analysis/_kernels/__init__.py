@@ -44,7 +44,16 @@ One sample of run ``r`` at ``t_k = k h`` (:func:`run_one`):
 
 from __future__ import annotations
 
-from elevator_analysis._kernels.common import Fields, fma, jit, law, max_nan, power, records
+from elevator_analysis._kernels.common import (
+    Fields,
+    fma,
+    in_threads,
+    jit,
+    law,
+    max_nan,
+    power,
+    records,
+)
 from elevator_analysis._kernels.control import (
     CONTROLLER_DTYPE,
     FOSMC,
@@ -115,7 +124,7 @@ from elevator_analysis._kernels.plant import (
 )
 
 __all__ = [
-    "Fields", "fma", "jit", "law", "max_nan", "power", "records",
+    "Fields", "fma", "in_threads", "jit", "law", "max_nan", "power", "records",
     "CONTROLLER_DTYPE", "FOSMC", "KINDS", "PI", "PISMC", "control_batch", "control_setup",
     "control_step",
     "DELAY_SLOTS", "DRIVE_DTYPE", "drive_setup", "drive_step", "measure",

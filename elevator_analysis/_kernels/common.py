@@ -18,7 +18,7 @@ from numba.extending import intrinsic, overload
 
 from elevator_analysis._jitcache import compiled
 
-__all__ = ["jit", "law", "records", "Fields", "power", "max_nan", "fma"]
+__all__ = ["jit", "law", "records", "Fields", "power", "max_nan", "fma", "in_threads"]
 
 jit = compiled(nogil=True, error_model="numpy")
 """The one compilation setting of the laws (``error_model="numpy"``: x/0 is inf, not an
@@ -27,6 +27,36 @@ exception)."""
 law = compiled(nogil=True, error_model="numpy", inline="always")
 """The per-sample laws: inlined into their callers by numba (no call overhead nor reference
 counting of array arguments at each sample)."""
+
+
+def in_threads(fn, items) -> None:
+    """``fn(item)`` for every item, on as many threads as numba's (``numba.get_num_threads``:
+    a sweep's worker sets it to its share of the cores); ``fn`` runs compiled ``nogil`` code
+    on its own part of the outputs, so the threads run at once and the results do not depend
+    on their number.
+
+    Examples
+    --------
+    >>> out = np.zeros(4)
+    >>> def fill(i):
+    ...     out[i] = i * i
+    >>> in_threads(fill, range(4))
+    >>> out.tolist()
+    [0.0, 1.0, 4.0, 9.0]
+    """
+    import numba
+
+    items = list(items)
+    workers = min(len(items), max(1, int(numba.get_num_threads())))
+    if workers <= 1:
+        for item in items:
+            fn(item)
+        return
+    from concurrent.futures import ThreadPoolExecutor
+
+    with ThreadPoolExecutor(workers) as pool:
+        for _ in pool.map(fn, items):
+            pass
 
 
 def records(dtype: np.dtype, n: int) -> np.recarray:

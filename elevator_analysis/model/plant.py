@@ -362,14 +362,6 @@ _SETS_PER_CHUNK = 32
 chunk of 32 sets of ~100 nodes holds a few MB per intermediate)."""
 
 
-def _table_threads() -> int:
-    """Threads that build the stiffness tables: numba's (a sweep worker sets it to its share
-    of the cores)."""
-    import numba
-
-    return max(1, int(numba.get_num_threads()))
-
-
 def _node_tables(elevators: np.ndarray, h: float, sets: np.ndarray, nodes: np.ndarray,
                  table: np.ndarray, dtable: np.ndarray) -> None:
     """Stiffness tables of S elevators (:func:`_tables`) at the ``nodes[j]`` grid points
@@ -507,15 +499,7 @@ class SampledPlant:
         def build(c: slice) -> None:
             _node_tables(elevators[c], self.h, sets[c], nodes[c], tables[c], diff[c])
 
-        workers = min(len(chunks), _table_threads())
-        if workers > 1:   # the compiled tables release the GIL
-            from concurrent.futures import ThreadPoolExecutor
-
-            with ThreadPoolExecutor(workers) as pool:
-                list(pool.map(build, chunks))
-        else:
-            for c in chunks:
-                build(c)
+        K.in_threads(build, chunks)   # the compiled tables release the GIL
         self.u0 = u_lo.copy()
         self.inv_du = (counts - 1) / (u_hi - u_lo)
         self._table = np.ascontiguousarray(tables.reshape(n_uniq * n_nodes, 64))

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from elevator_analysis._jitcache import compiled
+from elevator_analysis._kernels.common import in_threads
 from elevator_analysis._tabular import Tabular
 from elevator_analysis.errors import check_range
 
@@ -715,7 +716,12 @@ def ride_rows(t, a_rows, v_rows, skip, arrival) -> np.ndarray:
     arrival = np.asarray(arrival, dtype=float)
     settle = _settle(10.0)
     out = np.full((a_rows.shape[0], len(RideQuality._keys())), np.nan)
-    for r in np.flatnonzero(~skip):   # one compiled signature with ride_quality: C rows
-        _ride_run(t, np.ascontiguousarray(a_rows[r]), np.ascontiguousarray(v_rows[r]), h,
-                  *args, float(arrival[r]), settle, out[r])
+
+    def rows(part) -> None:
+        for r in part:      # one compiled signature with ride_quality: C rows
+            _ride_run(t, np.ascontiguousarray(a_rows[r]), np.ascontiguousarray(v_rows[r]), h,
+                      *args, float(arrival[r]), settle, out[r])
+
+    todo = np.flatnonzero(~skip)
+    in_threads(rows, np.array_split(todo, max(1, min(todo.size // 16, 8))))
     return out
