@@ -5,7 +5,8 @@
 - ``speed``: ``FOSMC``, ``PISMC``, ``PI``; ``observer``: ``FASMO``; ``factory``:
   ``controller(name)``. These are thin faces: each per-sample law is written once, in
   ``elevator_analysis._kernels``.
-- ``gains``: the one design procedure for every controller, gain files.
+- ``gains``: the one design procedure for every controller; ``gain_files``: gain sets
+  as files and tables, the stored defaults.
 """
 
 
@@ -30,14 +31,14 @@ _EXPORTS = {
     "disturbance_bound": "gains",
     "rope_anti_resonance": "gains",
     "design_gains": "gains",
-    "default_gains": "gains",
-    "gains_table": "gains",
-    "gains_from_dict": "gains",
-    "gain_set_to_dict": "gains",
+    "default_gains": "gain_files",
+    "gains_table": "gain_files",
+    "gains_from_dict": "gain_files",
+    "gain_set_to_dict": "gain_files",
     "designed_controllers": "factory",
     "designed_gain_set": "gains",
-    "load_gains": "gains",
-    "save_gains": "gains",
+    "load_gains": "gain_files",
+    "save_gains": "gain_files",
 }
 
 

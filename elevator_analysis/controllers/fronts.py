@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from elevator_analysis.controllers.gains import gains_from_dict
+from elevator_analysis.controllers.gain_files import gains_from_dict
 
 __all__ = ["Fronts", "FRONT_METRICS", "is_front_file", "check_fronts", "load_fronts",
            "shipped_fronts", "shipped_fronts_path", "front_point", "front_gains",
