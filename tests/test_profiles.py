@@ -330,3 +330,21 @@ def test_limits_of_a_cubic_velocity_segment_are_exact():
     assert abs(lim["max_velocity"] - 16 / 27) < 1e-12
     assert abs(lim["max_acceleration"] - 2.0) < 1e-12
     assert abs(lim["max_jerk"] - 4.0) < 1e-12
+
+
+@pytest.mark.parametrize("name", ["comfort", "fast"])
+def test_sampled_grid_equals_the_evaluations_bit_for_bit(name):
+    import pickle
+
+    prof = paper_profile(name)
+    h, n = 1e-3, 12_001                       # past t_end: the held final state too
+    t = np.arange(n) * h
+    v, a, x = prof.sampled(h, n)
+    assert np.array_equal(v, prof.velocity(t))
+    assert np.array_equal(a, prof.acceleration(t))
+    assert np.array_equal(x, prof.position(t))
+    assert prof.sampled(h, n)[0] is v          # kept per grid ...
+    assert not v.flags.writeable               # ... and read-only, so it cannot go stale
+    again = pickle.loads(pickle.dumps(prof))   # a pickled profile leaves its grids behind
+    assert "_grids" not in again.__dict__ and len(pickle.dumps(prof)) < 10 * 8 * n // 100
+    assert np.array_equal(again.sampled(h, n)[2], x)

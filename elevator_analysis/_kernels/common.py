@@ -44,9 +44,13 @@ def in_threads(fn, items) -> None:
     >>> out.tolist()
     [0.0, 1.0, 4.0, 9.0]
     """
+    items = list(items)
+    if len(items) <= 1:
+        for item in items:
+            fn(item)
+        return
     import numba
 
-    items = list(items)
     workers = min(len(items), max(1, int(numba.get_num_threads())))
     if workers <= 1:
         for item in items:

@@ -122,6 +122,11 @@ class Profile:
         bp.setflags(write=False)
         c.setflags(write=False)
 
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state.pop("_grids", None)        # the sampled grids (:meth:`sampled`) stay behind
+        return state
+
     # ----------------------------------------------------------- construction
     @classmethod
     def from_jerk(cls, durations: Sequence[float], jerks: Sequence[float], *,
@@ -211,34 +216,82 @@ class Profile:
         return float(self.position(self.t_end))
 
     def _eval(self, t, order: int):
+        return self._eval_orders(t, (order,))[0]
+
+    def _eval_orders(self, t, orders) -> list:
+        """The profile's derivatives of ``orders`` (−1: position) at ``t``, one segment
+        search for all of them."""
         t_arr = np.asarray(t, dtype=float)
         bp, c = self.breakpoints, self.coefficients
         idx = np.clip(np.searchsorted(bp, t_arr, side="right") - 1, 0, c.shape[0] - 1)
         tau = t_arr - bp[idx]
         deg = c.shape[1] - 1
-        if order >= 0:  # derivative of the velocity polynomial, Horner in tau
-            out = np.zeros_like(tau)
-            for k in range(deg, order - 1, -1):
-                fac = math.perm(k, order)
-                out = out * tau + fac * c[idx, k]
-        else:  # position: offset + integral
-            out = np.zeros_like(tau)
-            for k in range(deg, -1, -1):
-                out = out * tau + c[idx, k] / (k + 1)
-            out = self._offsets[idx] + out * tau
         after = t_arr > bp[-1]
-        if np.any(after):   # hold the final speed after t_end
-            w = bp[-1] - bp[-2]
-            if order == 0:
-                hold = np.polynomial.polynomial.polyval(w, c[-1])
-            elif order > 0:
-                hold = 0.0
-            else:
-                v_end = np.polynomial.polynomial.polyval(w, c[-1])
-                hold = self._eval(bp[-1], -1) + v_end * (t_arr - bp[-1])
-            out = np.where(after, hold, out)
-        out = np.where(t_arr < 0.0, 0.0, out)
-        return out.item() if np.ndim(out) == 0 and np.ndim(t) == 0 else out
+        any_after = np.any(after)
+        outs = []
+        for order in orders:
+            if order >= 0:  # derivative of the velocity polynomial, Horner in tau
+                out = np.zeros_like(tau)
+                for k in range(deg, order - 1, -1):
+                    fac = math.perm(k, order)
+                    out = out * tau + fac * c[idx, k]
+            else:  # position: offset + integral
+                out = np.zeros_like(tau)
+                for k in range(deg, -1, -1):
+                    out = out * tau + c[idx, k] / (k + 1)
+                out = self._offsets[idx] + out * tau
+            if any_after:   # hold the final speed after t_end
+                w = bp[-1] - bp[-2]
+                if order == 0:
+                    hold = np.polynomial.polynomial.polyval(w, c[-1])
+                elif order > 0:
+                    hold = 0.0
+                else:
+                    v_end = np.polynomial.polynomial.polyval(w, c[-1])
+                    hold = self._eval(bp[-1], -1) + v_end * (t_arr - bp[-1])
+                out = np.where(after, hold, out)
+            out = np.where(t_arr < 0.0, 0.0, out)
+            outs.append(out.item() if np.ndim(out) == 0 and np.ndim(t) == 0 else out)
+        return outs
+
+    def sampled(self, h: float, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Velocity [m/s], acceleration [m/s²] and position [m] at ``t_k = k h``,
+        ``k = 0 … n−1`` (read-only arrays, computed once per grid and kept with the profile).
+
+        Parameters
+        ----------
+        h : float
+            Sample period [s].
+        n : int
+            Number of samples.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(velocity, acceleration, position)``, each of shape (n,), equal to
+            ``velocity(t)``, ``acceleration(t)``, ``position(t)`` for ``t = arange(n) * h``.
+
+        Examples
+        --------
+        >>> prof = Profile.from_jerk([1.0, 1.0, 1.0], [1.0, 0.0, -1.0])
+        >>> v, a, x = prof.sampled(0.5, 7)
+        >>> float(v[6]), float(a[3]), float(x[6])
+        (2.0, 1.0, 3.0)
+        """
+        key = (float(h), int(n))
+        memo = self.__dict__.get("_grids")
+        if memo is None:
+            memo = {}
+            object.__setattr__(self, "_grids", memo)
+        got = memo.get(key)
+        if got is None:
+            got = tuple(self._eval_orders(np.arange(key[1]) * key[0], (0, 1, -1)))
+            for x in got:
+                x.setflags(write=False)
+            if len(memo) >= 8:      # a few grids per profile at most
+                memo.pop(next(iter(memo)))
+            memo[key] = got
+        return got
 
     def velocity(self, t):
         """Velocity ``v(t)`` [m/s]; ``t`` [s] scalar or array (same shape out).

@@ -47,9 +47,26 @@ START_JERK_WINDOW = 0.5
 """The ``start_jerk`` metric is the peak car jerk over ``t ≤ START_JERK_WINDOW`` [s]."""
 
 
-def _reference(cases: Sequence[Case], t: np.ndarray):
+def _sampled(profile, t: np.ndarray, h: float):
+    """A profile's velocity, acceleration and position at ``t = arange(N) h``, and its
+    position at the last sample (a :class:`~elevator_analysis.profiles.reference.Profile`
+    keeps them per grid; a reference without ``position`` is integrated by trapezoids)."""
+    if callable(getattr(profile, "sampled", None)):
+        v, a, pos = profile.sampled(h, t.size)
+        return v, a, pos, pos[-1]
+    v = np.asarray(profile.velocity(t), dtype=float)
+    a = np.asarray(profile.acceleration(t), dtype=float)
+    if callable(getattr(profile, "position", None)):
+        pos = np.asarray(profile.position(t), dtype=float)
+        return v, a, pos, pos[-1]
+    pos = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+    return v, a, pos, float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(t)))
+
+
+def _reference(cases: Sequence[Case], t: np.ndarray, h: float):
     """Distinct references ``(P, N)`` of speed and acceleration, each run's index into them,
-    and the car position range (B, 2) of each run's profile."""
+    the car position range (B, 2) of each run's profile and each run's reference position
+    at the last sample [m]."""
     which: dict[int, int] = {}
     uniq = []
     col = np.empty(len(cases), dtype=np.int64)
@@ -59,17 +76,12 @@ def _reference(cases: Sequence[Case], t: np.ndarray):
             which[key] = len(uniq)
             uniq.append(c.profile)
         col[r] = which[key]
-    V = np.array([np.asarray(p.velocity(t), dtype=float) for p in uniq])
-    A = np.array([np.asarray(p.acceleration(t), dtype=float) for p in uniq])
-    rng = np.empty((len(uniq), 2))
-    for j, p in enumerate(uniq):
-        if callable(getattr(p, "position", None)):
-            pos = np.asarray(p.position(t), dtype=float)
-        else:
-            v = V[j]
-            pos = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
-        rng[j] = pos.min(), pos.max()
-    return np.ascontiguousarray(V), np.ascontiguousarray(A), col, rng[col]
+    sampled = [_sampled(p, t, h) for p in uniq]
+    V = np.array([s[0] for s in sampled])
+    A = np.array([s[1] for s in sampled])
+    rng = np.array([(s[2].min(), s[2].max()) for s in sampled]).reshape(len(uniq), 2)
+    end = np.array([s[3] for s in sampled])
+    return np.ascontiguousarray(V), np.ascontiguousarray(A), col, rng[col], end[col]
 
 
 def _cause(what: str, h: float) -> str:
@@ -97,23 +109,13 @@ def _what(code: int, value: float, chk) -> str:
             f"[{chk.pos_lo:g}, {chk.pos_hi:.3g}] m")
 
 
-def _trip(cases, t, vref, aref, profile):
-    """Each run's travel direction (±1), its reference's end position [m] at the last sample
-    and whether the reference has stopped by then (for ``rollback`` and ``stop_error``)."""
-    B = len(cases)
-    direction = np.ones(B)
-    x_end = np.empty(B)
-    stopped = np.empty(B, dtype=bool)
-    for r, c in enumerate(cases):
-        v = vref[profile[r]]
-        if callable(getattr(c.profile, "position", None)):
-            end = float(np.asarray(c.profile.position(t[-1:]), dtype=float)[-1])
-        else:
-            end = float(np.sum(0.5 * (v[1:] + v[:-1]) * np.diff(t)))
-        x_end[r] = end
-        direction[r] = -1.0 if end < 0.0 else 1.0
-        stopped[r] = v[-1] == 0.0 and aref[profile[r]][-1] == 0.0
-    return direction, x_end, stopped
+def _trip(vref, aref, profile, x_end):
+    """Each run's travel direction (±1) from its reference's end position [m] at the last
+    sample, and whether the reference has stopped by then (for ``rollback`` and
+    ``stop_error``)."""
+    direction = np.where(x_end < 0.0, -1.0, 1.0)
+    stopped = (vref[profile, -1] == 0.0) & (aref[profile, -1] == 0.0)
+    return direction, np.array(x_end, dtype=float), stopped
 
 
 def _check_cases(cases, on_divergence):
@@ -185,8 +187,8 @@ def _prepare(cases, controller, grid_step, ride, store_signals) -> _Loop:
     h = cases[0].h
     t = cases[0].times
     N = t.size
-    vref, aref, profile, pos_range = _reference(cases, t)
-    direction, x_end, stopped = _trip(cases, t, vref, aref, profile)
+    vref, aref, profile, pos_range, end = _reference(cases, t, h)
+    direction, x_end, stopped = _trip(vref, aref, profile, end)
     ext = np.zeros((B, 0))
     if any(c.disturbance is not None and c.disturbance.active for c in cases):
         ext = np.zeros((B, N))
