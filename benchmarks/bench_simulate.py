@@ -8,13 +8,17 @@ Measured in one run (best of ``--repeat`` wall times; on a shared machine only t
 of the same run mean much):
 
 * ``single_fosmc_obs_s``: one 10 s FOSMC + FASMO run at h = 1 ms, the whole
-  ``simulate(..., ride=False)`` call (reference, tables, loop, metrics);
+  ``simulate(..., ride=False)`` call (reference, tables, loop, metrics), the case's profile
+  object reused (its sampled grid is kept with it); ``single_fresh_profile_s``: the same
+  run with a new profile object every time (the reference sampled in the call);
+  ``loop_only_s``: the compiled time loop of that run alone (``_kernels.run_serial`` on
+  prepared records), and ``call_over_loop``, the whole call over the loop;
 * the two python-control baselines of the same 10 s run with the PISMC law: an
-  ``interconnect`` of a plant ``nlsys`` and a law ``nlsys`` (issue 5's baseline), and the
-  stricter single fused ``nlsys``; and their ratios to the run above;
-* ``batch_s``: ``simulate_batch`` of ``--batch`` (default 1000) FOSMC + FASMO runs over
-  payloads spread on 0–1600 kg and ±10 % rope stiffness, metrics only
-  (``store_signals=False``), without and with the ride quality;
+  ``interconnect`` of a plant ``nlsys`` and a law ``nlsys``, and the stricter single fused
+  ``nlsys``; and their ratios to the run above;
+* ``batch_s``: ``simulate_batch`` of ``--batch`` (default 1000) FOSMC + FASMO runs with as
+  many distinct payloads (0–1600 kg) and rope stiffnesses (±10 %), metrics only
+  (``store_signals=False``), without and with the ride quality (``batch_with_ride_s``);
 * ``sweep_s``: ``run_sweep`` of ``--batch`` FOSMC + FASMO runs (2 local workers), i.e.
   ``elevator-analysis sweep --runs N --controller fosmc-obs``, in this process after the
   batches (which started numba's threads, so the workers come from a fork server);
@@ -26,17 +30,19 @@ of the same run mean much):
   against the ideal one, the same 10 s FOSMC + FASMO run and the same batch, timed
   alternately in this run (``--drive-only`` measures just these);
 * in fresh processes: ``cold_compile_s``, a first 1 s ``simulate`` with an empty
-  ``NUMBA_CACHE_DIR`` (everything ``simulate(..., ride=False)`` needs compiled; then the
-  ``prange`` batch entry point and the ride-quality kernel, each in addition), and
-  ``cli_warm_s``,
+  ``NUMBA_CACHE_DIR``, from the process's start (everything ``simulate(..., ride=False)``
+  needs compiled; then the ``prange`` batch entry point and the ride-quality kernel, each
+  in addition), and ``cli_warm_s``,
   ``elevator-analysis simulate --case 1 --controller fosmc-obs --json`` with a warm cache,
   from before the process starts to its exit.
 
-``load_average`` records the 1-minute load at the start and at the end of the run.
+``load_average`` records the 1-minute load at the start and at the end of the run, and
+``cpu_s`` the CPU time this process used for each single-run and batch measurement (the
+machine is shared: a wall time far above its CPU time was waiting for a core).
 
-Targets (issue 14): single run ≤ 4 ms, ≥ 200× the interconnect and ≥ 50× the fused
-baseline; batch of 1000 ≤ 1.5 s; sweep of 1000 ≤ 3 s; cold compile ≤ 10 s; warm CLI ≤ 1 s.
-Issue 15: the realistic drive costs ≤ 20 % more per run than the ideal one.
+Targets: single run ≤ 2 ms and ≥ 400× the interconnect baseline; 1000 runs with 1000
+distinct payloads, metrics and ride quality ≤ 1.0 s; cold compile of the loop ≤ 5 s; warm
+CLI ≤ 0.8 s; the realistic drive costs ≤ 20 % more per run than the ideal one.
 """
 
 from __future__ import annotations
@@ -91,13 +97,36 @@ with tempfile.TemporaryDirectory() as d:
 """
 
 
-def _best(fn, repeat):
+_CPU: dict = {}
+
+
+def _best(fn, repeat, name=None):
+    """Best wall time of ``repeat`` calls (and, under ``name``, the CPU time of that call)."""
     times, out = [], None
     for _ in range(repeat):
+        c0 = time.process_time()
         t0 = time.perf_counter()
         out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+        times.append((time.perf_counter() - t0, time.process_time() - c0))
+    best = min(times)
+    if name is not None:
+        _CPU[name] = round(best[1], 5)
+    return best[0], out
+
+
+def _loop_only(case, repeat):
+    """The compiled time loop of one prepared run (no preparation, no assembly)."""
+    import elevator_analysis._kernels as K
+    from elevator_analysis.simulation.loop import _prepare
+
+    best = float("inf")
+    for _ in range(repeat):
+        L = _prepare([case], controller("fosmc-obs"), 0.02, False, True)
+        t0 = time.perf_counter()
+        K.run_serial(0, L.t.size, L.runs, L.ops, L.tables, L.reference, L.inputs, L.logs,
+                     L.slot)
+        best = min(best, time.perf_counter() - t0)
+    return best
 
 
 def _baseline_systems(case: Case):
@@ -221,7 +250,7 @@ def main(argv=None) -> int:
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--drive-only", action="store_true",
-                    help="measure only the realistic drive against the ideal one (issue 15)")
+                    help="measure only the realistic drive against the ideal one")
     args = ap.parse_args(argv)
     R, B = args.repeat, args.batch
     env = dict(os.environ, PYTHONPATH=str(ROOT))
@@ -248,12 +277,23 @@ def main(argv=None) -> int:
 
     case = paper_cases()[1]
     simulate(case, controller("fosmc-obs"), ride=False)
-    t_obs, r_obs = _best(lambda: simulate(case, controller("fosmc-obs"), ride=False), R)
-    t_pi, r_pi = _best(lambda: simulate(case, controller("pismc"), ride=False), R)
+    Rs = max(R, 20)                 # a single run is short: more repeats for its best
+    t_obs, r_obs = _best(lambda: simulate(case, controller("fosmc-obs"), ride=False), Rs,
+                         "single_fosmc_obs_s")
+
+    def fresh():
+        c = dataclasses.replace(case, profile=case.profile.renamed(case.profile.name))
+        return simulate(c, controller("fosmc-obs"), ride=False)
+
+    t_fresh, _ = _best(fresh, Rs, "single_fresh_profile_s")
+    t_loop = _loop_only(case, Rs)
+    t_pi, r_pi = _best(lambda: simulate(case, controller("pismc"), ride=False), Rs)
     loop, mono = _baseline_systems(case)
     t_int, rmse_int = _best(lambda: _run_baseline(loop, case, 7), 1)
     t_mono, _ = _best(lambda: _run_baseline(mono, case, 7), 1)
-    out.update(single_fosmc_obs_s=round(t_obs, 5), single_pismc_s=round(t_pi, 5),
+    out.update(single_fosmc_obs_s=round(t_obs, 5), single_fresh_profile_s=round(t_fresh, 5),
+               loop_only_s=round(t_loop, 5), call_over_loop=round(t_obs / t_loop, 2),
+               single_pismc_s=round(t_pi, 5),
                interconnect_baseline_s=round(t_int, 3), fused_baseline_s=round(t_mono, 3),
                ratio_vs_interconnect=round(t_int / t_obs, 1),
                ratio_vs_fused=round(t_mono / t_obs, 1),
@@ -262,9 +302,11 @@ def main(argv=None) -> int:
     cases = _batch_cases(case, B)
     simulate_batch(cases[:4], controller("fosmc-obs"), store_signals=False)
     t_b, _ = _best(lambda: simulate_batch(cases, controller("fosmc-obs"), ride=False,
-                                          store_signals=False, on_divergence="mark"), R)
+                                          store_signals=False, on_divergence="mark"), R,
+                   "batch_s")
     t_br, _ = _best(lambda: simulate_batch(cases, controller("fosmc-obs"), ride=True,
-                                           store_signals=False, on_divergence="mark"), R)
+                                           store_signals=False, on_divergence="mark"), R,
+                    "batch_with_ride_s")
     out.update(batch_s=round(t_b, 3), batch_with_ride_s=round(t_br, 3))
     t_c, _ = _best(lambda: compare(paper_cases(), ride=False), R)
     out["compare_4x5_s"] = round(t_c, 3)
@@ -281,16 +323,15 @@ def main(argv=None) -> int:
     out["load_average"].append(round(os.getloadavg()[0], 2))
     out.update(_drive_cost(R, B))
 
+    out["cpu_s"] = dict(_CPU)
     scale = 1000 / B
     out["targets"] = {
-        "single_le_4ms": out["single_fosmc_obs_s"] <= 0.004,
-        "ratio_interconnect_ge_200": out["ratio_vs_interconnect"] >= 200,
-        "ratio_fused_ge_50": out["ratio_vs_fused"] >= 50,
-        "batch_1000_le_1.5s": t_b * scale <= 1.5,
-        "sweep_1000_le_3s": t_s * scale <= 3.0,
-        "sweep_1000_le_3s_fresh_process": out["sweep_fresh_process_s"] * scale <= 3.0,
-        "cold_compile_le_10s": out["cold_compile_batch_entry_s"] + out["cold_compile_s"] <= 10,
-        "cli_warm_le_1s": out["cli_warm_s"] <= 1.0,
+        "single_le_2ms": out["single_fosmc_obs_s"] <= 0.002,
+        "single_fresh_profile_le_2ms": out["single_fresh_profile_s"] <= 0.002,
+        "ratio_interconnect_ge_400": out["ratio_vs_interconnect"] >= 400,
+        "batch_1000_with_ride_le_1s": t_br * scale <= 1.0,
+        "cold_compile_le_5s": out["cold_compile_s"] <= 5.0,
+        "cli_warm_le_0.8s": out["cli_warm_s"] <= 0.8,
         "realistic_drive_le_1.2x": max(out["drive_ratio_single"],
                                        out["drive_ratio_batch"]) <= 1.2,
     }

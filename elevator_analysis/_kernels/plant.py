@@ -146,8 +146,9 @@ def table_balance(h, elevators, pos, nodes, work, table, norms):
             A[5, 4] = -R * R * (k1 + k2) / J
             A[5, 5] = -(H + R * R * (c1 + c2)) / J
             w = work[j, g]
-            for r in range(7):
-                for c in range(7):
+            n7 = w.shape[0]
+            for r in range(n7):
+                for c in range(n7):
                     a = 0.0
                     if r < 6 and c < 6:
                         a = A[r, c] * h
@@ -157,27 +158,29 @@ def table_balance(h, elevators, pos, nodes, work, table, norms):
                         a = 0.0 * h
                     w[r, c] = a * d[r] / d[c]
             if g < nodes[j]:
-                for c in range(7):
+                for c in range(n7):
                     col = 0.0
-                    for r in range(7):
+                    for r in range(n7):
                         col += abs(w[r, c])
                     norm = col if col > norm else norm
             t = table[j, g]
-            for c in range(8):
+            for c in range(t.shape[1]):
                 t[6, c] = A[3, c] if c < 6 else 0.0
                 t[7, c] = R * A[5, c] if c < 6 else 0.0
             t[7, 6] = R / J
         norms[j] = norm
 
 
-@law
+@jit
 def _matmul7(X, Y, out):
     """``out = X Y`` of 7 × 7 matrices, each entry one fused multiply-add chain in ``k``
     order from 0 (the rounding of a BLAS ``dgemm`` of this size); the seven chains of a row
-    advance together."""
-    for i in range(7):
+    advance together. (Loops to ``X.shape[0]``, not a constant: nothing to unroll, a short
+    compile.)"""
+    n = X.shape[0]
+    for i in range(n):
         a0 = a1 = a2 = a3 = a4 = a5 = a6 = 0.0
-        for k in range(7):
+        for k in range(n):
             x = X[i, k]
             a0 = fma(x, Y[k, 0], a0)
             a1 = fma(x, Y[k, 1], a1)
@@ -200,40 +203,42 @@ def table_expm(h, elevators, work, squarings, nodes, table, dtable):
     X = np.empty((7, 7))
     E = np.empty((7, 7))
     T = np.empty((7, 7))
+    n7 = X.shape[0]
     G = work.shape[1]
     for j in range(work.shape[0]):
         _scales(elevators[j], h, d)
         scale = 2.0 ** squarings[j]
         for g in range(G):
             w = work[j, g]
-            for r in range(7):
-                for c in range(7):
+            for r in range(n7):
+                for c in range(n7):
                     X[r, c] = w[r, c] / scale
                     E[r, c] = (1.0 if r == c else 0.0) + X[r, c] / 12.0
             for n in range(11, 0, -1):
                 _matmul7(X, E, T)
-                for r in range(7):
-                    for c in range(7):
+                for r in range(n7):
+                    for c in range(n7):
                         E[r, c] = (1.0 if r == c else 0.0) + T[r, c] / n
             for _ in range(squarings[j]):
                 _matmul7(E, E, T)
-                for r in range(7):
-                    for c in range(7):
+                for r in range(n7):
+                    for c in range(n7):
                         E[r, c] = T[r, c]
             t = table[j, g]
-            for r in range(6):
-                for c in range(7):
+            for r in range(n7 - 1):
+                for c in range(n7):
                     t[r, c] = E[r, c] / d[r] * d[c]
                 t[r, 7] = 0.0
         last = min(nodes[j], G) - 1
+        n8 = table.shape[2]
         for g in range(G):
-            for r in range(8):
-                for c in range(8):
+            for r in range(n8):
+                for c in range(n8):
                     if g < G - 1:
                         dtable[j, g, r, c] = table[j, g + 1, r, c] - table[j, g, r, c]
                     else:
                         dtable[j, g, r, c] = 0.0
         if last >= 1:
-            for r in range(8):
-                for c in range(8):
+            for r in range(n8):
+                for c in range(n8):
                     dtable[j, last, r, c] = dtable[j, last - 1, r, c]
