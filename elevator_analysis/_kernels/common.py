@@ -138,6 +138,6 @@ def _fma(typingctx, x, y, z):
     return sig, codegen
 
 
-@overload(fma, inline="always")
+@overload(fma)
 def _fma_compiled(x, y, z):
     return lambda x, y, z: _fma(x, y, z)

@@ -82,7 +82,7 @@ ELEVATOR_DTYPE = np.dtype([
 :class:`~elevator_analysis.model.params.ElevatorParams` of these names)."""
 
 
-@law
+@jit
 def _scales(q, h, d):
     """The balancing ``d = (1, h, 1, h, R, R h, R h²/J)`` of the augmented matrix."""
     R = q.sheave_radius
