@@ -107,7 +107,6 @@ from elevator_analysis._kernels.observer import (
 from elevator_analysis._kernels.pi import PI_DTYPE, pi_setup, pi_step
 from elevator_analysis._kernels.pismc import PISMC_DTYPE, pismc_setup, pismc_step
 from elevator_analysis._kernels.plant import (
-    ELEVATOR_DTYPE,
     PLANT_DTYPE,
     Z_A_CAR,
     Z_A_RIM,
@@ -119,7 +118,6 @@ from elevator_analysis._kernels.plant import (
     Z_X_CWT,
     plant_batch,
     plant_step,
-    table_balance,
     table_expm,
 )
 
@@ -138,6 +136,5 @@ __all__ = [
     "PI_DTYPE", "pi_setup", "pi_step",
     "PISMC_DTYPE", "pismc_setup", "pismc_step",
     "PLANT_DTYPE", "Z_A_CAR", "Z_A_RIM", "Z_OMEGA", "Z_THETA", "Z_V_CAR", "Z_V_CWT",
-    "Z_X_CAR", "Z_X_CWT", "plant_batch", "plant_step", "ELEVATOR_DTYPE", "table_balance",
-    "table_expm",
+    "Z_X_CAR", "Z_X_CWT", "plant_batch", "plant_step", "table_expm",
 ]

@@ -10,8 +10,7 @@ import numpy as np
 from elevator_analysis._kernels.common import fma, jit, law
 
 __all__ = ["Z_X_CWT", "Z_V_CWT", "Z_X_CAR", "Z_V_CAR", "Z_THETA", "Z_OMEGA", "Z_A_CAR",
-           "Z_A_RIM", "PLANT_DTYPE", "ELEVATOR_DTYPE", "plant_step", "plant_batch",
-           "table_balance", "table_expm"]
+           "Z_A_RIM", "PLANT_DTYPE", "plant_step", "plant_batch", "table_expm"]
 
 Z_X_CWT, Z_V_CWT, Z_X_CAR, Z_V_CAR, Z_THETA, Z_OMEGA, Z_A_CAR, Z_A_RIM = range(8)
 """Indices of a plant's ``z``: counterweight position and speed, car position and speed,
@@ -70,107 +69,6 @@ def plant_batch(plant, table, dtable, torque, external):
 
 
 # ------------------------------------------------------------------ the stiffness tables
-ELEVATOR_DTYPE = np.dtype([
-    ("counterweight_mass", np.float64), ("car_total_mass", np.float64),
-    ("sheave_inertia", np.float64), ("viscous_friction", np.float64),
-    ("sheave_radius", np.float64), ("rope_axial_stiffness", np.float64),
-    ("rope_retardation_time", np.float64), ("counterweight_rope_length_start", np.float64),
-    ("car_rope_length_start", np.float64), ("rope_linear_mass", np.float64),
-    ("compensation_linear_mass", np.float64),
-], align=True)
-"""The parameters of one elevator that its stiffness table depends on (the fields of
-:class:`~elevator_analysis.model.params.ElevatorParams` of these names)."""
-
-
-@jit
-def _scales(q, h, d):
-    """The balancing ``d = (1, h, 1, h, R, R h, R h²/J)`` of the augmented matrix."""
-    R = q.sheave_radius
-    d[0], d[1], d[2], d[3] = 1.0, h, 1.0, h
-    d[4], d[5], d[6] = R, R * h, R * h * h / q.sheave_inertia
-
-
-@jit
-def table_balance(h, elevators, pos, nodes, work, table, norms):
-    """Step 1 of the stiffness tables (:class:`~elevator_analysis.model.plant.SampledPlant`):
-    at each node ``pos[j, g]`` [m] of each elevator ``j`` (:data:`ELEVATOR_DTYPE`), the
-    coupled plant's ``A``, ``b`` (rope masses lumped; docs: theory/model), the balanced
-    augmented matrix ``D [[A h, b h], [0, 0]] D⁻¹`` into ``work`` (S, G, 7, 7), the output
-    rows ``[A_car, 0, 0]`` and ``[R A_sheave, R/J, 0]`` into ``table`` (S, G, 8, 8), and each
-    elevator's largest column 1-norm over its ``nodes[j]`` nodes into ``norms``.
-
-    The same operations in the same order as the numpy model
-    (:func:`~elevator_analysis.model.plant.coupled_state_matrices`), so the same numbers.
-    """
-    d = np.empty(7)
-    A = np.zeros((6, 6))
-    for j in range(pos.shape[0]):
-        q = elevators[j]
-        mw0, mc0, J0 = q.counterweight_mass, q.car_total_mass, q.sheave_inertia
-        H, R, EA = q.viscous_friction, q.sheave_radius, q.rope_axial_stiffness
-        tau = q.rope_retardation_time
-        L1s, L2s = q.counterweight_rope_length_start, q.car_rope_length_start
-        mu, mc = q.rope_linear_mass, q.compensation_linear_mass
-        massless = mu == 0.0 and mc == 0.0
-        _scales(q, h, d)
-        norm = 0.0
-        for g in range(pos.shape[1]):
-            p = pos[j, g]
-            k1 = EA / (L1s + p)
-            k2 = EA / (L2s - p)
-            c1 = tau * k1
-            c2 = tau * k2
-            if massless:
-                mw, mcar, J = mw0, mc0, J0
-            else:
-                L1 = L1s + p
-                L2 = L2s - p
-                mw = mw0 + mu * L1 / 3.0 + mc * L2
-                mcar = mc0 + mu * L2 / 3.0 + mc * L1
-                J = J0 + R * R * (2.0 / 3.0) * mu * (L1 + L2)
-            A[0, 1] = 1.0
-            A[2, 3] = 1.0
-            A[4, 5] = 1.0
-            A[1, 0] = -k1 / mw
-            A[1, 1] = -c1 / mw
-            A[1, 4] = k1 * R / mw
-            A[1, 5] = c1 * R / mw
-            A[3, 2] = -k2 / mcar
-            A[3, 3] = -c2 / mcar
-            A[3, 4] = k2 * R / mcar
-            A[3, 5] = c2 * R / mcar
-            A[5, 0] = R * k1 / J
-            A[5, 1] = R * c1 / J
-            A[5, 2] = R * k2 / J
-            A[5, 3] = R * c2 / J
-            A[5, 4] = -R * R * (k1 + k2) / J
-            A[5, 5] = -(H + R * R * (c1 + c2)) / J
-            w = work[j, g]
-            n7 = w.shape[0]
-            for r in range(n7):
-                for c in range(n7):
-                    a = 0.0
-                    if r < 6 and c < 6:
-                        a = A[r, c] * h
-                    elif r == 5 and c == 6:
-                        a = 1.0 / J * h
-                    elif r < 6 and c == 6:
-                        a = 0.0 * h
-                    w[r, c] = a * d[r] / d[c]
-            if g < nodes[j]:
-                for c in range(n7):
-                    col = 0.0
-                    for r in range(n7):
-                        col += abs(w[r, c])
-                    norm = col if col > norm else norm
-            t = table[j, g]
-            for c in range(t.shape[1]):
-                t[6, c] = A[3, c] if c < 6 else 0.0
-                t[7, c] = R * A[5, c] if c < 6 else 0.0
-            t[7, 6] = R / J
-        norms[j] = norm
-
-
 @jit
 def _matmul7(X, Y, out):
     """``out = X Y`` of 7 × 7 matrices, each entry one fused multiply-add chain in ``k``
@@ -194,19 +92,20 @@ def _matmul7(X, Y, out):
 
 
 @jit
-def table_expm(h, elevators, work, squarings, nodes, table, dtable):
-    """Step 2 of the stiffness tables: ``Φ``, ``Γ`` = the exponential of each balanced
-    matrix of ``work`` (scaled by ``2^−squarings[j]``: degree-12 Taylor polynomial in Horner
-    form, then the squarings), unbalanced, into rows 0–5 of ``table``; then ``dtable``, the
-    differences to the next node (the last node's repeated; zero past it)."""
-    d = np.empty(7)
+def table_expm(scales, work, squarings, nodes, table, dtable):
+    """The stiffness tables' matrix exponentials
+    (:class:`~elevator_analysis.model.plant.SampledPlant`): ``Φ``, ``Γ`` into rows 0–5 of
+    ``table`` (S, G, 8, 8) from each balanced augmented matrix ``D [[A h, b h], [0, 0]] D⁻¹``
+    of ``work`` (S, G, 7, 7), ``D = diag(scales[j])``: scaled by ``2^−squarings[j]``, the
+    degree-12 Taylor polynomial in Horner form, the squarings, unbalanced. Then ``dtable``,
+    each node's difference to the next (the ``nodes[j]``-th repeated; zero past it)."""
     X = np.empty((7, 7))
     E = np.empty((7, 7))
     T = np.empty((7, 7))
     n7 = X.shape[0]
     G = work.shape[1]
     for j in range(work.shape[0]):
-        _scales(elevators[j], h, d)
+        d = scales[j]
         scale = 2.0 ** squarings[j]
         for g in range(G):
             w = work[j, g]

@@ -282,37 +282,91 @@ def _squarings(norm: float) -> int:
     return max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
 
 
-def _elevators(params) -> np.ndarray:
-    """The (S,) :data:`._kernels.ELEVATOR_DTYPE` records of S elevators."""
-    rec = K.records(K.ELEVATOR_DTYPE, len(params))
-    f = K.Fields(rec)
-    for name in K.ELEVATOR_DTYPE.names:
-        setattr(f, name, [getattr(q, name) for q in params])
-    return rec
+class _Columns(NamedTuple):
+    """Parameters of S elevators as (S, 1) columns, broadcasting against (S, G) positions."""
+
+    counterweight_mass: np.ndarray
+    car_total_mass: np.ndarray
+    sheave_inertia: np.ndarray
+    viscous_friction: np.ndarray
+    sheave_radius: np.ndarray
+    rope_axial_stiffness: np.ndarray
+    rope_retardation_time: np.ndarray
+    counterweight_rope_length_start: np.ndarray
+    car_rope_length_start: np.ndarray
+    rope_linear_mass: np.ndarray
+    compensation_linear_mass: np.ndarray
+
+    @classmethod
+    def of(cls, params) -> _Columns:
+        return cls(*(np.array([getattr(q, f) for q in params], dtype=float)[:, None]
+                     for f in cls._fields))
 
 
-def _tables(elevators: np.ndarray, h: float, pos: np.ndarray, nodes: np.ndarray,
+def _lumped_sets(P: _Columns, x: np.ndarray):
+    """:meth:`ElevatorParams.lumped_masses` of S elevators at (S, G) positions, elementwise
+    the same operations (the parameters themselves for massless ropes)."""
+    L1 = P.counterweight_rope_length_start + x
+    L2 = P.car_rope_length_start - x
+    mu, mc, R = P.rope_linear_mass, P.compensation_linear_mass, P.sheave_radius
+    massless = (mu == 0.0) & (mc == 0.0)
+    shape = np.broadcast_shapes(x.shape, mu.shape)
+    return tuple(np.where(massless, np.broadcast_to(plain, shape), lumped) for plain, lumped in (
+        (P.counterweight_mass, P.counterweight_mass + mu * L1 / 3.0 + mc * L2),
+        (P.car_total_mass, P.car_total_mass + mu * L2 / 3.0 + mc * L1),
+        (P.sheave_inertia, P.sheave_inertia + R * R * (2.0 / 3.0) * mu * (L1 + L2))))
+
+
+def _continuous_sets(P: _Columns, p: np.ndarray):
+    """:func:`_continuous` of S elevators at (S, G) car positions [m]: ``A``, ``B`` and the
+    lumped sheave inertia, (S, G, ...)."""
+    EA = P.rope_axial_stiffness
+    k1 = EA / (P.counterweight_rope_length_start + p)
+    k2 = EA / (P.car_rope_length_start - p)
+    tau = P.rope_retardation_time
+    m_w, m_car, J = _lumped_sets(P, p)
+    A, B = coupled_state_matrices(m_w, m_car, J, P.viscous_friction, P.sheave_radius, k1, k2,
+                                  tau * k1, tau * k2)
+    return A, B, J
+
+
+def _tables(P: _Columns, h: float, pos: np.ndarray, nodes: np.ndarray,
             table: np.ndarray | None = None, dtable: np.ndarray | None = None):
     """Table rows ``[[Φ, Γ, 0], [A_car, 0, 0], [R A_sheave, R/J, 0]]`` of S elevators at
     (S, G) car positions [m], and their differences to the next node (the ``nodes[j]``-th
     repeated, zero past it), (S, G, 8, 8) each (into ``table``, ``dtable`` when given).
 
-    ``Φ``, ``Γ``: the exponential of the balanced augmented matrix (:func:`zoh_matrices`),
-    by scaling and squaring with a degree-12 Taylor polynomial in Horner form: the scaled
-    1-norm (the largest over an elevator's first ``nodes[j]`` nodes) is at most 1/4, so the
-    truncation error is below ``0.25**13 / 13! ≈ 2e-18`` relative before squaring.
-    Compiled (:func:`._kernels.table_balance`, :func:`._kernels.table_expm`).
+    ``A``, ``b`` are :func:`coupled_state_matrices` (rope masses lumped); ``Φ``, ``Γ`` the
+    exponential of the augmented matrix ``[[A h, b h], [0, 0]]`` balanced by
+    ``D = diag(1, h, 1, h, R, R h, R h²/J)`` (:func:`zoh_matrices`), by scaling and squaring
+    with a degree-12 Taylor polynomial in Horner form, compiled
+    (:func:`._kernels.table_expm`): the scaled 1-norm (each elevator's largest over its
+    nodes) is at most 1/4, so the truncation error is below ``0.25**13 / 13! ≈ 2e-18``
+    relative before squaring.
     """
     S, G = pos.shape
-    work = np.empty((S, G, 7, 7))
+    A, B, J = _continuous_sets(P, pos)
+    if not np.allclose(B[..., 1], -B[..., 0]):  # pragma: no cover - structural invariant
+        raise AssertionError("T_e and T_load must enter with opposite signs")
+    R = P.sheave_radius
+    one = np.ones_like(R)
+    d = np.stack([one, one * h, one, one * h, R, R * h, R * h * h / P.sheave_inertia],
+                 axis=-1)                                               # (S, 1, 7)
+    aug = np.zeros((S, G, 7, 7))
+    aug[..., :6, :6] = A * h
+    aug[..., :6, 6] = B[..., 0] * h
+    work = np.ascontiguousarray(aug * d[..., :, None] / d[..., None, :])
+    norms = np.max(np.sum(np.abs(work), axis=-2).reshape(S, -1), axis=1)
+    squarings = np.array([_squarings(float(x)) for x in norms], dtype=np.int64)
     table = np.empty((S, G, 8, 8)) if table is None else table
     dtable = np.empty((S, G, 8, 8)) if dtable is None else dtable
-    norms = np.empty(S)
-    pos = np.ascontiguousarray(pos, dtype=float)
-    nodes = np.ascontiguousarray(nodes, dtype=np.int64)
-    K.table_balance(float(h), elevators, pos, nodes, work, table, norms)
-    squarings = np.array([_squarings(float(x)) for x in norms], dtype=np.int64)
-    K.table_expm(float(h), elevators, work, squarings, nodes, table, dtable)
+    table[..., 6, :6] = A[..., 3, :]
+    table[..., 6, 6:] = 0.0
+    table[..., 7, :6] = R[..., None] * A[..., 5, :]
+    table[..., 7, 6] = R / J
+    table[..., 7, 7] = 0.0
+    K.table_expm(np.ascontiguousarray(d[:, 0]), work, squarings,
+                 np.ascontiguousarray(nodes, dtype=np.int64), table, dtable)
     return table, dtable
 
 
@@ -352,7 +406,7 @@ def zoh_matrices(params: ElevatorParams, h: float, car_position=0.0):
     flat = pos.reshape(1, -1)
     if flat.size == 0:
         return np.zeros(pos.shape + (6, 6)), np.zeros(pos.shape + (6,))
-    table, _ = _tables(_elevators([params]), h, flat, np.array([flat.size]))
+    table, _ = _tables(_Columns.of([params]), float(h), flat, np.array([flat.size]))
     Phi = table[0, :, :6, :6].reshape(pos.shape + (6, 6))
     return Phi, table[0, :, :6, 6].reshape(pos.shape + (6,))
 
@@ -362,7 +416,7 @@ _SETS_PER_CHUNK = 32
 chunk of 32 sets of ~100 nodes holds a few MB per intermediate)."""
 
 
-def _node_tables(elevators: np.ndarray, h: float, sets: np.ndarray, nodes: np.ndarray,
+def _node_tables(P: _Columns, h: float, sets: np.ndarray, nodes: np.ndarray,
                  table: np.ndarray, dtable: np.ndarray) -> None:
     """Stiffness tables of S elevators (:func:`_tables`) at the ``nodes[j]`` grid points
     spanning ``u = ln(L1/L2) ∈ sets[j]`` (``numpy.linspace``); the rows past them repeat the
@@ -373,9 +427,8 @@ def _node_tables(elevators: np.ndarray, h: float, sets: np.ndarray, nodes: np.nd
     u = np.where(step == 0.0, k / (nodes[:, None] - 1.0) * (u_hi - u_lo), k * step) + u_lo
     u = np.where(k >= nodes[:, None] - 1, u_hi, u)    # numpy.linspace ends exactly at u_hi
     r = np.exp(u)
-    L1s = elevators["counterweight_rope_length_start"][:, None]
-    L2s = elevators["car_rope_length_start"][:, None]
-    _tables(elevators, h, (r * L2s - L1s) / (1.0 + r), nodes, table, dtable)
+    pos = (r * P.car_rope_length_start - P.counterweight_rope_length_start) / (1.0 + r)
+    _tables(P, h, pos, nodes, table, dtable)
 
 
 class SampledPlant:
@@ -492,12 +545,13 @@ class SampledPlant:
         sets = np.array([[ulo, uhi] for _, ulo, uhi in uniq]).reshape(n_uniq, 2)
         nodes = np.maximum(2, np.ceil((sets[:, 1] - sets[:, 0]) / self.grid_step) + 1
                            ).astype(np.int64)
-        elevators = _elevators([q for q, _, _ in uniq]).view(np.ndarray)
+        P = _Columns.of([q for q, _, _ in uniq])
         chunks = [slice(j, min(n_uniq, j + _SETS_PER_CHUNK))
                   for j in range(0, n_uniq, _SETS_PER_CHUNK)]
 
         def build(c: slice) -> None:
-            _node_tables(elevators[c], self.h, sets[c], nodes[c], tables[c], diff[c])
+            _node_tables(_Columns(*(v[c] for v in P)), self.h, sets[c], nodes[c], tables[c],
+                         diff[c])
 
         K.in_threads(build, chunks)   # the compiled tables release the GIL
         self.u0 = u_lo.copy()
