@@ -311,6 +311,9 @@ def _lumped_sets(P: _Columns, x: np.ndarray):
     mu, mc, R = P.rope_linear_mass, P.compensation_linear_mass, P.sheave_radius
     massless = (mu == 0.0) & (mc == 0.0)
     shape = np.broadcast_shapes(x.shape, mu.shape)
+    if massless.all():
+        return tuple(np.broadcast_to(v, shape)
+                     for v in (P.counterweight_mass, P.car_total_mass, P.sheave_inertia))
     return tuple(np.where(massless, np.broadcast_to(plain, shape), lumped) for plain, lumped in (
         (P.counterweight_mass, P.counterweight_mass + mu * L1 / 3.0 + mc * L2),
         (P.car_total_mass, P.car_total_mass + mu * L2 / 3.0 + mc * L1),
@@ -346,7 +349,7 @@ def _tables(P: _Columns, h: float, pos: np.ndarray, nodes: np.ndarray,
     """
     S, G = pos.shape
     A, B, J = _continuous_sets(P, pos)
-    if not np.allclose(B[..., 1], -B[..., 0]):  # pragma: no cover - structural invariant
+    if not np.array_equal(B[..., 1], -B[..., 0]):  # pragma: no cover - structural invariant
         raise AssertionError("T_e and T_load must enter with opposite signs")
     R = P.sheave_radius
     one = np.ones_like(R)
