@@ -382,3 +382,19 @@ def test_a_sweep_after_a_parallel_batch_in_the_same_process_still_runs():
     res = run_sweep(4, SweepSpec(controllers=("fosmc-obs",), duration=0.2, h=2e-3,
                                  chunk_size=2), workers=2)
     assert len(res.rows) == 4
+
+
+def test_one_run_leaves_the_thread_pool_unstarted_so_the_process_can_fork():
+    # a sweep forks its workers (and its fork server forks them after its warm-up run)
+    # only while numba's GNU OpenMP pool is not running: a single run, with its plant
+    # tables and ride quality, must not start it
+    code = ("from numba.np.ufunc import parallel\n"
+            "from elevator_analysis.controllers.factory import controller\n"
+            "from elevator_analysis.simulation.cases import paper_cases\n"
+            "from elevator_analysis.simulation.loop import simulate, warm_up\n"
+            "warm_up()\n"
+            "simulate(paper_cases(h=2e-3, duration=2.0)[4], controller('fosmc-obs'))\n"
+            "print(parallel._is_initialized)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=300, check=True)
+    assert out.stdout.strip() == "False"
