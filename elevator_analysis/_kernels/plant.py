@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 
-from elevator_analysis._kernels.common import jit, law
+from elevator_analysis._kernels.common import fma, jit, law
 
 __all__ = ["Z_X_CWT", "Z_V_CWT", "Z_X_CAR", "Z_V_CAR", "Z_THETA", "Z_OMEGA", "Z_A_CAR",
-           "Z_A_RIM", "PLANT_DTYPE", "plant_step", "plant_batch"]
+           "Z_A_RIM", "PLANT_DTYPE", "plant_step", "plant_batch", "table_expm"]
 
 Z_X_CWT, Z_V_CWT, Z_X_CAR, Z_V_CAR, Z_THETA, Z_OMEGA, Z_A_CAR, Z_A_RIM = range(8)
 """Indices of a plant's ``z``: counterweight position and speed, car position and speed,
@@ -66,3 +66,78 @@ def plant_batch(plant, table, dtable, torque, external):
     """:func:`plant_step` for every run of ``plant``."""
     for b in range(plant.shape[0]):
         plant_step(plant[b], table, dtable, torque[b], external[b])
+
+
+# ------------------------------------------------------------------ the stiffness tables
+@jit
+def _matmul7(X, Y, out):
+    """``out = X Y`` of 7 × 7 matrices, each entry one fused multiply-add chain in ``k``
+    order from 0 (the rounding of a BLAS ``dgemm`` of this size); the seven chains of a row
+    advance together. (Loops to ``X.shape[0]``, not a constant: nothing to unroll, a short
+    compile.)"""
+    n = X.shape[0]
+    for i in range(n):
+        a0 = a1 = a2 = a3 = a4 = a5 = a6 = 0.0
+        for k in range(n):
+            x = X[i, k]
+            a0 = fma(x, Y[k, 0], a0)
+            a1 = fma(x, Y[k, 1], a1)
+            a2 = fma(x, Y[k, 2], a2)
+            a3 = fma(x, Y[k, 3], a3)
+            a4 = fma(x, Y[k, 4], a4)
+            a5 = fma(x, Y[k, 5], a5)
+            a6 = fma(x, Y[k, 6], a6)
+        out[i, 0], out[i, 1], out[i, 2], out[i, 3] = a0, a1, a2, a3
+        out[i, 4], out[i, 5], out[i, 6] = a4, a5, a6
+
+
+@jit
+def table_expm(scales, work, squarings, nodes, table, dtable):
+    """The stiffness tables' matrix exponentials
+    (:class:`~elevator_analysis.model.plant.SampledPlant`): ``Φ``, ``Γ`` into rows 0–5 of
+    ``table`` (S, G, 8, 8) from each balanced augmented matrix ``D [[A h, b h], [0, 0]] D⁻¹``
+    of ``work`` (S, G, 7, 7), ``D = diag(scales[j])``: scaled by ``2^−squarings[j]``, the
+    degree-12 Taylor polynomial in Horner form, the squarings, unbalanced. Then ``dtable``,
+    each node's difference to the next (the ``nodes[j]``-th repeated; zero past it)."""
+    X = np.empty((7, 7))
+    E = np.empty((7, 7))
+    T = np.empty((7, 7))
+    n7 = X.shape[0]
+    G = work.shape[1]
+    for j in range(work.shape[0]):
+        d = scales[j]
+        scale = 2.0 ** squarings[j]
+        for g in range(G):
+            w = work[j, g]
+            for r in range(n7):
+                for c in range(n7):
+                    X[r, c] = w[r, c] / scale
+                    E[r, c] = (1.0 if r == c else 0.0) + X[r, c] / 12.0
+            for n in range(11, 0, -1):
+                _matmul7(X, E, T)
+                for r in range(n7):
+                    for c in range(n7):
+                        E[r, c] = (1.0 if r == c else 0.0) + T[r, c] / n
+            for _ in range(squarings[j]):
+                _matmul7(E, E, T)
+                for r in range(n7):
+                    for c in range(n7):
+                        E[r, c] = T[r, c]
+            t = table[j, g]
+            for r in range(n7 - 1):
+                for c in range(n7):
+                    t[r, c] = E[r, c] / d[r] * d[c]
+                t[r, 7] = 0.0
+        last = min(nodes[j], G) - 1
+        n8 = table.shape[2]
+        for g in range(G):
+            for r in range(n8):
+                for c in range(n8):
+                    if g < G - 1:
+                        dtable[j, g, r, c] = table[j, g + 1, r, c] - table[j, g, r, c]
+                    else:
+                        dtable[j, g, r, c] = 0.0
+        if last >= 1:
+            for r in range(n8):
+                for c in range(n8):
+                    dtable[j, last, r, c] = dtable[j, last - 1, r, c]
