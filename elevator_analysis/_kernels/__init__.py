@@ -10,7 +10,9 @@ law with its record, the setup of its coefficients and its step:
   :mod:`.control`: :func:`control_step`, which runs the observer and the law of a record's
   ``kind`` and turns its command into a torque on the nominal model, in one place for all;
 * :mod:`.drive`: :func:`drive_setup`, :func:`measure` and :func:`drive_step`, the drive
-  between the controller and the motor;
+  between the controller and the motor (:func:`drive_series`: a logged command applied);
+* :mod:`.excitation`: :func:`excitation_step`, the commissioning excitation the drive adds
+  to the command (a record nested in the drive's);
 * :mod:`.plant`: :func:`plant_step`, the sampled plant (exact ZOH on the interpolated
   stiffness tables);
 * :mod:`.loop`: :func:`run_batch`, the time loop, one run per iteration of a
@@ -44,7 +46,16 @@ One sample of run ``r`` at ``t_k = k h`` (:func:`run_one`):
 
 from __future__ import annotations
 
-from elevator_analysis._kernels.common import Fields, jit, law, max_nan, power, records
+from elevator_analysis._kernels.common import (
+    Fields,
+    fma,
+    in_threads,
+    jit,
+    law,
+    max_nan,
+    power,
+    records,
+)
 from elevator_analysis._kernels.control import (
     CONTROLLER_DTYPE,
     FOSMC,
@@ -58,9 +69,16 @@ from elevator_analysis._kernels.control import (
 from elevator_analysis._kernels.drive import (
     DELAY_SLOTS,
     DRIVE_DTYPE,
+    drive_series,
     drive_setup,
     drive_step,
     measure,
+)
+from elevator_analysis._kernels.excitation import (
+    EXCITATION_DTYPE,
+    excitation_series,
+    excitation_setup,
+    excitation_step,
 )
 from elevator_analysis._kernels.fosmc import FOSMC_DTYPE, PHI_FLOOR, fosmc_setup, fosmc_step
 from elevator_analysis._kernels.fractional import soe_batch, soe_step
@@ -109,13 +127,15 @@ from elevator_analysis._kernels.plant import (
     Z_X_CWT,
     plant_batch,
     plant_step,
+    table_expm,
 )
 
 __all__ = [
-    "Fields", "jit", "law", "max_nan", "power", "records",
+    "Fields", "fma", "in_threads", "jit", "law", "max_nan", "power", "records",
     "CONTROLLER_DTYPE", "FOSMC", "KINDS", "PI", "PISMC", "control_batch", "control_setup",
     "control_step",
-    "DELAY_SLOTS", "DRIVE_DTYPE", "drive_setup", "drive_step", "measure",
+    "DELAY_SLOTS", "DRIVE_DTYPE", "drive_series", "drive_setup", "drive_step", "measure",
+    "EXCITATION_DTYPE", "excitation_series", "excitation_setup", "excitation_step",
     "FOSMC_DTYPE", "PHI_FLOOR", "fosmc_setup", "fosmc_step",
     "soe_batch", "soe_step",
     "CAUSES", "CHECK_DTYPE", "LOG_A_CAR", "LOG_A_SHEAVE", "LOG_D_HAT", "LOG_D_TRUE", "LOG_S",
@@ -126,5 +146,5 @@ __all__ = [
     "PI_DTYPE", "pi_setup", "pi_step",
     "PISMC_DTYPE", "pismc_setup", "pismc_step",
     "PLANT_DTYPE", "Z_A_CAR", "Z_A_RIM", "Z_OMEGA", "Z_THETA", "Z_V_CAR", "Z_V_CWT",
-    "Z_X_CAR", "Z_X_CWT", "plant_batch", "plant_step",
+    "Z_X_CAR", "Z_X_CWT", "plant_batch", "plant_step", "table_expm",
 ]

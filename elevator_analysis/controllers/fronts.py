@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from elevator_analysis.controllers.gains import gains_from_dict
+from elevator_analysis.controllers.gain_files import gains_from_dict
 
 __all__ = ["Fronts", "FRONT_METRICS", "SHIPPED_LEVELS", "is_front_file", "check_fronts",
            "load_fronts", "fronts_level", "shipped_fronts", "shipped_fronts_path", "front_point",

@@ -63,6 +63,14 @@ class ReportContext:
     cache: dict[str, Any] = field(default_factory=dict)
     progress: Callable[[str], None] = lambda message: None
 
+    @property
+    def trip(self):
+        """The configuration's :class:`~elevator_analysis.profiles.trip.Trip` (the paper's
+        without one)."""
+        from elevator_analysis.profiles.trip import Trip
+
+        return self.config.get("trip") or Trip()
+
 
 def _git_revision() -> str:
     """Short git revision of the toolkit's checkout (``-dirty`` if modified), else unknown.
@@ -157,8 +165,9 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
     config : dict, optional
         Parsed configuration (see :mod:`elevator_analysis.config`).
     sections : list of str, optional
-        Section ids to build (all by default; a repeated id is built once), see
-        :data:`elevator_analysis.report.sections.SECTION_IDS`.
+        Section ids to build (all of :data:`elevator_analysis.report.sections.SECTION_IDS`
+        by default; a repeated id is built once); the optional ones
+        (``OPTIONAL_SECTION_IDS``: ``"identification"``) only when named.
     progress : callable, optional
         Called with one message per section.
 
@@ -205,7 +214,10 @@ def build_report(out: str | Path = "reports", *, quick: bool = False,
                         progress=progress)
     builders = available_sections()
     # a repeated section is built once (``--section model --section model``)
-    wanted = list(builders) if sections is None else list(dict.fromkeys(sections))
+    from elevator_analysis.config import SECTION_IDS
+
+    wanted = ([s for s in builders if s in SECTION_IDS] if sections is None
+              else list(dict.fromkeys(sections)))
     unknown = [s for s in wanted if s not in builders]
     if unknown:
         raise ValueError(f"unknown report section(s) {unknown}; choose from {list(builders)}")
@@ -248,7 +260,7 @@ def _build_into(stage: Path, wanted, builders, ctx, quick, progress) -> dict:
         built.insert(0, findings_section(built))
         info = environment_info()
         built.append(_reproducibility_section(info, timings, quick))
-        meta = dict(info, quick=quick, params=ctx.params.to_dict())
+        meta = dict(info, quick=quick, params=ctx.params.to_dict(), trip=ctx.trip.to_dict())
         progress("writing figures and pages ...")
         return write_outputs(stage, TITLE, built, meta, writer=writer)
     except BaseException:

@@ -28,7 +28,7 @@ from typing import Any
 
 from elevator_analysis.report.document import Finding, Section
 
-__all__ = ["SUMMARY_ID", "findings_section", "model_finding", "fair_finding",
+__all__ = ["SUMMARY_ID", "findings_section", "model_finding", "fair_finding", "fronts_caveat",
            "paper_setup_finding", "fixed_time_finding", "premise_finding",
            "profile_finding", "robustness_finding", "dominance_headline"]
 
@@ -101,6 +101,57 @@ def fair_finding(winners: Sequence[Mapping[str, Any]], ours: str = "fosmc-obs") 
              for d in ("ideal", "realistic")]
     return ("**At equal information and equal effort**: " + " ".join(p for p in parts if p)
             + " " + paper_method_sentence(winners, ours))
+
+
+def fronts_caveat(params, fronts_params: Mapping[str, float] | None = None,
+                  source: str | None = None, shown: int = 3) -> str:
+    """The sentence a fair-comparison bullet ends with when its fronts are not the
+    configured elevator's ("" when they are).
+
+    Parameters
+    ----------
+    params : ElevatorParams
+        The elevator the report analyses.
+    fronts_params : mapping, optional
+        The :class:`~elevator_analysis.model.params.ElevatorParams` fields of the elevator
+        the fronts were tuned on (a fronts file's ``settings["params"]``); ``None`` for a
+        file that records none, which ``tune --pareto`` without ``--config`` wrote: the
+        nominal elevator.
+    source : str, optional
+        The configuration file, named in the command to run.
+    shown : int
+        How many differing fields to name ("and more" after them).
+
+    Returns
+    -------
+    str
+        ``""``, or the caveat naming the differing fields (no numbers: every number of a
+        bullet must appear in its section) and the command that tunes for the configured
+        elevator.
+
+    Examples
+    --------
+    >>> from elevator_analysis.model.params import ElevatorParams
+    >>> fronts_caveat(ElevatorParams())
+    ''
+    >>> print(fronts_caveat(ElevatorParams(sheave_radius=0.2), source="my.toml"))
+     These fronts are the nominal elevator's, not the configured one's (it differs in \
+sheave_radius): `elevator-analysis tune --pareto --config my.toml` computes yours.
+    """
+    import dataclasses
+
+    from elevator_analysis.model.params import ElevatorParams
+
+    fronts = ElevatorParams(**dict(fronts_params)) if fronts_params else ElevatorParams()
+    mine = dataclasses.replace(params, payload=fronts.payload)      # the payload varies
+    if mine == fronts:
+        return ""
+    diff = [f.name for f in dataclasses.fields(ElevatorParams)
+            if getattr(fronts, f.name) != getattr(mine, f.name)]
+    named = ", ".join(diff[:shown]) + (" and more" if len(diff) > shown else "")
+    whose = "the nominal elevator's" if fronts == ElevatorParams() else "another elevator's"
+    return (f" These fronts are {whose}, not the configured one's (it differs in {named}): "
+            f"`elevator-analysis tune --pareto --config {source or 'FILE'}` computes yours.")
 
 
 def dominance_headline(shares: Mapping[str, Mapping[str, float]]) -> str:

@@ -159,7 +159,8 @@ def add_fair_comparison(ctx, sec) -> dict:
     -------
     dict
         ``{"winners", "levels": {level: {"budgets", "equal_effort", "hypervolume",
-        "reference_point", "dominance", "settings"}}}``.
+        "reference_point", "dominance", "settings"}}, "labels", "settings"}`` (the last the
+        settings the levels share).
     """
     from elevator_analysis.model.params import ElevatorParams
 
@@ -216,4 +217,6 @@ def add_fair_comparison(ctx, sec) -> dict:
                  if skipped else ""), fold=True)
     out = {lv: _level(sec, lv, fr) for lv, fr in levels.items()}
     return {"winners": win, "levels": out,
-            "labels": {n: label(n) for n in levels[SHIPPED_LEVELS[0]]["controllers"]}}
+            "labels": {n: label(n) for n in levels[SHIPPED_LEVELS[0]]["controllers"]},
+            "settings": {k: st.get(k) for k in ("seed", "budget", "population", "h",
+                                                  "duration", "revision", "params")}}
