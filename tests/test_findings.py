@@ -268,6 +268,6 @@ def test_the_fair_comparison_bullet_itself_says_whose_fronts_it_shows():
                            sheave_radius=0.20)
     sec = build(ReportContext(params=small, quick=True, config={"source": "small.toml"}))
     fair = sec.findings[0].text
-    assert "At equal effort" in fair
+    assert "At equal information and equal effort" in fair
     assert "These fronts are the nominal elevator's" in fair
     assert "tune --pareto --config small.toml" in fair
