@@ -66,8 +66,22 @@ RUNS = {
               "--quiet", "--out", "{tmp}/gains.json", "--json"],
              lambda out: json.loads(out)["controllers"]["pi"]["objective_before"]),
     "report": (["--quick", "--section", "model", "--out", "{tmp}/report"], _report_number),
+    # the base elevator of the fit: the fields not fitted are the configured ones
+    "identify": (["{tmp}/ride.csv", "--fit", "sheave_inertia", "--drive", "ideal", "--json"],
+                 lambda out: json.loads(out)["params"]["sheave_radius"]),
 }
-SLOW = {"report", "fixed-time", "optimize-profile --flexible"}  # 15-25 s on 2 loaded cores
+SLOW = {"report", "fixed-time", "optimize-profile --flexible", "identify"}
+
+
+def _write_ride_log(path, config=None) -> None:
+    """A 3 s logged ride (the log identify reads) of the nominal or a configured elevator."""
+    import elevator_analysis as ea
+    from elevator_analysis.config import load_config
+
+    params = ea.ElevatorParams() if config is None else load_config(config)["params"]
+    run = ea.simulate(ea.Case("r", duration=3.0, params=params),
+                      ea.controller("pi", information="weighing"))
+    ea.RideLog.from_result(run).to_csv(path)
 
 
 def _commands() -> set[str]:
@@ -102,8 +116,11 @@ def test_the_output_is_about_the_configured_elevator(command, tmp_path, capsys):
     args, number = RUNS[command]
     command, *first = command.split()
     args = [a.replace("{tmp}", str(tmp_path / "nominal")) for a in first + args]
-    (tmp_path / "nominal").mkdir()
-    (tmp_path / "small").mkdir()
+    for folder in ("nominal", "small"):
+        (tmp_path / folder).mkdir()
+        if command == "identify":                        # each run's log of its elevator
+            _write_ride_log(tmp_path / folder / "ride.csv", None if folder == "nominal"
+                            else cfg)
     code, out, err = _run(capsys, [command, *args])
     assert code == 0, err
     nominal = number(out)

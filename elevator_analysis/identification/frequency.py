@@ -127,8 +127,8 @@ class FrequencyIdentification(Tabular):
     intervals : dict
         95 % intervals.
     antiresonance_hz, resonance_hz : float
-        The fitted model's anti-resonance and resonance (:func:`~elevator_analysis.
-        resonance_pair`).
+        The fitted model's anti-resonance and resonance [Hz]
+        (:func:`~elevator_analysis.resonance_pair`).
     settings : dict
         Welch's segment length, the band, the car position, the wall time.
 

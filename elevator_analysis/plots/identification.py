@@ -32,7 +32,7 @@ def identification_figure(result, ax=None) -> Figure:
     --------
     >>> import elevator_analysis as ea
     >>> log = ea.RideLog.from_result(ea.simulate(ea.Case("r", duration=3.0),
-    ...                                          ea.controller("pi")))
+    ...                                          ea.controller("pi", information="weighing")))
     >>> idf = ea.identify(log, fit=("sheave_inertia",), drive=ea.Drive())
     >>> len(identification_figure(idf).axes)
     2

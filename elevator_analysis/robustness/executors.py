@@ -518,16 +518,33 @@ def _quiet_cancelled_tasks() -> None:
     logging.getLogger("distributed.worker.state_machine").setLevel(logging.ERROR)
 
 
-def _close_quietly(client, cluster) -> None:
-    """Close a Dask client and cluster after an interrupt or a failure, without the log
-    lines (cancelled futures, closed comms) Dask writes while it goes down."""
+_SHUTDOWN_LOGGERS = ("distributed", "tornado", "asyncio")
+"""The loggers that write while a Dask cluster goes down (closed comms, missed heartbeats)."""
+
+
+def _silence_shutdown_logs() -> None:
+    """In a worker of a cluster about to be closed: nothing more from the loggers that report
+    its comms closing (a heartbeat that finds the scheduler gone logs a traceback)."""
     import logging
 
-    loggers = [logging.getLogger(n) for n in ("distributed", "tornado", "asyncio")]
+    for name in _SHUTDOWN_LOGGERS:
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+def _close_quietly(client, cluster) -> None:
+    """Close a Dask client and cluster after an interrupt or a failure, without the log
+    lines (cancelled futures, closed comms, missed heartbeats) Dask writes, in this process
+    and in the cluster's workers, while it goes down."""
+    import logging
+
+    loggers = [logging.getLogger(n) for n in _SHUTDOWN_LOGGERS]
     levels = [lg.level for lg in loggers]
     for lg in loggers:
         lg.setLevel(logging.CRITICAL + 1)
     try:
+        if client is not None and cluster is not None:     # only the sweep's own workers
+            with contextlib.suppress(Exception):
+                client.run(_silence_shutdown_logs, on_error="ignore")
         for part in (client, cluster):
             if part is not None:
                 with contextlib.suppress(Exception):
