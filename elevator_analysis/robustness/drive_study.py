@@ -9,9 +9,9 @@ the paper's four cases under the ideal drive, each effect of :func:`realistic_dr
 (encoder, current-loop lag, computation delay, load weighing) and all together, for the five
 controllers at their default gains and, where the shipped Pareto fronts
 (:func:`elevator_analysis.robustness.pareto.shipped_fronts`) hold a front for them, at their
-fair-tuned point: the point with the lowest held-out rim RMSE within the smallest
-torque-variation budget at which every front has a point
-(:func:`~elevator_analysis.robustness.pareto.effort_budgets`). Every run is judged against a
+fair-tuned point: the point the comparison chooses within the smallest torque-variation
+budget, fixed before tuning (:func:`~elevator_analysis.robustness.pareto.effort_budgets`),
+by its training values. Every run is judged against a
 :class:`~elevator_analysis.simulation.spec.Spec` (docs: theory/spec): out of spec when it
 diverged or broke a limit. Every sentence it returns is generated from the numbers it
 computed.
@@ -100,14 +100,18 @@ def _tuned_controllers(names: Sequence[str]) -> tuple[dict, float | None, list[s
         if name not in fronts.get("controllers", {}):
             notes.append(f"{name}: no front in the shipped fronts file")
             continue
-        gains = dict(front_point(fronts, name, max_torque_variation=budget)["gains"])
+        try:
+            gains = dict(front_point(fronts, name, max_torque_variation=budget)["gains"])
+        except ValueError:                  # no point of its front within the budget
+            notes.append(f"{name}: no front point within {budget:.3g} N·m")
+            continue
         # at the information level the front was tuned at
         out[name] = controller(name, information=front_information(fronts, name), **gains)
     return out, budget, notes
 
 
 def shipped_fronts_path_exists() -> bool:
-    """Whether the package ships its Pareto fronts (``data/fronts.json``)."""
+    """Whether the package ships its Pareto fronts (``data/fronts-paper.json``)."""
     from elevator_analysis.controllers.fronts import shipped_fronts_path
 
     return shipped_fronts_path().is_file()

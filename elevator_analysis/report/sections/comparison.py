@@ -184,7 +184,7 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
                  if by[(c, "fosmc-obs")]["car_rmse"] > min(by[(c, o)]["car_rmse"]
                                                            for o in OTHERS if (c, o) in by)]
     tv_cut = [sgn[k]["torque_variation"] / by[k]["torque_variation"] for k in by]
-    from elevator_analysis.robustness.pareto import paper_setup_sentence
+    from elevator_analysis.report.fair_text import paper_setup_sentence
 
     # the ranking is generated from the rows (it may flip); only the mechanism is typed
     sec.text(
@@ -256,7 +256,8 @@ def build(ctx) -> Section:
     """
     t0 = time.perf_counter()
     h = 2e-3 if ctx.quick else 1e-3
-    sec = Section(SECTION_ID, "Comparison of the controllers: at equal effort, then the "
+    sec = Section(SECTION_ID, "Comparison of the controllers: at equal information and "
+                              "equal effort, then the "
                               "paper's setup (§5.2)")
     from elevator_analysis.report.sections.fair import add_fair_comparison
 
@@ -346,7 +347,7 @@ def build(ctx) -> Section:
 
     from elevator_analysis.report.findings import fair_finding, fronts_caveat, paper_setup_finding
 
-    sec.finding(fair_finding(fair["equal_effort"], fair["hypervolume"]) + fronts_caveat(
+    sec.finding(fair_finding(fair["winners"]) + fronts_caveat(
         ctx.params, fair["settings"].get("params"), ctx.config.get("source")))
     sec.finding(paper_setup_finding(
         rows, [r["ours"] for r in red if r["metric"] == "mae"],
