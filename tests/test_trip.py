@@ -147,7 +147,9 @@ def test_the_tuners_cases_keep_their_share_of_the_rated_load():
     share = 630.0 / 1600.0
     small = [c.payload for c in training_cases(h=5e-3, duration=1.0, params=SMALL)]
     nominal = [c.payload for c in training_cases(h=5e-3, duration=1.0)]
-    assert small == [p * share for p in nominal]
+    # the same unit draws times each elevator's rated load: equal up to the rounding of
+    # u·630 against (u·1600)·(630/1600), a few ulps
+    assert small == pytest.approx([p * share for p in nominal], rel=1e-13)
     assert max(c.payload for c in heldout_cases(h=5e-3, duration=1.0, params=SMALL)) \
         <= 1.25 * 630.0
 
