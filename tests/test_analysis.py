@@ -43,9 +43,10 @@ def test_modal_table_names_and_order():
 
 def test_done_when_car_mode_empty_bottom_near_spec_value():
     car = find_mode(modal_table(ElevatorParams(), 0.0), CAR_ROPE)
-    # spec §2 sanity value "near 4.5 Hz" is given to 2 significant digits
+    # the nominal elevator's car mode is given as "near 4.5 Hz", to 2 significant digits
+    # (docs: theory/model, The nominal elevator)
     assert car.frequency_hz == pytest.approx(4.5, abs=0.05)
-    # the spec's tau_r is chosen for "about 2 % damping on the car-side mode"
+    # the nominal elevator's tau_r is chosen for "about 2 % damping on the car-side mode"
     assert 0.015 < car.damping_ratio < 0.03
 
 

@@ -1,7 +1,8 @@
 """Tests of the fixed-time bound formulas (elevator_analysis.verification.bounds).
 
-References are hand-computed values of the closed-form expressions (spec §8) and a direct
-numerical integration of the comparison ODE ``V̇ = −aV^p − bV^q`` (an independent method).
+References are hand-computed values of the closed-form expressions
+(docs: theory/fixed_time) and a direct numerical integration of the comparison ODE
+``V̇ = −aV^p − bV^q`` (an independent method).
 """
 
 from __future__ import annotations

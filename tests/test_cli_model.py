@@ -82,7 +82,8 @@ def test_done_when_subprocess_modal_json_car_mode_near_4_5_hz():
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     car = _modes_by_name(json.loads(res.stdout))["car-side rope"]
-    # spec §2: "near 4.5 Hz" (2 significant digits); the model gives 4.53 Hz
+    # the nominal elevator's car mode is "near 4.5 Hz" (2 significant digits; docs: theory/model,
+    # The nominal elevator); the model gives 4.53 Hz
     assert car["frequency_hz"] == pytest.approx(4.5, abs=0.05)
 
 

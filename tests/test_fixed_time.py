@@ -3,7 +3,7 @@
 References: the growth exponent is recomputed from the points by an independent fit
 (``np.polyfit``); the horizon rule is checked against the bound it must cover; the
 integer-order contrast (α0 → 1, the reduction Eq. 55 is proved for) must level off while
-the fractional surface (for which no finite settling time exists, spec §8) must not.
+the fractional surface (for which no finite settling time exists, docs: theory/fixed_time) must not.
 """
 
 from __future__ import annotations
@@ -93,7 +93,8 @@ def test_integer_order_levels_off_and_the_fractional_surface_does_not(quick):
     # the integer-order reduction has a fixed-time sliding phase: p near 0 (below the
     # "levels off" threshold, 100^0.15 = 2x over the two decades of the fit)
     assert ge["integer-order"]["settling"] < FLAT_EXPONENT
-    # the fractional surface cannot converge in finite time (spec §8): its time keeps growing
+    # the fractional surface cannot converge in finite time (docs: theory/fixed_time): its
+    # time keeps growing
     assert ge["fosmc-obs"]["settling"] > FLAT_EXPONENT
     # and the reaching law (integer order in s) levels off for both
     assert ge["fosmc-obs"]["reaching"] < FLAT_EXPONENT

@@ -102,7 +102,8 @@ def test_procedure_gives_every_controller_the_same_bandwidth_and_budget():
     d_res = bound.d_rate_max / o.estimate_linear_gain
     assert gs["fosmc-obs"]["gains"].switching_gain == pytest.approx(1.2 * d_res, rel=1e-3)
     assert o.estimate_linear_gain == pytest.approx(5 * w_c, rel=1e-3)
-    # the observer-free FOSMC dominates the bound, as spec §6 demands
+    # the observer-free FOSMC dominates the bound, as its reaching condition demands
+    # (docs: theory/laws, Designed gains)
     assert f.switching_gain > bound.d_max
 
 

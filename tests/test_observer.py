@@ -136,7 +136,7 @@ def _growth_factor(g: ObserverGains, s: float, h: float) -> float:
 @pytest.mark.parametrize(("h", "extra"), [(1e-3, 0.0), (2e-3, 0.0), (1e-3, 20.0)])
 def test_brake_release_semi_implicit_is_stable_and_monotone(h, extra):
     d_release, dh = _brake_release("semi-implicit", h, extra)
-    assert 21.0 < d_release - extra < 21.5               # the numbers of spec §2
+    assert 21.0 < d_release - extra < 21.5               # −(R/J)·T_g of the nominal elevator, empty
     # monotone approach from below, no overshoot, no chattering; -1e-11: the measured
     # disturbance carries ~1e-12 round-off (|v| ≲ 5 m/s, difference quotient 1/h)
     assert np.all(np.diff(dh) >= -1e-11)

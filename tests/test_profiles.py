@@ -20,9 +20,9 @@ from elevator_analysis.profiles.reference import (
 )
 
 
-# ----------------------------------------------------------------- the spec's formulas
-def spec_comfort(t):
-    """Eq. (68) typed in from the spec's table, evaluated with if/elif (independent)."""
+# --------------------------------------------------------------- the paper's formulas
+def typed_comfort(t):
+    """Eq. (68) typed in from the paper, evaluated with if/elif (independent)."""
     p = 0.5
     if t < 1.2:
         return p * t**2
@@ -41,8 +41,8 @@ def spec_comfort(t):
     return 0.0
 
 
-def spec_fast(t):
-    """Eq. (69) typed in from the spec's table."""
+def typed_fast(t):
+    """Eq. (69) typed in from the paper."""
     q = 0.65
     if t < 1.154:
         return q * t**2
@@ -61,13 +61,13 @@ def spec_fast(t):
     return 0.0
 
 
-SPEC = {"comfort": (spec_comfort, [1.2, 2.083, 3.283, 5.283, 6.483, 7.366, 8.566]),
-        "fast": (spec_fast, [1.154, 2.667, 3.821, 4.746, 5.899, 7.412, 8.566])}
+TYPED = {"comfort": (typed_comfort, [1.2, 2.083, 3.283, 5.283, 6.483, 7.366, 8.566]),
+        "fast": (typed_fast, [1.154, 2.667, 3.821, 4.746, 5.899, 7.412, 8.566])}
 
 
 @pytest.mark.parametrize("name", ["comfort", "fast"])
 def test_literal_reproduction(name):
-    f, bps = SPEC[name]
+    f, bps = TYPED[name]
     prof = paper_profile(name)
     eps = 1e-9
     t = np.concatenate([np.linspace(0, 10, 2001), np.array(bps) - eps, np.array(bps),
@@ -76,7 +76,7 @@ def test_literal_reproduction(name):
     # 1e-12 m/s: the local re-expansion of each polynomial only adds float rounding.
     np.testing.assert_allclose(prof.velocity(t), expected, rtol=0, atol=1e-12)
     assert prof.duration == 8.566 and prof.t_end == 10.0
-    # jumps: the left/right limits differ exactly as the spec's formulas do
+    # jumps: the left/right limits differ exactly as the paper's formulas do
     jumps = prof.velocity_jumps()
     np.testing.assert_allclose(jumps[:, 0], bps)
     ref = [f(b) - f(b - 1e-12) for b in bps]
@@ -102,7 +102,7 @@ def test_jump_sizes():
 
 @pytest.mark.parametrize("name", ["comfort", "fast"])
 def test_paper_derivatives_and_position(name):
-    f, bps = SPEC[name]
+    f, bps = TYPED[name]
     prof = paper_profile(name)
     edges = [0.0, *bps, 10.0]
     for lo, hi in zip(edges[:-1], edges[1:], strict=True):
@@ -114,14 +114,14 @@ def test_paper_derivatives_and_position(name):
         fd2 = np.array([(f(x + h) - 2 * f(x) + f(x - h)) / h**2 for x in tt])
         # 1e-4: second difference rounding error ~ 1e-16 / h^2 = 1e-6 relative to O(1).
         np.testing.assert_allclose(prof.jerk(tt), fd2, atol=1e-4)
-    # position: adaptive quadrature of the spec formula, integrated piece by piece
+    # position: adaptive quadrature of the paper's formula, integrated piece by piece
     tq = np.array([0.7, 2.0, 4.0, 6.0, 8.0, 8.566, 10.0])
     ref = [sum(quad(f, a, min(b, x))[0] for a, b in zip(edges[:-1], edges[1:], strict=True)
                if a < x) for x in tq]
     # 1e-10 m: quad's absolute error on smooth pieces.
     np.testing.assert_allclose(prof.position(tq), ref, atol=1e-10)
     travel = {"comfort": 13.2075, "fast": 18.98}[name]
-    # fast: "about 18.98 m" in the spec; literal integral is 18.9809 m.
+    # fast: "about 18.98 m" (docs: theory/profiles); literal integral is 18.9809 m.
     assert prof.distance == pytest.approx(travel, abs=1e-12 if name == "comfort" else 1e-3)
 
 

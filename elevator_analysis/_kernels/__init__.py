@@ -5,8 +5,8 @@ law with its record, the setup of its coefficients and its step:
 
 * :mod:`.fractional`: :func:`soe_step`, the streaming sum-of-exponentials Grünwald–Letnikov
   operator (``FractionalOperator`` ``"soe"``);
-* :mod:`.observer`: :func:`observer_setup`, :func:`observer_step`, FASMO (spec §5);
-* :mod:`.fosmc`, :mod:`.pismc`, :mod:`.pi`: the speed controllers' laws (spec §6), and
+* :mod:`.observer`: :func:`observer_setup`, :func:`observer_step`, FASMO (docs: theory/laws, FASMO);
+* :mod:`.fosmc`, :mod:`.pismc`, :mod:`.pi`: the speed controllers' laws (docs: theory/laws), and
   :mod:`.control`: :func:`control_step`, which runs the observer and the law of a record's
   ``kind`` and turns its command into a torque on the nominal model, in one place for all;
 * :mod:`.drive`: :func:`drive_setup`, :func:`measure` and :func:`drive_step`, the drive

@@ -1,5 +1,5 @@
-"""FOSMC, the fractional-order fixed-time sliding-mode law (spec §6): its record, its
-coefficients from the gains and its step (the law is explained in
+"""FOSMC, the fractional-order fixed-time sliding-mode law (docs: theory/laws, FOSMC): its
+record, its coefficients from the gains and its step (the law is explained in
 :mod:`elevator_analysis.controllers.speed`)."""
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ FOSMC_DTYPE = np.dtype([
     ("alpha2", np.float64), ("k3", np.float64), ("k4", np.float64), ("phi", np.float64),
     ("operator_derivative", np.int64), ("integral", np.float64),
 ], align=True)
-"""FOSMC's gains and state (spec §6)."""
+"""FOSMC's gains and state (docs: theory/laws, FOSMC)."""
 
 
 PHI_FLOOR = 1e-200
@@ -49,7 +49,7 @@ def fosmc_setup(law_rec, gains, *, operator_derivative: bool) -> None:
 
 @law
 def fosmc_step(c, f, ops, v_ref, a_ref, v_meas):
-    """FOSMC (spec §6): the acceleration-level command [m/s²] and ``e``."""
+    """FOSMC (docs: theory/laws, FOSMC): the acceleration-level command [m/s²] and ``e``."""
     e = v_ref - v_meas
     ae = abs(e)
     g2 = power(ae, f.alpha2)

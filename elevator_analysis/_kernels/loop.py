@@ -103,8 +103,9 @@ def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, run, table, dtable, ext, logs, s
     plant_step(p, table, dtable, tq, ext)
     a_car = z[Z_A_CAR]
     a_sh = z[Z_A_RIM]
-    # true lumped disturbance on the controller's nominal model (spec §4, its information
-    # level): D_n = a_sheave − (−a v + b (u − T_g,n))
+    # true lumped disturbance on the controller's nominal model, of its information level
+    # (docs: theory/model, The controlled variable and the nominal model):
+    # D_n = a_sheave − (−a v + b (u − T_g,n))
     d_true = (v_s * m.a_nom + a_sh) - m.b_nom * (tq - m.g_nom)
     _log(logs, slot, LOG_V_SHEAVE, k, v_s)
     _log(logs, slot, LOG_V_MEAS, k, v_m)

@@ -1,4 +1,4 @@
-"""The FASMO observer (spec §5): its record, its sampled coefficients and its step.
+"""The FASMO observer (docs: theory/laws, FASMO): its record, its sampled coefficients and its step.
 
 The discretisation is explained in :mod:`elevator_analysis.controllers.observer`; the
 coefficients it needs are set up by :func:`observer_setup` and used by :func:`observer_step`.
@@ -82,7 +82,9 @@ def observer_setup(rec, gains, h: float, a: float, b, *, explicit: bool, auxilia
 
 @law
 def observer_step(o, v_meas, u_prev):
-    """One sample of FASMO (spec §5, the discretisation of :mod:`.observer`); returns ``D̂_k``.
+    """One sample of FASMO (docs: theory/laws, FASMO); returns ``D̂_k``.
+
+    The discretisation is that of :mod:`.observer`.
 
     ``u_prev`` is the torque applied over the last sample [N·m].
     """

@@ -1,4 +1,4 @@
-"""PISMC, the PI sliding-mode law (the project's form, spec §6): its record, its
+"""PISMC, the PI sliding-mode law (the project's form; docs: theory/laws, PISMC): its record, its
 coefficients from the gains and its step."""
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ PISMC_DTYPE = np.dtype([
     ("switching", np.float64), ("phi", np.float64), ("lam", np.float64),
     ("integral", np.float64),
 ], align=True)
-"""PISMC's gains and state (spec §6)."""
+"""PISMC's gains and state (docs: theory/laws, PISMC)."""
 
 
 
@@ -36,8 +36,8 @@ def pismc_setup(law_rec, gains) -> None:
 
 @law
 def pismc_step(c, p, v_ref, a_ref, v_meas):
-    """PISMC (spec §6) with the reaching term ``λ s``: the acceleration-level command and
-    ``e``."""
+    """PISMC (docs: theory/laws, PISMC) with the reaching term ``λ s``: the acceleration-level
+    command and ``e``."""
     e = v_ref - v_meas
     p.integral += (c.h * e) * c.active            # ∫e dt
     s = p.k_p * e + p.k_i * p.integral

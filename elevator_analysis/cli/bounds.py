@@ -174,7 +174,8 @@ def run_bounds(args: argparse.Namespace) -> int:
     a0 = b.gains["alpha0"]
     print(f"  sliding   T   <= {b.sliding_time:10.4g} s   (Eq. 55; tight integer-order "
           f"{b.sliding_time_integer:.4g} s)"
-          + (f"; proved for alpha0 -> 1 only, not for this alpha0 = {a0:g} (spec 8)"
+          + (f"; proved for alpha0 -> 1 only, not for this alpha0 = {a0:g} "
+             "(docs: theory/fixed_time)"
              if a0 < 1 else ""))
     if b.observer_time is not None:
         c_ = b.observer_constants

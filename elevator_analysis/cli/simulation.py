@@ -73,7 +73,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "h = 1 ms by default) and print its metrics: rim- and car-speed MAE/RMSE "
                     "[m/s], peak torque [N·m], torque variation, ride quality.")
     p.add_argument("--case", required=True, metavar="N",
-                   help="paper case 1-4 (spec §7), or a case name of --cases")
+                   help="paper case 1-4 (docs: theory/cases), or a case name of --cases")
     p.add_argument("--controller", required=True, choices=CONTROLLERS,
                    help="fosmc-obs (FOSMC + FASMO), fosmc, pismc, pismc-obs (PISMC + FASMO) "
                         "or pi (industrial PI)")

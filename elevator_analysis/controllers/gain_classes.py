@@ -77,7 +77,7 @@ class FOSMCGains(GainsBase):
 @dataclass(frozen=True, eq=False)
 @designed_defaults("pismc")
 class PISMCGains(GainsBase):
-    """Gains of the PI sliding-mode controller (project's form, spec §6).
+    """Gains of the PI sliding-mode controller (project's form; docs: theory/laws, PISMC).
 
     Attributes
     ----------

@@ -28,11 +28,11 @@ inner rate (reaching law, observer, PI proportional gain) at ``N ω_c``, every s
    ``ρ = 1``; ``α0 = 0.8``, ``α1 = 0.5``, ``α2 = 1.5`` (common FOSMC choices; the paper
    gives none).
 3. **Same switching budget.** Every discontinuous gain is ``κ = 1.2`` times the disturbance
-   it must dominate (spec §8: ``k4 > d_max``): ``K`` (PISMC) and ``k4`` (FOSMC) face the whole
-   lumped disturbance, bound ``d_max`` (:func:`disturbance_bound`); FOSMC + FASMO's ``k4``
-   (and PISMC + FASMO's ``K``) faces only the observer's residual ``d_res = Ḋ_max / α2``
-   (the lag of the observer's linear part behind the fastest disturbance change) — the
-   observer's whole point
+   it must dominate (``k4 > d_max``; docs: theory/fixed_time): ``K`` (PISMC) and ``k4``
+   (FOSMC) face the whole lumped disturbance, bound ``d_max`` (:func:`disturbance_bound`);
+   FOSMC + FASMO's ``k4`` (and PISMC + FASMO's ``K``) faces only the observer's residual
+   ``d_res = Ḋ_max / α2`` (the lag of the observer's linear part behind the fastest
+   disturbance change) — the observer's whole point
    ("a marginally larger sliding gain than the observation error"). Simulated on the four
    paper cases (coupled plant): the residual ``|D̂ − D|`` after the first 0.2 s has RMS
    0.10–0.13 m/s² and peaks of 0.75–1.0 m/s², briefly above this ``k4 = 0.87`` m/s², so the
@@ -102,7 +102,8 @@ __all__ = [
 ]
 
 PAPER_CASE_LIMITS = ((0.0, 1.2, 1.0), (325.0, 1.2, 1.0), (325.0, 1.5, 1.3), (1300.0, 1.5, 1.3))
-"""The paper's four cases as ``(payload [kg], a_max [m/s²], jerk [m/s³])`` (spec §3, §7)."""
+"""The paper's four cases as ``(payload [kg], a_max [m/s²], jerk [m/s³])``
+(docs: theory/cases)."""
 
 CAR_POSITIONS = tuple(float(x) for x in np.linspace(0.0, 20.0, 11))
 """Car positions [m] scanned (the cases travel at most 19 m from the bottom landing)."""

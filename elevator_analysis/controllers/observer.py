@@ -1,6 +1,9 @@
-r"""Fixed-time adaptive sliding-mode disturbance observer, FASMO (spec §5, paper Eq. 31–34).
+r"""Fixed-time adaptive sliding-mode disturbance observer, FASMO (paper Eq. 31–34).
 
-The observer runs on the nominal rim-speed model of spec §4,
+The law and its choices: docs: theory/laws, FASMO.
+
+The observer runs on the nominal rim-speed model (docs: theory/model, The controlled variable
+and the nominal model),
 
 .. math:: \dot v = -\frac{H}{J} v + b\,u + D, \qquad b = R/J,
 
@@ -86,7 +89,9 @@ __all__ = ["ObserverGains", "FASMO"]
 
 
 class FASMO:
-    """Fixed-time adaptive sliding-mode disturbance observer (spec §5), batched over (B,).
+    """Fixed-time adaptive sliding-mode disturbance observer, batched over (B,).
+
+    The law: docs: theory/laws, FASMO.
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-r"""Speed controllers: FOSMC and PISMC (each with or without FASMO) and the PI (spec §6).
+r"""Speed controllers: FOSMC and PISMC (each with or without FASMO) and the PI (docs: theory/laws).
 
 A controller is a description of a law: gains, a design elevator, an information level and
 an optional observer. Its :meth:`~SpeedController.prepare` gives the per-run records the
@@ -31,7 +31,7 @@ operator of :mod:`elevator_analysis.fractional.operators` (``FractionalOperator(
 ``derivative="operator"`` uses a second ``FractionalOperator(1−α0, h)`` instead (the same
 numbers to the SOE tolerance; a test checks it).
 
-PISMC (project's form, spec §6)
+PISMC (project's form; docs: theory/laws, PISMC)
 -------------------------------
 ``s = k_p e + k_i ∫e dt`` and ``u = (1/b)[ v̇_ref + a v_s + (k_i/k_p) e + K sgn(s) + λ s − D̂ ]``,
 which gives ``ṡ = −k_p(K sgn(s) + λ s + D − D̂)``: ``λ s`` (``reaching_gain``) is the
@@ -362,7 +362,7 @@ class SpeedController:
 
 
 class FOSMC(SpeedController):
-    """Fractional-order fixed-time sliding-mode speed controller (spec §6).
+    """Fractional-order fixed-time sliding-mode speed controller (docs: theory/laws, FOSMC).
 
     Parameters
     ----------
@@ -422,7 +422,7 @@ class FOSMC(SpeedController):
 
 
 class PISMC(SpeedController):
-    """PI sliding-mode speed controller (project's conventional form, spec §6).
+    """PI sliding-mode speed controller (project's conventional form; docs: theory/laws, PISMC).
 
     Parameters
     ----------

@@ -1,7 +1,7 @@
 """Physical parameters of a rope-elastic traction elevator.
 
-:class:`ElevatorParams` holds the nominal elevator of the specification (§2): a 1600 kg,
-2.5 m/s gearless traction elevator with 1:1 roping. It is frozen and validated on
+:class:`ElevatorParams` holds the nominal elevator (docs: theory/model, The nominal elevator):
+a 1600 kg, 2.5 m/s gearless traction elevator with 1:1 roping. It is frozen and validated on
 construction; derived variants come from methods (:meth:`ElevatorParams.with_payload`,
 :meth:`ElevatorParams.with_passengers`) or :func:`dataclasses.replace`.
 
@@ -27,7 +27,7 @@ from elevator_analysis.errors import check_range
 __all__ = ["ElevatorParams", "GRAVITY", "PASSENGER_MASS"]
 
 GRAVITY = 9.81
-"""Standard gravity g [m/s²] used throughout (spec §1)."""
+"""Standard gravity g [m/s²] used throughout (docs: theory/model, The plant)."""
 
 PASSENGER_MASS = 65.0
 """Mass of one passenger [kg] used by the paper's cases."""
@@ -50,7 +50,9 @@ def _field(default: float, unit: str, low, high, doc: str, *, low_inclusive=Fals
 
 @dataclass(frozen=True)
 class ElevatorParams:
-    """Parameters of a 1:1 roped traction elevator (defaults: spec §2 nominal elevator).
+    """Parameters of a 1:1 roped traction elevator (defaults: the nominal elevator).
+
+    The nominal elevator: docs: theory/model, The nominal elevator.
 
     Attributes
     ----------
@@ -315,7 +317,10 @@ class ElevatorParams:
 
     @property
     def control_gain(self) -> float:
-        """Input gain of the rim-speed model ``b = R / J`` [m/s² per N·m] (spec §4)."""
+        """Input gain of the rim-speed model ``b = R / J`` [m/s² per N·m].
+
+        The model: docs: theory/model, The controlled variable and the nominal model.
+        """
         return self.sheave_radius / self.sheave_inertia
 
     def _check_position(self, car_position):

@@ -1,4 +1,4 @@
-"""Linear models of the rope-elastic traction elevator (spec §1).
+"""Linear models of the rope-elastic traction elevator (docs: theory/model, The plant).
 
 State ``x = [x1, ẋ1, x2, ẋ2, θ, θ̇]``:
 
@@ -437,9 +437,10 @@ def _node_tables(P: _Columns, h: float, sets: np.ndarray, nodes: np.ndarray,
 class SampledPlant:
     """The physical plant of B runs, advanced by one sample of ``h`` at a time.
 
-    **Model.** Eq. (1)–(3) with the rope reactions acting on the sheave (spec §1), gravity
-    imbalance ``T_g``, Coulomb friction ``T_c tanh(θ̇/ω_s)``, viscous ``H`` and an optional
-    external torque. Rope stiffness follows the car: ``k_i = EA/L_i``, ``c_i = τ_r k_i``.
+    **Model.** Eq. (1)–(3) with the rope reactions acting on the sheave (docs: theory/model, The
+    plant), gravity imbalance ``T_g``, Coulomb friction ``T_c tanh(θ̇/ω_s)``, viscous ``H`` and
+    an optional external torque. Rope stiffness follows the car: ``k_i = EA/L_i``,
+    ``c_i = τ_r k_i``.
 
     **Propagation.** Exact ZOH: over ``[t_k, t_k + h]`` the drive torque ``T_e,k`` and the
     load torque ``T_load,k = T_g + T_f(θ̇_k) + T_ext(t_k)`` are held at their sample values

@@ -2,7 +2,8 @@
 
 The sheave rim follows the planned profile kinematically (``s = Rθ``, ``ṡ``, ``s̈``, jerk
 ``j`` piecewise constant); the car follows through the rope, whose dynamics are the car row of
-the coupled model (:func:`elevator_analysis.model.plant.coupled_state_matrices`, spec §1, Eq. 2):
+the coupled model (:func:`elevator_analysis.model.plant.coupled_state_matrices`, Eq. 2;
+docs: theory/model, The plant):
 
 ``m_car ẍ2 = k2 (s − x2) + c2 (ṡ − ẋ2)``, i.e. with the rope stretch ``δ = s − x2``,
 ``δ̈ = s̈ − (k2/m_car) δ − (c2/m_car) δ̇`` and the acceleration felt in the car

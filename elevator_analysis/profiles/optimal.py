@@ -80,7 +80,7 @@ def optimal_profile(distance: float, v_max: float = 2.5, a_max: float = 1.5,
         Speed limit [m/s], in [1e-3, 50].
     a_max : float
         Acceleration limit [m/s²], in [1e-3, 50] (1.5 m/s² is the passenger comfort limit,
-        spec §3).
+        docs: theory/profiles).
     j_max : float
         Jerk limit [m/s³], in [1e-3, 500] (see
         :data:`elevator_analysis.profiles.reference.LIMIT_RANGES`).

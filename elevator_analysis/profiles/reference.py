@@ -1,4 +1,4 @@
-"""Reference speed profiles and ride-quality measures (spec §3).
+"""Reference speed profiles and ride-quality measures (docs: theory/profiles).
 
 * :class:`Profile` — one class for every piecewise-polynomial profile: the paper's literal
   Eq. (68)/(69), the closed-form S-curve and the optimiser's output. It stores breakpoints and
@@ -6,7 +6,7 @@
   acceleration, jerk and position are all evaluated by one code path
   (:func:`numpy.searchsorted` + Horner), vectorised over ``t``.
 * :func:`paper_profile` — the comfort (Eq. 68, p = 0.5) and fast (Eq. 69, q = 0.65) profiles,
-  reproduced *literally* from the spec's tables, rounding jumps included
+  reproduced *literally* from the paper's formulas, rounding jumps included
   (:meth:`Profile.velocity_jumps`).
 * :func:`scurve` / :func:`min_time` — the exact, continuous, minimum-time 7-segment
   jerk-limited rest-to-rest profile for ``(distance, v_max, a_max, j_max)``, all four regimes.
@@ -533,7 +533,8 @@ class Profile:
 
 
 # ================================================================ paper profiles
-# Literal tables of spec §3: (start, end, kind, constants). kinds:
+# The paper's Eq. (68)/(69) as literal tables (docs: theory/profiles): (start, end, kind,
+# constants). kinds:
 #   "sq"   : k t²                      "lin" : v0 + s (t − t0)
 #   "cap"  : vmax − k (tb − t)²         "const": vmax
 #   "dcap" : vmax − k (t − t0)²         "tail": k (te − t)²
@@ -580,11 +581,11 @@ def _local_coefficients(t0: float, kind: str, k: float, consts: tuple) -> list[f
 def paper_profile(name: str = "comfort") -> Profile:
     """The paper's reference profile, Eq. (68) ``"comfort"`` or Eq. (69) ``"fast"``, literally.
 
-    The spec's tables (§3) are reproduced term by term, with the rounded constants of the
-    paper, so the velocity jumps slightly at some breakpoints (comfort: +4e-4 m/s at 2.083 s
-    and −4e-4 m/s at 7.366 s; fast: −6.15e-4 m/s at 1.154 s, ∓1.15e-4 m/s at 2.667 s and
-    7.412 s, and −8.84e-4 m/s at 5.899 s, where the deceleration parabola spans 1.153 s
-    instead of 1.154 s; see :meth:`Profile.velocity_jumps`).
+    The paper's formulas are reproduced term by term, with its rounded constants (docs:
+    theory/profiles, The paper's two profiles), so the velocity jumps slightly at some breakpoints
+    (comfort: +4e-4 m/s at 2.083 s and −4e-4 m/s at 7.366 s; fast: −6.15e-4 m/s at 1.154 s, ∓1.15e-4
+    m/s at 2.667 s and 7.412 s, and −8.84e-4 m/s at 5.899 s, where the deceleration parabola spans
+    1.153 s instead of 1.154 s; see :meth:`Profile.velocity_jumps`).
     Acceleration and jerk are the piecewise derivatives; position is the exact integral
     (travel 13.2075 m for comfort, ≈ 18.98 m for fast).
 

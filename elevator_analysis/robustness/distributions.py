@@ -249,7 +249,8 @@ class Uncertainty:
 
     Every field is a :class:`Distribution` (or text such as ``"uniform(0, 1600)"``, parsed on
     construction). The plant of each run uses the sampled values; the controllers keep their
-    nominal design model (spec §2), so parameter errors act as disturbance.
+    nominal design model (docs: theory/model, The nominal elevator), so parameter errors act
+    as disturbance.
 
     Attributes
     ----------

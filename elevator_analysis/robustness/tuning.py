@@ -6,7 +6,7 @@ disturbance can meet. It stays for ``elevator-analysis tune`` without ``--pareto
 gains files.
 
 
-Every controller is tuned by the same procedure (spec §6, "Gains"):
+Every controller is tuned by the same procedure (docs: theory/laws, Designed gains):
 
 - **Decision variables**: the natural logarithms of the controller's positive gains listed in
   :data:`TUNABLE_GAINS` (exponents and fractional orders stay at their defaults), searched

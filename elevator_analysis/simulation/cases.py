@@ -1,4 +1,4 @@
-"""Simulation cases: the paper's four cases (spec §7) and user-defined cases from TOML.
+"""Simulation cases: the paper's four cases (docs: theory/cases) and user-defined cases from TOML.
 
 A :class:`Case` says *what* is simulated: the payload, the reference profile, the sample
 period, the duration, an optional external torque (:class:`Disturbance`) and optional
@@ -85,7 +85,8 @@ PAPER_REDUCTIONS = {
 }
 """Reference data, not computed: the reductions [%] of the MAE and RMSE of FOSMC + observer
 against FOSMC and against PISMC that the paper reports for its cases 1–4 (Sun et al.,
-Actuators 2024, 13, 438, §5.2; restated in spec §7). ``{case: {(metric, benchmark): %}}``.
+Actuators 2024, 13, 438, §5.2; docs: theory/cases, The paper's reported reductions).
+``{case: {(metric, benchmark): %}}``.
 They are to be shown beside ours, not tuned towards: the paper's plant values and gains are
 unpublished."""
 

@@ -3,7 +3,7 @@
 The paper's loop (and the toolkit's default) has an ideal drive: the controller sees the
 rim speed itself (plus the case's optional Gaussian noise), and the torque it commands
 appears on the sheave at once. A real gearless drive differs in four ways that
-:class:`Drive` models, each optional (spec §10):
+:class:`Drive` models, each optional (docs: theory/drive):
 
 * **Encoder.** The sheave angle is quantised to ``encoder_counts_per_rev`` counts (rounded to
   the nearest count, so that the start angle lies in the middle of a count); the measured
@@ -311,18 +311,20 @@ class Drive:
 
 
 def realistic_drive() -> Drive:
-    """Typical documented values for a gearless traction-elevator drive (spec §10).
+    """Typical documented values for a gearless traction-elevator drive (docs: theory/drive).
 
     * ``encoder_counts_per_rev = 2**20``: a sin/cos encoder of 2048 signal periods per
       revolution (e.g. the Heidenhain ECN/ERN 1300 family used on gearless elevator machines)
-      whose analogue signals the drive interpolates 512-fold, about 2^20 counts/rev (spec §10);
+      whose analogue signals the drive interpolates 512-fold, about 2^20 counts/rev
+      (docs: theory/drive);
       speed = count difference over one sample.
     * ``torque_time_constant = 1e-3`` s: a current loop of about 160 Hz bandwidth
-      (``1/(2π τ)``), the order of a PWM drive of a few kHz switching frequency (spec §10).
+      (``1/(2π τ)``), the order of a PWM drive of a few kHz switching frequency
+      (docs: theory/drive).
     * ``delay_samples = 1``: the torque computed from the sample at ``k`` is written to the
       PWM at the next sample, the usual one-sample computation delay of a digital drive.
     * ``load_weighing_error = 0.05``: a load-weighing device reading within about ±5 % of
-      the rated load (spec §10); taken as +5 % (reads heavy).
+      the rated load (docs: theory/drive); taken as +5 % (reads heavy).
 
     Returns
     -------

@@ -1,4 +1,5 @@
-"""Error and effort metrics of a simulated run (spec §4, paper Eq. 70–71).
+"""Error and effort metrics of a simulated run (docs: theory/model, Metrics of a run;
+paper Eq. 70–71).
 
 All functions reduce along ``axis`` (default 0, time), so a ``(N, B)`` batch of signals gives
 ``(B,)`` metrics in one call.

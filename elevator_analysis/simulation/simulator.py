@@ -1,6 +1,6 @@
 """The sampled-data simulator: one time loop for B closed loops of any speed controller.
 
-Sample ``k`` at ``t_k = k h`` (spec §1):
+Sample ``k`` at ``t_k = k h`` (docs: theory/model, The plant):
 
 1. measure the rim speed ``v_k = R θ̇_k`` (plus the case's seeded noise);
 2. the controller (with its observer) computes the saturated torque ``u_k``;

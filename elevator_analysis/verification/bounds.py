@@ -1,6 +1,6 @@
-r"""Fixed-time bounds of FOSMC + FASMO (spec §8; paper Eq. 41–52, 54–55, 61–62), numbers only.
+r"""Fixed-time bounds of FOSMC + FASMO (paper Eq. 41–52, 54–55, 61–62), numbers only.
 
-Every bound is re-derived here from the paper's Lemma 3 (spec §8):
+Every bound is re-derived here from the paper's Lemma 3 (docs: theory/fixed_time):
 
     If ``V̇ ≤ −a V^p − b V^q + ϖ`` with ``a, b > 0``, ``p > 1``, ``0 < q < 1``, then ``V``
     reaches its residual set within ``T ≤ 1/(a ζ (p−1)) + 1/(b ζ (1−q))``, ``0 < ζ ≤ 1``
@@ -89,14 +89,14 @@ __all__ = [
     "OBSERVER_GAIN_NAMES",
 ]
 
-#: FOSMC gain fields used by the bounds (spec §6).
+#: FOSMC gain fields used by the bounds (docs: theory/laws, FOSMC).
 CONTROLLER_GAIN_NAMES = ("k1", "k2", "k3", "k4", "alpha0", "alpha1", "alpha2", "rho")
 #: Field names of :class:`elevator_analysis.controllers.speed.FOSMCGains` for each symbol.
 CONTROLLER_GAIN_FIELDS = {"k1": "low_power_gain", "k2": "high_power_gain",
                           "k3": "reaching_gain", "k4": "switching_gain",
                           "alpha0": "surface_order", "alpha1": "low_power_exponent",
                           "alpha2": "high_power_exponent", "rho": "surface_weight"}
-#: FASMO gain fields used by the observer bound, with accepted aliases (spec §5).
+#: FASMO gain fields used by the observer bound, with accepted aliases (docs: theory/laws, FASMO).
 OBSERVER_GAIN_NAMES = {
     "beta2": ("estimate_high_gain", "beta2"),
     "gamma2": ("estimate_low_gain", "gamma2"),
@@ -232,7 +232,7 @@ def sliding_time_bound(k1: float, k2: float, alpha1: float, alpha2: float) -> fl
 
 def observer_constants(beta2: float, gamma2: float, alpha2: float, phi2: float,
                        varphi2: float) -> dict[str, float]:
-    """The observer's constants ``L1 … L4`` of Eq. 43–44 (spec §8).
+    """The observer's constants ``L1 … L4`` of Eq. 43–44 (docs: theory/fixed_time).
 
     Parameters
     ----------
@@ -416,7 +416,7 @@ def settling_bounds(gains: Any, d_max: float, observer: Any = None, *,
         :class:`~elevator_analysis.controllers.speed.FOSMCGains` (field names of
         :data:`CONTROLLER_GAIN_FIELDS`), a FOSMC controller (its observer's gains are used
         too), or a mapping with the symbols ``k1, k2, k3, k4, alpha0, alpha1, alpha2, rho``
-        (spec §6), which may carry the observer gains under ``"observer"``.
+        (docs: theory/laws, FOSMC), which may carry the observer gains under ``"observer"``.
     d_max : float
         Bound of the disturbance on ``ṡ`` [m/s²]: ``|D − D̂|`` with the observer, ``|D|``
         without.

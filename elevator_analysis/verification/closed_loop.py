@@ -5,8 +5,9 @@ width as a CasADi *parameter*, so the same functions serve the cross-check again
 simulator, the Lyapunov checks and the worst-case search (:mod:`.checks`).
 
 State (``n = 9 + n_kernel``)
-    ``[x_cwt, v_cwt, x_car, v_car, theta, omega]`` — the coupled rope-elastic plant of spec §1,
-    with ``k_i = EA/L_i(x)`` following the car symbolically, Kelvin–Voigt ``c_i = τ_r k_i``,
+    ``[x_cwt, v_cwt, x_car, v_car, theta, omega]`` — the coupled rope-elastic plant
+    (docs: theory/model, The plant), with ``k_i = EA/L_i(x)`` following the car symbolically,
+    Kelvin–Voigt ``c_i = τ_r k_i``,
     ``T_d = R(k1δ1 + c1δ̇1) + R(k2δ2 + c2δ̇2) + T_g + T_c tanh(θ̇/ω_s) + T_ext``;
     ``[eta, d_hat, theta_hat]`` — FASMO (Eq. 31–34) in continuous time;
     ``z_0 … z_{m-1}`` — the controller's fractional integral ``I^{α0} g(e)``.
@@ -82,7 +83,7 @@ DESIGN_PARAMETERS = ("design_inertia", "design_viscous_friction", "design_radius
 CONTROLLER_GAINS = ("k1", "k2", "k3", "k4", "alpha0", "alpha1", "alpha2", "rho")
 OBSERVER_GAINS = ("beta1", "gamma1", "lin1", "phi1", "varphi1", "beta2", "gamma2", "lin2",
                   "phi2", "varphi2", "vartheta", "theta0")
-"""FASMO gains (spec §5): ``β1, γ1, α1`` (here ``lin1``) with exponents ``ϕ1 > 1``,
+"""FASMO gains (docs: theory/laws, FASMO): ``β1, γ1, α1`` (here ``lin1``) with exponents ``ϕ1 > 1``,
 ``0 < φ1 < 1`` for ``η``; ``β2, γ2, α2`` (``lin2``), ``ϕ2, φ2`` for ``D̂``; adaptation rate
 ``ϑ`` and ``Θ̂(0)``."""
 OTHER = ("use_observer", "eps_sign", "eps_sig")
@@ -226,7 +227,7 @@ def _build(settings: LoopSettings) -> SymbolicLoop:
     z = x[9:]
     es, eg = p["eps_sign"], p["eps_sig"]
 
-    # ---- plant (spec §1)
+    # ---- plant (docs: theory/model, The plant)
     R, J, H = p["sheave_radius"], p["sheave_inertia"], p["viscous_friction"]
     L1 = p["counterweight_rope_length_start"] + x_cwt
     L2 = p["car_rope_length_start"] - x_car
@@ -243,12 +244,13 @@ def _build(settings: LoopSettings) -> SymbolicLoop:
         return ca.vertcat(v_cwt, f1 / p["counterweight_mass"], v_car, f2 / p["car_total_mass"],
                           om, om_dot), om_dot
 
-    # ---- nominal model of the laws (spec §4)
+    # ---- nominal model of the laws
+    #      (docs: theory/model, The controlled variable and the nominal model)
     Jn, Hn, Rn = p["design_inertia"], p["design_viscous_friction"], p["design_radius"]
     a_n, b_n = Hn / Jn, Rn / Jn
     v_s = R * om
 
-    # ---- controller (spec §6)
+    # ---- controller (docs: theory/laws)
     v_ref, a_ref = r[0], r[1]
     e = v_ref - v_s
     g_exact = p["k1"] * smooth_sig(e, p["alpha1"], eg) + p["k2"] * smooth_sig(e, p["alpha2"], eg)
@@ -261,7 +263,7 @@ def _build(settings: LoopSettings) -> SymbolicLoop:
     u_unsat = (a_ref + a_n * v_s + p["rho"] * ydot + reach - d_used) / b_n
     u_sat = ca.fmin(ca.fmax(u_unsat, -p["torque_limit"]), p["torque_limit"])
 
-    # ---- observer (spec §5), continuous time, fed with the torque actually applied
+    # ---- observer (docs: theory/laws, FASMO), continuous time, fed the torque actually applied
     def observer_rhs(torque, v_dot):
         e_o = eta - v_s
         corr = (p["beta1"] * smooth_sig(e_o, p["phi1"], eg)
