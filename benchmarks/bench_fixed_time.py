@@ -1,7 +1,7 @@
 """Wall time of the default ``fixed-time`` run and of the default report's bounds section.
 
-Run ``python benchmarks/bench_fixed_time.py [--json]``. Issue 13's targets are absolute
-(each within 60 s on this 2-core machine); because the machine is shared, each time is also
+Run ``python benchmarks/bench_fixed_time.py [--json]``. The targets are absolute (each
+within 60 s on this 2-core machine); because the machine is shared, each time is also
 given as a ratio to a baseline measured in the same run: one 10 s FOSMC + observer run of
 the physical plant at h = 1 ms (``simulate``), best of 3.
 

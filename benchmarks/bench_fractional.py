@@ -6,7 +6,7 @@ Run ``python benchmarks/bench_fractional.py`` (3-6 minutes on 2 busy cores) for 
 What is measured
 ----------------
 * Offline ``integral``/``derivative`` (gl, cq2, cq3): accuracy on ``I^0.5 t^2`` on [0, 10]
-  at h = 1e-3 (the issue's target: max relative error <= 1e-6) and on ``I^0.7 e^-t``,
+  at h = 1e-3 (target: max relative error <= 1e-6) and on ``I^0.7 e^-t``,
   ``D^0.3 e^-t`` against Mittag-Leffler; wall time for N = 10^4, 10^5 and B = 1, 1000.
   Offline N = 10^5 x B = 1000 is timed on 50 columns and scaled by 20 (the input alone is
   800 MB); marked ``x``.

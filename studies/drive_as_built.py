@@ -1,4 +1,4 @@
-"""The drive as built (issue 15): all five controllers on the paper's four cases with the
+"""The drive as built (docs: theory/drive): all five controllers on the paper's four cases with the
 realistic drive and each of its effects alone, at default gains and at their fair-tuned
 points (thin wrapper of :func:`elevator_analysis.robustness.drive_study.drive_as_built`).
 

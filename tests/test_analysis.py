@@ -41,7 +41,7 @@ def test_modal_table_names_and_order():
         assert key in d
 
 
-def test_done_when_car_mode_empty_bottom_near_spec_value():
+def test_empty_car_at_the_bottom_rings_near_4_5_hz_with_about_2_percent_damping():
     car = find_mode(modal_table(ElevatorParams(), 0.0), CAR_ROPE)
     # the nominal elevator's car mode is given as "near 4.5 Hz", to 2 significant digits
     # (docs: theory/model, The nominal elevator)

@@ -85,7 +85,7 @@ def test_observer_estimates_kept_by_the_caller_do_not_change():
         s_hist.append(obs.s)
     assert len({float(d[0]) for d in d_hist}) == 5
     assert len({float(s[0]) for s in s_hist[1:]}) == 4
-    obs.d_hat = np.array([3.0, 4.0])                 # assignable, as before
+    obs.d_hat = np.array([3.0, 4.0])                 # assignable
     assert obs.d_hat.tolist() == [3.0, 4.0]
 
 

@@ -77,7 +77,7 @@ def test_out_of_range_values_are_one_line_errors(argv, words, capsys):
 
 
 @pytest.mark.slow
-def test_done_when_subprocess_modal_json_car_mode_near_4_5_hz():
+def test_modal_json_in_a_subprocess_gives_the_car_mode_near_4_5_hz():
     res = subprocess.run([sys.executable, "-m", "elevator_analysis", "modal", "--json"],
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr

@@ -81,7 +81,7 @@ def test_bad_case_key_is_named():
     "table, fragment",
     [
         ({"runs": 0}, "runs must be in [1, 1000000]"),
-        ({"runs": 10**12}, "runs must be in [1, 1000000]"),         # issue 16 item 9
+        ({"runs": 10**12}, "runs must be in [1, 1000000]"),         # far past the limit
         ({"runs": 2.5}, "runs must be an integer"),
         ({"h": 0.5}, "h must be in (0, 0.01] s"),
         ({"walkers": 3}, "unknown key 'walkers'"),

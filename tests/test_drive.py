@@ -96,7 +96,7 @@ def test_ideal_drive_is_bit_identical_to_the_results_from_before():
     of machine. On a kind no reference was made on, every metric must agree with each
     stored reference to 1e-6 relative: the only difference seen between two kinds (an
     AVX-512 machine with OpenBLAS's SkylakeX or Haswell kernels) is the fractional
-    operator's offline fit, which moved the FOSMC metrics by at most 1.1e-9 relative; a
+    operator's offline fit, which changes the FOSMC metrics by at most 1.1e-9 relative; a
     change of the loop itself moves them by far more.
 
     The reference's PI weighs its payload: it is the PI at the ``"weighing"`` information
@@ -468,7 +468,7 @@ def test_ranking_sentence_verdicts(ideal, real, verdict):
     assert f"in {ideal} of 4 cases with the ideal drive and in {real} of 4" in s
 
 
-def test_sweep_spec_carries_the_drive_and_keeps_old_settings_identity():
+def test_sweep_spec_carries_the_drive_and_records_none_without_one():
     from elevator_analysis.robustness.distributions import sample_runs
     from elevator_analysis.robustness.sweep import SweepSpec, build_cases
 

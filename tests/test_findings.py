@@ -1,4 +1,4 @@
-"""The report's Findings block (issue 17 item 4): it opens the report, has five to eight
+"""The report's Findings block: it opens the report, has five to eight
 bullets, every number in a bullet is in the section the bullet links to, the sentence
 generators say the opposite when their inputs say the opposite, and a build of some sections
 summarises only those."""

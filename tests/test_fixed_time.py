@@ -1,4 +1,4 @@
-"""The fixed-time experiment (issue 13) and the CLI inputs of issue 16 items 5, 11, 12, 13.
+"""The fixed-time experiment, and the inputs the fixed-time and bounds commands refuse.
 
 References: the growth exponent is recomputed from the points by an independent fit
 (``np.polyfit``); the horizon rule is checked against the bound it must cover; the
@@ -283,7 +283,7 @@ def test_cli_plot_writes_png_or_svg(capsys, tmp_path, ext, magic):
     assert path.read_bytes()[:len(magic)] == magic
 
 
-# ------------------------------------------------------------- issue 16 items 11, 12, 5
+# ------------------------------------------------------- inputs the commands refuse
 @pytest.mark.parametrize("argv,needle", [
     (("fixed-time", "--quick", "--h", "1e-4"), "--quick sets"),
     (("fixed-time", "--quick", "--points", "20"), "--quick sets"),
@@ -336,7 +336,7 @@ def test_bounds_ctrl_c_stops_the_multistart_keeps_what_finished_and_exits_130():
     assert "interrupted" in err.strip().splitlines()[-1]
 
 
-# ------------------------------------------------------------------- issue 16 item 13
+# ------------------------------------------------------ orders of the fractional law
 def test_fractional_operator_refuses_orders_it_is_not_accurate_for():
     from elevator_analysis.fractional.operators import FractionalOperator
 

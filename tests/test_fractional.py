@@ -82,7 +82,7 @@ def test_derivative_of_powers_default_exact(beta, k):
 
 
 def test_default_meets_target_half_integral_of_t_squared():
-    # Issue target: max relative error <= 1e-6 for I^0.5 t^2 on [0, 10] at h = 1e-3.
+    # Accuracy target: max relative error <= 1e-6 for I^0.5 t^2 on [0, 10] at h = 1e-3.
     t = np.arange(10_001) * H
     y = integral(t**2, H, 0.5)
     exact = Gamma(3) / Gamma(3.5) * t**2.5

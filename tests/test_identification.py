@@ -16,7 +16,7 @@ import elevator_analysis as ea
 from elevator_analysis.identification.fit import identify
 from elevator_analysis.identification.logs import RideLog, read_log
 
-# Tolerances of the issue, each the accuracy a commissioning engineer needs: the inertia
+# Tolerances, each the accuracy a commissioning engineer needs: the inertia
 # sets the speed loop's gain (2 %), the rope stiffness its mode (5 %: about 2.5 % in
 # frequency), friction only the feed-forward (20 %); the payload is read against the rated
 # load (1 %, 16 kg: a quarter of a passenger); the rope's retardation time sets a damping

@@ -67,7 +67,7 @@ def test_optimal_profile_random_trips():
         D = 10 ** rng.uniform(-2, 2)
         V, A, J = rng.uniform(0.5, 6), rng.uniform(0.3, 3), rng.uniform(0.3, 6)
         T = optimal_profile(D, V, A, J).duration
-        # 1e-5: IPOPT's tolerances (see above) with margin; the issue's target is 1e-4
+        # 1e-5: IPOPT's tolerances (see above) with margin; the target is 1e-4
         assert T == pytest.approx(min_time(D, V, A, J), rel=1e-5), (D, V, A, J)
 
 
@@ -83,9 +83,9 @@ def test_problem_is_built_once():
     ({"a_max": 0.0}, r"a_max must be in \[0.001, 50\] m/s²"),
     ({"v_max": math.nan}, r"v_max must be in \[0.001, 50\] m/s"),
     ({"j_max": math.inf}, r"j_max must be in \[0.001, 500\] m/s³"),
-    ({"j_max": 1e300}, r"j_max must be in \[0.001, 500\] m/s³"),      # issue 16 item 10
+    ({"j_max": 1e300}, r"j_max must be in \[0.001, 500\] m/s³"),      # finite, far past the limit
     ({"a_max": 1e-300}, r"a_max must be in \[0.001, 50\] m/s²"),
-    ({"t_end": 1.0}, r"t_end must be at least the minimum trip time"),  # issue 16 item 15
+    ({"t_end": 1.0}, r"t_end must be at least the minimum trip time"),  # an end before arrival
 ])
 def test_optimal_profile_bad_input(kw, msg):
     args = {"distance": 10.0, "v_max": 2.5, "a_max": 1.5, "j_max": 1.0, **kw}
@@ -251,8 +251,8 @@ def test_cli_errors(argv, capsys):
 
 def test_minimum_time_never_returns_a_profile_that_breaks_its_request():
     # Extreme, cruise-dominated trips (scaled distance ~1e5 and a small scaled speed limit)
-    # once came back from IPOPT "successful" but 17 % over v_max and short of the distance.
-    # Now the answer is checked after every solve: it meets the request to 1e-6 relative
+    # can come back from IPOPT "successful" but 17 % over v_max and short of the distance.
+    # The answer is checked after every solve: it meets the request to 1e-6 relative
     # (the check's own tolerance) or the call raises with IPOPT's status.
     from elevator_analysis.errors import OptimizationError
     from elevator_analysis.profiles.optimal import optimal_profile

@@ -216,7 +216,7 @@ def test_front_file_without_that_controller(tmp_path):
         controller("fosmc", gains=path, point=0)
 
 
-def test_neither_gains_nor_front_file_and_old_gains_files(tmp_path):
+def test_a_file_neither_gains_nor_front_is_refused_and_a_gains_file_takes_no_point(tmp_path):
     from elevator_analysis.controllers.gains import default_gains, save_gains
 
     bad = tmp_path / "bad.json"
@@ -227,10 +227,10 @@ def test_neither_gains_nor_front_file_and_old_gains_files(tmp_path):
     broken.write_text("{")
     with pytest.raises(ValueError, match="not valid JSON"):
         controller("pismc", gains=broken, point=0)
-    old = save_gains(tmp_path / "gains.json", default_gains())
-    assert controller("pismc", gains=old).gains == controller("pismc").gains
+    plain = save_gains(tmp_path / "gains.json", default_gains())
+    assert controller("pismc", gains=plain).gains == controller("pismc").gains
     with pytest.raises(ValueError, match="gains file, not a Pareto-front file"):
-        controller("pismc", gains=old, point=0)
+        controller("pismc", gains=plain, point=0)
     with pytest.raises(ValueError, match="give gains=FILE"):
         controller("pismc", point=0)
 

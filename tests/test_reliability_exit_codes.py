@@ -228,7 +228,7 @@ def test_a_server_that_is_not_dask_is_one_line_within_the_timeout(capsys, tmp_pa
     t = threading.Thread(target=lambda: result.update(code=main(argv)), daemon=True)
     try:
         t.start()
-        t.join(60)            # it used to hang for minutes; 60 s is far beyond 1 s + start-up
+        t.join(60)            # a hang would last minutes; 60 s is far beyond 1 s + start-up
     finally:
         srv.shutdown()
     assert not t.is_alive(), "the connection attempt ignored --timeout"

@@ -266,7 +266,7 @@ def test_a_sweep_dying_at_its_start_leaves_nothing_resume_refuses(tmp_path, monk
 
 
 def test_a_header_only_file_without_settings_is_started_afresh_by_resume(tmp_path):
-    """The state a sweep that died between its header and its settings used to leave."""
+    """The state a sweep that dies between its header and its settings would leave."""
     from elevator_analysis.robustness.sweep import sweep_columns
 
     out = tmp_path / "s.csv"

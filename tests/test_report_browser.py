@@ -1,6 +1,6 @@
 """End-to-end: the quick report renders in headless Chromium, every figure loads, the
-page logs no console errors, and the page is at most half as tall as before it folded its
-long tables and secondary figures.
+page logs no console errors, and the page is at most half as tall as the quick report's page
+without folds (a measured baseline).
 
 Chromium comes from Debian's ``chromium`` and ``chromium-driver`` packages (``.ci/run``
 installs them). The test skips only when they are not installed, and says so.
@@ -25,8 +25,8 @@ WINDOW = (1400, 1000)
 """Browser window [px]: a desktop width (the page's body is capped at 70 rem inside it)."""
 
 BASELINE_HEIGHT_PX = 37731
-"""Height of the quick report's page before it folded long tables and secondary figures,
-measured by :func:`page_height` in this harness (headless Debian Chromium 150, window
+"""Height of the quick report's page with no folds (every long table and secondary figure
+inline), measured by :func:`page_height` in this harness (headless Debian Chromium 150, window
 1400 × 1000) on 2026-12-20 at revision 7cbe6d6. The page must stay at most half of it."""
 
 
@@ -130,7 +130,7 @@ def page_height(driver, url: str) -> int:
     return int(driver.execute_script("return document.documentElement.scrollHeight;"))
 
 
-def test_the_page_is_at_most_half_as_tall_as_before(driver, served):
+def test_the_page_is_at_most_half_as_tall_as_without_folds(driver, served):
     height = page_height(driver, served)
     assert driver.execute_script("return window.innerWidth;") == WINDOW[0]
     assert height <= BASELINE_HEIGHT_PX / 2, (

@@ -160,7 +160,7 @@ def test_batch_plot_overlays_every_run(batch):
     assert len(sub.axes[0].get_lines()) == 1
 
 
-def test_comparison_result_is_still_the_dict(comparison):
+def test_comparison_result_is_a_dict(comparison):
     assert isinstance(comparison, ComparisonResult) and isinstance(comparison, dict)
     plain = dict(comparison)
     assert comparison == plain and list(comparison) == list(plain)
@@ -433,7 +433,7 @@ def test_api_tour_example_runs(tmp_path):
 
 
 def test_fronts_draw_themselves_and_round_trip_their_csv():
-    """The fair comparison's fronts (issue 17): ``.plot()`` is the report's log-log figure
+    """The fair comparison's fronts: ``.plot()`` is the report's log-log figure
     with unit labels; ``.to_pandas()`` equals pandas' reading of ``.to_csv()``."""
     from matplotlib.figure import Figure
 
@@ -578,7 +578,7 @@ def test_analysis_tables_hold_the_results_values(analysis_results):
     assert df.iloc[0].to_dict() == rq.to_dict() and df.attrs["units"] == rq.units()
 
 
-def test_pole_zero_data_is_still_a_list_of_dicts(analysis_results):
+def test_pole_zero_data_is_a_list_of_dicts(analysis_results):
     pz = analysis_results["PoleZeroData"]
     assert len(pz) == 2 and [row["payload"] for row in pz] == [0.0, 1600.0]
     assert pz[-1]["payload"] == 1600.0 and [r["payload"] for r in pz[:1]] == [0.0]
@@ -587,7 +587,7 @@ def test_pole_zero_data_is_still_a_list_of_dicts(analysis_results):
         pz[2]
 
 
-def test_modal_table_is_still_a_list_of_modes(analysis_results):
+def test_modal_table_is_a_list_of_modes(analysis_results):
     from elevator_analysis.model.analysis import CAR_ROPE, Mode, find_mode
 
     table = analysis_results["ModalTable"]

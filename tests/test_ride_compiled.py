@@ -1,5 +1,5 @@
-"""The compiled ride-quality measures (profiles/ride.py) against scipy.signal and against the
-former pure-Python implementation (copied below as the reference, filters by scipy.signal).
+"""The compiled ride-quality measures (profiles/ride.py) against scipy.signal and against a
+pure-Python implementation (below, as the reference, its filters by scipy.signal).
 
 Tolerances: the filter coefficients are the same formulas as scipy's, so they agree to a few
 ulp. The steady-state initial conditions are solved in closed form where scipy calls LAPACK on

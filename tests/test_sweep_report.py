@@ -40,12 +40,12 @@ def test_quick_section_names_and_metrics(quick_sections):
     assert "front points" in sec.findings[0].text
 
 
-def test_an_old_tuning_budget_in_the_configuration_is_reported_not_run():
+def test_a_tuning_budget_in_the_configuration_is_reported_unused_not_run():
     from elevator_analysis.report.document import Text
 
     sec = robustness.build(ReportContext(quick=True, config={"robustness": {
         "tuning_budget": 20, "runs": 4, "tuned_runs": 0}}))
     text = " ".join(b.markdown for b in sec.blocks if isinstance(b, Text))
-    assert "`tuning_budget = 20` is no longer used" in text
+    assert "`tuning_budget = 20` is not used" in text
     assert sec.metrics["runs"] == 4 and "front_points" not in sec.metrics
     assert "switched off" in text

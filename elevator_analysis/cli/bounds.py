@@ -35,7 +35,7 @@ __all__ = ["register", "run_bounds", "run_fixed_time", "MAX_LYAPUNOV_STARTS", "T
 #: 8 inequalities × 200 starts is already well over an hour).
 MAX_LYAPUNOV_STARTS = 200
 #: Upper limit of ``--theta`` [m/s³]: 350× the design's |dD/dt| bound (28.8 m/s³). At the
-#: limit every Lyapunov margin is finite; at 1e308 the observer margins were NaN (issue 16).
+#: limit every Lyapunov margin is finite; at 1e308 the observer margins are NaN.
 THETA_MAX = 1e4
 #: Upper limit of ``--points`` of ``fixed-time``.
 MAX_POINTS = 200

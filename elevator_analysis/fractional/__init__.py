@@ -9,7 +9,7 @@ operator and Oustaloup filters.
 
 from elevator_analysis._lazy import lazy_exports
 
-# the names of the former module of this name, imported on first use
+# each public name and the submodule it comes from, imported on first use
 _EXPORTS = {
     "integral": "operators",
     "derivative": "operators",

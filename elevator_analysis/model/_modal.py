@@ -202,7 +202,7 @@ def _classify(lam: complex, vec: np.ndarray, params: ElevatorParams, k1: float, 
     d1, d2 = q[2] - q[0], q[2] - q[1]
     e1, e2 = k1 * abs(d1) ** 2, k2 * abs(d2) ** 2          # 2 × strain energy
     strain = e1 + e2
-    m_w, m_car, J = params.lumped_masses(car_position)     # rope masses lumped (issue 15)
+    m_w, m_car, J = params.lumped_masses(car_position)     # rope masses lumped
     masses = np.array([m_w, m_car, J / R ** 2])
     kinetic = abs(lam) ** 2 * float(np.sum(masses * np.abs(q) ** 2))
     total = strain + kinetic

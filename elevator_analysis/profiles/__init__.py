@@ -9,7 +9,7 @@ profile optimisers.
 
 from elevator_analysis._lazy import lazy_exports
 
-# the names of the former module of this name, imported on first use
+# each public name and the submodule it comes from, imported on first use
 _EXPORTS = {
     "Profile": "reference",
     "paper_profile": "reference",

@@ -11,7 +11,7 @@ point, the first budget of the fair comparison's equal-effort table. No tuning i
 Quick report: :data:`QUICK`: 20 runs, and the same 20 draws at the front points, at h = 2 ms.
 A ``ctx.config["robustness"]`` mapping overrides these keys (the ``[robustness]`` table of the
 TOML configuration; ``tuned_runs`` is the number of draws run at the front points, 0 for
-none; ``tuning_budget`` is accepted and no longer used). The limits of a run in spec are
+none; ``tuning_budget`` is accepted and not used). The limits of a run in spec are
 ``ctx.config["spec"]`` (the ``[spec]`` table; :class:`~elevator_analysis.simulation.spec.Spec`'s
 defaults without it). The settings used are shown in the section.
 """
@@ -134,8 +134,8 @@ def build(ctx) -> Section:
     unc = Uncertainty.around(ctx.params)
     cfg = (ctx.config or {}).get("robustness", {})
     if isinstance(cfg, dict) and "tuning_budget" in cfg:
-        # a configuration written for the old section: say so instead of ignoring it silently
-        sec.text(f"*The configuration's `tuning_budget = {cfg['tuning_budget']}` is no longer "
+        # a key this section does not use: say so instead of ignoring it silently
+        sec.text(f"*The configuration's `tuning_budget = {cfg['tuning_budget']}` is not "
                  "used: this section runs no tuning; it uses the fair comparison's shipped "
                  "fronts (`elevator-analysis tune --pareto` recomputes them).*")
     sec.text(
