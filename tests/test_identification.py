@@ -273,6 +273,17 @@ def test_encoder_counts_stand_for_the_speed(tmp_path):
         read_log(path)
 
 
+
+def test_a_log_repr_is_one_short_line_naming_its_samples_duration_and_columns():
+    t = np.arange(10_001) * 1e-3
+    log = RideLog.from_arrays(t, torque=np.zeros_like(t), v_sheave=np.zeros_like(t),
+                              a_car=np.zeros_like(t), name="ride-1")
+    text = repr(log)
+    assert text == ("RideLog('ride-1': 10001 samples at 1 ms, 10 s; applied torque; "
+                    "columns t, torque, v_sheave, a_car)")
+    # no array is printed: a 10 s log at 1 kHz would be tens of thousands of characters
+    assert "array" not in text and len(text) < 120 and "\n" not in text
+
 @pytest.mark.slow
 def test_the_optional_report_section_says_what_its_table_shows(tmp_path):
     out = tmp_path / "report"

@@ -79,6 +79,8 @@ class RideLog:
     Examples
     --------
     >>> t = np.arange(3) * 1e-3
+    >>> RideLog.from_arrays(t, torque=[0, 0, 0], v_sheave=[0, 0, 0], name="ride")
+    RideLog('ride': 3 samples at 1 ms, 0.002 s; applied torque; columns t, torque, v_sheave)
     >>> RideLog.from_arrays(t, torque=[0, 0, 0], v_sheave=[0, 0, np.nan])
     Traceback (most recent call last):
     ...
@@ -260,6 +262,13 @@ class RideLog:
         """The measured outputs the log holds: ``v_sheave`` and, if logged, ``a_car`` and
         ``x_car``."""
         return tuple(c for c in ("v_sheave", "a_car", "x_car") if getattr(self, c) is not None)
+
+    def __repr__(self) -> str:
+        cols = [c for c in ("t", "torque", "v_sheave", "a_car", "x_car", "excitation")
+                if getattr(self, c) is not None]
+        return (f"RideLog({self.name!r}: {self.n_samples} samples at {self.h * 1e3:.4g} ms, "
+                f"{float(self.t[-1] - self.t[0]):.4g} s; {self.torque_kind} torque; "
+                f"columns {', '.join(cols)})")
 
 
 def read_log(source, *, columns: dict | None = None, torque_kind: str = "applied",
