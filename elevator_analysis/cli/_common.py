@@ -83,48 +83,38 @@ def print_json(obj) -> None:
     sys.stdout.write("\n")
 
 
+def _argument(text: str, kind: type, accept, need: str):
+    """``kind(text)`` if it parses and ``accept`` holds of it, else argparse's error saying
+    what was expected (``need``)."""
+    try:
+        v = kind(text)
+    except ValueError:
+        what = "a number" if kind is float else "a whole number"
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+    if not accept(v):
+        raise argparse.ArgumentTypeError(f"{need}, got {text!r}")
+    return v
+
+
 def positive_float(text: str) -> float:
     """argparse type: a finite number > 0."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(v) or v <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
-    return v
+    return _argument(text, float, lambda v: math.isfinite(v) and v > 0, "must be > 0")
 
 
 def positive_int(text: str) -> int:
     """argparse type: an integer > 0."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
-    return v
+    return _argument(text, int, lambda v: v > 0, "must be > 0")
 
 
 def nonnegative_float(text: str) -> float:
     """argparse type: a finite number >= 0."""
-    try:
-        v = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(v) or v < 0:
-        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text!r}")
-    return v
+    return _argument(text, float, lambda v: math.isfinite(v) and v >= 0,
+                     "must be a finite number >= 0")
 
 
 def nonnegative_int(text: str) -> int:
     """argparse type: an integer >= 0."""
-    try:
-        v = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if v < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
-    return v
+    return _argument(text, int, lambda v: v >= 0, "must be >= 0")
 
 
 def progress(message: str) -> None:

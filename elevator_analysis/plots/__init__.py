@@ -233,6 +233,16 @@ def legend_outside(fig: Figure, axes=None, *, where: str = "lower center",
                       fontsize=fontsize, frameon=False, **kwargs)
 
 
+def _one_axes_legend(fig: Figure, a, given) -> None:
+    """The legend of a one-Axes figure function: below the axes, outside them, on a figure
+    of its own (``given`` is None); inside ``a`` when drawn into an Axes the caller gave
+    (whose figure may hold other panels)."""
+    if given is None:
+        legend_outside(fig, [a], ncols=2)
+    else:
+        a.legend(fontsize=8)
+
+
 def _entries(axes) -> tuple[list, list]:
     """The labelled artists of ``axes``, one per label, in drawing order."""
     handles, labels = [], []

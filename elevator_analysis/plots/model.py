@@ -20,7 +20,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullLocator
 
-from elevator_analysis.plots import figure_axes, legend_outside
+from elevator_analysis.plots import _one_axes_legend, figure_axes, legend_outside
 
 __all__ = ["plot_bode_comparison", "plot_pole_zero_map", "plot_rope_resonance_map",
            "plot_mode_shapes", "plot_resonance_pair", "plot_bandwidth_limit"]
@@ -136,10 +136,7 @@ def plot_resonance_pair(data, *, ax=None) -> Figure:
     a.set_title(f"{label}: payload {rp.payload:g} kg, car at {rp.car_position:g} m",
                 fontsize=10)
     a.grid(True, which="both", alpha=0.3)
-    if ax is None:
-        legend_outside(fig, [a], ncols=2)
-    else:
-        a.legend(fontsize=8)
+    _one_axes_legend(fig, a, ax)
     return fig
 
 
@@ -306,10 +303,7 @@ def plot_mode_shapes(table, *, ax=None) -> Figure:
              if hasattr(table, "payload") else "")
     a.set_title(f"Mode shapes ({model} model{where})" if model else "Mode shapes", fontsize=10)
     a.grid(True, axis="y", alpha=0.3)
-    if ax is None:
-        legend_outside(fig, [a], ncols=2)
-    else:
-        a.legend(fontsize=8)
+    _one_axes_legend(fig, a, ax)
     return fig
 
 
@@ -355,8 +349,5 @@ def plot_bandwidth_limit(limit, *, ax=None) -> Figure:
     a.set_ylabel("frequency [Hz]")
     a.set_title("Speed-loop bandwidth allowed by the rope anti-resonance", fontsize=10)
     a.grid(True, alpha=0.3)
-    if ax is None:
-        legend_outside(fig, [a], ncols=2)
-    else:
-        a.legend(fontsize=8)
+    _one_axes_legend(fig, a, ax)
     return fig

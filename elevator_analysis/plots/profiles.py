@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from elevator_analysis.plots import figure_axes, legend_outside, new_figure
+from elevator_analysis.plots import _one_axes_legend, figure_axes, legend_outside, new_figure
 
 __all__ = ["QUANTITIES", "plot_profiles", "plot_flexible_comparison", "plot_pareto",
            "plot_flexible_optimum", "plot_ride_quality"]
@@ -228,10 +228,7 @@ def plot_flexible_optimum(optimum, *, ax=None):
                 f"{optimum.duration:.4g} s, residual vibration "
                 f"{optimum.residual_vibration:.2g} m/s²", fontsize=10)
     a.grid(True, alpha=0.3)
-    if ax is None:
-        legend_outside(fig, [a], ncols=2)
-    else:
-        a.legend(fontsize=8)
+    _one_axes_legend(fig, a, ax)
     return fig
 
 
@@ -287,8 +284,5 @@ def plot_ride_quality(quality, *, ax=None):
                 f"{quality.max_jerk:.3g} m/s³, a95 {quality.a95:.3g} m/s², residual "
                 f"{quality.residual_vibration_pp:.2g} m/s² pp", fontsize=10)
     a.grid(True, alpha=0.3)
-    if ax is None:
-        legend_outside(fig, [a], ncols=2)
-    else:
-        a.legend(fontsize=8)
+    _one_axes_legend(fig, a, ax)
     return fig
