@@ -79,6 +79,22 @@ def test_the_report_and_the_guides_cite_nothing_outside_the_repository():
     assert not cited, cited
 
 
+
+def test_code_tests_studies_and_benchmarks_cite_no_specification_and_no_issue():
+    # the theory notes are the reference ("docs: theory/laws, FASMO") and history is the
+    # CHANGELOG's: no section of the specification, no issue or item by number, no test
+    # named after a task's acceptance line (an upstream project's bug, cited by its "#"
+    # number, is a reference, not history)
+    files = [p for folder in ("elevator_analysis", "tests", "studies", "benchmarks", "examples")
+             for p in (ROOT / folder).rglob("*") if p.suffix in {".py", ".md", ".toml"}]
+    files += [ROOT / "README.md", ROOT / "CONTRIBUTING.md", *DOCS.rglob("*.rst")]
+    pattern = re.compile(r"\b[Ss]pec(ification)?('s)? ?(\(?§|\d)|\b[Ii]ssues? \d|"
+                         r"\b[Ii]tems? \d|done[_]when")
+    cited = [f"{p.relative_to(ROOT)}:{i}" for p in files if "_build" not in p.parts
+             and "auto_examples" not in p.parts
+             for i, line in enumerate(p.read_text().splitlines(), 1) if pattern.search(line)]
+    assert not cited, cited
+
 def test_license_changelog_and_typed_marker_match_the_project():
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())
     meta = project["project"]
