@@ -10,8 +10,8 @@ On a Dask cluster, resuming an interrupted sweep::
 
     elevator-analysis sweep --runs 5000 --scheduler tcp://10.0.0.5:8786 --resume
 
-Tune the gains of every controller with the same budget (single objective, the older
-procedure; the fair comparison is ``--pareto``)::
+Tune the gains of every controller with the same budget (single objective; the fair
+comparison is ``--pareto``)::
 
     elevator-analysis tune --controller all --budget 60 --out reports/tuned_gains.json
 

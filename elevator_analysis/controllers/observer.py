@@ -1,6 +1,6 @@
 r"""Fixed-time adaptive sliding-mode disturbance observer, FASMO (paper Eq. 31–34).
 
-The law and its choices: docs: theory/laws, FASMO.
+Its law and choices are in the theory notes (docs: theory/laws, FASMO).
 
 The observer runs on the nominal rim-speed model (docs: theory/model, The controlled variable
 and the nominal model),
@@ -91,7 +91,7 @@ __all__ = ["ObserverGains", "FASMO"]
 class FASMO:
     """Fixed-time adaptive sliding-mode disturbance observer, batched over (B,).
 
-    The law: docs: theory/laws, FASMO.
+    Its law is in the theory notes (docs: theory/laws, FASMO).
 
     Parameters
     ----------

@@ -52,7 +52,7 @@ def _field(default: float, unit: str, low, high, doc: str, *, low_inclusive=Fals
 class ElevatorParams:
     """Parameters of a 1:1 roped traction elevator (defaults: the nominal elevator).
 
-    The nominal elevator: docs: theory/model, The nominal elevator.
+    Its values are listed in the theory notes (docs: theory/model, The nominal elevator).
 
     Attributes
     ----------
@@ -319,7 +319,8 @@ class ElevatorParams:
     def control_gain(self) -> float:
         """Input gain of the rim-speed model ``b = R / J`` [m/s² per N·m].
 
-        The model: docs: theory/model, The controlled variable and the nominal model.
+        The model is in the theory notes (docs: theory/model, The controlled variable and
+        the nominal model).
         """
         return self.sheave_radius / self.sheave_inertia
 

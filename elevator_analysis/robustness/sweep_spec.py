@@ -120,7 +120,7 @@ class SweepSpec:
     drive : Drive
         The drive as built of every run (:class:`~elevator_analysis.simulation.drive.Drive`; default
         the ideal drive). Recorded in :meth:`to_dict` only when it is not the ideal one, so
-        sweeps written before the drive existed still resume.
+        a sweep file whose settings name no drive resumes as an ideal-drive sweep.
     information : str or mapping
         The controllers' information level
         (:mod:`~elevator_analysis.controllers.information`): one for all (default
@@ -133,7 +133,7 @@ class SweepSpec:
     trip : Trip
         The trips (:class:`~elevator_analysis.profiles.trip.Trip`; default the paper's, whose
         profiles are Eq. 68/69). Recorded in :meth:`to_dict` only when it is not the
-        paper's, so earlier sweeps still resume.
+        paper's, so a sweep file whose settings name no trip resumes as one of the paper's.
 
     Examples
     --------

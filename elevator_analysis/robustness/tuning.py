@@ -1,12 +1,12 @@
-"""Single-objective tuning, the older procedure: one optimiser, one objective, one budget.
+"""Single-objective tuning: one optimiser, one objective, one budget.
 
 It is not the fair comparison, which is :mod:`elevator_analysis.robustness.pareto`: its one
 objective carries a torque-variation budget that no sign law whose switching gain covers the
-disturbance can meet. It stays for ``elevator-analysis tune`` without ``--pareto`` and its
+disturbance can meet. It serves ``elevator-analysis tune`` without ``--pareto`` and its
 gains files.
 
 
-Every controller is tuned by the same procedure (docs: theory/laws, Designed gains):
+Every controller is tuned by the same procedure:
 
 - **Decision variables**: the natural logarithms of the controller's positive gains listed in
   :data:`TUNABLE_GAINS` (exponents and fractional orders stay at their defaults), searched
