@@ -1,9 +1,9 @@
-"""The fixed-time experiment (issue 13) and the CLI inputs of issue 16 items 5, 11, 12, 13.
+"""The fixed-time experiment, and the inputs the fixed-time and bounds commands refuse.
 
 References: the growth exponent is recomputed from the points by an independent fit
 (``np.polyfit``); the horizon rule is checked against the bound it must cover; the
 integer-order contrast (α0 → 1, the reduction Eq. 55 is proved for) must level off while
-the fractional surface (for which no finite settling time exists, spec §8) must not.
+the fractional surface (for which no finite settling time exists, docs: theory/fixed_time) must not.
 """
 
 from __future__ import annotations
@@ -93,7 +93,8 @@ def test_integer_order_levels_off_and_the_fractional_surface_does_not(quick):
     # the integer-order reduction has a fixed-time sliding phase: p near 0 (below the
     # "levels off" threshold, 100^0.15 = 2x over the two decades of the fit)
     assert ge["integer-order"]["settling"] < FLAT_EXPONENT
-    # the fractional surface cannot converge in finite time (spec §8): its time keeps growing
+    # the fractional surface cannot converge in finite time (docs: theory/fixed_time): its
+    # time keeps growing
     assert ge["fosmc-obs"]["settling"] > FLAT_EXPONENT
     # and the reaching law (integer order in s) levels off for both
     assert ge["fosmc-obs"]["reaching"] < FLAT_EXPONENT
@@ -282,7 +283,7 @@ def test_cli_plot_writes_png_or_svg(capsys, tmp_path, ext, magic):
     assert path.read_bytes()[:len(magic)] == magic
 
 
-# ------------------------------------------------------------- issue 16 items 11, 12, 5
+# ------------------------------------------------------- inputs the commands refuse
 @pytest.mark.parametrize("argv,needle", [
     (("fixed-time", "--quick", "--h", "1e-4"), "--quick sets"),
     (("fixed-time", "--quick", "--points", "20"), "--quick sets"),
@@ -335,7 +336,7 @@ def test_bounds_ctrl_c_stops_the_multistart_keeps_what_finished_and_exits_130():
     assert "interrupted" in err.strip().splitlines()[-1]
 
 
-# ------------------------------------------------------------------- issue 16 item 13
+# ------------------------------------------------------ orders of the fractional law
 def test_fractional_operator_refuses_orders_it_is_not_accurate_for():
     from elevator_analysis.fractional.operators import FractionalOperator
 

@@ -35,7 +35,7 @@ __all__ = ["register", "run_bounds", "run_fixed_time", "MAX_LYAPUNOV_STARTS", "T
 #: 8 inequalities × 200 starts is already well over an hour).
 MAX_LYAPUNOV_STARTS = 200
 #: Upper limit of ``--theta`` [m/s³]: 350× the design's |dD/dt| bound (28.8 m/s³). At the
-#: limit every Lyapunov margin is finite; at 1e308 the observer margins were NaN (issue 16).
+#: limit every Lyapunov margin is finite; at 1e308 the observer margins are NaN.
 THETA_MAX = 1e4
 #: Upper limit of ``--points`` of ``fixed-time``.
 MAX_POINTS = 200
@@ -174,7 +174,8 @@ def run_bounds(args: argparse.Namespace) -> int:
     a0 = b.gains["alpha0"]
     print(f"  sliding   T   <= {b.sliding_time:10.4g} s   (Eq. 55; tight integer-order "
           f"{b.sliding_time_integer:.4g} s)"
-          + (f"; proved for alpha0 -> 1 only, not for this alpha0 = {a0:g} (spec 8)"
+          + (f"; proved for alpha0 -> 1 only, not for this alpha0 = {a0:g} "
+             "(docs: theory/fixed_time)"
              if a0 < 1 else ""))
     if b.observer_time is not None:
         c_ = b.observer_constants
