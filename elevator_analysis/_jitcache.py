@@ -256,6 +256,23 @@ class _GuardedCache(caching.FunctionCache):
                   f"({exc.strerror or exc}); compiling in this process only")
 
 
+def _hold_interrupts_while_compiling(dispatcher) -> None:
+    """Compile (or load from the cache) under :func:`~elevator_analysis.errors.
+    deferred_interrupts`: llvmlite calls back into Python while it compiles, and an
+    exception a signal handler raises inside that callback is printed and dropped ("Exception
+    ignored on calling ctypes callback function"). Held, it is raised once the compilation
+    has ended, a few seconds at most."""
+    compile_for_args = dispatcher._compile_for_args
+
+    def _compile_for_args(*args, **kws):
+        from elevator_analysis.errors import deferred_interrupts
+
+        with deferred_interrupts():
+            return compile_for_args(*args, **kws)
+
+    dispatcher._compile_for_args = _compile_for_args
+
+
 def compiled(**options):
     """``numba.njit(**options)`` with the toolkit's self-healing disk cache.
 
@@ -289,6 +306,7 @@ def compiled(**options):
                 dispatcher._cache = _GuardedCache(dispatcher.py_func)
             except RuntimeError:        # no locator: no writable folder (noted)
                 pass
+            _hold_interrupts_while_compiling(dispatcher)
         return dispatcher
 
     return decorate
