@@ -154,9 +154,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "--pareto the fronts JSON (default: reports/fronts.json)")
     t.add_argument("--h", type=positive_float, default=1e-3, metavar="S",
                    help="sample period [s] (default 0.001)")
-    t.add_argument("--duration", type=ranged(float, 0, MAX_DURATION, " s"), default=10.0,
+    t.add_argument("--duration", type=ranged(float, 0, MAX_DURATION, " s"), default=None,
                    metavar="S", help=f"simulated time per case [s], in (0, {MAX_DURATION:g}] "
-                                     "(default 10)")
+                                     "(default 10; with --pareto the trip's run duration, 10 "
+                                     "on the paper's trip)")
     add_config_argument(t, "tuned (and its fronts computed) for that elevator")
     t.set_defaults(func=run_tune_cmd)
 
@@ -316,13 +317,13 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
     paths = {lv: level_path(args.out, lv, levels) for lv in levels}
     for path in paths.values():
         check_output_path(path, "--out")             # before the tuning, not after it
-    params = configured(args).params
+    cfg = configured(args)
     everything = {}
     for level in levels:
         fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
                              population=args.population or POPULATION, h=args.h,
-                             duration=args.duration, information=level, params=params,
-                             progress=None if args.quiet else progress)
+                             duration=args.duration, information=level, params=cfg.params,
+                             trip=cfg.trip, progress=None if args.quiet else progress)
         path = save_fronts(paths[level], fronts)
         everything[level] = fronts
         if not args.quiet:
@@ -354,6 +355,7 @@ def run_tune_cmd(args: argparse.Namespace) -> int:
     if args.information is not None:
         raise ValueError("--information applies to --pareto only")
     args.budget = 60 if args.budget is None else args.budget
+    args.duration = 10.0 if args.duration is None else args.duration
     args.out = args.out or "reports/tuned_gains.json"
     controllers = check_controllers(args.controllers)
     check_output_path(args.out, "--out")             # before the tuning, not after it

@@ -76,15 +76,19 @@ _HELDOUT = (  # payload [kg], profile, noise sd [m/s], external step torque [N·
 )
 
 
-def _drawn(n: int, seed: int, h: float, duration: float, params, tag: str) -> list:
+def _drawn(n: int, seed: int, h: float, duration: float, params, tag: str, trip=None
+           ) -> list:
     """``n`` elevators drawn from the uncertainty around ``params``, on the realistic drive
-    with a drawn weighing error; draw ``i`` on the comfort (even) or fast (odd) profile."""
+    with a drawn weighing error; draw ``i`` on the comfort (even) or fast (odd) trip of
+    ``trip`` (default the paper's)."""
     from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
     from elevator_analysis.robustness.distributions import Uncertainty
     from elevator_analysis.robustness.sweep_spec import SweepSpec, build_cases
     from elevator_analysis.simulation.drive import realistic_drive
 
     base = params or ElevatorParams()
+    trip = trip or Trip()
     unc = Uncertainty.around(base)
     rng = np.random.default_rng(int(seed))
     # a Latin hypercube: each quantity's n draws fall one in each of n equal-probability
@@ -100,7 +104,7 @@ def _drawn(n: int, seed: int, h: float, duration: float, params, tag: str) -> li
     for i in range(n):
         profile = "comfort" if i % 2 == 0 else "fast"
         one = {k: v[i:i + 1] for k, v in samples.items()}
-        spec = SweepSpec(profile=profile, h=h, duration=duration, params=base)
+        spec = SweepSpec(profile=profile, h=h, duration=duration, params=base, trip=trip)
         case = build_cases(spec, one)[0]
         drive = dataclasses.replace(realistic_drive(), load_weighing_error=float(w[i]))
         out.append(dataclasses.replace(
@@ -109,7 +113,7 @@ def _drawn(n: int, seed: int, h: float, duration: float, params, tag: str) -> li
 
 
 def training_cases(h: float = 1e-3, duration: float = 10.0, params=None,
-                   draws: int = TRAINING_DRAWS) -> list:
+                   draws: int = TRAINING_DRAWS, trip=None) -> list:
     """The training runs (module docstring): ``draws`` elevators on the realistic drive.
 
     Parameters
@@ -120,6 +124,8 @@ def training_cases(h: float = 1e-3, duration: float = 10.0, params=None,
         The nominal elevator the draws are centred on.
     draws : int
         Number of elevators, ≥ 1.
+    trip : Trip, optional
+        The trips the runs ride (default the paper's profiles).
 
     Returns
     -------
@@ -133,12 +139,13 @@ def training_cases(h: float = 1e-3, duration: float = 10.0, params=None,
     """
     if int(draws) != draws or draws < 1:
         raise ValueError(f"draws must be a whole number >= 1, got {draws!r}")
-    return _drawn(int(draws), TRAINING_SEED, h, duration, params, "train")
+    return _drawn(int(draws), TRAINING_SEED, h, duration, params, "train", trip)
 
 
-def monte_carlo_cases(runs: int, h: float = 1e-3, duration: float = 10.0, params=None
-                      ) -> list:
-    """Fresh elevators drawn as the training ones, with :data:`MONTE_CARLO_SEED`.
+def monte_carlo_cases(runs: int, h: float = 1e-3, duration: float = 10.0, params=None,
+                      trip=None) -> list:
+    """Fresh elevators drawn as the training ones (on the same ``trip``), with
+    :data:`MONTE_CARLO_SEED`.
 
     Examples
     --------
@@ -147,7 +154,7 @@ def monte_carlo_cases(runs: int, h: float = 1e-3, duration: float = 10.0, params
     """
     if int(runs) != runs or runs < 1:
         raise ValueError(f"runs must be a whole number >= 1, got {runs!r}")
-    return _drawn(int(runs), MONTE_CARLO_SEED, h, duration, params, "mc")
+    return _drawn(int(runs), MONTE_CARLO_SEED, h, duration, params, "mc", trip)
 
 
 def robustness_cases(train: Sequence, params=None) -> list:
@@ -182,11 +189,12 @@ def robustness_cases(train: Sequence, params=None) -> list:
 
 
 def heldout_cases(h: float = 1e-3, duration: float = 10.0, params=None,
-                  drive: str = "ideal") -> list:
+                  drive: str = "ideal", trip=None) -> list:
     """Held-out set: the paper's four cases (0, 325 kg comfort; 325, 1300 kg fast) with
     1 mm/s noise, plus 1000 kg fast with a 300 N·m step external torque from mid-ride
     (disturbance rejection) and 650 kg comfort with a 3 mm/s sensor (noise sensitivity),
-    on the ``"ideal"`` drive or the ``"realistic"`` one (its +5 % weighing error).
+    on the ``"ideal"`` drive or the ``"realistic"`` one (its +5 % weighing error), each on
+    the comfort or fast trip of ``trip`` (default the paper's profiles).
 
     Examples
     --------
@@ -202,7 +210,7 @@ def heldout_cases(h: float = 1e-3, duration: float = 10.0, params=None,
     out = []
     for i, (payload, profile, noise, ext) in enumerate(_HELDOUT):
         case = nominal_case(base, payload, profile, h=h, duration=duration, noise_std=noise,
-                            noise_seed=4000 + i, external_torque=ext)
+                            noise_seed=4000 + i, external_torque=ext, trip=trip)
         name = f"heldout-{payload:g}kg-{profile}-noise{noise * 1e3:g}mm" + (
             f"-step{ext:g}Nm" if ext else "") + ("" if drive == "ideal" else f"-{drive}")
         out.append(dataclasses.replace(case, name=name, drive=the_drive))

@@ -22,11 +22,14 @@ The search space (:data:`SEARCH_SPACE`, one table for every controller)
   ``log10 φ_lo`` the layer **snaps to 0**, the paper's sign switching. So one decade of the
   variable (about 18 % of its range) is pure ``sgn``, the rest soft layers from 10 µm/s
   (narrower than any sampled chattering band here) to 0.3 m/s (wider than the largest).
-- **Observer.** For the observer variants (``"fosmc-obs"``, ``"pismc-obs"``) the observer's
-  two bandwidth gains, the linear gains α1 (``error_linear_gain``) and α2
-  (``estimate_linear_gain``), are tuned by the same loop-gain rule, the same for both.
-- **Fixed.** Exponents, the fractional order α0, the observer's power-law gains (β, γ), its
-  adaptation rate ϑ and Θ̂(0) keep their designed values. A gain that only rescales the
+- **Observer.** For the observer variants (``"fosmc-obs"``, ``"pismc-obs"``) the gains of
+  the observer's estimate update, α2 (``estimate_linear_gain``), β2
+  (``estimate_high_gain``), γ2 (``estimate_low_gain``) and the adaptation rate ϑ
+  (``adaptation_rate``), and the auxiliary loop's α1 (``error_linear_gain``) are tuned by
+  the same loop-gain rule, the same for both (docs: theory/fair, the observer's gains).
+- **Fixed.** Exponents, the fractional order α0, the auxiliary loop's power-law gains β1,
+  γ1 (they shape only the diagnostic ``e_o``, never ``D̂``) and Θ̂(0) keep their designed
+  values. A gain that only rescales the
   sliding variable is fixed, because it adds no freedom once the others are free: FOSMC's
   ρ (``ρ g = ρ k1 sig + ρ k2 sig``) and PISMC's ``k_p`` (``s`` scaled by ``k_p`` is the
   same law with φ and λ rescaled).

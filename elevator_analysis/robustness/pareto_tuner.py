@@ -374,9 +374,9 @@ def _why(archive: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 # ----------------------------------------------------------------- the tuning
 def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUDGET,
                 seed: int = 0, population: int = POPULATION, h: float = 1e-3,
-                duration: float = 10.0, params=None, information: str = "paper",
+                duration: float | None = None, params=None, information: str = "paper",
                 draws: int = TRAINING_DRAWS, monte_carlo_runs: int = MONTE_CARLO_RUNS,
-                spec: Spec | None = None, progress=None) -> Fronts:
+                spec: Spec | None = None, progress=None, trip=None) -> Fronts:
     """Pareto fronts of (rim-speed RMSE, torque total variation) per controller, at one
     information level (module docstring).
 
@@ -392,9 +392,10 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     population : int
         NSGA-II population, ≥ 4.
     h, duration : float
-        Sample period [s] and run length [s] of every run.
+        Sample period [s] and run length [s] of every run (default duration: the trip's
+        :attr:`~elevator_analysis.Trip.run_duration`, 10 s on the paper's trip).
     params : ElevatorParams, optional
-        Nominal elevator the runs are drawn around.
+        Nominal elevator the runs are drawn around (recorded as ``settings["params"]``).
     information : {"paper", "nominal", "weighing"}
         The information level of every controller.
     draws : int
@@ -405,6 +406,9 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         What a run in spec is (default ``Spec()``).
     progress : callable, optional
         Called with one line per generation.
+    trip : Trip, optional
+        The trips every training, robustness, held-out and Monte Carlo run rides (default
+        the paper's profiles; recorded as ``settings["trip"]``).
 
     Returns
     -------
@@ -413,8 +417,9 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         [{"gains", "rmse", "torque_variation", "car_rmse", "held_out_rmse",
         "held_out_torque_variation", "held_out_car_rmse", "held_out_realistic_rmse", ...,
         "margins"?, "monte_carlo"?}, ...]}}, "settings": {...}}`` with
-        ``settings["information"] == information`` and ``settings["budgets"]``; front points
-        sorted by training torque variation.
+        ``settings["information"] == information``, ``settings["budgets"]``, the elevator
+        ``settings["params"]`` and the trip ``settings["trip"]``; front points sorted by
+        training torque variation.
 
     Raises
     ------
@@ -433,6 +438,8 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     from pymoo.optimize import minimize
 
     from elevator_analysis.errors import check_range
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
 
     names = list(dict.fromkeys(SEARCH_SPACE if names is None else names))
     for n in names:
@@ -449,16 +456,23 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     if int(monte_carlo_runs) != monte_carlo_runs or monte_carlo_runs < 1:
         raise ValueError(f"monte_carlo_runs must be a whole number >= 1, got "
                          f"{monte_carlo_runs!r}")
+    params = ElevatorParams() if params is None else params
+    trip = Trip() if trip is None else trip
+    if not isinstance(params, ElevatorParams):
+        raise ValueError(f"params must be ElevatorParams, got {type(params).__name__}")
+    if not isinstance(trip, Trip):
+        raise ValueError(f"trip must be a Trip, got {type(trip).__name__}")
+    duration = trip.run_duration if duration is None else duration
     check_range("h", h, "s", 0.0, 0.1)
     check_range("duration", duration, "s", 0.0, 3600.0)
     spec = spec or Spec()
     revision = _revision()                # the code that makes the fronts, before it runs
     n_gen = int(budget) // int(population)
-    train = training_cases(h, duration, params, draws)
+    train = training_cases(h, duration, params, draws, trip)
     robust = robustness_cases(train, params)
-    held = heldout_cases(h, duration, params, "ideal")
-    held_real = heldout_cases(h, duration, params, "realistic")
-    mc = monte_carlo_cases(int(monte_carlo_runs), h, duration, params)
+    held = heldout_cases(h, duration, params, "ideal", trip)
+    held_real = heldout_cases(h, duration, params, "realistic", trip)
+    mc = monte_carlo_cases(int(monte_carlo_runs), h, duration, params, trip)
     budgets = torque_budgets(train)       # fixed here, before any candidate runs
     out: dict[str, Any] = {"controllers": {}}
     timings, spaces = {}, {}
@@ -490,7 +504,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         seed=seed, budget=budget, population=population, n_gen=n_gen, h=h,
         duration=duration, information=information, spec=spec, spaces=spaces, train=train,
         robust=robust, held=held, held_real=held_real, mc=mc, budgets=budgets,
-        timings=timings, revision=revision, draws=draws, params=params))
+        timings=timings, revision=revision, draws=draws, params=params, trip=trip))
     return Fronts(out)
 
 
@@ -502,11 +516,17 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
     spec = v["spec"]
     n_train = len(v["train"])
     cmd_level = f" --information {v['information']}"
+    from elevator_analysis.model.params import ElevatorParams
+
+    if v["params"] != ElevatorParams() or not v["trip"].is_paper:
+        cmd_level += " --config CONFIG"
     return {
         "optimiser": "pymoo NSGA2", "seed": int(v["seed"]), "budget": int(v["budget"]),
         "population": int(v["population"]), "generations": v["n_gen"], "h": float(v["h"]),
         "duration": float(v["duration"]),
         "information": v["information"],
+        "params": v["params"].to_dict(),
+        "trip": v["trip"].to_dict(),
         "search_factor": SEARCH_FACTOR, "boundary_layer_range": list(BOUNDARY_LAYER_RANGE),
         "search_rule": ("every loop gain log-uniform in [g0 / (search_factor · r), "
                         "search_factor · g0], g0 its designed value, r = J_n/J of the level "

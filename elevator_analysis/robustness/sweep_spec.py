@@ -285,7 +285,7 @@ def sweep_columns(uncertainty: Uncertainty | None = None) -> list[str]:
 
 def nominal_case(params: ElevatorParams, payload: float, profile: str, *, h: float,
                  duration: float, noise_std: float, noise_seed: int,
-                 external_torque: float = 0.0):
+                 external_torque: float = 0.0, trip: Trip | None = None):
     """One case built exactly as a sweep run is, with the elevator's own (nominal) values.
 
     The payloads of the tuners' cases are the nominal elevator's; on an elevator of another
@@ -299,7 +299,7 @@ def nominal_case(params: ElevatorParams, payload: float, profile: str, *, h: flo
     payload : float
         Payload [kg] on the nominal elevator (1600 kg rated), scaled to ``params``.
     profile : {"comfort", "fast"}
-        The paper's profile.
+        That trip of ``trip``.
     h, duration : float
         Sample period and run length [s].
     noise_std : float
@@ -308,6 +308,8 @@ def nominal_case(params: ElevatorParams, payload: float, profile: str, *, h: flo
         Seed of the noise sequence.
     external_torque : float
         Step external torque from mid-ride [N·m] (0: none).
+    trip : Trip, optional
+        The trips (default the paper's, whose profiles are the literal ones).
 
     Returns
     -------
@@ -326,7 +328,8 @@ def nominal_case(params: ElevatorParams, payload: float, profile: str, *, h: flo
     """
     from elevator_analysis.simulation.cases import NOMINAL_RATED_LOAD
 
-    spec = SweepSpec(profile=profile, h=h, duration=duration, params=params)
+    spec = SweepSpec(profile=profile, h=h, duration=duration, params=params,
+                     trip=trip or Trip())
     payload = payload * (params.rated_load / NOMINAL_RATED_LOAD)
     samples = {"run": np.array([0]), "payload": np.array([payload]),
                **{k: np.array([getattr(params, k)]) for k in (
