@@ -401,3 +401,104 @@ def test_report_block_reads_the_shipped_fronts_without_tuning(monkeypatch):
             "comparison_dominance_weighing", "comparison_fronts_nominal",
             "comparison_search_space"} <= set(names)
     assert len(m["winners"]) == 3 * 2 * 3            # levels × drives × budgets
+
+
+# ---------------------------------------------------------------- the observer's own gains
+@pytest.mark.parametrize("name", ["fosmc-obs", "pismc-obs"])
+def test_observer_variants_search_the_estimate_updates_own_gains_by_the_loop_rule(name):
+    sp = search_space(name)
+    dims = {d.name: d for d in sp.dims}
+    own = ("estimate_high_gain", "estimate_low_gain", "adaptation_rate")
+    assert set(own) <= set(dims)
+    designed = controller(name).observer.gains
+    for field in own:
+        d = dims[field]
+        assert d.kind == "loop" and d.designed == getattr(designed, field)
+        # the loop-gain rule: ln g in [ln(g0/30), ln(30 g0)] at the paper level
+        assert d.low == pytest.approx(math.log(d.designed / SEARCH_FACTOR), rel=1e-12)
+        assert d.high == pytest.approx(math.log(d.designed * SEARCH_FACTOR), rel=1e-12)
+    # the auxiliary loop's power-law gains shape only e_o, never the estimate: not searched
+    assert not {"error_high_gain", "error_low_gain", "adaptive_gain_initial"} & set(dims)
+
+
+def test_a_searched_observer_gain_reaches_the_observer():
+    sp = search_space("fosmc-obs")
+    g = sp.gains(sp.designed_x()[None])[0]
+    g["adaptation_rate"] = 0.5
+    assert controller("fosmc-obs", **g).observer.gains.adaptation_rate == 0.5
+
+
+# ---------------------------------------------------------------- a front's level is kept
+def test_a_front_file_keeps_its_level(tmp_path):
+    path = save_fronts(tmp_path / "fr.json", _synthetic())
+    assert controller("pismc", gains=path, point=0).information == "paper"
+    assert controller("pismc", gains=path, point=0, information="paper").information == "paper"
+    with pytest.raises(ValueError, match=r"information='weighing'.*tuned at information "
+                                         r"level 'paper'"):
+        controller("pismc", gains=path, point=0, information="weighing")
+
+
+def test_tune_pareto_over_levels_returns_fronts_per_level(monkeypatch):
+    calls = []
+
+    def one(names, *, information, **kw):     # the per-level tuning, recorded
+        calls.append(information)
+        return {"settings": {"information": information}, "controllers": {}}
+
+    real = tuner.tune_pareto
+
+    def dispatch(names=None, **kw):
+        if kw.get("information") in ("paper", "nominal", "weighing"):
+            return one(names, **kw)
+        return real(names, **kw)
+
+    monkeypatch.setattr(tuner, "tune_pareto", dispatch)
+    out = real(["pi"], budget=8, population=4, information="all")
+    assert list(out) == ["paper", "nominal", "weighing"] == calls
+    assert all(f["settings"]["information"] == lv for lv, f in out.items())
+    calls.clear()
+    out = real(["pi"], budget=8, population=4, information=("weighing", "paper"))
+    assert list(out) == ["weighing", "paper"] == calls
+    with pytest.raises(ValueError, match="information must be one of"):
+        real(["pi"], budget=8, population=4, information=["paper", "full"])
+
+
+# ---------------------------------------------------------------- the elevator and trip
+def test_tune_pareto_on_a_configured_elevator_and_trip_records_and_rides_them():
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
+
+    small = ElevatorParams(car_mass=1000.0, rated_load=630.0, counterweight_mass=1250.0,
+                           sheave_radius=0.20)
+    trip = Trip(rated_speed=1.0, acceleration=0.8, jerk=0.8, distance=3.0)
+    # tiny budget, coarse h, short rides: the plumbing, not the numbers
+    fr = tune_pareto(["pi"], budget=8, population=4, h=2e-3, params=small, trip=trip,
+                     monte_carlo_runs=1, spec=SPEC_OFF)
+    st = fr["settings"]
+    assert st["params"] == small.to_dict() and st["trip"] == trip.to_dict()
+    assert st["duration"] == trip.run_duration and "--config" in st["command"]
+    # the runs ride the trip's S-curves, not the paper's profiles
+    assert all(name.endswith(("comfort", "fast")) for name in st["training"]["runs"])
+    train = pareto.training_cases(2e-3, trip.run_duration, small, trip=trip)
+    held = pareto.heldout_cases(2e-3, trip.run_duration, small, trip=trip)
+    mc = pareto.monte_carlo_cases(1, 2e-3, trip.run_duration, small, trip=trip)
+    for c in (*train, *held, *mc):
+        assert c.profile.name in ("comfort trip", "fast trip")
+        assert c.params.sheave_radius == 0.20
+    top = max(float(c.profile.velocity(c.times).max()) for c in train if "comfort" in
+              c.profile.name)
+    # the S-curve reaches the trip's rated speed to the solver's sampling (1e-9 m/s)
+    assert top == pytest.approx(trip.rated_speed, abs=1e-9)
+
+
+def test_shipped_style_fronts_default_to_the_nominal_elevator_on_the_paper_trip():
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
+
+    st = tuner._settings(locals_=dict(
+        seed=0, budget=8, population=4, n_gen=2, h=1e-3, duration=10.0,
+        information="paper", spec=Spec(), spaces={}, train=[], robust=[], held=[],
+        held_real=[], mc=[], budgets=[1.0], timings={}, revision="r", draws=8,
+        params=ElevatorParams(), trip=Trip()))
+    assert st["params"] == ElevatorParams().to_dict() and st["trip"] == Trip().to_dict()
+    assert "--config" not in st["command"]

@@ -182,7 +182,8 @@ def run_simulate(args: argparse.Namespace) -> int:
     if cfg.config is None:
         ctrl = controller(args.controller, **settings)
     else:                                           # gains designed for the configured car
-        ctrl = designed_controllers(cfg.params, [args.controller], **settings)[args.controller]
+        ctrl = designed_controllers(cfg.params, [args.controller], trip=cfg.trip,
+                                    **settings)[args.controller]
     progress(f"simulating {case.name} ({case.payload:g} kg, {case.profile.name}, "
              f"h = {case.h * 1e3:g} ms, {case.duration:g} s) with {args.controller} ...")
     res = simulate(case, ctrl)

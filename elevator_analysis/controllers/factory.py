@@ -81,13 +81,15 @@ def controller(name: str, *, gains=None, observer_gains=None,
     point : int, optional
         With a front file: the index of the front point to load.
     max_torque_variation : float, optional
-        With a front file: load the point with the lowest held-out rim-speed RMSE whose
-        held-out torque variation is at most this [N·m].
+        With a front file: load the point with the lowest training rim-speed RMSE whose
+        training torque variation is at most this [N·m]
+        (:func:`~elevator_analysis.controllers.fronts.best_within`).
     information : {"paper", "nominal", "weighing"}, optional
         What the law knows of the elevator: its nominal model and feed-forward torque, the
         same for every controller (:mod:`~elevator_analysis.controllers.information`). By
         default ``"paper"``, or, with a front file, the level the file states it was tuned
-        at (so a front point reproduces its stored values).
+        at (so a front point reproduces its stored values); another level than the file's
+        is a ``ValueError`` naming both.
     design_payload : float, optional
         ``m_d`` [kg] of the ``"nominal"`` level, in [0, 1.25 × rated load]; default half the
         rated load.
@@ -104,7 +106,7 @@ def controller(name: str, *, gains=None, observer_gains=None,
     ------
     ValueError
         Unknown name (listing the valid ones), unknown override, unknown information level,
-        or invalid gains.
+        a level other than a front file's, or invalid gains.
 
     Examples
     --------
@@ -127,11 +129,17 @@ def controller(name: str, *, gains=None, observer_gains=None,
     has_observer = listed.has_observer
     if point is not None or max_torque_variation is not None or (
             isinstance(gains, (str, os.PathLike)) and os.fspath(gains).lower().endswith(".json")):
+        gains_file = gains
         front = gains_from_front_argument(name, gains, point, max_torque_variation)
         if front is not None:
             gains, overrides = None, {**front[0], **overrides}
             if information is None:
                 information = front[1]
+            elif front[1] is not None and information != front[1]:
+                raise ValueError(f"information={information!r}, but {os.fspath(gains_file)} "
+                                 f"was tuned at information level {front[1]!r}: its gains "
+                                 "hold at that level only; give information="
+                                 f"{front[1]!r} or leave it out")
     if isinstance(gains, (str, os.PathLike)):
         entry = load_gains(gains).get(name)
         if entry is None:
@@ -162,7 +170,7 @@ def controller(name: str, *, gains=None, observer_gains=None,
 
 
 def designed_controllers(params: ElevatorParams | None = None,
-                         names: Sequence[str] = CONTROLLER_NAMES,
+                         names: Sequence[str] = CONTROLLER_NAMES, *, trip=None,
                          **overrides) -> dict[str, Any]:
     """Controllers by name with gains designed for ``params`` by :func:`design_gains`.
 
@@ -176,6 +184,9 @@ def designed_controllers(params: ElevatorParams | None = None,
         The elevator to design for (nominal by default).
     names : sequence of str
         Controller names, a subset of ``CONTROLLER_NAMES`` (all five by default).
+    trip : Trip, optional
+        The trips the gains are designed for (their limits bound the disturbance,
+        :func:`~elevator_analysis.controllers.gains.case_limits`); default the paper's.
     **overrides
         Individual gain fields, as :func:`controller` takes them, applied to every
         controller that has that field.
@@ -191,9 +202,11 @@ def designed_controllers(params: ElevatorParams | None = None,
     >>> ctrls["pismc"].design.sheave_inertia
     30.0
     """
+    from elevator_analysis.profiles.trip import Trip
+
     params = dataclasses.replace(params or ElevatorParams(), payload=0.0)
-    if params == ElevatorParams():
+    if params == ElevatorParams() and (trip is None or trip == Trip()):
         return {n: controller(n, **overrides) for n in names}
-    gs = designed_gain_set(params)
+    gs = designed_gain_set(params, trip)
     return {n: controller(n, gains=gs[n]["gains"], observer_gains=gs[n].get("observer"),
                           design=params, **overrides) for n in names}

@@ -87,6 +87,7 @@ from elevator_analysis.model.params import ElevatorParams
 
 __all__ = [
     "PAPER_CASE_LIMITS",
+    "case_limits",
     "DisturbanceBound",
     "disturbance_bound",
     "rope_anti_resonance",
@@ -103,6 +104,43 @@ __all__ = [
 
 PAPER_CASE_LIMITS = ((0.0, 1.2, 1.0), (325.0, 1.2, 1.0), (325.0, 1.5, 1.3), (1300.0, 1.5, 1.3))
 """The paper's four cases as ``(payload [kg], a_max [m/s²], jerk [m/s³])`` (spec §3, §7)."""
+
+
+def case_limits(trip=None) -> tuple[tuple[float, float, float], ...]:
+    """The four design cases ``(payload [kg], a_max [m/s²], jerk [m/s³])`` of a trip.
+
+    The paper's four payloads (empty and 325 kg on the comfort trip, 325 and 1300 kg on the
+    fast trip) with the acceleration and jerk limits of ``trip``'s comfort and fast trips;
+    on the paper's trip (the default) exactly :data:`PAPER_CASE_LIMITS`.
+
+    Parameters
+    ----------
+    trip : Trip, optional
+        The trips (:class:`~elevator_analysis.profiles.trip.Trip`); default the paper's.
+
+    Returns
+    -------
+    tuple of (float, float, float)
+
+    Examples
+    --------
+    >>> case_limits() == PAPER_CASE_LIMITS
+    True
+    >>> from elevator_analysis.profiles.trip import Trip
+    >>> case_limits(Trip(acceleration=0.8, jerk=0.8))[0]
+    (0.0, 0.8, 0.8)
+    """
+    from elevator_analysis.profiles.trip import Trip
+
+    trip = Trip() if trip is None else trip
+    if not isinstance(trip, Trip):
+        raise ValueError(f"trip must be a Trip, got {type(trip).__name__}")
+    if trip.is_paper:
+        return PAPER_CASE_LIMITS
+    lim = {n: trip.limits(n) for n in ("comfort", "fast")}
+    return tuple((payload, lim[n]["a_max"], lim[n]["j_max"]) for payload, n in
+                 zip((c[0] for c in PAPER_CASE_LIMITS),
+                     ("comfort", "comfort", "fast", "fast"), strict=True))
 
 CAR_POSITIONS = tuple(float(x) for x in np.linspace(0.0, 20.0, 11))
 """Car positions [m] scanned (the cases travel at most 19 m from the bottom landing)."""
@@ -267,7 +305,7 @@ def rope_anti_resonance(params: ElevatorParams | None = None,
 def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | None = None,
                  d_max: float | None = None, d_rate_max: float | None = None,
                  separation: float = SEPARATION, margin: float = SWITCHING_MARGIN,
-                 error_scale: float = ERROR_SCALE) -> dict[str, dict[str, Any]]:
+                 error_scale: float = ERROR_SCALE, trip=None) -> dict[str, dict[str, Any]]:
     """Gains of the five controllers by the project's one procedure (module docstring).
 
     Parameters
@@ -278,13 +316,17 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
         Common closed-loop bandwidth ``f_c`` [Hz]; default half the lowest rope
         anti-resonance (:func:`rope_anti_resonance`).
     d_max, d_rate_max : float, optional
-        Disturbance bounds [m/s², m/s³]; default :func:`disturbance_bound`.
+        Disturbance bounds [m/s², m/s³]; default :func:`disturbance_bound` over the cases
+        of ``trip`` (:func:`case_limits`).
     separation : float
         ``N`` [-], > 1: reaching-law and observer rates relative to ``ω_c``.
     margin : float
         ``κ`` [-], > 1: switching gain / disturbance faced.
     error_scale : float
         ``e_ref`` [m/s], > 0: error level of the FOSMC describing-gain match.
+    trip : Trip, optional
+        The trips whose acceleration and jerk limits bound the disturbance (default the
+        paper's: the stored defaults).
 
     Returns
     -------
@@ -313,7 +355,7 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
             raise ValueError(f"bandwidth_hz must be in (0, inf) Hz, got {bandwidth_hz!r}")
         w_c = 2 * math.pi * bandwidth_hz
     if d_max is None or d_rate_max is None:
-        bound = disturbance_bound(params)
+        bound = disturbance_bound(params, case_limits(trip))
         d_max = bound.d_max if d_max is None else d_max
         d_rate_max = bound.d_rate_max if d_rate_max is None else d_rate_max
     for name, v in (("d_max", d_max), ("d_rate_max", d_rate_max)):
@@ -356,12 +398,14 @@ def design_gains(params: ElevatorParams | None = None, *, bandwidth_hz: float | 
 
 
 @lru_cache(maxsize=32)
-def _designed_gain_set(params: ElevatorParams) -> dict[str, dict[str, Any]]:
-    return design_gains(params)
+def _designed_gain_set(params: ElevatorParams, trip) -> dict[str, dict[str, Any]]:
+    return design_gains(params, trip=trip)
 
 
-def designed_gain_set(params: ElevatorParams | None = None) -> dict[str, dict[str, Any]]:
-    """:func:`design_gains` for ``params`` (payload ignored), computed once per elevator.
+def designed_gain_set(params: ElevatorParams | None = None, trip=None
+                      ) -> dict[str, dict[str, Any]]:
+    """:func:`design_gains` for ``params`` (payload ignored) and ``trip``, computed once per
+    elevator and trip.
 
     The procedure scans the rope modes over payloads and positions (tens of state-space
     models), so report sections and every sweep chunk share one result; the gains are frozen
@@ -371,6 +415,8 @@ def designed_gain_set(params: ElevatorParams | None = None) -> dict[str, dict[st
     ----------
     params : ElevatorParams, optional
         Nominal elevator (nominal by default); its payload does not change the gains.
+    trip : Trip, optional
+        Its trips (the paper's by default).
 
     Returns
     -------
@@ -382,7 +428,10 @@ def designed_gain_set(params: ElevatorParams | None = None) -> dict[str, dict[st
     >>> designed_gain_set()["fosmc"]["gains"] == default_gains()["fosmc"]["gains"]
     True
     """
+    from elevator_analysis.profiles.trip import Trip
+
     params = dataclasses.replace(params or ElevatorParams(), payload=0.0)
-    if params == ElevatorParams():
+    trip = Trip() if trip is None else trip
+    if params == ElevatorParams() and trip.is_paper:
         return default_gains()
-    return _designed_gain_set(params)
+    return _designed_gain_set(params, trip)

@@ -23,7 +23,7 @@ from elevator_analysis.robustness.pareto_space import search_space_table
 
 __all__ = ["DRIVES", "MODULUS_MARGIN_FLAG", "label", "held_key", "equal_effort_sentence",
            "winners_table", "level_sentence", "paper_method_sentence",
-           "empty_fronts_sentence", "boundary_layer_sentence",
+           "empty_fronts_sentence", "ruling_criterion", "boundary_layer_sentence",
            "margins_sentence",
            "dominance_sentence", "hypervolume_sentence", "fair_comparison_markdown",
            "winners_markdown", "paper_setup_sentence", "search_space_markdown"]
@@ -219,9 +219,38 @@ def level_sentence(rows: Sequence[Mapping[str, Any]], level: str, drive: str) ->
     return f"At level {level!r} on the {drive} drive, {text}."
 
 
+_CRITERION_PHRASE = {"diverged": "divergence", "rmse": "the rim-RMSE limit",
+                     "saturated_fraction": "the torque-limit time limit",
+                     "oscillation": "the oscillation limit",
+                     "stop_error": "the stopping-error limit", "rollback": "the rollback limit",
+                     "robustness": "the robustness runs (clean in training)"}
+
+
+def ruling_criterion(entry: Mapping[str, Any]) -> tuple[str, int] | None:
+    """The criterion that rules out the most candidates of a controller's tuning, and how
+    many: a training criterion of ``training_violations`` or ``"robustness"`` (the
+    candidates clean in training that failed a robustness run, ``robustness_failures``);
+    None when nothing is recorded. Ties go to the criterion named first in the file.
+
+    Examples
+    --------
+    >>> ruling_criterion({"training_violations": {"oscillation": 455, "rmse": 132},
+    ...                   "robustness_failures": 539})
+    ('robustness', 539)
+    """
+    counts = dict(entry.get("training_violations") or {})
+    if entry.get("robustness_failures"):
+        counts["robustness"] = int(entry["robustness_failures"])
+    if not counts:
+        return None
+    name = max(counts, key=lambda c: counts[c])
+    return name, int(counts[name])
+
+
 def empty_fronts_sentence(fronts_by_level: Mapping[str, Mapping[str, Any]]) -> str:
-    """Which controllers have no feasible candidate at which level (computed from each
-    controller's ``feasible`` count and its ``evaluations``).
+    """Which controllers have no feasible candidate at which level, and the criterion that
+    rules out most of their candidates (computed from each controller's recorded counts,
+    :func:`ruling_criterion`).
 
     Examples
     --------
@@ -229,7 +258,7 @@ def empty_fronts_sentence(fronts_by_level: Mapping[str, Mapping[str, Any]]) -> s
     ...     "pi": {"evaluations": 8, "feasible": 3, "front": [{}]},
     ...     "fosmc": {"evaluations": 8, "feasible": 0, "front": [],
     ...               "training_violations": {"oscillation": 8, "rmse": 2}}}}})
-    "No candidate of FOSMC (of 8) kept every training and robustness run in spec at level 'paper', so it has no front there (candidates with a training run out of spec, by criterion: FOSMC: oscillation in 8, rmse in 2)."
+    "No candidate of FOSMC (of 8) kept every training and robustness run in spec at level 'paper', so it has no front there; what rules them out: FOSMC: the oscillation limit, broken by every candidate on a training run (then rmse in 2)."
     """  # noqa: E501
     parts = []
     for level, fronts in fronts_by_level.items():
@@ -244,16 +273,28 @@ def empty_fronts_sentence(fronts_by_level: Mapping[str, Mapping[str, Any]]) -> s
                 f"kept every training and robustness run in spec at level {level!r}, "
                 f"so {'they have' if len(empty) > 1 else 'it has'} no front there")
         why = []
-        for n, _ in empty:
+        for n, evaluations in empty:
             e = fronts["controllers"][n]
-            v = e.get("training_violations")
-            if isinstance(v, Mapping) and v:
-                top = sorted(v.items(), key=lambda kv: -kv[1])[:3]
-                why.append(f"{label(n)}: " + ", ".join(f"{c} in {k}" for c, k in top)
-                           + (f", and {e['robustness_failures']} clean in training failed "
-                              "a robustness run" if e.get("robustness_failures") else ""))
-        parts.append(text + (" (candidates with a training run out of spec, by criterion: "
-                             + "; ".join(why) + ")" if why else "") + ".")
+            ruling = ruling_criterion(e)
+            if ruling is None:
+                continue
+            crit, k = ruling
+            phrase = _CRITERION_PHRASE.get(crit, crit)
+            where = "a robustness run" if crit == "robustness" else "a training run"
+            if crit == "robustness":
+                head = f"{phrase}, failed by {k} of its {evaluations} candidates"
+            elif k == evaluations:
+                head = f"{phrase}, broken by every candidate on {where}"
+            else:
+                head = f"{phrase}, broken by {k} of its {evaluations} candidates on {where}"
+            rest = [f"{c} in {v}" for c, v in sorted(
+                (e.get("training_violations") or {}).items(), key=lambda kv: -kv[1])
+                if c != crit][:2]
+            if crit != "robustness" and e.get("robustness_failures"):
+                rest.append(f"{e['robustness_failures']} clean in training failed a "
+                            "robustness run")
+            why.append(f"{label(n)}: {head}" + (f" (then {', '.join(rest)})" if rest else ""))
+        parts.append(text + ("; what rules them out: " + "; ".join(why) if why else "") + ".")
     return " ".join(parts)
 
 

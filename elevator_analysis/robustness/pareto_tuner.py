@@ -374,9 +374,10 @@ def _why(archive: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 # ----------------------------------------------------------------- the tuning
 def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUDGET,
                 seed: int = 0, population: int = POPULATION, h: float = 1e-3,
-                duration: float | None = None, params=None, information: str = "paper",
-                draws: int = TRAINING_DRAWS, monte_carlo_runs: int = MONTE_CARLO_RUNS,
-                spec: Spec | None = None, progress=None, trip=None) -> Fronts:
+                duration: float | None = None, params=None,
+                information: str | Sequence[str] = "paper", draws: int = TRAINING_DRAWS,
+                monte_carlo_runs: int = MONTE_CARLO_RUNS, spec: Spec | None = None,
+                progress=None, trip=None) -> Fronts | dict[str, Fronts]:
     """Pareto fronts of (rim-speed RMSE, torque total variation) per controller, at one
     information level (module docstring).
 
@@ -396,8 +397,9 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         :attr:`~elevator_analysis.Trip.run_duration`, 10 s on the paper's trip).
     params : ElevatorParams, optional
         Nominal elevator the runs are drawn around (recorded as ``settings["params"]``).
-    information : {"paper", "nominal", "weighing"}
-        The information level of every controller.
+    information : {"paper", "nominal", "weighing", "all"} or sequence of them
+        The information level of every controller; ``"all"`` (every level) or a sequence of
+        levels tunes at each in turn, as ``tune --pareto --information all`` does.
     draws : int
         Training elevators per candidate, ≥ 8 for a comparison (fewer only for tests).
     monte_carlo_runs : int
@@ -419,7 +421,8 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         "margins"?, "monte_carlo"?}, ...]}}, "settings": {...}}`` with
         ``settings["information"] == information``, ``settings["budgets"]``, the elevator
         ``settings["params"]`` and the trip ``settings["trip"]``; front points sorted by
-        training torque variation.
+        training torque variation. For ``"all"`` or a sequence of levels, ``{level:
+        Fronts}`` in that order.
 
     Raises
     ------
@@ -437,10 +440,22 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
 
+    from elevator_analysis.controllers.information import LEVELS
     from elevator_analysis.errors import check_range
     from elevator_analysis.model.params import ElevatorParams
     from elevator_analysis.profiles.trip import Trip
 
+    if information == "all" or (isinstance(information, Sequence)
+                                and not isinstance(information, str)):
+        levels = list(LEVELS) if information == "all" else list(dict.fromkeys(information))
+        if not levels:
+            raise ValueError(f"information: give at least one level of {list(LEVELS)}")
+        for lv in levels:
+            check_level(lv)
+        return {lv: tune_pareto(names, budget=budget, seed=seed, population=population, h=h,
+                                duration=duration, params=params, information=lv,
+                                draws=draws, monte_carlo_runs=monte_carlo_runs, spec=spec,
+                                progress=progress, trip=trip) for lv in levels}
     names = list(dict.fromkeys(SEARCH_SPACE if names is None else names))
     for n in names:
         registry.spec(n)

@@ -149,7 +149,7 @@ def evaluate_chunk(spec: SweepSpec, controller_name: str, runs: Sequence[int]) -
     samples = sample_runs(np.asarray(runs, dtype=np.int64), spec.seed, spec.uncertainty)
     cases = build_cases(spec, samples)
     # gains designed for the sweep's nominal elevator (the stored defaults for the spec's one)
-    ctrl = designed_controllers(spec.params, [controller_name],
+    ctrl = designed_controllers(spec.params, [controller_name], trip=spec.trip,
                                 information=spec.level(controller_name),
                                 **dict(spec.gains.get(controller_name, {})))[controller_name]
     batch = simulate_batch(cases, ctrl, on_divergence="mark")

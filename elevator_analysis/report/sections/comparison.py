@@ -46,11 +46,12 @@ NAMES = CONTROLLER_NAMES
 OTHERS = tuple(n for n in NAMES if n != "fosmc-obs")
 
 
-def _gain_rows(params: ElevatorParams):
-    """Rows of the gains table: the stored defaults, or the gains designed for ``params``."""
+def _gain_rows(params: ElevatorParams, trip=None):
+    """Rows of the gains table: the stored defaults, or the gains designed for ``params``
+    and ``trip``."""
     from elevator_analysis.controllers.gains import designed_gain_set, gains_table
 
-    table = gains_table(designed_gain_set(params))
+    table = gains_table(designed_gain_set(params, trip))
     return [[r["controller"], r["block"], r["name"], r["symbol"], r["value"], r["unit"]]
             for r in table]
 
@@ -140,9 +141,9 @@ def _boundary_layer_variant(ctx, sec: Section, cases, h: float, rows) -> dict:
     from elevator_analysis.controllers.factory import designed_controllers
 
     # the PI has no switching function: it runs as it is
-    designed = designed_controllers(ctx.params)
+    designed = designed_controllers(ctx.params, trip=ctx.trip)
     k4 = {n: float(getattr(c.gains, "switching_gain", 0.0)) for n, c in designed.items()}
-    ctrls = {n: (designed_controllers(ctx.params, [n], boundary_layer=k4[n] * h)[n]
+    ctrls = {n: (designed_controllers(ctx.params, [n], trip=ctx.trip, boundary_layer=k4[n] * h)[n]
                  if "boundary_layer" in type(designed[n].gains).field_names() else designed[n])
              for n in NAMES}
     ctx.progress(f"comparison: the same {len(cases) * len(NAMES)} runs with a boundary "
@@ -229,7 +230,8 @@ def _user_cases(ctx, sec: Section) -> list[dict]:
 
     rows = []
     for group in groups.values():
-        rows += comparison_rows(compare(group, controllers=designed_controllers(ctx.params)))
+        rows += comparison_rows(compare(
+            group, controllers=designed_controllers(ctx.params, trip=ctx.trip)))
     sec.text("### The configured cases\nThe cases of the configuration file, run with the "
              "same five controllers on the configured elevator.")
     sec.table("comparison_user_cases",
@@ -266,7 +268,7 @@ def build(ctx) -> Section:
     ctx.progress(f"comparison: 4 cases x {len(NAMES)} controllers at h = {h * 1e3:g} ms (one loop)")
     from elevator_analysis.controllers.factory import designed_controllers
 
-    results = compare(cases, controllers=designed_controllers(ctx.params))
+    results = compare(cases, controllers=designed_controllers(ctx.params, trip=ctx.trip))
     rows = comparison_rows(results)
     red = reductions(results)
     ctx.cache["comparison"] = {"results": results, "rows": rows, "reductions": red, "h": h}
@@ -337,7 +339,7 @@ def build(ctx) -> Section:
                "speed difference "
                "v_sheave − v_car: the elastic rope between the controlled sheave and the car.",
                fold=True)
-    gains = _gain_rows(ctx.params)
+    gains = _gain_rows(ctx.params, ctx.trip)
     sec.text(_bandwidth_note(ctx))
     if gains:
         sec.table("comparison_gains", ["controller", "block", "name", "symbol", "value",
