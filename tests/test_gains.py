@@ -198,6 +198,55 @@ def test_observer_switching_gain_never_exceeds_the_benchmarks():
     assert gs["fosmc-obs"]["gains"].switching_gain <= gs["fosmc"]["gains"].switching_gain
 
 
+def test_the_paper_trip_designs_the_stored_defaults():
+    from elevator_analysis.controllers.factory import designed_controllers
+    from elevator_analysis.controllers.gains import case_limits, designed_gain_set
+    from elevator_analysis.profiles.trip import Trip
+
+    assert case_limits() == case_limits(Trip()) == PAPER_CASE_LIMITS
+    # exact: the same procedure on the same numbers
+    assert gain_set_to_dict(design_gains(P, trip=Trip())) == json.loads(
+        DEFAULT_GAINS_PATH.read_text())
+    assert designed_gain_set(P, Trip()) is not None
+    assert gain_set_to_dict(designed_gain_set(P, Trip())) == gain_set_to_dict(default_gains())
+    for name, ctrl in designed_controllers(P, trip=Trip()).items():
+        assert ctrl.gains == default_gains()[name]["gains"]
+
+
+def test_a_configured_trip_bounds_the_disturbance_by_its_own_limits():
+    from elevator_analysis.controllers.factory import designed_controllers
+    from elevator_analysis.controllers.gains import case_limits
+    from elevator_analysis.profiles.trip import Trip
+
+    gentle = Trip(rated_speed=1.6, acceleration=0.6, jerk=0.65, distance=12.0)
+    cases = case_limits(gentle)
+    fast = gentle.limits("fast")
+    assert [c[0] for c in cases] == [c[0] for c in PAPER_CASE_LIMITS]      # the payloads
+    assert cases[0][1:] == (0.6, 0.65) and cases[3][1:] == (fast["a_max"], fast["j_max"])
+    b = disturbance_bound(P, cases)
+    # analytic: the rate bound is linear in the jerk, (R/J) R 2 j (m_w + m_car) at the
+    # rated car, so it scales with the fast trip's jerk exactly (1e-12: round-off)
+    assert b.d_rate_max == pytest.approx(disturbance_bound(P).d_rate_max * fast["j_max"] / 1.3,
+                                         rel=1e-12)
+    # |D| of case 4 by the formula, with the trip's fast limits (independent of the code's
+    # loop: the same physics written out)
+    p4 = P.with_payload(1300.0)
+    k_cwt, k_car = p4.rope_stiffness(np.linspace(0.0, 20.0, 11))
+    w_cwt = math.sqrt(k_cwt.min() / p4.counterweight_mass)
+    w_car = math.sqrt(k_car.min() / p4.car_total_mass)
+    R, J = P.sheave_radius, P.sheave_inertia
+    a, j = fast["a_max"], fast["j_max"]
+    ropes = R * (p4.counterweight_mass * (a + 2 * j / w_cwt)
+                 + p4.car_total_mass * (a + 2 * j / w_car))
+    d4 = R / J * (abs(p4.gravity_torque) + p4.coulomb_friction + ropes)
+    assert b.per_case[3]["d"] == pytest.approx(d4, rel=1e-12)
+    assert b.d_max < disturbance_bound(P).d_max          # gentler trips, smaller bound
+    gs = designed_controllers(P, trip=gentle)
+    # κ × the trip's bound, to the 4 significant digits of the design
+    assert gs["fosmc"].gains.switching_gain == pytest.approx(1.2 * b.d_max, rel=5e-4)
+    assert gs["fosmc"].gains.switching_gain < default_gains()["fosmc"]["gains"].switching_gain
+
+
 if __name__ == "__main__":      # python tests/test_gains.py --write: the stored defaults
     import sys
 
