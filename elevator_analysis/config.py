@@ -16,6 +16,8 @@ A configuration file has these tables, all optional::
     [report]
     quick = false         # reduced report
     sections = ["model", "profiles", "comparison"]
+    fronts = "my_fronts.json"   # the fair comparison's fronts (tune --pareto --config
+                                # --out; relative to this file); default the shipped ones
 
     [cases.light]         # user-defined cases, see elevator_analysis.simulation.cases
     payload = 130.0
@@ -75,7 +77,7 @@ __all__ = ["load_config", "parse_config", "load_cases", "load_controller_setting
 
 TOP_LEVEL_KEYS = ("elevator", "trip", "report", "cases", "robustness", "spec")
 _CASES_FILE_KEYS = (*TOP_LEVEL_KEYS, "controllers")
-_REPORT_KEYS = {"quick": bool, "sections": list}
+_REPORT_KEYS = {"quick": bool, "sections": list, "fronts": str}
 
 
 def _unknown(where: str, key: str, allowed) -> ValueError:
@@ -262,6 +264,9 @@ def parse_config(data: dict, source: str = "<config>", *,
     params = _parse_elevator(data.get("elevator", {}), f"{source}: [elevator]")
     trip = _parse_trip(data.get("trip", {}), f"{source}: [trip]", params)
     report = _parse_report(data.get("report", {}), f"{source}: [report]")
+    if "fronts" in report and not Path(report["fronts"]).is_absolute() \
+            and not source.startswith("<"):          # relative to the configuration file
+        report["fronts"] = str(Path(source).parent / report["fronts"])
     cases = None
     if "cases" in data:
         from elevator_analysis.simulation.cases import cases_from_mapping

@@ -258,6 +258,22 @@ def test_the_fronts_caveat_names_the_differences_and_the_command_only_off_nomina
                                  "counterweight_mass": 1250.0, "sheave_radius": 0.2}) == ""
 
 
+def test_the_fronts_caveat_compares_the_trip_too():
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
+    from elevator_analysis.report.findings import fronts_caveat
+
+    slow = Trip(rated_speed=1.6, distance=12.0)
+    text = fronts_caveat(ElevatorParams(), trip=slow, source="t.toml")
+    assert "nominal elevator's" in text and "it differs in the trip)" in text
+    # fronts tuned on that trip (a file recording it) need none; a file recording none is
+    # the paper's trip
+    assert fronts_caveat(ElevatorParams(), None, trip=slow, fronts_trip=slow.to_dict()) == ""
+    assert fronts_caveat(ElevatorParams(), None, fronts_trip=Trip().to_dict()) == ""
+    assert "another elevator's" in fronts_caveat(ElevatorParams(),
+                                                 fronts_trip=slow.to_dict())
+
+
 @pytest.mark.slow
 def test_the_fair_comparison_bullet_itself_says_whose_fronts_it_shows():
     from elevator_analysis.model.params import ElevatorParams

@@ -502,3 +502,56 @@ def test_shipped_style_fronts_default_to_the_nominal_elevator_on_the_paper_trip(
         params=ElevatorParams(), trip=Trip()))
     assert st["params"] == ElevatorParams().to_dict() and st["trip"] == Trip().to_dict()
     assert "--config" not in st["command"]
+
+
+def test_tune_pareto_config_end_to_end_and_a_report_on_those_fronts_has_no_caveat(
+        tmp_path, capsys):
+    from elevator_analysis.cli import main
+    from elevator_analysis.config import load_config
+    from elevator_analysis.report import ReportContext
+    from elevator_analysis.report.document import Section
+    from elevator_analysis.report.findings import fronts_caveat
+    from elevator_analysis.report.sections.fair import add_fair_comparison
+
+    cfg = tmp_path / "small.toml"
+    cfg.write_text("[elevator]\ncar_mass = 1000.0\nrated_load = 630.0\n"
+                   "counterweight_mass = 1250.0\nsheave_radius = 0.20\n"
+                   "[trip]\nrated_speed = 1.6\ndistance = 9.0\n")
+    out = tmp_path / "fronts.json"
+    # a tiny budget, coarse h: the plumbing end to end, not the numbers
+    rc = main(["tune", "--pareto", "--controller", "pi", "--budget", "8", "--population",
+               "4", "--h", "0.002", "--quiet", "--config", str(cfg), "--out", str(out)])
+    assert rc == 0
+    fr = json.loads(out.read_text())
+    loaded = load_config(cfg)
+    st = fr["settings"]
+    assert st["params"] == loaded["params"].to_dict()
+    assert st["trip"] == loaded["trip"].to_dict()
+    assert st["duration"] == loaded["trip"].run_duration
+    # the caveat: none for fronts of the configured elevator and trip, one for the shipped
+    assert fronts_caveat(loaded["params"], st["params"], trip=loaded["trip"],
+                         fronts_trip=st["trip"]) == ""
+    assert "nominal elevator's" in fronts_caveat(loaded["params"], trip=loaded["trip"])
+    assert "the trip" in fronts_caveat(loaded["params"], st["params"], fronts_trip=st["trip"])
+    # the report's fair comparison on those fronts ([report] fronts, relative to the file)
+    cfg.write_text(cfg.read_text() + '[report]\nfronts = "fronts.json"\n')
+    loaded = load_config(cfg)
+    ctx = ReportContext(params=loaded["params"], config=loaded)
+    m = add_fair_comparison(ctx, Section("comparison", "c"))
+    assert list(m["levels"]) == ["paper"]
+    assert fronts_caveat(ctx.params, m["settings"]["params"], trip=ctx.trip,
+                         fronts_trip=m["settings"]["trip"]) == ""
+    assert not capsys.readouterr().err.count("Traceback")
+
+
+def test_fronts_by_level_reads_one_file_or_the_levels_beside_a_name(tmp_path):
+    from elevator_analysis.controllers.fronts import fronts_by_level, shipped_fronts_path
+
+    assert list(fronts_by_level(shipped_fronts_path("weighing"))) == ["weighing"]
+    save_fronts(tmp_path / "f-nominal.json", shipped_fronts("nominal"))
+    assert list(fronts_by_level(tmp_path / "f.json")) == ["nominal"]
+    with pytest.raises(ValueError, match=r"g\.json: no fronts file, nor any of"):
+        fronts_by_level(tmp_path / "g.json")
+    save_fronts(tmp_path / "f-paper.json", shipped_fronts("weighing"))   # misnamed
+    with pytest.raises(ValueError, match="has no fronts at information level 'paper'"):
+        fronts_by_level(tmp_path / "f.json")

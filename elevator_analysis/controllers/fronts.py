@@ -18,8 +18,8 @@ import numpy as np
 from elevator_analysis.controllers.gain_files import gains_from_dict
 
 __all__ = ["Fronts", "FRONT_METRICS", "SHIPPED_LEVELS", "is_front_file", "check_fronts",
-           "load_fronts", "fronts_level", "shipped_fronts", "shipped_fronts_path", "front_point",
-           "front_gains",
+           "load_fronts", "fronts_level", "fronts_by_level", "shipped_fronts",
+           "shipped_fronts_path", "front_point", "front_gains",
            "front_information", "gains_from_front_argument", "best_within"]
 
 
@@ -300,6 +300,57 @@ def fronts_level(fronts: Mapping[str, Any], information: str, source: str = "fro
         raise ValueError(f"{source} has no fronts at information level {information!r}; it "
                          f"has {have}")
     return fronts
+
+
+def fronts_by_level(path: str | os.PathLike) -> dict[str, Fronts]:
+    """The fronts ``elevator-analysis tune --pareto --out PATH`` wrote, by level.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A fronts file (one level, the one its ``settings["information"]`` states), or the
+        ``--out`` name of ``--information all``, whose files are ``STEM-LEVEL.SUFFIX``
+        beside it (each level found is read).
+
+    Returns
+    -------
+    dict of str to Fronts
+        ``{level: fronts}`` in the order of :data:`SHIPPED_LEVELS`.
+
+    Raises
+    ------
+    ValueError
+        No such file and no level's file beside it, a file that is not a fronts file, or
+        one that does not state its level or is not of the level its name says.
+
+    Examples
+    --------
+    >>> list(fronts_by_level(shipped_fronts_path("nominal")))
+    ['nominal']
+    >>> list(fronts_by_level(shipped_fronts_path().parent / "fronts.json"))
+    ['paper', 'nominal', 'weighing']
+    """
+    from elevator_analysis.controllers.information import check_level
+
+    path = Path(path)
+    if path.is_file():
+        fronts = load_fronts(path)
+        level = fronts.get("settings", {}).get("information")
+        if not isinstance(level, str):
+            raise ValueError(f"{path} does not state the information level it was tuned at "
+                             "(settings['information'])")
+        return {check_level(level): fronts_level(fronts, level, str(path))}
+    found = {}
+    for level in SHIPPED_LEVELS:
+        one = path.with_name(f"{path.stem}-{level}{path.suffix}")
+        if one.is_file():
+            found[level] = fronts_level(load_fronts(one), level, str(one))
+    if not found:
+        raise ValueError(f"{path}: no fronts file, nor any of "
+                         f"{[f'{path.stem}-{lv}{path.suffix}' for lv in SHIPPED_LEVELS]} "
+                         "beside it (`elevator-analysis tune --pareto --information all "
+                         f"--out {path}` writes them)")
+    return found
 
 
 def shipped_fronts(information: str = "paper") -> Fronts:

@@ -104,9 +104,10 @@ def fair_finding(winners: Sequence[Mapping[str, Any]], ours: str = "fosmc-obs") 
 
 
 def fronts_caveat(params, fronts_params: Mapping[str, float] | None = None,
-                  source: str | None = None, shown: int = 3) -> str:
+                  source: str | None = None, shown: int = 3, trip=None,
+                  fronts_trip: Mapping[str, float] | None = None) -> str:
     """The sentence a fair-comparison bullet ends with when its fronts are not the
-    configured elevator's ("" when they are).
+    configured elevator's and trip's ("" when they are).
 
     Parameters
     ----------
@@ -115,12 +116,16 @@ def fronts_caveat(params, fronts_params: Mapping[str, float] | None = None,
     fronts_params : mapping, optional
         The :class:`~elevator_analysis.model.params.ElevatorParams` fields of the elevator
         the fronts were tuned on (a fronts file's ``settings["params"]``); ``None`` for a
-        file that records none, which ``tune --pareto`` without ``--config`` wrote: the
-        nominal elevator.
+        file that records none: the nominal elevator.
     source : str, optional
         The configuration file, named in the command to run.
     shown : int
         How many differing fields to name ("and more" after them).
+    trip : Trip, optional
+        The trips the report analyses (default the paper's).
+    fronts_trip : mapping, optional
+        The :class:`~elevator_analysis.profiles.trip.Trip` fields the fronts were tuned on
+        (``settings["trip"]``); ``None`` for a file that records none: the paper's trip.
 
     Returns
     -------
@@ -141,15 +146,21 @@ sheave_radius): `elevator-analysis tune --pareto --config my.toml` computes your
     import dataclasses
 
     from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
 
     fronts = ElevatorParams(**dict(fronts_params)) if fronts_params else ElevatorParams()
     mine = dataclasses.replace(params, payload=fronts.payload)      # the payload varies
-    if mine == fronts:
+    their_trip = Trip(**dict(fronts_trip)) if fronts_trip else Trip()
+    my_trip = Trip() if trip is None else trip
+    if mine == fronts and my_trip == their_trip:
         return ""
     diff = [f.name for f in dataclasses.fields(ElevatorParams)
             if getattr(fronts, f.name) != getattr(mine, f.name)]
+    if my_trip != their_trip:
+        diff.append("the trip")
     named = ", ".join(diff[:shown]) + (" and more" if len(diff) > shown else "")
-    whose = "the nominal elevator's" if fronts == ElevatorParams() else "another elevator's"
+    nominal = fronts == ElevatorParams() and their_trip.is_paper
+    whose = "the nominal elevator's" if nominal else "another elevator's"
     return (f" These fronts are {whose}, not the configured one's (it differs in {named}): "
             f"`elevator-analysis tune --pareto --config {source or 'FILE'}` computes yours.")
 

@@ -350,7 +350,8 @@ def build(ctx) -> Section:
     from elevator_analysis.report.findings import fair_finding, fronts_caveat, paper_setup_finding
 
     sec.finding(fair_finding(fair["winners"]) + fronts_caveat(
-        ctx.params, fair["settings"].get("params"), ctx.config.get("source")))
+        ctx.params, fair["settings"].get("params"), ctx.config.get("source"),
+        trip=ctx.trip, fronts_trip=fair["settings"].get("trip")))
     sec.finding(paper_setup_finding(
         rows, [r["ours"] for r in red if r["metric"] == "mae"],
         [r["paper"] for r in red if r["metric"] == "mae" and r["paper"] is not None]))

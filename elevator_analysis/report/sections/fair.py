@@ -43,7 +43,7 @@ from elevator_analysis.robustness.pareto import (
     search_space_table,
 )
 
-__all__ = ["add_fair_comparison", "shipped_levels"]
+__all__ = ["add_fair_comparison", "shipped_levels", "report_levels"]
 
 
 class _Share(float):
@@ -56,6 +56,16 @@ class _Share(float):
 def shipped_levels() -> dict:
     """``{level: shipped_fronts(level)}`` of every level whose fronts ship."""
     return {lv: shipped_fronts(lv) for lv in SHIPPED_LEVELS}
+
+
+def report_levels(ctx) -> dict:
+    """The fronts the report compares, ``{level: fronts}``: the configuration's
+    ``[report] fronts`` (:func:`~elevator_analysis.controllers.fronts.fronts_by_level`),
+    else the shipped ones."""
+    from elevator_analysis.controllers.fronts import fronts_by_level
+
+    path = (ctx.config.get("report") or {}).get("fronts")
+    return shipped_levels() if path is None else fronts_by_level(path)
 
 
 def _margin_cells(m) -> list:
@@ -151,8 +161,9 @@ def add_fair_comparison(ctx, sec) -> dict:
     Parameters
     ----------
     ctx : ReportContext
-        Uses ``params`` (the shipped fronts are for the nominal elevator; another elevator
-        gets a note).
+        Uses ``params``, ``trip`` and the configuration's ``[report] fronts`` (default the
+        shipped fronts, the nominal elevator's; fronts of another elevator or trip than
+        the configured one get a note).
     sec : Section
 
     Returns
@@ -162,10 +173,16 @@ def add_fair_comparison(ctx, sec) -> dict:
         "reference_point", "dominance", "settings"}}, "labels", "settings"}`` (the last the
         settings the levels share).
     """
-    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.report.findings import fronts_caveat
 
-    levels = shipped_levels()
-    st = levels[SHIPPED_LEVELS[0]].get("settings", {})
+    levels = report_levels(ctx)
+    first = next(iter(levels))
+    st = levels[first].get("settings", {})
+    path = (ctx.config.get("report") or {}).get("fronts")
+    where = ("The fronts ship with the package" if path is None else
+             f"The fronts are read from {path}")
+    other = fronts_caveat(ctx.params, st.get("params"), trip=ctx.trip,
+                          fronts_trip=st.get("trip"))
     train = st.get("training", {})
     spec = st.get("spec", {})
     win = winners_table(levels)
@@ -187,11 +204,11 @@ def add_fair_comparison(ctx, sec) -> dict:
         f"{st.get('budget_rule', 'settings budgets')}); within each, each controller's point "
         "is the one with the lowest training RMSE, then run on held-out cases on the ideal "
         f"and on the realistic drive and on {st.get('monte_carlo', {}).get('runs', '?')} fresh "
-        "Monte Carlo elevators. The fronts ship with the package (code revision "
+        f"Monte Carlo elevators. {where} (code revision "
         f"{st.get('revision', 'unknown')}); `elevator-analysis tune --pareto --information "
         "all` recomputes them."
-        + ("" if ctx.params == ElevatorParams() else
-           " *They were computed for the nominal elevator, not the configured one.*"))
+        + ("" if not other else
+           " *They were computed for another elevator or trip than the configured one.*"))
     sec.table("comparison_winners",
               ["level", "drive", "budget [N·m]", "best by rim RMSE", "rim RMSE [m/s]",
                "its Monte Carlo out of spec [-]", "best by car RMSE", "car RMSE [m/s]"],
@@ -217,6 +234,7 @@ def add_fair_comparison(ctx, sec) -> dict:
                  if skipped else ""), fold=True)
     out = {lv: _level(sec, lv, fr) for lv, fr in levels.items()}
     return {"winners": win, "levels": out,
-            "labels": {n: label(n) for n in levels[SHIPPED_LEVELS[0]]["controllers"]},
+            "labels": {n: label(n) for n in levels[first]["controllers"]},
             "settings": {k: st.get(k) for k in ("seed", "budget", "population", "h",
-                                                  "duration", "revision", "params")}}
+                                                  "duration", "revision", "params",
+                                                  "trip")}}
