@@ -477,6 +477,13 @@ def test_tune_pareto_on_a_configured_elevator_and_trip_records_and_rides_them():
     st = fr["settings"]
     assert st["params"] == small.to_dict() and st["trip"] == trip.to_dict()
     assert st["duration"] == trip.run_duration and "--config" in st["command"]
+    # the search space centres on the gains designed for that elevator and trip
+    from elevator_analysis.controllers.gains import designed_gain_set
+
+    pi = designed_gain_set(small, trip)["pi"]["gains"]
+    assert [d["designed"] for d in st["search_space"]["pi"]] == [
+        pi.proportional_gain, pi.integral_gain]
+    assert pi != controller("pi").gains
     # the runs ride the trip's S-curves, not the paper's profiles
     assert all(name.endswith(("comfort", "fast")) for name in st["training"]["runs"])
     train = pareto.training_cases(2e-3, trip.run_duration, small, trip=trip)

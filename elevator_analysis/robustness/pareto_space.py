@@ -164,13 +164,19 @@ class SearchSpace:
         return (np.array([d.low for d in self.dims]), np.array([d.high for d in self.dims]))
 
 
-def _accepted_gains(name: str) -> tuple[dict, dict]:
-    """Every gain ``controller(name)`` accepts at its designed value, and their metadata."""
+def _accepted_gains(name: str, params=None, trip=None) -> tuple[dict, dict]:
+    """Every gain ``controller(name)`` accepts at its value designed for ``params`` and
+    ``trip`` (the stored defaults for the nominal elevator on the paper's trip), and their
+    metadata."""
     import dataclasses
 
-    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.controllers.factory import controller, designed_controllers
+    from elevator_analysis.controllers.gains import designed_gain_set
 
-    ctrl = controller(name)
+    if (params is None and trip is None) or name not in designed_gain_set():
+        ctrl = controller(name)
+    else:
+        ctrl = designed_controllers(params, [name], trip=trip)[name]
     values: dict[str, float] = {}
     meta: dict[str, Mapping] = {}
     blocks = [ctrl.gains]
@@ -222,7 +228,8 @@ def inertia_ratio(information: str = "paper", params=None) -> float:
     return float(nominal_model(p, "nominal", m_d, None, 1).inv_b[0] * p.control_gain)
 
 
-def search_space(name: str, information: str = "paper", params=None) -> SearchSpace:
+def search_space(name: str, information: str = "paper", params=None, trip=None
+                 ) -> SearchSpace:
     """The decision variables of controller ``name`` by the one rule (module docstring).
 
     Parameters
@@ -233,7 +240,10 @@ def search_space(name: str, information: str = "paper", params=None) -> SearchSp
         The information level: every loop gain's range reaches down by
         :func:`inertia_ratio` more (the same factor for every controller).
     params : ElevatorParams, optional
-        The nominal elevator of that ratio.
+        The nominal elevator of that ratio, and the one the designed gains are designed
+        for (:func:`~elevator_analysis.controllers.factory.designed_controllers`).
+    trip : Trip, optional
+        The trips the designed gains are designed for (default the paper's).
 
     Returns
     -------
@@ -252,7 +262,7 @@ def search_space(name: str, information: str = "paper", params=None) -> SearchSp
     ('low_power_gain', 30.0)
     """
     registry.spec(name)
-    values, meta = _accepted_gains(name)
+    values, meta = _accepted_gains(name, params, trip)
     down = math.log(inertia_ratio(information, params))
     dims = []
     for field_name in SEARCH_SPACE[name]:

@@ -94,9 +94,9 @@ pymoo needs finite objectives)."""
 
 # ----------------------------------------------------------------- evaluation
 def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequence,
-              information: str = "paper") -> list[list[dict]]:
-    """``metrics[p][m]`` of gain set ``p`` on case ``m`` at an information level: ONE batch
-    simulation."""
+              information: str = "paper", design=None) -> list[list[dict]]:
+    """``metrics[p][m]`` of gain set ``p`` on case ``m`` at an information level, the laws'
+    nominal elevator ``design`` (None: the nominal one): ONE batch simulation."""
     from elevator_analysis.controllers.factory import controller
     from elevator_analysis.robustness.sweep import _batch_metrics
     from elevator_analysis.simulation.simulator import simulate_batch
@@ -107,7 +107,7 @@ def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequen
     fixed = {k: v[0] for k, v in per_run.items() if np.all(v == v[0])}
     # scalar where every run agrees (α0 must be a scalar; the rest may be (B,) arrays)
     args = {k: (fixed[k] if k in fixed else v) for k, v in per_run.items()}
-    ctrl = controller(name, information=information, **args)
+    ctrl = controller(name, information=information, design=design, **args)
     batch = simulate_batch(list(cases) * P, ctrl, on_divergence="mark", ride=False,
                            store_signals=False)
     metrics = _batch_metrics(batch)
@@ -180,26 +180,29 @@ class ParetoProblem(Problem):
         The information level.
     spec : Spec
         What a run in spec is.
+    design : ElevatorParams, optional
+        The elevator the laws' nominal model knows (None: the nominal one).
     """
 
     def __init__(self, name: str, space: SearchSpace, train: Sequence, robust: Sequence,
-                 information: str, spec: Spec):
+                 information: str, spec: Spec, design=None):
         lo, hi = space.bounds
         super().__init__(n_var=len(space.dims), n_obj=2, n_ieq_constr=2, xl=lo, xu=hi)
         self.name, self.space, self.train, self.robust = name, space, list(train), list(robust)
-        self.information, self.spec = information, spec
+        self.information, self.spec, self.design = information, spec, design
         self.archive_x: list[np.ndarray] = []
         self.archive: list[dict[str, Any]] = []
 
     def _evaluate(self, X, out, *args, **kwargs):
         sets = self.space.gains(X)
         ms = [_summarise(m, self.spec)
-              for m in _evaluate(self.name, sets, self.train, self.information)]
+              for m in _evaluate(self.name, sets, self.train, self.information, self.design)]
         clean = [i for i, m in enumerate(ms) if m["out_of_spec"] == 0]
         for m in ms:
             m["robust_out_of_spec"] = None
         if clean and self.robust:
-            runs = _evaluate(self.name, [sets[i] for i in clean], self.robust, self.information)
+            runs = _evaluate(self.name, [sets[i] for i in clean], self.robust, self.information,
+                             self.design)
             for i, rm in zip(clean, runs, strict=True):
                 ms[i]["robust_out_of_spec"] = sum(bool(self.spec.check(m)) for m in rm)
         elif clean:
@@ -314,9 +317,9 @@ def add_margins(fronts: Mapping[str, Any], params=None) -> int:
 
 
 def _monte_carlo(name: str, gains: Mapping[str, float], cases: Sequence, information: str,
-                 spec: Spec) -> dict[str, Any]:
+                 spec: Spec, design=None) -> dict[str, Any]:
     """Out-of-spec rate (divergence as its part, and per criterion) over ``cases``."""
-    ms = _evaluate(name, [dict(gains)], cases, information)[0]
+    ms = _evaluate(name, [dict(gains)], cases, information, design)[0]
     violated = [spec.check(m) for m in ms]
     n = len(ms)
     crit = {c: sum(c in v for v in violated) / n
@@ -340,7 +343,7 @@ def _front(problem: ParetoProblem, held: Sequence, held_real: Sequence, mc: Sequ
     idx.sort(key=lambda i: arch[i]["torque_variation"])
     gains = problem.space.gains(np.array([problem.archive_x[i] for i in idx])) if idx else []
     both = list(held) + list(held_real)
-    runs = _evaluate(name, gains, both, level) if gains else []
+    runs = _evaluate(name, gains, both, level, problem.design) if gains else []
     front = []
     for i, g, ms in zip(idx, gains, runs, strict=True):
         m = arch[i]
@@ -355,7 +358,8 @@ def _front(problem: ParetoProblem, held: Sequence, held_real: Sequence, mc: Sequ
     for b in budgets:
         chosen = best_within(front, b)
         if chosen is not None and "monte_carlo" not in chosen:
-            chosen["monte_carlo"] = _monte_carlo(name, chosen["gains"], mc, level, spec)
+            chosen["monte_carlo"] = _monte_carlo(name, chosen["gains"], mc, level, spec,
+                                                 problem.design)
     return front, len(feasible)
 
 
@@ -493,9 +497,10 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     timings, spaces = {}, {}
     for name in names:
         t0 = time.perf_counter()
-        sp = search_space(name, information, params)
+        sp = search_space(name, information, params, trip)
         spaces[name] = sp
-        problem = ParetoProblem(name, sp, train, robust, information, spec)
+        problem = ParetoProblem(name, sp, train, robust, information, spec,
+                                None if params == ElevatorParams() else params)
         rng = np.random.default_rng([int(seed), 12])
         lo, hi = sp.bounds
         init = rng.uniform(lo, hi, size=(int(population), len(sp.dims)))
