@@ -176,9 +176,9 @@ def test_every_controller_and_candidate_meets_the_same_draws(monkeypatch):
         return (c.name, c.payload, c.profile.name, c.h, c.duration, c.disturbance, c.noise,
                 c.params, c.drive)
 
-    def spy(name, gain_sets, cases, information="paper"):
+    def spy(name, gain_sets, cases, information="paper", design=None):
         seen.setdefault(name, []).append([key(c) for c in cases])
-        return real(name, gain_sets, cases, information)
+        return real(name, gain_sets, cases, information, design)
 
     monkeypatch.setattr(tuner, "_evaluate", spy)
     tune_pareto(["pi", "fosmc"], budget=8, population=4, seed=2, h=H, duration=DURATION,

@@ -562,3 +562,21 @@ def test_fronts_by_level_reads_one_file_or_the_levels_beside_a_name(tmp_path):
     save_fronts(tmp_path / "f-paper.json", shipped_fronts("weighing"))   # misnamed
     with pytest.raises(ValueError, match="has no fronts at information level 'paper'"):
         fronts_by_level(tmp_path / "f.json")
+
+
+def test_the_theory_notes_observer_counts_are_the_shipped_fronts():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "theory" / "fair.rst").read_text()
+    para = text.split("At 1000 candidates the shipped")[1].split("\n\n")[0]
+    para = " ".join(para.split())
+    feas = {lv: {n: shipped_fronts(lv)["controllers"][n]["feasible"]
+                 for n in ("fosmc-obs", "pismc-obs")} for lv in ("paper", "nominal",
+                                                                "weighing")}
+    assert (f"{feas['paper']['fosmc-obs']} (FOSMC + observer) and "
+            f"{feas['paper']['pismc-obs']} (PISMC + observer) feasible") in para
+    assert f"{feas['weighing']['fosmc-obs']} and {feas['weighing']['pismc-obs']} at" in para
+    assert feas["nominal"] == {"fosmc-obs": 0, "pismc-obs": 0} and "none at" in para
+    osc = [shipped_fronts("nominal")["controllers"][n]["training_violations"]["oscillation"]
+           for n in ("fosmc-obs", "pismc-obs")]
+    assert f"{osc[0]} and {osc[1]} of the 1000" in para
