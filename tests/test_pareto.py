@@ -580,3 +580,15 @@ def test_the_theory_notes_observer_counts_are_the_shipped_fronts():
     osc = [shipped_fronts("nominal")["controllers"][n]["training_violations"]["oscillation"]
            for n in ("fosmc-obs", "pismc-obs")]
     assert f"{osc[0]} and {osc[1]} of the 1000" in para
+
+
+def test_report_with_a_missing_fronts_file_is_one_line_before_any_work(tmp_path, capsys):
+    from elevator_analysis.cli import main
+
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[report]\nfronts = "nowhere.json"\n')
+    rc = main(["report", "--config", str(cfg), "--out", str(tmp_path / "r")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "Traceback" not in err
+    assert "[report] fronts" in err and "nowhere.json" in err
+    assert not (tmp_path / "r").exists()

@@ -34,6 +34,13 @@ def run(args: argparse.Namespace) -> int:
         params = cfg.params
         quick = quick or bool(config["report"].get("quick", False))
         sections = sections or config["report"].get("sections")
+        if "fronts" in config["report"]:          # read before any work, not after it
+            from elevator_analysis.controllers.fronts import fronts_by_level
+
+            try:
+                fronts_by_level(config["report"]["fronts"])
+            except ValueError as exc:
+                raise ValueError(f"{cfg.source}: [report] fronts: {exc}") from None
     t0 = time.perf_counter()
     paths = build_report(args.out, quick=quick, params=params, config=config,
                          sections=sections, progress=progress)
