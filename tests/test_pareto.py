@@ -592,3 +592,24 @@ def test_report_with_a_missing_fronts_file_is_one_line_before_any_work(tmp_path,
     assert rc == 2 and err.count("\n") == 1 and "Traceback" not in err
     assert "[report] fronts" in err and "nowhere.json" in err
     assert not (tmp_path / "r").exists()
+
+
+def test_the_no_front_sentence_names_the_criterion_the_counts_make_ruling():
+    from elevator_analysis.report.fair_text import empty_fronts_sentence, ruling_criterion
+
+    def fronts(violations, robust):
+        return {"paper": {"controllers": {"fosmc-obs": {
+            "evaluations": 100, "feasible": 0, "front": [],
+            "training_violations": violations, "robustness_failures": robust}}}}
+
+    text = empty_fronts_sentence(fronts({"oscillation": 40, "rmse": 10}, 55))
+    assert ruling_criterion(fronts({"oscillation": 40}, 55)["paper"]["controllers"][
+        "fosmc-obs"]) == ("robustness", 55)
+    assert "the robustness runs (clean in training), failed by 55 of its 100" in text
+    # the counts flip, the criterion flips
+    text = empty_fronts_sentence(fronts({"oscillation": 40, "rmse": 70}, 5))
+    assert "the rim-RMSE limit, broken by 70 of its 100 candidates" in text
+    text = empty_fronts_sentence(fronts({"oscillation": 100, "rmse": 70}, 0))
+    assert "the oscillation limit, broken by every candidate" in text
+    assert empty_fronts_sentence({"paper": {"controllers": {"pi": {
+        "evaluations": 4, "feasible": 4, "front": [{}]}}}}) == ""
