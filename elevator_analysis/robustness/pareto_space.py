@@ -6,7 +6,8 @@ instead of assuming it (docs: theory/laws, equal freedoms).
 The search space (:data:`SEARCH_SPACE`, one table for every controller)
 -----------------------------------------------------------------------
 - **Loop gains.** Every positive loop gain listed for a controller is searched log-uniformly
-  within a factor :data:`SEARCH_FACTOR` (30) of its designed value (at an information level
+  within a factor :data:`SEARCH_FACTOR` (30) of its designed value (designed for the tuned
+  elevator and trip: the stored defaults for the nominal one; at an information level
   other than ``"paper"`` down to ``g0/(30 r)`` instead, with ``r = J_n/J`` of the level,
   :func:`inertia_ratio`: the designed gains are for the paper's model ``b = R/J``, and the
   same torque loop on a model that knows the inertia ``J_n`` needs gains ``r`` times
