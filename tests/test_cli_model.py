@@ -77,12 +77,13 @@ def test_out_of_range_values_are_one_line_errors(argv, words, capsys):
 
 
 @pytest.mark.slow
-def test_done_when_subprocess_modal_json_car_mode_near_4_5_hz():
+def test_modal_json_in_a_subprocess_gives_the_car_mode_near_4_5_hz():
     res = subprocess.run([sys.executable, "-m", "elevator_analysis", "modal", "--json"],
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     car = _modes_by_name(json.loads(res.stdout))["car-side rope"]
-    # spec §2: "near 4.5 Hz" (2 significant digits); the model gives 4.53 Hz
+    # the nominal elevator's car mode is "near 4.5 Hz" (2 significant digits; docs: theory/model,
+    # The nominal elevator); the model gives 4.53 Hz
     assert car["frequency_hz"] == pytest.approx(4.5, abs=0.05)
 
 
