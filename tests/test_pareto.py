@@ -401,3 +401,215 @@ def test_report_block_reads_the_shipped_fronts_without_tuning(monkeypatch):
             "comparison_dominance_weighing", "comparison_fronts_nominal",
             "comparison_search_space"} <= set(names)
     assert len(m["winners"]) == 3 * 2 * 3            # levels × drives × budgets
+
+
+# ---------------------------------------------------------------- the observer's own gains
+@pytest.mark.parametrize("name", ["fosmc-obs", "pismc-obs"])
+def test_observer_variants_search_the_estimate_updates_own_gains_by_the_loop_rule(name):
+    sp = search_space(name)
+    dims = {d.name: d for d in sp.dims}
+    own = ("estimate_high_gain", "estimate_low_gain", "adaptation_rate")
+    assert set(own) <= set(dims)
+    designed = controller(name).observer.gains
+    for field in own:
+        d = dims[field]
+        assert d.kind == "loop" and d.designed == getattr(designed, field)
+        # the loop-gain rule: ln g in [ln(g0/30), ln(30 g0)] at the paper level
+        assert d.low == pytest.approx(math.log(d.designed / SEARCH_FACTOR), rel=1e-12)
+        assert d.high == pytest.approx(math.log(d.designed * SEARCH_FACTOR), rel=1e-12)
+    # the auxiliary loop's power-law gains shape only e_o, never the estimate: not searched
+    assert not {"error_high_gain", "error_low_gain", "adaptive_gain_initial"} & set(dims)
+
+
+def test_a_searched_observer_gain_reaches_the_observer():
+    sp = search_space("fosmc-obs")
+    g = sp.gains(sp.designed_x()[None])[0]
+    g["adaptation_rate"] = 0.5
+    assert controller("fosmc-obs", **g).observer.gains.adaptation_rate == 0.5
+
+
+# ---------------------------------------------------------------- a front's level is kept
+def test_a_front_file_keeps_its_level(tmp_path):
+    path = save_fronts(tmp_path / "fr.json", _synthetic())
+    assert controller("pismc", gains=path, point=0).information == "paper"
+    assert controller("pismc", gains=path, point=0, information="paper").information == "paper"
+    with pytest.raises(ValueError, match=r"information='weighing'.*tuned at information "
+                                         r"level 'paper'"):
+        controller("pismc", gains=path, point=0, information="weighing")
+
+
+def test_tune_pareto_over_levels_returns_fronts_per_level(monkeypatch):
+    calls = []
+
+    def one(names, *, information, **kw):     # the per-level tuning, recorded
+        calls.append(information)
+        return {"settings": {"information": information}, "controllers": {}}
+
+    real = tuner.tune_pareto
+
+    def dispatch(names=None, **kw):
+        if kw.get("information") in ("paper", "nominal", "weighing"):
+            return one(names, **kw)
+        return real(names, **kw)
+
+    monkeypatch.setattr(tuner, "tune_pareto", dispatch)
+    out = real(["pi"], budget=8, population=4, information="all")
+    assert list(out) == ["paper", "nominal", "weighing"] == calls
+    assert all(f["settings"]["information"] == lv for lv, f in out.items())
+    calls.clear()
+    out = real(["pi"], budget=8, population=4, information=("weighing", "paper"))
+    assert list(out) == ["weighing", "paper"] == calls
+    with pytest.raises(ValueError, match="information must be one of"):
+        real(["pi"], budget=8, population=4, information=["paper", "full"])
+
+
+# ---------------------------------------------------------------- the elevator and trip
+def test_tune_pareto_on_a_configured_elevator_and_trip_records_and_rides_them():
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
+
+    small = ElevatorParams(car_mass=1000.0, rated_load=630.0, counterweight_mass=1250.0,
+                           sheave_radius=0.20)
+    trip = Trip(rated_speed=1.0, acceleration=0.8, jerk=0.8, distance=3.0)
+    # tiny budget, coarse h, short rides: the plumbing, not the numbers
+    fr = tune_pareto(["pi"], budget=8, population=4, h=2e-3, params=small, trip=trip,
+                     monte_carlo_runs=1, spec=SPEC_OFF)
+    st = fr["settings"]
+    assert st["params"] == small.to_dict() and st["trip"] == trip.to_dict()
+    assert st["duration"] == trip.run_duration and "--config" in st["command"]
+    # the search space centres on the gains designed for that elevator and trip
+    from elevator_analysis.controllers.gains import designed_gain_set
+
+    pi = designed_gain_set(small, trip)["pi"]["gains"]
+    assert [d["designed"] for d in st["search_space"]["pi"]] == [
+        pi.proportional_gain, pi.integral_gain]
+    assert pi != controller("pi").gains
+    # the runs ride the trip's S-curves, not the paper's profiles
+    assert all(name.endswith(("comfort", "fast")) for name in st["training"]["runs"])
+    train = pareto.training_cases(2e-3, trip.run_duration, small, trip=trip)
+    held = pareto.heldout_cases(2e-3, trip.run_duration, small, trip=trip)
+    mc = pareto.monte_carlo_cases(1, 2e-3, trip.run_duration, small, trip=trip)
+    for c in (*train, *held, *mc):
+        assert c.profile.name in ("comfort trip", "fast trip")
+        assert c.params.sheave_radius == 0.20
+    top = max(float(c.profile.velocity(c.times).max()) for c in train if "comfort" in
+              c.profile.name)
+    # the S-curve reaches the trip's rated speed to the solver's sampling (1e-9 m/s)
+    assert top == pytest.approx(trip.rated_speed, abs=1e-9)
+
+
+def test_shipped_style_fronts_default_to_the_nominal_elevator_on_the_paper_trip():
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
+
+    st = tuner._settings(locals_=dict(
+        seed=0, budget=8, population=4, n_gen=2, h=1e-3, duration=10.0,
+        information="paper", spec=Spec(), spaces={}, train=[], robust=[], held=[],
+        held_real=[], mc=[], budgets=[1.0], timings={}, revision="r", draws=8,
+        params=ElevatorParams(), trip=Trip()))
+    assert st["params"] == ElevatorParams().to_dict() and st["trip"] == Trip().to_dict()
+    assert "--config" not in st["command"]
+
+
+def test_tune_pareto_config_end_to_end_and_a_report_on_those_fronts_has_no_caveat(
+        tmp_path, capsys):
+    from elevator_analysis.cli import main
+    from elevator_analysis.config import load_config
+    from elevator_analysis.report import ReportContext
+    from elevator_analysis.report.document import Section
+    from elevator_analysis.report.findings import fronts_caveat
+    from elevator_analysis.report.sections.fair import add_fair_comparison
+
+    cfg = tmp_path / "small.toml"
+    cfg.write_text("[elevator]\ncar_mass = 1000.0\nrated_load = 630.0\n"
+                   "counterweight_mass = 1250.0\nsheave_radius = 0.20\n"
+                   "[trip]\nrated_speed = 1.6\ndistance = 9.0\n")
+    out = tmp_path / "fronts.json"
+    # a tiny budget, coarse h: the plumbing end to end, not the numbers
+    rc = main(["tune", "--pareto", "--controller", "pi", "--budget", "8", "--population",
+               "4", "--h", "0.002", "--quiet", "--config", str(cfg), "--out", str(out)])
+    assert rc == 0
+    fr = json.loads(out.read_text())
+    loaded = load_config(cfg)
+    st = fr["settings"]
+    assert st["params"] == loaded["params"].to_dict()
+    assert st["trip"] == loaded["trip"].to_dict()
+    assert st["duration"] == loaded["trip"].run_duration
+    # the caveat: none for fronts of the configured elevator and trip, one for the shipped
+    assert fronts_caveat(loaded["params"], st["params"], trip=loaded["trip"],
+                         fronts_trip=st["trip"]) == ""
+    assert "nominal elevator's" in fronts_caveat(loaded["params"], trip=loaded["trip"])
+    assert "the trip" in fronts_caveat(loaded["params"], st["params"], fronts_trip=st["trip"])
+    # the report's fair comparison on those fronts ([report] fronts, relative to the file)
+    cfg.write_text(cfg.read_text() + '[report]\nfronts = "fronts.json"\n')
+    loaded = load_config(cfg)
+    ctx = ReportContext(params=loaded["params"], config=loaded)
+    m = add_fair_comparison(ctx, Section("comparison", "c"))
+    assert list(m["levels"]) == ["paper"]
+    assert fronts_caveat(ctx.params, m["settings"]["params"], trip=ctx.trip,
+                         fronts_trip=m["settings"]["trip"]) == ""
+    assert not capsys.readouterr().err.count("Traceback")
+
+
+def test_fronts_by_level_reads_one_file_or_the_levels_beside_a_name(tmp_path):
+    from elevator_analysis.controllers.fronts import fronts_by_level, shipped_fronts_path
+
+    assert list(fronts_by_level(shipped_fronts_path("weighing"))) == ["weighing"]
+    save_fronts(tmp_path / "f-nominal.json", shipped_fronts("nominal"))
+    assert list(fronts_by_level(tmp_path / "f.json")) == ["nominal"]
+    with pytest.raises(ValueError, match=r"g\.json: no fronts file, nor any of"):
+        fronts_by_level(tmp_path / "g.json")
+    save_fronts(tmp_path / "f-paper.json", shipped_fronts("weighing"))   # misnamed
+    with pytest.raises(ValueError, match="has no fronts at information level 'paper'"):
+        fronts_by_level(tmp_path / "f.json")
+
+
+def test_the_theory_notes_observer_counts_are_the_shipped_fronts():
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "theory" / "fair.rst").read_text()
+    para = text.split("At 1000 candidates the shipped")[1].split("\n\n")[0]
+    para = " ".join(para.split())
+    feas = {lv: {n: shipped_fronts(lv)["controllers"][n]["feasible"]
+                 for n in ("fosmc-obs", "pismc-obs")} for lv in ("paper", "nominal",
+                                                                "weighing")}
+    assert (f"{feas['paper']['fosmc-obs']} (FOSMC + observer) and "
+            f"{feas['paper']['pismc-obs']} (PISMC + observer) feasible") in para
+    assert f"{feas['weighing']['fosmc-obs']} and {feas['weighing']['pismc-obs']} at" in para
+    assert feas["nominal"] == {"fosmc-obs": 0, "pismc-obs": 0} and "none at" in para
+    osc = [shipped_fronts("nominal")["controllers"][n]["training_violations"]["oscillation"]
+           for n in ("fosmc-obs", "pismc-obs")]
+    assert f"{osc[0]} and {osc[1]} of the 1000" in para
+
+
+def test_report_with_a_missing_fronts_file_is_one_line_before_any_work(tmp_path, capsys):
+    from elevator_analysis.cli import main
+
+    cfg = tmp_path / "c.toml"
+    cfg.write_text('[report]\nfronts = "nowhere.json"\n')
+    rc = main(["report", "--config", str(cfg), "--out", str(tmp_path / "r")])
+    err = capsys.readouterr().err
+    assert rc == 2 and err.count("\n") == 1 and "Traceback" not in err
+    assert "[report] fronts" in err and "nowhere.json" in err
+    assert not (tmp_path / "r").exists()
+
+
+def test_the_no_front_sentence_names_the_criterion_the_counts_make_ruling():
+    from elevator_analysis.report.fair_text import empty_fronts_sentence, ruling_criterion
+
+    def fronts(violations, robust):
+        return {"paper": {"controllers": {"fosmc-obs": {
+            "evaluations": 100, "feasible": 0, "front": [],
+            "training_violations": violations, "robustness_failures": robust}}}}
+
+    text = empty_fronts_sentence(fronts({"oscillation": 40, "rmse": 10}, 55))
+    assert ruling_criterion(fronts({"oscillation": 40}, 55)["paper"]["controllers"][
+        "fosmc-obs"]) == ("robustness", 55)
+    assert "the robustness runs (clean in training), failed by 55 of its 100" in text
+    # the counts flip, the criterion flips
+    text = empty_fronts_sentence(fronts({"oscillation": 40, "rmse": 70}, 5))
+    assert "the rim-RMSE limit, broken by 70 of its 100 candidates" in text
+    text = empty_fronts_sentence(fronts({"oscillation": 100, "rmse": 70}, 0))
+    assert "the oscillation limit, broken by every candidate" in text
+    assert empty_fronts_sentence({"paper": {"controllers": {"pi": {
+        "evaluations": 4, "feasible": 4, "front": [{}]}}}}) == ""

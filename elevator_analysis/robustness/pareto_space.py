@@ -6,7 +6,8 @@ instead of assuming it (docs: theory/laws, equal freedoms).
 The search space (:data:`SEARCH_SPACE`, one table for every controller)
 -----------------------------------------------------------------------
 - **Loop gains.** Every positive loop gain listed for a controller is searched log-uniformly
-  within a factor :data:`SEARCH_FACTOR` (30) of its designed value (at an information level
+  within a factor :data:`SEARCH_FACTOR` (30) of its designed value (designed for the tuned
+  elevator and trip: the stored defaults for the nominal one; at an information level
   other than ``"paper"`` down to ``g0/(30 r)`` instead, with ``r = J_n/J`` of the level,
   :func:`inertia_ratio`: the designed gains are for the paper's model ``b = R/J``, and the
   same torque loop on a model that knows the inertia ``J_n`` needs gains ``r`` times
@@ -22,11 +23,14 @@ The search space (:data:`SEARCH_SPACE`, one table for every controller)
   ``log10 φ_lo`` the layer **snaps to 0**, the paper's sign switching. So one decade of the
   variable (about 18 % of its range) is pure ``sgn``, the rest soft layers from 10 µm/s
   (narrower than any sampled chattering band here) to 0.3 m/s (wider than the largest).
-- **Observer.** For the observer variants (``"fosmc-obs"``, ``"pismc-obs"``) the observer's
-  two bandwidth gains, the linear gains α1 (``error_linear_gain``) and α2
-  (``estimate_linear_gain``), are tuned by the same loop-gain rule, the same for both.
-- **Fixed.** Exponents, the fractional order α0, the observer's power-law gains (β, γ), its
-  adaptation rate ϑ and Θ̂(0) keep their designed values. A gain that only rescales the
+- **Observer.** For the observer variants (``"fosmc-obs"``, ``"pismc-obs"``) the gains of
+  the observer's estimate update, α2 (``estimate_linear_gain``), β2
+  (``estimate_high_gain``), γ2 (``estimate_low_gain``) and the adaptation rate ϑ
+  (``adaptation_rate``), and the auxiliary loop's α1 (``error_linear_gain``) are tuned by
+  the same loop-gain rule, the same for both (docs: theory/fair, the observer's gains).
+- **Fixed.** Exponents, the fractional order α0, the auxiliary loop's power-law gains β1,
+  γ1 (they shape only the diagnostic ``e_o``, never ``D̂``) and Θ̂(0) keep their designed
+  values. A gain that only rescales the
   sliding variable is fixed, because it adds no freedom once the others are free: FOSMC's
   ρ (``ρ g = ρ k1 sig + ρ k2 sig``) and PISMC's ``k_p`` (``s`` scaled by ``k_p`` is the
   same law with φ and λ rescaled).
@@ -161,13 +165,19 @@ class SearchSpace:
         return (np.array([d.low for d in self.dims]), np.array([d.high for d in self.dims]))
 
 
-def _accepted_gains(name: str) -> tuple[dict, dict]:
-    """Every gain ``controller(name)`` accepts at its designed value, and their metadata."""
+def _accepted_gains(name: str, params=None, trip=None) -> tuple[dict, dict]:
+    """Every gain ``controller(name)`` accepts at its value designed for ``params`` and
+    ``trip`` (the stored defaults for the nominal elevator on the paper's trip), and their
+    metadata."""
     import dataclasses
 
-    from elevator_analysis.controllers.factory import controller
+    from elevator_analysis.controllers.factory import controller, designed_controllers
+    from elevator_analysis.controllers.gains import designed_gain_set
 
-    ctrl = controller(name)
+    if (params is None and trip is None) or name not in designed_gain_set():
+        ctrl = controller(name)
+    else:
+        ctrl = designed_controllers(params, [name], trip=trip)[name]
     values: dict[str, float] = {}
     meta: dict[str, Mapping] = {}
     blocks = [ctrl.gains]
@@ -219,7 +229,8 @@ def inertia_ratio(information: str = "paper", params=None) -> float:
     return float(nominal_model(p, "nominal", m_d, None, 1).inv_b[0] * p.control_gain)
 
 
-def search_space(name: str, information: str = "paper", params=None) -> SearchSpace:
+def search_space(name: str, information: str = "paper", params=None, trip=None
+                 ) -> SearchSpace:
     """The decision variables of controller ``name`` by the one rule (module docstring).
 
     Parameters
@@ -230,7 +241,10 @@ def search_space(name: str, information: str = "paper", params=None) -> SearchSp
         The information level: every loop gain's range reaches down by
         :func:`inertia_ratio` more (the same factor for every controller).
     params : ElevatorParams, optional
-        The nominal elevator of that ratio.
+        The nominal elevator of that ratio, and the one the designed gains are designed
+        for (:func:`~elevator_analysis.controllers.factory.designed_controllers`).
+    trip : Trip, optional
+        The trips the designed gains are designed for (default the paper's).
 
     Returns
     -------
@@ -249,7 +263,7 @@ def search_space(name: str, information: str = "paper", params=None) -> SearchSp
     ('low_power_gain', 30.0)
     """
     registry.spec(name)
-    values, meta = _accepted_gains(name)
+    values, meta = _accepted_gains(name, params, trip)
     down = math.log(inertia_ratio(information, params))
     dims = []
     for field_name in SEARCH_SPACE[name]:

@@ -94,9 +94,9 @@ pymoo needs finite objectives)."""
 
 # ----------------------------------------------------------------- evaluation
 def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequence,
-              information: str = "paper") -> list[list[dict]]:
-    """``metrics[p][m]`` of gain set ``p`` on case ``m`` at an information level: ONE batch
-    simulation."""
+              information: str = "paper", design=None) -> list[list[dict]]:
+    """``metrics[p][m]`` of gain set ``p`` on case ``m`` at an information level, the laws'
+    nominal elevator ``design`` (None: the nominal one): ONE batch simulation."""
     from elevator_analysis.controllers.factory import controller
     from elevator_analysis.robustness.sweep import _batch_metrics
     from elevator_analysis.simulation.simulator import simulate_batch
@@ -107,7 +107,7 @@ def _evaluate(name: str, gain_sets: Sequence[Mapping[str, float]], cases: Sequen
     fixed = {k: v[0] for k, v in per_run.items() if np.all(v == v[0])}
     # scalar where every run agrees (α0 must be a scalar; the rest may be (B,) arrays)
     args = {k: (fixed[k] if k in fixed else v) for k, v in per_run.items()}
-    ctrl = controller(name, information=information, **args)
+    ctrl = controller(name, information=information, design=design, **args)
     batch = simulate_batch(list(cases) * P, ctrl, on_divergence="mark", ride=False,
                            store_signals=False)
     metrics = _batch_metrics(batch)
@@ -180,26 +180,29 @@ class ParetoProblem(Problem):
         The information level.
     spec : Spec
         What a run in spec is.
+    design : ElevatorParams, optional
+        The elevator the laws' nominal model knows (None: the nominal one).
     """
 
     def __init__(self, name: str, space: SearchSpace, train: Sequence, robust: Sequence,
-                 information: str, spec: Spec):
+                 information: str, spec: Spec, design=None):
         lo, hi = space.bounds
         super().__init__(n_var=len(space.dims), n_obj=2, n_ieq_constr=2, xl=lo, xu=hi)
         self.name, self.space, self.train, self.robust = name, space, list(train), list(robust)
-        self.information, self.spec = information, spec
+        self.information, self.spec, self.design = information, spec, design
         self.archive_x: list[np.ndarray] = []
         self.archive: list[dict[str, Any]] = []
 
     def _evaluate(self, X, out, *args, **kwargs):
         sets = self.space.gains(X)
         ms = [_summarise(m, self.spec)
-              for m in _evaluate(self.name, sets, self.train, self.information)]
+              for m in _evaluate(self.name, sets, self.train, self.information, self.design)]
         clean = [i for i, m in enumerate(ms) if m["out_of_spec"] == 0]
         for m in ms:
             m["robust_out_of_spec"] = None
         if clean and self.robust:
-            runs = _evaluate(self.name, [sets[i] for i in clean], self.robust, self.information)
+            runs = _evaluate(self.name, [sets[i] for i in clean], self.robust, self.information,
+                             self.design)
             for i, rm in zip(clean, runs, strict=True):
                 ms[i]["robust_out_of_spec"] = sum(bool(self.spec.check(m)) for m in rm)
         elif clean:
@@ -314,9 +317,9 @@ def add_margins(fronts: Mapping[str, Any], params=None) -> int:
 
 
 def _monte_carlo(name: str, gains: Mapping[str, float], cases: Sequence, information: str,
-                 spec: Spec) -> dict[str, Any]:
+                 spec: Spec, design=None) -> dict[str, Any]:
     """Out-of-spec rate (divergence as its part, and per criterion) over ``cases``."""
-    ms = _evaluate(name, [dict(gains)], cases, information)[0]
+    ms = _evaluate(name, [dict(gains)], cases, information, design)[0]
     violated = [spec.check(m) for m in ms]
     n = len(ms)
     crit = {c: sum(c in v for v in violated) / n
@@ -340,7 +343,7 @@ def _front(problem: ParetoProblem, held: Sequence, held_real: Sequence, mc: Sequ
     idx.sort(key=lambda i: arch[i]["torque_variation"])
     gains = problem.space.gains(np.array([problem.archive_x[i] for i in idx])) if idx else []
     both = list(held) + list(held_real)
-    runs = _evaluate(name, gains, both, level) if gains else []
+    runs = _evaluate(name, gains, both, level, problem.design) if gains else []
     front = []
     for i, g, ms in zip(idx, gains, runs, strict=True):
         m = arch[i]
@@ -355,7 +358,8 @@ def _front(problem: ParetoProblem, held: Sequence, held_real: Sequence, mc: Sequ
     for b in budgets:
         chosen = best_within(front, b)
         if chosen is not None and "monte_carlo" not in chosen:
-            chosen["monte_carlo"] = _monte_carlo(name, chosen["gains"], mc, level, spec)
+            chosen["monte_carlo"] = _monte_carlo(name, chosen["gains"], mc, level, spec,
+                                                 problem.design)
     return front, len(feasible)
 
 
@@ -374,9 +378,10 @@ def _why(archive: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
 # ----------------------------------------------------------------- the tuning
 def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUDGET,
                 seed: int = 0, population: int = POPULATION, h: float = 1e-3,
-                duration: float = 10.0, params=None, information: str = "paper",
-                draws: int = TRAINING_DRAWS, monte_carlo_runs: int = MONTE_CARLO_RUNS,
-                spec: Spec | None = None, progress=None) -> Fronts:
+                duration: float | None = None, params=None,
+                information: str | Sequence[str] = "paper", draws: int = TRAINING_DRAWS,
+                monte_carlo_runs: int = MONTE_CARLO_RUNS, spec: Spec | None = None,
+                progress=None, trip=None) -> Fronts | dict[str, Fronts]:
     """Pareto fronts of (rim-speed RMSE, torque total variation) per controller, at one
     information level (module docstring).
 
@@ -392,11 +397,13 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     population : int
         NSGA-II population, ≥ 4.
     h, duration : float
-        Sample period [s] and run length [s] of every run.
+        Sample period [s] and run length [s] of every run (default duration: the trip's
+        :attr:`~elevator_analysis.Trip.run_duration`, 10 s on the paper's trip).
     params : ElevatorParams, optional
-        Nominal elevator the runs are drawn around.
-    information : {"paper", "nominal", "weighing"}
-        The information level of every controller.
+        Nominal elevator the runs are drawn around (recorded as ``settings["params"]``).
+    information : {"paper", "nominal", "weighing", "all"} or sequence of them
+        The information level of every controller; ``"all"`` (every level) or a sequence of
+        levels tunes at each in turn, as ``tune --pareto --information all`` does.
     draws : int
         Training elevators per candidate, ≥ 8 for a comparison (fewer only for tests).
     monte_carlo_runs : int
@@ -405,6 +412,9 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         What a run in spec is (default ``Spec()``).
     progress : callable, optional
         Called with one line per generation.
+    trip : Trip, optional
+        The trips every training, robustness, held-out and Monte Carlo run rides (default
+        the paper's profiles; recorded as ``settings["trip"]``).
 
     Returns
     -------
@@ -413,8 +423,10 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         [{"gains", "rmse", "torque_variation", "car_rmse", "held_out_rmse",
         "held_out_torque_variation", "held_out_car_rmse", "held_out_realistic_rmse", ...,
         "margins"?, "monte_carlo"?}, ...]}}, "settings": {...}}`` with
-        ``settings["information"] == information`` and ``settings["budgets"]``; front points
-        sorted by training torque variation.
+        ``settings["information"] == information``, ``settings["budgets"]``, the elevator
+        ``settings["params"]`` and the trip ``settings["trip"]``; front points sorted by
+        training torque variation. For ``"all"`` or a sequence of levels, ``{level:
+        Fronts}`` in that order.
 
     Raises
     ------
@@ -432,8 +444,22 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.optimize import minimize
 
+    from elevator_analysis.controllers.information import LEVELS
     from elevator_analysis.errors import check_range
+    from elevator_analysis.model.params import ElevatorParams
+    from elevator_analysis.profiles.trip import Trip
 
+    if information == "all" or (isinstance(information, Sequence)
+                                and not isinstance(information, str)):
+        levels = list(LEVELS) if information == "all" else list(dict.fromkeys(information))
+        if not levels:
+            raise ValueError(f"information: give at least one level of {list(LEVELS)}")
+        for lv in levels:
+            check_level(lv)
+        return {lv: tune_pareto(names, budget=budget, seed=seed, population=population, h=h,
+                                duration=duration, params=params, information=lv,
+                                draws=draws, monte_carlo_runs=monte_carlo_runs, spec=spec,
+                                progress=progress, trip=trip) for lv in levels}
     names = list(dict.fromkeys(SEARCH_SPACE if names is None else names))
     for n in names:
         registry.spec(n)
@@ -449,24 +475,32 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
     if int(monte_carlo_runs) != monte_carlo_runs or monte_carlo_runs < 1:
         raise ValueError(f"monte_carlo_runs must be a whole number >= 1, got "
                          f"{monte_carlo_runs!r}")
+    params = ElevatorParams() if params is None else params
+    trip = Trip() if trip is None else trip
+    if not isinstance(params, ElevatorParams):
+        raise ValueError(f"params must be ElevatorParams, got {type(params).__name__}")
+    if not isinstance(trip, Trip):
+        raise ValueError(f"trip must be a Trip, got {type(trip).__name__}")
+    duration = trip.run_duration if duration is None else duration
     check_range("h", h, "s", 0.0, 0.1)
     check_range("duration", duration, "s", 0.0, 3600.0)
     spec = spec or Spec()
     revision = _revision()                # the code that makes the fronts, before it runs
     n_gen = int(budget) // int(population)
-    train = training_cases(h, duration, params, draws)
+    train = training_cases(h, duration, params, draws, trip)
     robust = robustness_cases(train, params)
-    held = heldout_cases(h, duration, params, "ideal")
-    held_real = heldout_cases(h, duration, params, "realistic")
-    mc = monte_carlo_cases(int(monte_carlo_runs), h, duration, params)
+    held = heldout_cases(h, duration, params, "ideal", trip)
+    held_real = heldout_cases(h, duration, params, "realistic", trip)
+    mc = monte_carlo_cases(int(monte_carlo_runs), h, duration, params, trip)
     budgets = torque_budgets(train)       # fixed here, before any candidate runs
     out: dict[str, Any] = {"controllers": {}}
     timings, spaces = {}, {}
     for name in names:
         t0 = time.perf_counter()
-        sp = search_space(name, information, params)
+        sp = search_space(name, information, params, trip)
         spaces[name] = sp
-        problem = ParetoProblem(name, sp, train, robust, information, spec)
+        problem = ParetoProblem(name, sp, train, robust, information, spec,
+                                None if params == ElevatorParams() else params)
         rng = np.random.default_rng([int(seed), 12])
         lo, hi = sp.bounds
         init = rng.uniform(lo, hi, size=(int(population), len(sp.dims)))
@@ -490,7 +524,7 @@ def tune_pareto(names: Sequence[str] | None = None, *, budget: int = DEFAULT_BUD
         seed=seed, budget=budget, population=population, n_gen=n_gen, h=h,
         duration=duration, information=information, spec=spec, spaces=spaces, train=train,
         robust=robust, held=held, held_real=held_real, mc=mc, budgets=budgets,
-        timings=timings, revision=revision, draws=draws, params=params))
+        timings=timings, revision=revision, draws=draws, params=params, trip=trip))
     return Fronts(out)
 
 
@@ -502,11 +536,17 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
     spec = v["spec"]
     n_train = len(v["train"])
     cmd_level = f" --information {v['information']}"
+    from elevator_analysis.model.params import ElevatorParams
+
+    if v["params"] != ElevatorParams() or not v["trip"].is_paper:
+        cmd_level += " --config CONFIG"
     return {
         "optimiser": "pymoo NSGA2", "seed": int(v["seed"]), "budget": int(v["budget"]),
         "population": int(v["population"]), "generations": v["n_gen"], "h": float(v["h"]),
         "duration": float(v["duration"]),
         "information": v["information"],
+        "params": v["params"].to_dict(),
+        "trip": v["trip"].to_dict(),
         "search_factor": SEARCH_FACTOR, "boundary_layer_range": list(BOUNDARY_LAYER_RANGE),
         "search_rule": ("every loop gain log-uniform in [g0 / (search_factor · r), "
                         "search_factor · g0], g0 its designed value, r = J_n/J of the level "
