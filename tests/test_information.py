@@ -130,8 +130,9 @@ def test_a_front_point_runs_at_the_level_its_file_states():
                 assert controller(name, gains=path, point=0).information == level
     name = next(n for n, e in load_fronts(shipped_fronts_path("weighing"))["controllers"].items()
                 if e["front"])
-    assert controller(name, gains=shipped_fronts_path("weighing"), point=0,
-                      information="paper").information == "paper"
+    # the gains hold at the file's level only: another level is refused, naming both
+    with pytest.raises(ValueError, match=r"information='paper'.*'weighing'"):
+        controller(name, gains=shipped_fronts_path("weighing"), point=0, information="paper")
 
 
 def test_toml_controllers_table_and_its_errors(tmp_path):

@@ -66,8 +66,8 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
     --------
     >>> from elevator_analysis.controllers.fronts import shipped_fronts
     >>> fig = plot_fronts(shipped_fronts("weighing"), budgets=[2e5])
-    >>> [line.get_gid() for line in fig.axes[0].lines][:2]     # FOSMC + observer: no front
-    ['fosmc:training', 'fosmc']
+    >>> [line.get_gid() for line in fig.axes[0].lines][:2]
+    ['fosmc-obs:training', 'fosmc-obs']
     >>> fig.axes[0].get_xscale(), fig.axes[0].get_yscale()
     ('log', 'log')
 
