@@ -101,8 +101,11 @@ def plot_fronts(fronts: Mapping, *, budgets: Sequence[float] = (), title: str | 
     for b in budgets:
         ax.axvline(b, color="0.4", ls=":", lw=0.8)
     if drawn:
+        from matplotlib.ticker import NullFormatter
+
         ax.set_xscale("log")
         ax.set_yscale("log")
+        ax.xaxis.set_minor_formatter(NullFormatter())     # a decade's labels overlap
     ax.set_xlabel("mean training torque total variation [N·m]")
     ax.set_ylabel(f"mean {_WHAT[metric]} RMSE [m/s]")
     ax.grid(True, which="both", alpha=0.3)
