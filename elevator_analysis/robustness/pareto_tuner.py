@@ -55,6 +55,7 @@ from elevator_analysis.controllers.fronts import Fronts, best_within
 from elevator_analysis.controllers.information import check_level
 from elevator_analysis.io import atomic_write_text, to_jsonable
 from elevator_analysis.robustness.pareto_cases import (
+    BUDGET_FACTORS,
     MONTE_CARLO_SEED,
     TRAINING_DRAWS,
     TRAINING_SEED,
@@ -571,9 +572,9 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
         "monte_carlo": {"runs": len(v["mc"]), "seed": MONTE_CARLO_SEED,
                         "where": "the point chosen within each budget"},
         "budgets": [float(b) for b in v["budgets"]],
-        "budget_rule": "10, 30 and 100 times the mean torque total variation of the ideal "
-                       "feed-forward torque of the reference on the training runs, fixed "
-                       "before tuning",
+        "budget_rule": (f"{_and(f'{f:g}' for f in BUDGET_FACTORS)} times the mean torque "
+                        "total variation of the ideal feed-forward torque of the reference "
+                        "on the training runs, fixed before tuning"),
         "selection": "within a budget on the training torque variation, the lowest training "
                      "rim-speed RMSE; held-out values are reported only",
         "search_space": {n: [{"gain": d.name, "kind": d.kind, "designed": d.designed,
@@ -587,6 +588,12 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
                     f"{int(v['seed'])} --h {v['h']:g} --duration {v['duration']:g}"
                     f"{cmd_level} --out FILE"),
     }
+
+
+def _and(words) -> str:
+    """``"a, b and c"`` of ``words``."""
+    w = list(words)
+    return w[0] if len(w) == 1 else ", ".join(w[:-1]) + " and " + w[-1]
 
 
 def _package_version() -> str:
