@@ -77,7 +77,7 @@ def _margin_cells(m) -> list:
 
     mm = float(m["modulus_margin"])
     return [num("gain_margin"), num("phase_margin"), mm,
-            "below 0.5" if mm < MODULUS_MARGIN_FLAG else ""]
+            f"below {MODULUS_MARGIN_FLAG:g}" if mm < MODULUS_MARGIN_FLAG else ""]
 
 
 def _level(sec, level: str, fronts) -> dict:
