@@ -210,10 +210,12 @@ def _bandwidth_note(ctx) -> str:
             f"anti-resonance over the paper's payloads ({f_ar:.2f} Hz).")
     model = ctx.cache.get("model")
     if model and "max_recommended_bandwidth_hz" in model:
+        advice = model["max_recommended_bandwidth_hz"]
+        where = ("closer to the rope mode than that" if BANDWIDTH_FRACTION * f_ar > advice
+                 else "within it")
         text += (" The model section's conservative advice, a factor 3 below the lowest "
-                 "anti-resonance up to the rated load, would be "
-                 f"{model['max_recommended_bandwidth_hz']:.2f} Hz; the designed loops sit "
-                 "closer to the rope mode than that.")
+                 f"anti-resonance up to the rated load, would be {advice:.2f} Hz; the "
+                 f"designed loops sit {where}.")
     return text
 
 
