@@ -74,7 +74,7 @@ from elevator_analysis.robustness.pareto_space import (
     inertia_ratio,
     search_space,
 )
-from elevator_analysis.simulation.spec import Spec
+from elevator_analysis.simulation.spec import Spec, out_of_spec_rate
 
 __all__ = ["POPULATION", "DEFAULT_BUDGET", "MONTE_CARLO_RUNS", "MARGIN_DRIVE", "ParetoProblem",
            "ProgressCallback", "tune_pareto", "save_fronts", "add_margins"]
@@ -321,12 +321,10 @@ def _monte_carlo(name: str, gains: Mapping[str, float], cases: Sequence, informa
                  spec: Spec, design=None) -> dict[str, Any]:
     """Out-of-spec rate (divergence as its part, and per criterion) over ``cases``."""
     ms = _evaluate(name, [dict(gains)], cases, information, design)[0]
-    violated = [spec.check(m) for m in ms]
-    n = len(ms)
-    crit = {c: sum(c in v for v in violated) / n
-            for c in ("diverged", *spec.limits) if any(c in v for v in violated)}
-    return {"runs": n, "out_of_spec_rate": sum(bool(v) for v in violated) / n,
-            "diverged_rate": sum("diverged" in v for v in violated) / n, "criteria": crit,
+    rate = out_of_spec_rate(ms, spec)
+    crit = {c: rate[c] for c in ("diverged", *spec.limits) if rate[c] > 0}
+    return {"runs": rate["runs"], "out_of_spec_rate": rate["out_of_spec"],
+            "diverged_rate": rate["diverged"], "criteria": crit,
             "rmse_median": float(np.nanmedian([float(m["rmse"]) for m in ms])),
             "car_rmse_median": float(np.nanmedian([float(m["car_rmse"]) for m in ms]))}
 
