@@ -269,11 +269,8 @@ def _margins(name: str, gains: Mapping[str, float], information: str, params, h:
         return None
     if name not in ("pi", "pismc"):
         return None
-    try:
-        from elevator_analysis.verification.margins import loop_margins
-    except ImportError:                       # a build without the margins
-        return None
     from elevator_analysis.simulation.drive import drive_by_name
+    from elevator_analysis.verification.margins import loop_margins
 
     m = loop_margins(name, dict(gains), params=params, information=information, h=h,
                      drive=drive_by_name(MARGIN_DRIVE))
