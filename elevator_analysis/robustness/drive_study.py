@@ -79,22 +79,17 @@ def drive_effects() -> dict[str, Drive]:
 
 def _tuned_controllers(names: Sequence[str]) -> tuple[dict, float | None, list[str]]:
     """The fair-tuned controllers from the shipped fronts, the budget and notes."""
-    try:
-        from elevator_analysis.controllers.fronts import (
-            front_information,
-            front_point,
-            shipped_fronts,
-        )
-        from elevator_analysis.robustness.pareto import effort_budgets
-    except ImportError:                     # pragma: no cover - a build without pareto.py
-        return {}, None, ["the code has no shipped fronts (elevator_analysis.robustness.pareto)"]
+    from elevator_analysis.controllers.fronts import (
+        front_information,
+        front_point,
+        shipped_fronts,
+    )
+    from elevator_analysis.robustness.pareto import effort_budgets
+
     if not shipped_fronts_path_exists():
         return {}, None, ["the shipped fronts file is absent"]
     fronts = shipped_fronts()
-    budgets = effort_budgets(fronts)
-    if not budgets:
-        return {}, None, ["the shipped fronts have no held-out point for some controller"]
-    budget = budgets[0]
+    budget = effort_budgets(fronts)[0]      # a file without budgets is refused there
     out, notes = {}, []
     for name in names:
         if name not in fronts.get("controllers", {}):
