@@ -264,11 +264,8 @@ MARGIN_DRIVE = "realistic"
 def _margins(name: str, gains: Mapping[str, float], information: str, params, h: float
              ) -> dict[str, Any] | None:
     """The worst loop margins of a linear point (the PI; PISMC with φ > 0) over payload
-    {0, half, rated} × car position {bottom, top} on the realistic drive, else None."""
-    if name == "pismc" and not gains.get("boundary_layer", 0.0) > 0:
-        return None
-    if name not in ("pi", "pismc"):
-        return None
+    {0, half, rated} × car position {bottom, top} on the realistic drive, else None (the
+    margins' own rule of which laws are linear at e = 0)."""
     from elevator_analysis.simulation.drive import drive_by_name
     from elevator_analysis.verification.margins import loop_margins
 
