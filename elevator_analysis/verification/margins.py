@@ -350,8 +350,9 @@ def _margins(L) -> dict[str, float]:
         else:
             lo = a
     wms = 0.5 * (lo + hi)
-    sm = min(abs(1.0 + at(wms)), float(d[k]))
-    wms = wms if abs(1.0 + at(wms)) <= d[k] else w[k]
+    dm = abs(1.0 + at(wms))
+    sm = min(dm, float(d[k]))
+    wms = wms if dm <= d[k] else w[k]
     if gms:
         j = int(np.argmin([abs(math.log(v)) if v > 0 else math.inf for v in gms]))
         gm, wpc = gms[j], wpcs[j]
