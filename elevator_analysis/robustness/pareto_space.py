@@ -37,9 +37,8 @@ The search space (:data:`SEARCH_SPACE`, one table for every controller)
 
 The searched fields are each controller's registry entry
 (:data:`~elevator_analysis.controllers.registry.REGISTRY`, ``search``); the registry checks
-that they are fields of its gains.
-
-The procedure (:func:`tune_pareto`)
+that they are fields of its gains. The procedure that searches them is
+:func:`~elevator_analysis.robustness.pareto_tuner.tune_pareto`.
 
 Examples
 --------
