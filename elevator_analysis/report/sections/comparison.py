@@ -75,6 +75,10 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
     paper_by_case = {c: np.mean([r["paper"] for r in red if r["case"] == c
                                  and r["paper"] is not None] or [np.nan]) for c in cases}
     spread = float(np.ptp(list(ours_by_case.values())))
+    theirs = [paper_by_case[c] for c in cases]
+    paper_trend = (f"grow from case {cases[0]} to {cases[-1]}"
+                   if all(b > a for a, b in zip(theirs, theirs[1:], strict=False))
+                   else "do not grow steadily from case to case")
     compared = len({r["controller"] for r in rows})
     ranking = (f"FOSMC + observer has the smallest MAE and RMSE of the {compared} "
                "controllers in every case" if len(best) == len(cases) else
@@ -107,7 +111,7 @@ def _discussion(rows, red, h: float, d_max: float, params=None) -> str:
         f"{max(obs_rmse):.3g} m/s with the observer, which only has to switch against the "
         "estimation error.",
         f"- **Trend with load and speed.** The mean reduction per case is {trend}. "
-        + (("The paper's grow from case 1 to 4; ours are flat (within "
+        + ((f"The paper's {paper_trend}; ours are flat (within "
             f"{spread:.1f} points), because the benchmarks' error here is the chattering band "
             "set by the switching gain and h, which does not depend on the payload or the "
             "profile.") if spread < 5.0 else
