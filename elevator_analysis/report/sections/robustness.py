@@ -200,8 +200,9 @@ def build(ctx) -> Section:
 
 
 def _front_points(ctx, sec: Section, st: dict, default) -> dict:
-    """Monte Carlo with each controller at its best shipped front point within the smallest
-    common torque-variation budget, on the first draws of ``default``."""
+    """Monte Carlo with each controller at its shipped front point chosen within the
+    smallest torque-variation budget (a controller without a point there is left out), on
+    the first draws of ``default``."""
     from elevator_analysis.controllers.fronts import front_information
     from elevator_analysis.model.params import ElevatorParams
     from elevator_analysis.plots.robustness import before_after_ecdf
@@ -212,12 +213,7 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
     )
 
     fronts = shipped_fronts()
-    budgets = effort_budgets(fronts)
-    if not budgets:
-        sec.text("The shipped fronts state no torque-variation budget, so no Monte Carlo "
-                 "at the front points is run.")
-        return {}
-    budget = budgets[0]
+    budget = effort_budgets(fronts)[0]      # a file without budgets is refused there
     rows = [r for r in equal_effort_table(fronts, [budget]) if r["point"] is not None
             and r["controller"] in default.spec.controllers]
     gains = {r["controller"]: dict(fronts["controllers"][r["controller"]]["front"]
