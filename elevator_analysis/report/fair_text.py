@@ -107,7 +107,7 @@ def equal_effort_sentence(rows: Sequence[Mapping[str, Any]], metric: str = "rmse
                 f"({what} RMSE {first[key]:.3g} m/s{where}).{tail}")
     second = ok[1]
     gap = 100.0 * (second[key] - first[key]) / second[key]
-    if gap < 0.05:
+    if gap < 0.05:                  # a gap the sentence's "{gap:.1f} %" would print as 0.0
         return (f"Within {b:.3g} N·m, {label(first['controller'])} and "
                 f"{label(second['controller'])} tie on held-out {what} RMSE{where} "
                 f"({first[key]:.3g} m/s).{tail}")
@@ -446,6 +446,7 @@ def hypervolume_sentence(hv: Mapping[str, float], reference: tuple[float, float]
     ref = (f"reference point {10 ** reference[0]:.3g} m/s, {10 ** reference[1]:.3g} N·m")
     ranks = ", ".join(f"{label(n)} {hv[n]:.2f}" for n in order)
     top = order[0]
+    # a tie: the two volumes print alike at the ranking's two decimals
     tie = len(order) > 1 and abs(hv[order[0]] - hv[order[1]]) < 5e-3
     verdict = (f"{label(order[0])} and {label(order[1])} tie" if tie
                else f"{label(top)} covers the most")
