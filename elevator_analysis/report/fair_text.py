@@ -446,7 +446,7 @@ def hypervolume_sentence(hv: Mapping[str, float], reference: tuple[float, float]
     ref = (f"reference point {10 ** reference[0]:.3g} m/s, {10 ** reference[1]:.3g} N·m")
     ranks = ", ".join(f"{label(n)} {hv[n]:.2f}" for n in order)
     top = order[0]
-    # a tie: the two volumes print alike at the ranking's two decimals
+    # a tie: closer than half a unit of the ranking's last printed digit (0.01 decades²)
     tie = len(order) > 1 and abs(hv[order[0]] - hv[order[1]]) < 5e-3
     verdict = (f"{label(order[0])} and {label(order[1])} tie" if tie
                else f"{label(top)} covers the most")
