@@ -55,6 +55,7 @@ from elevator_analysis.controllers.fronts import Fronts, best_within
 from elevator_analysis.controllers.information import check_level
 from elevator_analysis.io import atomic_write_text, to_jsonable
 from elevator_analysis.robustness.pareto_cases import (
+    BUDGET_FACTORS,
     MONTE_CARLO_SEED,
     TRAINING_DRAWS,
     TRAINING_SEED,
@@ -73,7 +74,7 @@ from elevator_analysis.robustness.pareto_space import (
     inertia_ratio,
     search_space,
 )
-from elevator_analysis.simulation.spec import Spec
+from elevator_analysis.simulation.spec import Spec, out_of_spec_rate
 
 __all__ = ["POPULATION", "DEFAULT_BUDGET", "MONTE_CARLO_RUNS", "MARGIN_DRIVE", "ParetoProblem",
            "ProgressCallback", "tune_pareto", "save_fronts", "add_margins"]
@@ -263,16 +264,10 @@ MARGIN_DRIVE = "realistic"
 def _margins(name: str, gains: Mapping[str, float], information: str, params, h: float
              ) -> dict[str, Any] | None:
     """The worst loop margins of a linear point (the PI; PISMC with φ > 0) over payload
-    {0, half, rated} × car position {bottom, top} on the realistic drive, else None."""
-    if name == "pismc" and not gains.get("boundary_layer", 0.0) > 0:
-        return None
-    if name not in ("pi", "pismc"):
-        return None
-    try:
-        from elevator_analysis.verification.margins import loop_margins
-    except ImportError:                       # a build without the margins
-        return None
+    {0, half, rated} × car position {bottom, top} on the realistic drive, else None (the
+    margins' own rule of which laws are linear at e = 0)."""
     from elevator_analysis.simulation.drive import drive_by_name
+    from elevator_analysis.verification.margins import loop_margins
 
     m = loop_margins(name, dict(gains), params=params, information=information, h=h,
                      drive=drive_by_name(MARGIN_DRIVE))
@@ -320,12 +315,10 @@ def _monte_carlo(name: str, gains: Mapping[str, float], cases: Sequence, informa
                  spec: Spec, design=None) -> dict[str, Any]:
     """Out-of-spec rate (divergence as its part, and per criterion) over ``cases``."""
     ms = _evaluate(name, [dict(gains)], cases, information, design)[0]
-    violated = [spec.check(m) for m in ms]
-    n = len(ms)
-    crit = {c: sum(c in v for v in violated) / n
-            for c in ("diverged", *spec.limits) if any(c in v for v in violated)}
-    return {"runs": n, "out_of_spec_rate": sum(bool(v) for v in violated) / n,
-            "diverged_rate": sum("diverged" in v for v in violated) / n, "criteria": crit,
+    rate = out_of_spec_rate(ms, spec)
+    crit = {c: rate[c] for c in ("diverged", *spec.limits) if rate[c] > 0}
+    return {"runs": rate["runs"], "out_of_spec_rate": rate["out_of_spec"],
+            "diverged_rate": rate["diverged"], "criteria": crit,
             "rmse_median": float(np.nanmedian([float(m["rmse"]) for m in ms])),
             "car_rmse_median": float(np.nanmedian([float(m["car_rmse"]) for m in ms]))}
 
@@ -571,9 +564,9 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
         "monte_carlo": {"runs": len(v["mc"]), "seed": MONTE_CARLO_SEED,
                         "where": "the point chosen within each budget"},
         "budgets": [float(b) for b in v["budgets"]],
-        "budget_rule": "10, 30 and 100 times the mean torque total variation of the ideal "
-                       "feed-forward torque of the reference on the training runs, fixed "
-                       "before tuning",
+        "budget_rule": (f"{_and(f'{f:g}' for f in BUDGET_FACTORS)} times the mean torque "
+                        "total variation of the ideal feed-forward torque of the reference "
+                        "on the training runs, fixed before tuning"),
         "selection": "within a budget on the training torque variation, the lowest training "
                      "rim-speed RMSE; held-out values are reported only",
         "search_space": {n: [{"gain": d.name, "kind": d.kind, "designed": d.designed,
@@ -587,6 +580,12 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
                     f"{int(v['seed'])} --h {v['h']:g} --duration {v['duration']:g}"
                     f"{cmd_level} --out FILE"),
     }
+
+
+def _and(words) -> str:
+    """``"a, b and c"`` of ``words``."""
+    w = list(words)
+    return w[0] if len(w) == 1 else ", ".join(w[:-1]) + " and " + w[-1]
 
 
 def _package_version() -> str:
