@@ -45,6 +45,8 @@ def in_threads(fn, items) -> None:
     [0.0, 1.0, 4.0, 9.0]
     """
     items = list(items)
+    # one item asks nothing of numba: ``get_num_threads`` starts its thread pool, and a
+    # process whose pool runs cannot fork (a sweep forks its workers after a single run)
     if len(items) <= 1:
         for item in items:
             fn(item)
