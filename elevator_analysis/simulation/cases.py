@@ -484,7 +484,7 @@ def _excitation_table(where: str, value) -> Excitation:
     """An :class:`Excitation` from a ``[cases.NAME.excitation]`` table of its fields."""
     if not isinstance(value, dict):
         raise ValueError(f"{where} excitation must be a table, got {value!r}")
-    names = ("kind", "amplitude", "band", "start", "duration", "seed")
+    names = [f.name for f in dataclasses.fields(Excitation)]
     for k, v in value.items():
         if k not in names:
             raise ValueError(f"{where} excitation.{k}: unknown key; expected one of: "
