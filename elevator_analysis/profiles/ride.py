@@ -13,8 +13,8 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
-from elevator_analysis._jitcache import compiled
 from elevator_analysis._kernels.common import in_threads
+from elevator_analysis._kernels.common import jit as _jit
 from elevator_analysis._tabular import Tabular
 from elevator_analysis.errors import check_range
 
@@ -165,8 +165,6 @@ class RideQuality(Tabular, Mapping):
         """
         return {k: float(getattr(self, k)) for k in self._keys()}
 
-
-_jit = compiled(nogil=True, error_model="numpy")
 
 _NONE = np.empty((0, 6))       # the coefficients of a disabled filter (typed placeholders,
 _NONE_ZI = np.empty((0, 2))    # read-only like the designed ones: one compiled signature)
