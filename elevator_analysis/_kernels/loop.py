@@ -45,9 +45,9 @@ METRICS_DTYPE = np.dtype([
     ("jerk_end", np.int64), ("start_jerk", np.float64), ("a_prev", np.float64),
     ("inv_h", np.float64),
     # the oscillation window (samples tail_start …, −1: none) and the running mean and sum
-    # of squared deviations of the rim-speed error over it (Welford)
-    ("tail_start", np.int64), ("tail_n", np.float64), ("tail_mean", np.float64),
-    ("tail_m2", np.float64),
+    # of squared deviations of the rim-speed error over it (Welford; its count is the
+    # samples run since tail_start)
+    ("tail_start", np.int64), ("tail_mean", np.float64), ("tail_m2", np.float64),
 ], align=True)
 """Running sums of one run, reduced to its metrics after the loop."""
 
@@ -143,9 +143,8 @@ def finish(k, u_cmd, v_s, v_m, v_ref, d_hat, s, run, table, dtable, ext, logs, s
         m.start_jerk = max_nan(abs(a_car - m.a_prev) * m.inv_h, m.start_jerk)
     m.a_prev = a_car
     if m.tail_start >= 0 and k >= m.tail_start:
-        m.tail_n += 1.0
         dev = e - m.tail_mean
-        m.tail_mean += dev / m.tail_n
+        m.tail_mean += dev / float(k - m.tail_start + 1)
         m.tail_m2 += dev * (e - m.tail_mean)
     m.n += 1
     # divergence: the signals of this sample, then the state after it

@@ -386,6 +386,7 @@ def _assemble(L: _Loop, on_divergence, ride, store_signals, elapsed) -> BatchRes
 
     m = K.Fields(L.runs["met"])
     n = np.maximum(m.n, 1)
+    tail_n = np.where(m.tail_start >= 0, m.n - m.tail_start, 0).astype(float)
     with np.errstate(all="ignore"):
         values = {
             "mae": m.sum_abs_e / n, "rmse": np.sqrt(m.sum_sq_e / n),
@@ -397,8 +398,8 @@ def _assemble(L: _Loop, on_divergence, ride, store_signals, elapsed) -> BatchRes
             "rollback": np.array(m.rollback) + 0.0,          # no -0.0 at rest
             "stop_error": np.where(L.stopped, np.abs(m.final_x - L.x_end), np.nan),
             "start_jerk": np.array(m.start_jerk),
-            "oscillation": np.where(m.tail_n >= 2.0,
-                                    np.sqrt(m.tail_m2 / np.maximum(m.tail_n, 1.0)), np.nan),
+            "oscillation": np.where(tail_n >= 2.0,
+                                    np.sqrt(m.tail_m2 / np.maximum(tail_n, 1.0)), np.nan),
         }
         if ride:
             values.update(ride_metrics(L.t, signals["a_car"], signals["v_car"], L.cases,
