@@ -11,6 +11,7 @@ import numpy as np
 from elevator_analysis._kernels.common import jit, law
 from elevator_analysis._kernels.excitation import (
     EXCITATION_DTYPE,
+    NONE,
     excitation_setup,
     excitation_step,
 )
@@ -89,7 +90,7 @@ def drive_step(d, u_cmd):
     torque applied is the lag's mean over the sample, ``u + (y − u) τ(1 − a)/h``
     (:mod:`elevator_analysis.simulation.drive`). The ideal drive (no delay, no lag) only saturates.
     """
-    if d.exc.kind != 0:
+    if d.exc.kind != NONE:
         u_cmd = u_cmd + excitation_step(d.exc)
     u = min(u_cmd, d.limit) if u_cmd == u_cmd else u_cmd
     u = max(u, -d.limit) if u == u else u

@@ -73,7 +73,7 @@ def excitation_step(x):
     x.k = k + 1
     if k < x.k0 or k >= x.k1:
         return 0.0
-    if x.kind == 1:
+    if x.kind == PRBS:
         if x.left == 0:
             r = x.register
             bit = r & 1

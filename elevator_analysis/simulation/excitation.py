@@ -181,9 +181,10 @@ class Excitation:
             (n,) torque [N·m].
         """
         import elevator_analysis._kernels.excitation as KE
+        from elevator_analysis._kernels.common import records
 
         self.check_sampling(h)
-        rec = np.zeros(1, dtype=KE.EXCITATION_DTYPE).view(np.recarray)
+        rec = records(KE.EXCITATION_DTYPE, 1)
         KE.excitation_setup(rec, [self], h)
         out = np.zeros(int(n))
         if rec.kind[0]:
