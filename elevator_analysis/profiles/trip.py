@@ -204,5 +204,5 @@ class Trip:
                 f"over {self.fast_distance:.4g} m)")
 
 
-TRIP_FIELDS = {name: (r[0], r[1], r[2], r[3], r[4]) for name, r in _RANGES.items()}
+TRIP_FIELDS = dict(_RANGES)
 """Each field of :class:`Trip`: ``(unit, low, high, low included, meaning)``."""
