@@ -267,14 +267,8 @@ def _continuous(params: ElevatorParams, car_position):
     no range check, so that the grid may extend slightly beyond the hoistway.
     """
     p = np.asarray(car_position, dtype=float)
-    EA = params.rope_axial_stiffness
-    k1 = EA / (params.counterweight_rope_length_start + p)
-    k2 = EA / (params.car_rope_length_start - p)
-    tau = params.rope_retardation_time
-    m_w, m_car, J = params.lumped_masses(p)               # rope masses lumped
-    return coupled_state_matrices(
-        m_w, m_car, J, params.viscous_friction, params.sheave_radius, k1, k2, tau * k1,
-        tau * k2)
+    A, B, _ = _continuous_sets(_Columns.of([params]), p.reshape(1, -1))
+    return A.reshape(p.shape + A.shape[-2:]), B.reshape(p.shape + B.shape[-2:])
 
 
 def _squarings(norm: float) -> int:
@@ -321,8 +315,8 @@ def _lumped_sets(P: _Columns, x: np.ndarray):
 
 
 def _continuous_sets(P: _Columns, p: np.ndarray):
-    """:func:`_continuous` of S elevators at (S, G) car positions [m]: ``A``, ``B`` and the
-    lumped sheave inertia, (S, G, ...)."""
+    """Coupled ``A``, ``B`` of S elevators at (S, G) car positions [m] and the lumped sheave
+    inertia, (S, G, ...) (:func:`_continuous` of each)."""
     EA = P.rope_axial_stiffness
     k1 = EA / (P.counterweight_rope_length_start + p)
     k2 = EA / (P.car_rope_length_start - p)
