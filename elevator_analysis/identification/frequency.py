@@ -21,7 +21,7 @@ import numpy as np
 
 from elevator_analysis._tabular import Tabular
 from elevator_analysis.errors import check_range
-from elevator_analysis.identification.fit import speed_model
+from elevator_analysis.identification.fit import _inverse, speed_model
 from elevator_analysis.identification.logs import RideLog
 from elevator_analysis.identification.result import Z95
 from elevator_analysis.model.params import ElevatorParams
@@ -324,9 +324,7 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
     J = sol.jac
     dof = max(2 * len(fu) - len(fit), 1)
     s2 = float(sol.fun @ sol.fun) / dof
-    lam, V = np.linalg.eigh(J.T @ J)
-    lam = np.maximum(lam, 1e-14 * max(lam.max(), 1e-300))
-    cov = (V / lam) @ V.T * s2 * np.outer(scales, scales)
+    cov = _inverse(J.T @ J) * s2 * np.outer(scales, scales)
     params = params_of(sol.x)
     est = {n: float(x) for n, x in zip(fit, sol.x * scales, strict=True)}
     se = {n: float(math.sqrt(max(cov[i, i], 0.0))) for i, n in enumerate(fit)}
