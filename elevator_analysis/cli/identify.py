@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 
 from elevator_analysis.cli._common import check_output_path, check_plot, print_json, ranged
+from elevator_analysis.cli._config import configured
 
 __all__ = ["register", "run_identify"]
 
@@ -61,14 +62,9 @@ def run_identify(args: argparse.Namespace) -> int:
         check_output_path(args.out, "--out")
     check_plot(args.plot)
     from elevator_analysis.identification.logs import read_log
-    from elevator_analysis.model.params import ElevatorParams
     from elevator_analysis.simulation.drive import drive_by_name
 
-    base = ElevatorParams()
-    if args.config:
-        from elevator_analysis.config import load_config
-
-        base = load_config(args.config)["params"]
+    base = configured(args).params
     drive = drive_by_name(args.drive)
     counts = drive.encoder_counts_per_rev or None
     logs = [read_log(path, torque_kind=args.torque, counts_per_rev=counts,
