@@ -119,11 +119,11 @@ def _frequency(args, logs, base, drive) -> int:
 
         save_figure(out[0].plot(), args.plot)
     if args.out is not None:
+        from elevator_analysis.identification.result import elevator_table
         from elevator_analysis.io import atomic_write_text
 
-        lines = [f"# identified in frequency from {logs[0].name}", "", "[elevator]"]
-        lines += [f"{k} = {float(v)!r}" for k, v in out[0].params.to_dict().items()]
-        atomic_write_text(args.out, "\n".join(lines) + "\n")
+        lines = [f"# identified in frequency from {logs[0].name}", ""]
+        atomic_write_text(args.out, "\n".join(lines + elevator_table(out[0].params)) + "\n")
     if args.json:
         print_json([{"log": lg.name, "estimates": r.estimates, "std_errors": r.std_errors,
                      "antiresonance_hz": r.antiresonance_hz, "resonance_hz": r.resonance_hz,

@@ -18,6 +18,19 @@ Z95 = 1.959963984540054
 errors."""
 
 
+def elevator_table(params) -> list[str]:
+    """The ``[elevator]`` table of a configuration (:mod:`elevator_analysis.config`) holding
+    every field of ``params``, one line each, values written so that they read back exactly.
+
+    Examples
+    --------
+    >>> from elevator_analysis.model.params import ElevatorParams
+    >>> elevator_table(ElevatorParams())[0]
+    '[elevator]'
+    """
+    return ["[elevator]"] + [f"{k} = {float(v)!r}" for k, v in params.to_dict().items()]
+
+
 def field_unit(name: str) -> str:
     """The unit of an ``ElevatorParams`` field (or of ``payload[log]``)."""
     name = "payload" if name.startswith("payload[") else name
@@ -203,11 +216,7 @@ class Identification(Tabular):
             else:
                 lines.append(f"#   {r['name']}: not determined by these logs "
                              f"({self.undetermined[r['name']]}); base value kept")
-        lines.append("")
-        lines.append("[elevator]")
-        for k, v in self.params.to_dict().items():
-            lines.append(f"{k} = {float(v)!r}")
-        text = "\n".join(lines) + "\n"
+        text = "\n".join(lines + [""] + elevator_table(self.params)) + "\n"
         atomic_write_text(target, text)
         return text
 
