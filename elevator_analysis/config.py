@@ -86,19 +86,24 @@ def _unknown(where: str, key: str, allowed) -> ValueError:
                       f"one of: {', '.join(allowed)}")
 
 
+def _check_numbers(table: dict, where: str, allowed, unit=lambda key: "") -> None:
+    """Every key of a table of numbers is one of ``allowed`` and its value a number
+    (``unit(key)`` is appended to the message, e.g. ``" [m/s]"``)."""
+    for key, value in table.items():
+        if key not in allowed:
+            raise _unknown(where, key, allowed)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ValueError(f"{where} {key} must be a number{unit(key)}, got {value!r}")
+        if isinstance(value, int) and abs(value) > 2**63:      # float() would overflow
+            raise ValueError(f"{where} {key} is an integer of {len(str(abs(value)))} digits, "
+                             "far outside its range")
+
+
 def _parse_trip(table: Any, where: str, params: ElevatorParams) -> Trip:
     """A :class:`Trip` from a ``[trip]`` table, whose trips must fit the elevator's travel."""
     if not isinstance(table, dict):
         raise ValueError(f"{where} must be a table of Trip fields")
-    for key, value in table.items():
-        if key not in TRIP_FIELDS:
-            raise _unknown(where, key, TRIP_FIELDS)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValueError(f"{where} {key} must be a number [{TRIP_FIELDS[key][0]}], got "
-                             f"{value!r}")
-        if isinstance(value, int) and abs(value) > 2**63:      # float() would overflow
-            raise ValueError(f"{where} {key} is an integer of {len(str(abs(value)))} digits, "
-                             "far outside its range")
+    _check_numbers(table, where, TRIP_FIELDS, lambda key: f" [{TRIP_FIELDS[key][0]}]")
     try:
         trip = Trip(**{k: float(v) for k, v in table.items()})
     except ValueError as exc:
@@ -115,15 +120,7 @@ def _parse_trip(table: Any, where: str, params: ElevatorParams) -> Trip:
 def _parse_elevator(table: Any, where: str) -> ElevatorParams:
     if not isinstance(table, dict):
         raise ValueError(f"{where} must be a table of ElevatorParams fields")
-    names = [f.name for f in dataclasses.fields(ElevatorParams)]
-    for key, value in table.items():
-        if key not in names:
-            raise _unknown(where, key, names)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ValueError(f"{where} {key} must be a number, got {value!r}")
-        if isinstance(value, int) and abs(value) > 2**63:      # float() would overflow
-            raise ValueError(f"{where} {key} is an integer of {len(str(abs(value)))} digits, "
-                             "far outside its range")
+    _check_numbers(table, where, [f.name for f in dataclasses.fields(ElevatorParams)])
     try:
         return ElevatorParams(**{k: float(v) for k, v in table.items()})
     except ValueError as exc:
