@@ -329,7 +329,7 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
     est = {n: float(x) for n, x in zip(fit, sol.x * scales, strict=True)}
     se = {n: float(math.sqrt(max(cov[i, i], 0.0))) for i, n in enumerate(fit)}
     try:
-        rp = resonance_pair(params, min(max(car_position, 0.0), params.travel))
+        rp = resonance_pair(params, car_position)       # checked in [0, travel] above
         anti, res = rp.antiresonance_hz, rp.resonance_hz
     except ValueError:
         anti = res = float("nan")
