@@ -6,12 +6,14 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from elevator_analysis._quantities import SIGNALS
 from elevator_analysis.plots import figure_axes, legend_outside
 
 __all__ = ["identification_figure", "frequency_identification_figure"]
 
-_LABELS = {"v_sheave": ("rim speed", "m/s"), "a_car": ("car acceleration", "m/s²"),
-           "x_car": ("car position", "m")}
+_UNITS = {s.name: s.unit for s in SIGNALS}
+_LABELS = {ch: (label, _UNITS[ch]) for ch, label in
+           (("v_sheave", "rim speed"), ("a_car", "car acceleration"), ("x_car", "car position"))}
 
 
 def identification_figure(result, ax=None) -> Figure:
@@ -42,14 +44,12 @@ def identification_figure(result, ax=None) -> Figure:
     top, bottom = axes
     log = result.logs[0]
     t = log.t[1:len(result.simulated[0]["v_sheave"]) + 1]
-    for ch, model in result.simulated[0].items():
-        label, unit = _LABELS[ch]
-        if ch != "v_sheave":
-            continue
-        top.plot(t, result.residuals[0][ch] + model, color="0.6", lw=0.8,
-                 label=f"measured {label}")
-        top.plot(t, model, color="C0", lw=1.0, label="identified model")
-        top.set_ylabel(f"{label} [{unit}]")
+    model = result.simulated[0]["v_sheave"]
+    label, unit = _LABELS["v_sheave"]
+    top.plot(t, result.residuals[0]["v_sheave"] + model, color="0.6", lw=0.8,
+             label=f"measured {label}")
+    top.plot(t, model, color="C0", lw=1.0, label="identified model")
+    top.set_ylabel(f"{label} [{unit}]")
     for i, (ch, res) in enumerate(result.residuals[0].items()):
         label, unit = _LABELS[ch]
         bottom.plot(t, res, lw=0.6, color=f"C{i}", label=f"{label} [{unit}]")
