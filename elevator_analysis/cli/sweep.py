@@ -57,7 +57,7 @@ from elevator_analysis.robustness.limits import (
     MAX_WORKERS,
 )
 
-__all__ = ["register", "add_spec_arguments", "spec_from_args"]
+__all__ = ["register"]
 
 
 
