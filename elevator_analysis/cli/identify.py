@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 
 from elevator_analysis.cli._common import check_output_path, check_plot, print_json, ranged
+from elevator_analysis.cli._config import configured
 
 __all__ = ["register", "run_identify"]
 
@@ -61,14 +62,9 @@ def run_identify(args: argparse.Namespace) -> int:
         check_output_path(args.out, "--out")
     check_plot(args.plot)
     from elevator_analysis.identification.logs import read_log
-    from elevator_analysis.model.params import ElevatorParams
     from elevator_analysis.simulation.drive import drive_by_name
 
-    base = ElevatorParams()
-    if args.config:
-        from elevator_analysis.config import load_config
-
-        base = load_config(args.config)["params"]
+    base = configured(args).params
     drive = drive_by_name(args.drive)
     counts = drive.encoder_counts_per_rev or None
     logs = [read_log(path, torque_kind=args.torque, counts_per_rev=counts,
@@ -123,11 +119,11 @@ def _frequency(args, logs, base, drive) -> int:
 
         save_figure(out[0].plot(), args.plot)
     if args.out is not None:
+        from elevator_analysis.identification.result import elevator_table
         from elevator_analysis.io import atomic_write_text
 
-        lines = [f"# identified in frequency from {logs[0].name}", "", "[elevator]"]
-        lines += [f"{k} = {float(v)!r}" for k, v in out[0].params.to_dict().items()]
-        atomic_write_text(args.out, "\n".join(lines) + "\n")
+        lines = [f"# identified in frequency from {logs[0].name}", ""]
+        atomic_write_text(args.out, "\n".join(lines + elevator_table(out[0].params)) + "\n")
     if args.json:
         print_json([{"log": lg.name, "estimates": r.estimates, "std_errors": r.std_errors,
                      "antiresonance_hz": r.antiresonance_hz, "resonance_hz": r.resonance_hz,
