@@ -345,3 +345,18 @@ def test_each_front_says_why_candidates_were_infeasible(tiny):
                        {"violations": [], "out_of_spec": 0, "robust_out_of_spec": 2},
                        {"violations": [], "out_of_spec": 0, "robust_out_of_spec": 0}]) == {
         "training_violations": {"rmse": 1}, "robustness_failures": 1}
+
+
+def test_the_shared_budget_holds_a_point_of_every_front_chosen_by_training_values():
+    from elevator_analysis.controllers.fronts import best_within, shipped_fronts
+    from elevator_analysis.robustness.pareto_effort import effort_budgets, shared_budget
+
+    for level in ("paper", "nominal", "weighing"):
+        fronts = shipped_fronts(level)
+        budget = shared_budget(fronts)
+        assert budget in effort_budgets(fronts)
+        with_front = [e["front"] for e in fronts["controllers"].values() if e["front"]]
+        assert all(best_within(f, budget) is not None for f in with_front), level
+        smaller = [b for b in effort_budgets(fronts) if b < budget]
+        # the smallest such budget: a smaller one leaves some front without a point
+        assert all(any(best_within(f, b) is None for f in with_front) for b in smaller)

@@ -25,9 +25,13 @@ def test_quick_section_names_and_metrics(quick_sections):
     from elevator_analysis.robustness.pareto import shipped_fronts
 
     fronts = shipped_fronts()
-    least = fronts["settings"]["budgets"][0]          # the smallest, fixed before tuning
+    # the smallest budget (fixed before tuning) within which every front has a training point
+    least = next(b for b in fronts["settings"]["budgets"]
+                 if all(any(p["torque_variation"] <= b for p in e["front"])
+                        for e in fronts["controllers"].values() if e["front"]))
     fp = m["front_points"]
     assert fp["budget"] == least
+    assert set(fp["points"]) == {n for n, e in fronts["controllers"].items() if e["front"]}
     assert fp["runs"] == min(robustness.QUICK["tuned_runs"], robustness.QUICK["runs"])
     for name, k in fp["points"].items():
         front = fronts["controllers"][name]["front"]

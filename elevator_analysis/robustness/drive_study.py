@@ -9,9 +9,9 @@ the paper's four cases under the ideal drive, each effect of :func:`realistic_dr
 (encoder, current-loop lag, computation delay, load weighing) and all together, for the five
 controllers at their default gains and, where the shipped Pareto fronts
 (:func:`elevator_analysis.robustness.pareto.shipped_fronts`) hold a front for them, at their
-fair-tuned point: the point the comparison chooses within the smallest torque-variation
-budget, fixed before tuning (:func:`~elevator_analysis.robustness.pareto.effort_budgets`),
-by its training values. Every run is judged against a
+fair-tuned point: the point the comparison chooses, by its training values, within the
+smallest of the budgets fixed before tuning that holds a point of every front
+(:func:`~elevator_analysis.robustness.pareto_effort.shared_budget`). Every run is judged against a
 :class:`~elevator_analysis.simulation.spec.Spec` (docs: theory/spec): out of spec when it
 diverged or broke a limit. Every sentence it returns is generated from the numbers it
 computed.
@@ -84,12 +84,12 @@ def _tuned_controllers(names: Sequence[str]) -> tuple[dict, float | None, list[s
         front_point,
         shipped_fronts,
     )
-    from elevator_analysis.robustness.pareto import effort_budgets
+    from elevator_analysis.robustness.pareto_effort import shared_budget
 
     if not shipped_fronts_path_exists():
         return {}, None, ["the shipped fronts file is absent"]
     fronts = shipped_fronts()
-    budget = effort_budgets(fronts)[0]      # a file without budgets is refused there
+    budget = shared_budget(fronts)          # a file without budgets is refused there
     out, notes = {}, []
     for name in names:
         if name not in fronts.get("controllers", {}):

@@ -54,6 +54,36 @@ def effort_budgets(fronts: Mapping[str, Any]) -> list[float]:
     return [float(b) for b in budgets]
 
 
+def shared_budget(fronts: Mapping[str, Any]) -> float:
+    """The smallest of the fixed budgets [N·m] within which every controller that has a front
+    has a point (by training torque variation), or the largest budget when no budget holds a
+    point of every front: the budget at which the fronts' controllers are compared side by
+    side (the robustness Monte Carlo, the drive study). Held-out values do not enter.
+
+    Raises
+    ------
+    ValueError
+        The file states no budgets.
+
+    Examples
+    --------
+    >>> fronts = {"settings": {"budgets": [1.0, 3.0, 10.0]}, "controllers": {
+    ...     "a": {"front": [{"rmse": 0.2, "torque_variation": 0.5}]},
+    ...     "b": {"front": [{"rmse": 0.1, "torque_variation": 2.0}]},
+    ...     "c": {"front": []}}}
+    >>> shared_budget(fronts)
+    3.0
+    """
+    from elevator_analysis.controllers.fronts import best_within
+
+    budgets = effort_budgets(fronts)
+    fronts_ = [e["front"] for e in fronts["controllers"].values() if e.get("front")]
+    for b in budgets:
+        if all(best_within(f, b) is not None for f in fronts_):
+            return b
+    return budgets[-1]
+
+
 def _nan(p: Mapping | None, key: str) -> float:
     if p is None or p.get(key) is None:
         return math.nan

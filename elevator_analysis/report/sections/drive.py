@@ -79,8 +79,9 @@ def build(ctx) -> Section:
                 if ctx.params != ElevatorParams() else "")
         sec.text(
             f"**Fair-tuned points.** For each controller with a shipped front ({tuned}), the "
-            "point the comparison chooses within its smallest torque-variation budget (fixed "
-            "before tuning): the lowest training rim RMSE within the training torque "
+            "point the comparison chooses within the smallest torque-variation budget (fixed "
+            "before tuning) that holds a point of every front: the lowest training rim RMSE "
+            "within the training torque "
             f"variation, {out['budget']:.4g} N·m (`ea.shipped_fronts()`, level `paper`)."
             + (f" Not tuned: {'; '.join(out['untuned'])}." if out["untuned"] else "") + note)
         sec.table("drive_effects_tuned", _COLUMNS, _rows(effect_table(out["rows"], "tuned")),

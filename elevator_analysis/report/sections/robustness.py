@@ -5,9 +5,11 @@ points.
 Full report: :data:`FULL`: 200 runs per controller of the 10 s comfort ride at h = 1 ms with
 the designed gains; then the first 100 of the same draws with each controller at its best
 point of the shipped Pareto fronts (:func:`~elevator_analysis.robustness.pareto.
-shipped_fronts`) within the smallest torque-variation budget at which every controller has a
-point, the first budget of the fair comparison's equal-effort table. No tuning is run here
-(the fronts ship with the package: a short tuning of a few evaluations would not be fair).
+shipped_fronts`) within the smallest of the fair comparison's torque-variation budgets at
+which every controller with a front has a point
+(:func:`~elevator_analysis.robustness.pareto_effort.shared_budget`, by training values).
+No tuning is run here (the fronts ship with the package: a short tuning of a few evaluations
+would not be fair).
 Quick report: :data:`QUICK`: 20 runs, and the same 20 draws at the front points, at h = 2 ms.
 A ``ctx.config["robustness"]`` mapping overrides these keys (the ``[robustness]`` table of the
 TOML configuration; ``tuned_runs`` is the number of draws run at the front points, 0 for
@@ -201,19 +203,16 @@ def build(ctx) -> Section:
 
 def _front_points(ctx, sec: Section, st: dict, default) -> dict:
     """Monte Carlo with each controller at its shipped front point chosen within the
-    smallest torque-variation budget (a controller without a point there is left out), on
-    the first draws of ``default``."""
+    shared budget (:func:`~elevator_analysis.robustness.pareto_effort.shared_budget`; a
+    controller without a point there is left out), on the first draws of ``default``."""
     from elevator_analysis.controllers.fronts import front_information
     from elevator_analysis.model.params import ElevatorParams
     from elevator_analysis.plots.robustness import before_after_ecdf
-    from elevator_analysis.robustness.pareto import (
-        effort_budgets,
-        equal_effort_table,
-        shipped_fronts,
-    )
+    from elevator_analysis.robustness.pareto import equal_effort_table, shipped_fronts
+    from elevator_analysis.robustness.pareto_effort import shared_budget
 
     fronts = shipped_fronts()
-    budget = effort_budgets(fronts)[0]      # a file without budgets is refused there
+    budget = shared_budget(fronts)          # a file without budgets is refused there
     rows = [r for r in equal_effort_table(fronts, [budget]) if r["point"] is not None
             and r["controller"] in default.spec.controllers]
     gains = {r["controller"]: dict(fronts["controllers"][r["controller"]]["front"]
@@ -234,7 +233,8 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
         "The fair comparison (comparison section) tunes every controller by one rule and "
         "compares the Pareto fronts shipped with the package. Here each controller runs at "
         "the point the comparison chooses within the smallest torque-variation budget "
-        "(the lowest training rim-speed RMSE within the training torque variation; the "
+        "that holds a point of every front (the lowest training rim-speed RMSE within the "
+        "training torque variation; the "
         f"budgets are fixed before tuning), {budget:.3g} N·m, at the information level "
         f"`{fronts.get('settings', {}).get('information', 'paper')}`, on the first {n} "
         "draws of the sweep above. No tuning is run here."
