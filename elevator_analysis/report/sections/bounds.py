@@ -164,7 +164,7 @@ def build(ctx) -> Section:
               f"The observer's residual in the physical loop (FOSMC + FASMO, designed gains, "
               f"the paper's cases, 1 ms), after the first {resid['skip']:g} s. It is the d "
               "of the reaching law ṡ = −k3|s|^{1/2}s − k4 sgn(s) + d, so k4 > d_max needs "
-              "peak < k4.", float_format="{:.3g}")
+              "peak < k4.", float_format="{:.3g}", fold=True)
     fo = ft.observer["fasmo"]
     sec.figure("bounds_observer", plot_observer_times(ft),
                "Observer settling time against the initial estimation error, with T_d.",
@@ -241,7 +241,8 @@ def build(ctx) -> Section:
               "parameters and disturbances, by IPOPT from seeded starting points, on the "
               "symbolic FOSMC + FASMO loop with no saturation. A value ≤ 0 means the "
               "inequality held everywhere searched. 'Smoothed' uses tanh(·/1e-4) for sgn; "
-              "'exact' re-evaluates the worst point with ε → 0.", float_format="{:.3g}")
+              "'exact' re-evaluates the worst point with ε → 0.", float_format="{:.3g}",
+              fold=True)
     sec.text(_lyapunov_text(ly))
 
     # worst case

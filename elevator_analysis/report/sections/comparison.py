@@ -327,7 +327,8 @@ def build(ctx) -> Section:
               "computed; the paper's are its reported values (Sun et al. 2024, §5.2), "
               "reference data, not a target.", float_format="{:.2f}")
     sec.figure("comparison_reductions", plot_reductions(red),
-               "Our reductions (computed) beside the paper's (reported).")
+               "Our reductions (computed) beside the paper's (reported), the table's values.",
+               fold=True)
     d_max = max(float(np.nanmax(np.abs(r.d_true))) for r in results.values())
     headline, reasons = _discussion(rows, red, h, d_max, ctx.params).split("\n- ", 1)
     sec.text(headline)

@@ -80,8 +80,9 @@ def _margin_cells(m) -> list:
             f"below {MODULUS_MARGIN_FLAG:g}" if mm < MODULUS_MARGIN_FLAG else ""]
 
 
-def _level(sec, level: str, fronts) -> dict:
-    """One level's tables, figure and sentences."""
+def _level(sec, level: str, fronts, *, folded: bool = False) -> dict:
+    """One level's tables, figure and sentences; ``folded`` folds its figure and sentences
+    on the page (the winners table above already names every level's best)."""
     names = list(fronts["controllers"])
     budgets = effort_budgets(fronts)
     rows = equal_effort_table(fronts, budgets)
@@ -116,7 +117,7 @@ def _level(sec, level: str, fronts) -> dict:
     sec.figure(f"comparison_fronts_{level}", fig,
                f"Level `{level}`: held-out rim-speed (left) and car-speed (right) RMSE on the "
                "ideal drive (markers) and the training front (thin lines) against the "
-               "training torque variation; dotted: the budgets.")
+               "training torque variation; dotted: the budgets.", fold=folded)
     hv, ref = hypervolumes(fronts)
     shares = dominance_shares(fronts)
     sec.table(f"comparison_dominance_{level}",
@@ -140,7 +141,9 @@ def _level(sec, level: str, fronts) -> dict:
                   "on each drive")
     lines = [boundary_layer_sentence(rows), margins_sentence(rows),
              hypervolume_sentence(hv, ref), dominance_headline(shares)]
-    sec.text("\n".join(f"- {s}" for s in lines if s))
+    sec.text("\n".join(f"- {s}" for s in lines if s),
+             fold=f"Level {level}: boundary layers, margins, hypervolume and dominance"
+             if folded else "")
     st = fronts.get("settings", {})
     return {"budgets": budgets, "equal_effort": rows, "hypervolume": hv,
             "reference_point": list(ref), "dominance": shares,
@@ -232,7 +235,7 @@ def add_fair_comparison(ctx, sec) -> dict:
               " (elevator_analysis.robustness.pareto)."
               + (f" Skipped by the code that made the fronts: {'; '.join(skipped)}."
                  if skipped else ""), fold=True)
-    out = {lv: _level(sec, lv, fr) for lv, fr in levels.items()}
+    out = {lv: _level(sec, lv, fr, folded=lv != first) for lv, fr in levels.items()}
     return {"winners": win, "levels": out,
             "labels": {n: label(n) for n in levels[first]["controllers"]},
             "settings": {k: st.get(k) for k in ("seed", "budget", "population", "h",

@@ -167,7 +167,8 @@ def build(ctx) -> Section:
                       f"criterion ({limits.describe()}; a diverged run counts under "
                       "diverged only)", fold=True)
     sec.figure("robustness_boxplots", box_plots(res.rows),
-               "Distributions over the Monte Carlo runs (whiskers 5th–95th percentile).")
+               "Distributions over the Monte Carlo runs (whiskers 5th–95th percentile; the "
+               "summary table gives their medians and 95th percentiles).", fold=True)
     sec.figure("robustness_ecdf_rmse", ecdf_plot(res.rows, "rmse", limit=limits.max_rmse),
                "Empirical CDF of the rim-speed RMSE; a curve ending below 1 shows diverged "
                f"runs, the dashed line the limit of {limits.max_rmse * 1e3:g} mm/s (runs to its "
@@ -261,7 +262,8 @@ def _front_points(ctx, sec: Section, st: dict, default) -> dict:
                       "criterion", fold=True)
     sec.figure("robustness_before_after", before_after_ecdf(first, tuned.rows),
                f"RMSE and torque total variation over the same {n} draws with the designed "
-               "gains (dashed) and at the front points, tuned by NSGA-II (solid).")
+               "gains (dashed) and at the front points, tuned by NSGA-II (solid); the two "
+               "summary tables give their medians and 95th percentiles.", fold=True)
     return {"budget": budget, "runs": n, "seconds": round(seconds, 2),
             "points": {r["controller"]: r["point"] for r in rows if r["controller"] in names},
             "controllers": _rates(summary)}
