@@ -192,3 +192,23 @@ def test_a_cases_file_runs_on_the_configured_elevator_and_trip(tmp_path, capsys)
     case = json.loads(out)["case"]
     # the fast trip of a 1.6 m/s comfort trip, and the trip's run duration
     assert case["profile"] == "fast trip" and case["duration"] == 12.5
+
+
+def test_a_sweep_judges_by_the_configured_spec_and_a_flag_overrides_one_limit(tmp_path,
+                                                                             capsys):
+    # a rim-speed RMSE limit of 0 m/s: every run is out of spec; the flag lifts it again
+    cfg = tmp_path / "strict.toml"
+    cfg.write_text("[spec]\nmax_rmse = 0.0\nmax_rollback = 0.5\n")
+    base = ["sweep", "--runs", "2", "--workers", "1", "--quiet", "--controller", "pi",
+            "--h", "0.005", "--duration", "2", "--config", str(cfg), "--json"]
+    code, out, err = _run(capsys, [*base, "--out", str(tmp_path / "a.csv")])
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary["spec"]["max_rmse"] == 0.0 and summary["spec"]["max_rollback"] == 0.5
+    assert summary["controllers"]["pi"]["out_of_spec_rate"] == 1.0
+    code, out, err = _run(capsys, [*base, "--out", str(tmp_path / "b.csv"),
+                                   "--spec-max-rmse", "inf"])
+    assert code == 0, err
+    summary = json.loads(out)
+    assert summary["spec"]["max_rmse"] is None          # JSON's null: no limit (inf)
+    assert summary["spec"]["max_rollback"] == 0.5

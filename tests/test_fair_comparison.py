@@ -303,6 +303,14 @@ def test_a_boundary_layer_and_a_small_modulus_margin_are_said():
     assert "below 0.5" not in margins_sentence(rows)
 
 
+def test_every_chosen_point_without_stored_margins_is_named_whatever_its_law():
+    rows = [{"controller": n, "budget": 1e5, "point": 0, "boundary_layer": 0.0,
+             "margins": None} for n in ("pismc-obs", "pismc", "fosmc")]
+    rows.append({"controller": "pi", "budget": 1e5, "point": None, "margins": None})
+    named = margins_sentence(rows).split(" have no margins")[0].split(" and ")
+    assert sorted(named) == ["FOSMC", "PISMC", "PISMC + observer"]
+
+
 def test_the_equal_effort_rows_carry_both_drives(tiny):
     rows = equal_effort_table(tiny)
     assert {"held_out_realistic_rmse", "held_out_realistic_car_rmse", "out_of_spec_rate",

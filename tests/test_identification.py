@@ -295,3 +295,56 @@ def test_the_optional_report_section_says_what_its_table_shows(tmp_path):
     table = (out / "tables" / "identification_fields.csv").read_text().splitlines()[1:]
     inside = sum(line.rstrip().endswith("yes") for line in table)
     assert finding.startswith(f"{inside} of {len(table)} identified quantities")
+
+
+def _excited_csv(tmp_path, name: str = "excited.csv"):
+    e = ea.excitation("prbs", 150.0, (0.5, 40.0), start=2.0, duration=10.0)
+    prof = ea.scurve(distance=6.0, v_max=0.5, a_max=0.5, j_max=1.0)
+    run = ea.simulate(ea.Case("x", profile=prof, duration=12.0, excitation=e),
+                      ea.controller("pi"))
+    path = tmp_path / name
+    RideLog.from_result(run).to_csv(path)
+    return path
+
+
+def test_identify_in_frequency_fits_the_fields_named_by_fit(tmp_path, capsys):
+    import json
+
+    from elevator_analysis.cli import main
+
+    csv = _excited_csv(tmp_path)
+    code = main(["identify", str(csv), "--frequency", "--drive", "ideal", "--fit",
+                 "sheave_inertia", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert list(out[0]["estimates"]) == ["sheave_inertia"]
+    # 2 %: the tolerance of the inertia above (the speed loop's gain)
+    assert out[0]["estimates"]["sheave_inertia"] == pytest.approx(25.0, rel=0.02)
+
+
+@pytest.mark.parametrize("extra, fragment", [
+    (["--band", "1", "20"], "--band is the band of the frequency fit: give it with "
+                            "--frequency"),
+    (["--frequency", "--out", "{tmp}/mine.toml"], "--out with --frequency writes one log's "
+                                                  "elevator, got 2 logs"),
+])
+def test_identify_refuses_options_it_would_ignore_in_one_line(tmp_path, capsys, extra,
+                                                                 fragment):
+    from elevator_analysis.cli import main
+
+    logs = [str(tmp_path / "a.csv"), str(tmp_path / "b.csv")]      # never read: refused first
+    code = main(["identify", *logs, *[a.replace("{tmp}", str(tmp_path)) for a in extra]])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and fragment in err, err
+    assert not (tmp_path / "mine.toml").exists()
+
+
+def test_a_frequency_fit_of_the_payload_may_start_from_an_empty_car(tmp_path):
+    # the empty car is the lower bound of the payload's search: the fit starts there and
+    # its 95 % interval holds the true 0 kg
+    log = read_log(_excited_csv(tmp_path))
+    fr = ea.identify_frequency(log, ea.ElevatorParams(), ("sheave_inertia", "payload"),
+                               drive=ea.Drive())
+    lo, hi = fr.intervals["payload"]
+    assert lo <= 0.0 <= hi
+    assert fr.estimates["sheave_inertia"] == pytest.approx(25.0, rel=0.02)

@@ -71,6 +71,12 @@ class Configured:
         return self.params == ElevatorParams() and self.trip.is_paper
 
     @property
+    def spec(self):
+        """The configuration's ``[spec]`` limits
+        (:class:`~elevator_analysis.simulation.spec.Spec`), or ``None`` without ``--config``."""
+        return None if self.config is None else self.config["spec"]
+
+    @property
     def source(self) -> str | None:
         """The configuration file, or ``None``."""
         return None if self.config is None else self.config["source"]

@@ -15,7 +15,7 @@ from __future__ import annotations
 import argparse
 
 from elevator_analysis.cli._common import check_output_path, check_plot, print_json, ranged
-from elevator_analysis.cli._config import configured
+from elevator_analysis.cli._config import add_config_argument, configured
 
 __all__ = ["register", "run_identify"]
 
@@ -31,12 +31,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                     "interval and names the fields the logs cannot determine; --out writes a "
                     "configuration every --config reads.")
     p.add_argument("logs", nargs="+", metavar="LOG.csv", help="ride logs (CSV)")
-    p.add_argument("--config", metavar="BASE.toml", default=None,
-                   help="the known elevator ([elevator] table) to start from")
+    add_config_argument(p, "the fit starts from its elevator")
     p.add_argument("--fit", metavar="NAMES", default=None,
                    help="comma-separated fields to fit (default: sheave_inertia, "
                         "viscous_friction, coulomb_friction, rope_axial_stiffness, "
-                        "rope_retardation_time, payload)")
+                        "rope_retardation_time, payload; with --frequency sheave_inertia, "
+                        "rope_axial_stiffness, rope_retardation_time)")
     p.add_argument("--drive", choices=["ideal", "realistic"], default="realistic",
                    help="the drive that logged the rides (default realistic: a 2^20-count "
                         "encoder, 1 ms current loop, one sample of delay)")
@@ -51,13 +51,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="write the identified elevator as a configuration")
     p.add_argument("--plot", metavar="FILE", default=None,
                    help="figure (.png or .svg): measured against re-simulated, or the Bode "
-                        "diagram with --frequency")
+                        "diagram with --frequency (of the first log)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run_identify)
 
 
 def run_identify(args: argparse.Namespace) -> int:
     """Run ``identify``; returns the exit code (errors are raised as ``ValueError``)."""
+    if args.band is not None and not args.frequency:
+        raise ValueError("--band is the band of the frequency fit: give it with --frequency")
+    if args.frequency and args.out is not None and len(args.logs) > 1:
+        raise ValueError(f"--out with --frequency writes one log's elevator, got "
+                         f"{len(args.logs)} logs: give one, or fit them together without "
+                         "--frequency")
     if args.out is not None:
         check_output_path(args.out, "--out")
     check_plot(args.plot)
@@ -69,13 +75,13 @@ def run_identify(args: argparse.Namespace) -> int:
     counts = drive.encoder_counts_per_rev or None
     logs = [read_log(path, torque_kind=args.torque, counts_per_rev=counts,
                      sheave_radius=base.sheave_radius) for path in args.logs]
+    fit = None if args.fit is None else tuple(
+        n.strip() for n in args.fit.split(",") if n.strip())
     if args.frequency:
-        return _frequency(args, logs, base, drive)
+        return _frequency(args, logs, base, drive, fit)
     from elevator_analysis.identification.fit import DEFAULT_FIT, identify
 
-    fit = DEFAULT_FIT if args.fit is None else tuple(
-        n.strip() for n in args.fit.split(",") if n.strip())
-    result = identify(logs, base, fit, drive=drive)
+    result = identify(logs, base, DEFAULT_FIT if fit is None else fit, drive=drive)
     if args.out is not None:
         result.to_toml(args.out)
     if args.plot is not None:
@@ -106,12 +112,13 @@ def run_identify(args: argparse.Namespace) -> int:
     return 0
 
 
-def _frequency(args, logs, base, drive) -> int:
-    from elevator_analysis.identification.frequency import identify_frequency
+def _frequency(args, logs, base, drive, fit) -> int:
+    from elevator_analysis.identification.frequency import FREQUENCY_FIT, identify_frequency
 
     out = []
     for log in logs:
-        res = identify_frequency(log, base, drive=drive,
+        res = identify_frequency(log, base, FREQUENCY_FIT if fit is None else fit,
+                                 drive=drive,
                                  band=None if args.band is None else tuple(args.band))
         out.append(res)
     if args.plot is not None:

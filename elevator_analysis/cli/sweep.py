@@ -122,7 +122,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "by its extension")
     add_spec_arguments(p)
     add_config_argument(p, "the spreads centred on that elevator (payload up to its rated "
-                           "load), its trip and gains designed for it")
+                           "load), its trip, gains designed for it and its [spec] limits (a "
+                           "--spec-max flag overrides one)")
     p.set_defaults(func=run_sweep_cmd)
 
     t = sub.add_parser(
@@ -158,7 +159,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    metavar="S", help=f"simulated time per case [s], in (0, {MAX_DURATION:g}] "
                                      "(default 10; with --pareto the trip's run duration, 10 "
                                      "on the paper's trip)")
-    add_config_argument(t, "tuned (and its fronts computed) for that elevator")
+    add_spec_arguments(t, "with --pareto: ")
+    add_config_argument(t, "tuned (and its fronts computed) for that elevator; with --pareto "
+                           "its [spec] limits (a --spec-max flag overrides one)")
     t.set_defaults(func=run_tune_cmd)
 
 
@@ -171,7 +174,7 @@ _SPEC_FLAGS = {
 }
 
 
-def add_spec_arguments(p: argparse.ArgumentParser) -> None:
+def add_spec_arguments(p: argparse.ArgumentParser, prefix: str = "") -> None:
     """The ``--spec-max-...`` flags: the limits of a run in spec (``elevator_analysis.Spec``;
     a limit out of range is a one-line error, exit 2, when the Spec is built)."""
     from elevator_analysis.simulation.spec import Spec
@@ -180,18 +183,20 @@ def add_spec_arguments(p: argparse.ArgumentParser) -> None:
     for name, what in _SPEC_FLAGS.items():
         p.add_argument(f"--spec-{name.replace('_', '-')}", dest=f"spec_{name}", type=float,
                        default=None, metavar="X",
-                       help=f"largest {what} of a run in spec (default "
+                       help=f"{prefix}largest {what} of a run in spec (default "
                             f"{getattr(default, name):g}; inf: not checked)")
 
 
-def spec_from_args(args: argparse.Namespace):
-    """The :class:`~elevator_analysis.simulation.spec.Spec` of the ``--spec-...`` flags."""
+def spec_from_args(args: argparse.Namespace, base=None):
+    """The :class:`~elevator_analysis.simulation.spec.Spec` of the ``--spec-...`` flags,
+    each flag given replacing that limit of ``base`` (the configuration's ``[spec]``; default
+    ``Spec()``)."""
     from elevator_analysis.simulation.spec import Spec
 
     given = {n: getattr(args, f"spec_{n}") for n in _SPEC_FLAGS
              if getattr(args, f"spec_{n}", None) is not None}
     try:
-        return Spec(**given)
+        return dataclasses.replace(base or Spec(), **given)
     except ValueError as exc:
         raise ValueError(f"--spec-{str(exc).split(' ', 1)[0].replace('_', '-')}: "
                          f"{str(exc).split(' ', 1)[1]}") from None
@@ -216,10 +221,10 @@ def run_sweep_cmd(args: argparse.Namespace) -> int:
     from elevator_analysis.robustness.sweep import SweepSpec, check_controllers, run_sweep
 
     check_plot(args.plot)               # a bad file fails before the sweep runs
-    limits = spec_from_args(args)
+    cfg = configured(args)
+    limits = spec_from_args(args, cfg.spec)
     controllers = check_controllers(args.controllers)
     check_output_path(args.out, "--out")
-    cfg = configured(args)
     uncertainty = Uncertainty.around(cfg.params).with_overrides(_parse_dists(args.dist))
     gains = {}
     if args.gains:
@@ -318,12 +323,14 @@ def run_pareto_cmd(args: argparse.Namespace) -> int:
     for path in paths.values():
         check_output_path(path, "--out")             # before the tuning, not after it
     cfg = configured(args)
+    limits = spec_from_args(args, cfg.spec)
     everything = {}
     for level in levels:
         fronts = tune_pareto(names, budget=args.budget or DEFAULT_BUDGET, seed=args.seed,
                              population=args.population or POPULATION, h=args.h,
                              duration=args.duration, information=level, params=cfg.params,
-                             trip=cfg.trip, progress=None if args.quiet else progress)
+                             trip=cfg.trip, spec=limits,
+                             progress=None if args.quiet else progress)
         path = save_fronts(paths[level], fronts)
         everything[level] = fronts
         if not args.quiet:

@@ -216,18 +216,18 @@ def _problem(lay: _Layout) -> _Problem:
     return _PROBLEMS[key]
 
 
-def _scale(name: str, base: ElevatorParams) -> float:
+def field_scale(name: str, base: ElevatorParams) -> float:
+    """The scale a fitted field is divided by [its unit]: the rated load for ``payload``,
+    else its base value (1 for a base of 0)."""
     if name == "payload":
         return base.rated_load
     value = float(getattr(base, name))
     return value if value > 0 else 1.0
 
 
-def _bounds(name: str, base: ElevatorParams) -> tuple[float, float]:
-    if name in _BOUNDS:
-        lo, hi = _BOUNDS[name]
-        return lo, hi
-    return 0.1, 10.0
+def field_bounds(name: str) -> tuple[float, float]:
+    """The search bounds of a field divided by its :func:`field_scale` [-]."""
+    return _BOUNDS.get(name, (0.1, 10.0))
 
 
 class _Data:
@@ -485,7 +485,7 @@ def identify(logs, base: ElevatorParams | None = None, fit=DEFAULT_FIT, *,
                       globals_, "payload" in active, speed, substeps)
         names = list(globals_) + ([f"payload[{d.log.name}]" for d in datas]
                                   if lay.payload else [])
-        scales = np.array([_scale(f, base) for f in globals_]
+        scales = np.array([field_scale(f, base) for f in globals_]
                           + ([base.rated_load] * len(datas) if lay.payload else []))
         theta0 = np.array([getattr(base, f) for f in globals_]
                           + ([base.payload] * len(datas) if lay.payload else [])) / scales
@@ -568,7 +568,7 @@ def _solve(lay, datas, base, theta0, scales, globals_):
     x0, lbx, ubx = [theta0], [], []
     names = list(globals_) + (["payload"] * len(datas) if lay.payload else [])
     for name in names:
-        lo, hi = _bounds(name, base)
+        lo, hi = field_bounds(name)
         lbx.append(lo)
         ubx.append(hi)
     lbx, ubx = [np.array(lbx)], [np.array(ubx)]

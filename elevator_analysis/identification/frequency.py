@@ -21,11 +21,11 @@ import numpy as np
 
 from elevator_analysis._tabular import Tabular
 from elevator_analysis.errors import check_range
-from elevator_analysis.identification.fit import _inverse, speed_model
+from elevator_analysis.identification.fit import _inverse, field_bounds, field_scale, speed_model
 from elevator_analysis.identification.logs import RideLog
 from elevator_analysis.identification.result import Z95
 from elevator_analysis.model.params import ElevatorParams
-from elevator_analysis.model.plant import coupled_state_matrices
+from elevator_analysis.model.plant import zoh_matrices
 from elevator_analysis.simulation.drive import Drive, realistic_drive
 
 __all__ = ["identify_frequency", "FrequencyIdentification", "FREQUENCY_FIT",
@@ -73,25 +73,14 @@ def model_response(params: ElevatorParams, f, h: float, car_position: float = 0.
     >>> bool(abs(g[0]) > 0)
     True
     """
-    from scipy.linalg import expm
-
-    m_w, m_car, J = params.lumped_masses(car_position)
-    k1, k2 = params.rope_stiffness(car_position)
-    c1, c2 = params.rope_damping(car_position)
-    A, B = coupled_state_matrices(m_w, m_car, J, params.viscous_friction,
-                                  params.sheave_radius, k1, k2, c1, c2)
-    A, B = np.asarray(A, float), np.asarray(B, float)[:, :1]
-    n = A.shape[0]
-    aug = np.zeros((n + 1, n + 1))
-    aug[:n, :n], aug[:n, n:] = A * h, B * h
-    E = expm(aug)
-    Ad, Bd = E[:n, :n], E[:n, n:]
+    Ad, Bd = zoh_matrices(params, h, car_position)
+    n = Ad.shape[0]
     R = params.sheave_radius
     z = np.exp(2j * np.pi * np.asarray(f, dtype=float) * h)
     out = np.empty(z.shape, dtype=complex)
     eye = np.eye(n)
     for i, zi in enumerate(z):
-        x = np.linalg.solve(zi * eye - Ad, Bd[:, 0])
+        x = np.linalg.solve(zi * eye - Ad, Bd)
         if speed == "difference":
             out[i] = R * x[4] * (1.0 - 1.0 / zi) / h
         else:
@@ -301,8 +290,8 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
                          f"Hz have a coherence of at least {MIN_COHERENCE}; excite the ride "
                          "(ea.excitation) or widen the band")
     speed = speed_model(drive)
-    scales = np.array([base.rated_load if n == "payload" else float(getattr(base, n))
-                       for n in fit])
+    scales = np.array([field_scale(n, base) for n in fit])
+    lower, upper = np.array([field_bounds(n) for n in fit]).T
     fu, Gu, w = f[used], G[used], np.sqrt(coh[used] / (1.0 - np.minimum(coh[used], 0.999)))
 
     def params_of(theta):
@@ -318,9 +307,8 @@ def identify_frequency(log: RideLog, base: ElevatorParams | None = None,
         e = np.concatenate((e.real, np.angle(np.exp(1j * e.imag)))) * np.tile(w, 2)
         return e
 
-    theta0 = np.array([getattr(base, n) for n in fit], float) / scales
-    sol = least_squares(residual, theta0, x_scale=1.0, method="trf",
-                        bounds=(np.full(len(fit), 0.02), np.full(len(fit), 50.0)))
+    theta0 = np.clip(np.array([getattr(base, n) for n in fit], float) / scales, lower, upper)
+    sol = least_squares(residual, theta0, x_scale=1.0, method="trf", bounds=(lower, upper))
     J = sol.jac
     dof = max(2 * len(fu) - len(fit), 1)
     s2 = float(sol.fun @ sol.fun) / dof

@@ -24,6 +24,7 @@ import math
 from dataclasses import dataclass, fields
 
 from elevator_analysis.errors import check_range
+from elevator_analysis.profiles.reference import LIMIT_RANGES
 
 __all__ = ["Trip", "PAPER_FAST_DISTANCE", "TRIP_NAMES", "TRIP_FIELDS"]
 
@@ -41,20 +42,20 @@ _FAST = ("fast_speed", "fast_acceleration", "fast_jerk", "fast_distance")
 _PAPER_RUN = 10.0          # s, the paper's runs
 _PAPER_DWELL = 1.434       # s at rest after arrival in the paper's runs (10 s - 8.566 s)
 
-# field: (unit, low, high, low inclusive, meaning); the limits are those of
-# profiles.reference.LIMIT_RANGES
-_RANGES = {
-    "rated_speed": ("m/s", 1e-3, 50.0, True, "rated speed, the comfort trip's top speed"),
-    "acceleration": ("m/s²", 1e-3, 50.0, True, "acceleration limit of the comfort trip"),
-    "jerk": ("m/s³", 1e-3, 500.0, True, "jerk limit of the comfort trip"),
-    "distance": ("m", 0.0, 1e4, False, "travel of the comfort trip"),
-    "comfort_limit": ("m/s²", 1e-3, 50.0, True,
-                      "largest car acceleration of an optimised profile"),
-    "fast_speed": ("m/s", 1e-3, 50.0, True, "top speed of the fast trip"),
-    "fast_acceleration": ("m/s²", 1e-3, 50.0, True, "acceleration limit of the fast trip"),
-    "fast_jerk": ("m/s³", 1e-3, 500.0, True, "jerk limit of the fast trip"),
-    "fast_distance": ("m", 0.0, 1e4, False, "travel of the fast trip"),
+# field: (the limit of profiles.reference.LIMIT_RANGES it is, its meaning)
+_LIMITS = {
+    "rated_speed": ("v_max", "rated speed, the comfort trip's top speed"),
+    "acceleration": ("a_max", "acceleration limit of the comfort trip"),
+    "jerk": ("j_max", "jerk limit of the comfort trip"),
+    "distance": ("distance", "travel of the comfort trip"),
+    "comfort_limit": ("a_max", "largest car acceleration of an optimised profile"),
+    "fast_speed": ("v_max", "top speed of the fast trip"),
+    "fast_acceleration": ("a_max", "acceleration limit of the fast trip"),
+    "fast_jerk": ("j_max", "jerk limit of the fast trip"),
+    "fast_distance": ("distance", "travel of the fast trip"),
 }
+# field: (unit, low, high, low inclusive, meaning)
+_RANGES = {name: (*LIMIT_RANGES[limit], meaning) for name, (limit, meaning) in _LIMITS.items()}
 
 
 @dataclass(frozen=True)

@@ -344,7 +344,8 @@ def boundary_layer_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
 
 def margins_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     """The loop margins of the chosen linear points, a modulus margin below
-    :data:`MODULUS_MARGIN_FLAG` flagged, and which laws have none (computed).
+    :data:`MODULUS_MARGIN_FLAG` flagged, and which chosen points have none (stored as none:
+    the tuner stores margins only where the law is linear at e = 0).
 
     Examples
     --------
@@ -355,7 +356,7 @@ def margins_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     """
     parts, flagged = [], []
     nonlinear = sorted({r["controller"] for r in rows if r.get("point") is not None
-                        and r["controller"].startswith("fosmc")})
+                        and not isinstance(r.get("margins"), Mapping)})
     for r in rows:
         m = r.get("margins")
         if not isinstance(m, Mapping) or m.get("modulus_margin") is None:
@@ -378,8 +379,10 @@ def margins_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
                      + ", ".join(flagged) + ".")
     if nonlinear:
         text += ((" " if text else "") + " and ".join(label(n) for n in nonlinear)
-                 + (" has" if len(nonlinear) == 1 else " have")
-                 + " no margins: the law is not linear at e = 0 (fractional powers).")
+                 + (" has no margins: the law is" if len(nonlinear) == 1 else
+                    " have no margins: their laws are")
+                 + " not linear at e = 0 (fractional powers of the error, or a relay where "
+                 "φ = 0).")
     return text
 
 

@@ -440,14 +440,20 @@ def _number(where: str, key: str, value) -> float:
     return float(value)
 
 
-def _sub_table(where: str, key: str, value, kind):
-    if not isinstance(value, dict):
-        raise ValueError(f"{where} {key} must be a table, got {value!r}")
-    names = [f.name for f in dataclasses.fields(kind)]
-    for k, v in value.items():
+def _known_keys(where: str, key: str, table, names) -> None:
+    """Refuse a key of the sub-table ``key`` that is not one of ``names``, naming the
+    nearest valid one."""
+    for k in table:
         if k not in names:
             raise ValueError(f"{where} {key}.{k}: unknown key;{did_you_mean(k, names)} "
                              f"expected one of: {', '.join(names)}")
+
+
+def _sub_table(where: str, key: str, value, kind):
+    if not isinstance(value, dict):
+        raise ValueError(f"{where} {key} must be a table, got {value!r}")
+    _known_keys(where, key, value, [f.name for f in dataclasses.fields(kind)])
+    for k, v in value.items():
         if k != "kind" and (isinstance(v, bool) or not isinstance(v, int | float)):
             raise ValueError(f"{where} {key}.{k} must be a number, got {v!r}")
     try:
@@ -466,14 +472,9 @@ def _drive_table(where: str, value) -> Drive:
             raise ValueError(f"{where} {exc}") from None
     if not isinstance(value, dict):
         raise ValueError(f"{where} drive must be 'ideal', 'realistic' or a table, got {value!r}")
-    names = [f.name for f in dataclasses.fields(Drive)]
+    _known_keys(where, "drive", value, ["preset", *(f.name for f in dataclasses.fields(Drive))])
     table = dict(value)
     base = table.pop("preset", "ideal")
-    for k in table:
-        if k not in names:
-            raise ValueError(f"{where} drive.{k}: unknown key;"
-                             f"{did_you_mean(k, ['preset', *names])} expected one of: "
-                             f"preset, {', '.join(names)}")
     try:
         return dataclasses.replace(drive_by_name(base), **table)
     except (TypeError, ValueError) as exc:
@@ -484,11 +485,8 @@ def _excitation_table(where: str, value) -> Excitation:
     """An :class:`Excitation` from a ``[cases.NAME.excitation]`` table of its fields."""
     if not isinstance(value, dict):
         raise ValueError(f"{where} excitation must be a table, got {value!r}")
-    names = [f.name for f in dataclasses.fields(Excitation)]
+    _known_keys(where, "excitation", value, [f.name for f in dataclasses.fields(Excitation)])
     for k, v in value.items():
-        if k not in names:
-            raise ValueError(f"{where} excitation.{k}: unknown key; expected one of: "
-                             f"{', '.join(names)}")
         if k == "band":
             if not isinstance(v, list) or len(v) != 2 or any(
                     isinstance(b, bool) or not isinstance(b, int | float) for b in v):
