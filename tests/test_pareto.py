@@ -5,6 +5,7 @@ from their gains."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -15,6 +16,7 @@ import elevator_analysis.robustness.pareto as pareto
 import elevator_analysis.robustness.pareto_space as pareto_space
 import elevator_analysis.robustness.pareto_tuner as tuner
 from elevator_analysis.controllers.factory import controller
+from elevator_analysis.controllers.gain_classes import ObserverGains
 from elevator_analysis.controllers.registry import CONTROLLER_NAMES
 from elevator_analysis.report.fair_text import (
     dominance_sentence,
@@ -35,6 +37,8 @@ from elevator_analysis.robustness.pareto import (
     shipped_fronts,
     tune_pareto,
 )
+from elevator_analysis.simulation.cases import Case, Noise
+from elevator_analysis.simulation.loop import simulate
 from elevator_analysis.simulation.spec import Spec
 
 SPEC_OFF = Spec(max_rmse=math.inf, max_saturated_fraction=1.0, max_oscillation=math.inf,
@@ -83,9 +87,29 @@ def test_sliding_mode_laws_share_the_boundary_layer_and_observer_rules():
     spaces = [search_space(n) for n in CONTROLLER_NAMES]
     layers = {(d.low, d.high) for sp in spaces for d in sp.dims if d.kind == "layer"}
     assert len(layers) == 1
-    for sp in spaces:
-        if sp.controller.endswith("-obs"):
-            assert {"error_linear_gain", "estimate_linear_gain"} <= {d.name for d in sp.dims}
+    observer = [{d.name for d in sp.dims if d.name in OBSERVER_FIELDS} for sp in spaces
+                if sp.controller.endswith("-obs")]
+    assert len(observer) == 2 and observer[0] == observer[1]
+    assert "estimate_linear_gain" in observer[0]
+
+
+OBSERVER_FIELDS = {f.name for f in dataclasses.fields(ObserverGains)}
+
+
+@pytest.mark.parametrize("name", CONTROLLER_NAMES)
+def test_every_searched_gain_changes_the_ride(name):
+    # a decision variable the ride does not depend on spends the budget on nothing: each
+    # dimension moved from its designed value to the top of its range must change the
+    # torque of a short noisy ride (the same noise for both)
+    sp = search_space(name)
+    case = Case("probe", payload=325.0, h=2e-3, duration=1.0, noise=Noise(1e-3, seed=5))
+    base_x = sp.designed_x()
+    ref = simulate(case, controller(name, **sp.gains(base_x)[0])).torque
+    for i, d in enumerate(sp.dims):
+        x = base_x.copy()
+        x[..., i] = d.high
+        torque = simulate(case, controller(name, **sp.gains(x)[0])).torque
+        assert not np.array_equal(torque, ref), f"{name}: {d.name} changes nothing"
 
 
 # ---------------------------------------------------------------- a small front end to end

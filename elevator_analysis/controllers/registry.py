@@ -131,8 +131,8 @@ class ControllerSpec:
 
 _BLOCKS = "elevator_analysis.controllers.speed"
 _SMC = ("switching_gain", "boundary_layer")
-_OBSERVER = ("error_linear_gain", "estimate_linear_gain", "estimate_high_gain",
-             "estimate_low_gain", "adaptation_rate")
+_OBSERVER = ("estimate_linear_gain", "estimate_high_gain", "estimate_low_gain",
+             "adaptation_rate")
 _FOSMC = ("low_power_gain", "high_power_gain", "reaching_gain", *_SMC)
 _PISMC = ("integral_gain", "reaching_gain", *_SMC)
 

@@ -26,11 +26,11 @@ The search space (:data:`SEARCH_SPACE`, one table for every controller)
 - **Observer.** For the observer variants (``"fosmc-obs"``, ``"pismc-obs"``) the gains of
   the observer's estimate update, α2 (``estimate_linear_gain``), β2
   (``estimate_high_gain``), γ2 (``estimate_low_gain``) and the adaptation rate ϑ
-  (``adaptation_rate``), and the auxiliary loop's α1 (``error_linear_gain``) are tuned by
-  the same loop-gain rule, the same for both (docs: theory/fair, the observer's gains).
-- **Fixed.** Exponents, the fractional order α0, the auxiliary loop's power-law gains β1,
-  γ1 (they shape only the diagnostic ``e_o``, never ``D̂``) and Θ̂(0) keep their designed
-  values. A gain that only rescales the
+  (``adaptation_rate``), are tuned by the same loop-gain rule, the same for both (docs:
+  theory/fair, the observer's gains).
+- **Fixed.** Exponents, the fractional order α0, the auxiliary loop's gains α1, β1, γ1
+  (they shape only the diagnostic ``e_o``, never ``D̂``, so the ride does not depend on
+  them) and Θ̂(0) keep their designed values. A gain that only rescales the
   sliding variable is fixed, because it adds no freedom once the others are free: FOSMC's
   ρ (``ρ g = ρ k1 sig + ρ k2 sig``) and PISMC's ``k_p`` (``s`` scaled by ``k_p`` is the
   same law with φ and λ rescaled).
