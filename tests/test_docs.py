@@ -108,3 +108,20 @@ def test_license_changelog_and_typed_marker_match_the_project():
     data = project["tool"]["setuptools"]["package-data"]["elevator_analysis"]
     assert "py.typed" in data
     assert "docs" in meta["optional-dependencies"]
+
+
+def test_the_observer_variants_feasible_counts_in_the_theory_notes_are_the_shipped_ones():
+    from elevator_analysis.controllers.fronts import shipped_fronts
+
+    text = " ".join((ROOT / "docs" / "theory" / "fair.rst").read_text().split())
+    sentence = text.split("At 1000 candidates the shipped fronts have ")[1].split("; in the")[0]
+    numbers = [int(n) for n in re.findall(r"\b\d+\b", sentence)]
+    paper, weighing, nominal = (shipped_fronts(lv)["controllers"]
+                                for lv in ("paper", "weighing", "nominal"))
+    variants = ("fosmc-obs", "pismc-obs")
+    expected = ([paper[n]["feasible"] for n in variants]
+                + [weighing[n]["feasible"] for n in variants]
+                + [nominal[n]["training_violations"]["oscillation"] for n in variants]
+                + [nominal[n]["evaluations"] for n in variants[:1]])
+    assert all(nominal[n]["feasible"] == 0 for n in variants)
+    assert numbers == expected, (numbers, expected)

@@ -307,8 +307,8 @@ def test_every_chosen_point_without_stored_margins_is_named_whatever_its_law():
     rows = [{"controller": n, "budget": 1e5, "point": 0, "boundary_layer": 0.0,
              "margins": None} for n in ("pismc-obs", "pismc", "fosmc")]
     rows.append({"controller": "pi", "budget": 1e5, "point": None, "margins": None})
-    named = margins_sentence(rows).split(" have no margins")[0].split(" and ")
-    assert sorted(named) == ["FOSMC", "PISMC", "PISMC + observer"]
+    named = margins_sentence(rows).split(" have no margins")[0]
+    assert named == "FOSMC, PISMC and PISMC + observer"
 
 
 def test_the_equal_effort_rows_carry_both_drives(tiny):

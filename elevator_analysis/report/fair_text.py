@@ -20,6 +20,7 @@ from elevator_analysis.robustness.pareto_effort import (
     equal_effort_table,
 )
 from elevator_analysis.robustness.pareto_space import search_space_table
+from elevator_analysis.robustness.pareto_tuner import and_list
 
 __all__ = ["DRIVES", "MODULUS_MARGIN_FLAG", "label", "held_key", "equal_effort_sentence",
            "winners_table", "level_sentence", "paper_method_sentence",
@@ -175,9 +176,7 @@ def _rate(r: float) -> str:
 def _budget_list(bs: Sequence[float], every: bool) -> str:
     if every:
         return "within every budget"
-    text = [f"{b:.3g}" for b in bs]
-    return "within " + (", ".join(text[:-1]) + " and " if len(text) > 1 else "") + \
-        f"{text[-1]} N·m"
+    return f"within {and_list(f'{b:.3g}' for b in bs)} N·m"
 
 
 def level_sentence(rows: Sequence[Mapping[str, Any]], level: str, drive: str) -> str:
@@ -378,7 +377,7 @@ def margins_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
             text += (f" **Modulus margin below {MODULUS_MARGIN_FLAG:g}:** "
                      + ", ".join(flagged) + ".")
     if nonlinear:
-        text += ((" " if text else "") + " and ".join(label(n) for n in nonlinear)
+        text += ((" " if text else "") + and_list(label(n) for n in nonlinear)
                  + (" has no margins: the law is" if len(nonlinear) == 1 else
                     " have no margins: their laws are")
                  + " not linear at e = 0 (fractional powers of the error, or a relay where "

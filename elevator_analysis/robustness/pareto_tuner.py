@@ -564,7 +564,7 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
         "monte_carlo": {"runs": len(v["mc"]), "seed": MONTE_CARLO_SEED,
                         "where": "the point chosen within each budget"},
         "budgets": [float(b) for b in v["budgets"]],
-        "budget_rule": (f"{_and(f'{f:g}' for f in BUDGET_FACTORS)} times the mean torque "
+        "budget_rule": (f"{and_list(f'{f:g}' for f in BUDGET_FACTORS)} times the mean torque "
                         "total variation of the ideal feed-forward torque of the reference "
                         "on the training runs, fixed before tuning"),
         "selection": "within a budget on the training torque variation, the lowest training "
@@ -582,8 +582,14 @@ def _settings(locals_: Mapping[str, Any]) -> dict[str, Any]:
     }
 
 
-def _and(words) -> str:
-    """``"a, b and c"`` of ``words``."""
+def and_list(words) -> str:
+    """``"a, b and c"`` of ``words`` (for generated sentences).
+
+    Examples
+    --------
+    >>> and_list(["PI", "PISMC", "FOSMC"])
+    'PI, PISMC and FOSMC'
+    """
     w = list(words)
     return w[0] if len(w) == 1 else ", ".join(w[:-1]) + " and " + w[-1]
 
