@@ -3,7 +3,7 @@ candidates, and whether searching the observer's own gains gives feasible ones.
 
 For each level and observer variant it runs the Pareto tuner's problem (the shipped
 training and robustness runs, NSGA-II with the shipped seed and population) twice: with the
-search space without the estimate update's own gains (β2, γ2, ϑ: only α1, α2 of the
+search space without the estimate update's own gains (β2, γ2, ϑ: only α2 of the
 observer), and with the registry's search space (those three added by the loop-gain rule).
 It records the feasible count, the training violations by criterion, the robustness
 failures and, for up to 40 candidates clean in training, which robustness runs (one more

@@ -368,3 +368,72 @@ def test_the_shared_budget_holds_a_point_of_every_front_chosen_by_training_value
         smaller = [b for b in effort_budgets(fronts) if b < budget]
         # the smallest such budget: a smaller one leaves some front without a point
         assert all(any(best_within(f, b) is None for f in with_front) for b in smaller)
+
+
+# ------------------------------------------------------------------ the seed check
+def _toy(seed: int, rmse: dict, budgets=(2.0,)) -> dict:
+    return {"settings": {"budgets": list(budgets), "seed": seed}, "controllers": {
+        n: {"front": [{"gains": {}, "rmse": x, "torque_variation": 1.0, "held_out_rmse": x,
+                       "held_out_car_rmse": x, "held_out_realistic_rmse": x,
+                       "held_out_realistic_car_rmse": x}] if x is not None else []}
+        for n, x in rmse.items()}}
+
+
+@pytest.mark.parametrize("level", ["paper", "nominal", "weighing"])
+def test_the_chosen_points_alone_choose_as_the_whole_fronts(level):
+    from elevator_analysis.robustness.pareto import chosen_points
+
+    fr = shipped_fronts(level)
+    small = chosen_points(fr)
+    assert winners_table({level: small}) == winners_table({level: fr})
+    assert equal_effort_table(small) == [
+        {**r, "point": None if r["point"] is None else
+         small["controllers"][r["controller"]]["front"].index(
+             fr["controllers"][r["controller"]]["front"][r["point"]])}
+        for r in equal_effort_table(fr)]
+    assert small["settings"]["chosen_only"] == effort_budgets(fr)
+
+
+def test_the_seed_check_sentence_counts_moved_winners_and_flips_with_the_numbers():
+    from elevator_analysis.report.fair_text import seed_check_sentence
+
+    same = seed_check_sentence({"paper": _toy(0, {"pi": 1e-3, "pismc": 2e-3})},
+                               {"paper": _toy(1, {"pi": 1.1e-3, "pismc": 2e-3})})
+    assert "median of 5 % and at most +10 % (PI at level 'paper' within 2 N·m)" in same
+    assert "another controller in 0 of the 2 level × drive × budget cells" in same
+    moved = seed_check_sentence({"paper": _toy(0, {"pi": 1e-3, "pismc": 2e-3})},
+                                {"paper": _toy(1, {"pi": 1e-3, "pismc": 0.5e-3})})
+    assert "at most -75 % (PISMC" in moved
+    assert ("rim-speed RMSE goes to another controller in 2 of the 2 level × drive × budget "
+            "cells (paper, ideal drive, 2 N·m: PISMC instead of PI; paper, realistic drive, "
+            "2 N·m: PISMC instead of PI)") in moved
+    lost = seed_check_sentence({"paper": _toy(0, {"pi": 1e-3, "pismc": 2e-3})},
+                               {"paper": _toy(1, {"pi": 1e-3, "pismc": None})})
+    assert "1 of the 2 level × budget × controller choices have a point with one seed only" \
+        in lost
+
+
+def test_a_seed_check_at_other_budgets_or_controllers_is_refused():
+    from elevator_analysis.robustness.pareto import seed_spread
+
+    with pytest.raises(ValueError, match="other budgets"):
+        seed_spread({"paper": _toy(0, {"pi": 1e-3})},
+                    {"paper": _toy(1, {"pi": 1e-3}, budgets=(3.0,))})
+    with pytest.raises(ValueError, match="other controllers"):
+        seed_spread({"paper": _toy(0, {"pi": 1e-3})}, {"paper": _toy(1, {"pismc": 1e-3})})
+    with pytest.raises(ValueError, match="other levels"):
+        seed_spread({"paper": _toy(0, {"pi": 1e-3})}, {"weighing": _toy(1, {"pi": 1e-3})})
+
+
+@pytest.mark.parametrize("level", ["paper", "nominal", "weighing"])
+def test_the_shipped_seed_check_is_the_shipped_tuning_with_another_seed(level):
+    from elevator_analysis.controllers.fronts import shipped_seed_check
+
+    fr, check = shipped_fronts(level), shipped_seed_check(level)
+    own = {"seed", "seconds", "revision", "command", "versions", "chosen_only"}
+    a, b = fr["settings"], check["settings"]
+    assert {k: v for k, v in a.items() if k not in own} == {
+        k: v for k, v in b.items() if k not in own}
+    assert b["seed"] != a["seed"] and b["chosen_only"] == effort_budgets(fr)
+    for name, entry in check["controllers"].items():
+        assert len(entry["front"]) <= len(b["chosen_only"]), name

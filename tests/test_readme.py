@@ -85,12 +85,17 @@ def _paper_setup_block() -> str:
 
 
 def _generated_blocks(slow: bool = True) -> dict[str, str]:
-    from elevator_analysis.controllers.fronts import SHIPPED_LEVELS, shipped_fronts
+    from elevator_analysis.controllers.fronts import (
+        SHIPPED_LEVELS,
+        shipped_fronts,
+        shipped_seed_check,
+    )
     from elevator_analysis.report.fair_text import fair_comparison_markdown, search_space_markdown
 
     out = {"search-space": search_space_markdown(),
            "fair-comparison": fair_comparison_markdown(
-               {lv: shipped_fronts(lv) for lv in SHIPPED_LEVELS})}
+               {lv: shipped_fronts(lv) for lv in SHIPPED_LEVELS},
+               {lv: shipped_seed_check(lv) for lv in SHIPPED_LEVELS})}
     if slow:
         out["paper-setup"] = _paper_setup_block()
     return out

@@ -19,7 +19,7 @@ from elevator_analysis.controllers.gain_files import gains_from_dict
 
 __all__ = ["Fronts", "FRONT_METRICS", "SHIPPED_LEVELS", "is_front_file", "check_fronts",
            "load_fronts", "fronts_level", "fronts_by_level", "shipped_fronts",
-           "shipped_fronts_path", "front_point", "front_gains",
+           "shipped_fronts_path", "shipped_seed_check", "front_point", "front_gains",
            "front_information", "gains_from_front_argument", "best_within"]
 
 
@@ -383,6 +383,35 @@ def shipped_fronts(information: str = "paper") -> Fronts:
     (True, 'weighing')
     """
     path = shipped_fronts_path(information)
+    return fronts_level(load_fronts(path), information, str(path))
+
+
+def shipped_seed_check(information: str = "paper") -> Fronts:
+    """The shipped fronts' tuning run again with another seed, everything else the same:
+    each controller's points chosen within the budgets
+    (:func:`~elevator_analysis.robustness.pareto_effort.chosen_points`), for
+    :func:`~elevator_analysis.robustness.pareto_effort.seed_spread`.
+
+    Written by ``studies/seed_check.py`` (``settings["command"]`` and ``settings["seed"]``
+    say how), at the revision of the shipped fronts.
+
+    Parameters
+    ----------
+    information : {"paper", "nominal", "weighing"}
+        The level (default ``"paper"``).
+
+    Returns
+    -------
+    Fronts
+        ``{"settings", "controllers"}``; ``settings["chosen_only"]`` the budgets.
+
+    Examples
+    --------
+    >>> check = shipped_seed_check("weighing")
+    >>> check["settings"]["seed"] != shipped_fronts("weighing")["settings"]["seed"]
+    True
+    """
+    path = shipped_fronts_path(information).with_name(f"seed-check-{information}.json")
     return fronts_level(load_fronts(path), information, str(path))
 
 

@@ -16,9 +16,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from elevator_analysis.controllers import registry
-from elevator_analysis.robustness.pareto_effort import (
-    equal_effort_table,
-)
+from elevator_analysis.robustness.pareto_effort import equal_effort_table, seed_spread
 from elevator_analysis.robustness.pareto_space import search_space_table
 from elevator_analysis.robustness.pareto_tuner import and_list
 
@@ -314,6 +312,62 @@ def paper_method_sentence(rows: Sequence[Mapping[str, Any]], ours: str = "fosmc-
             "budget cells.")
 
 
+def seed_check_sentence(fronts_by_level: Mapping[str, Mapping[str, Any]],
+                        check_by_level: Mapping[str, Mapping[str, Any]]) -> str:
+    """How far the points chosen within each budget move, and which winners change, when the
+    same tuning runs with another seed (computed from both; :func:`seed_spread` and
+    :func:`winners_table`).
+
+    Parameters
+    ----------
+    fronts_by_level, check_by_level : mapping
+        ``{level: fronts}`` of the two tunings (the second may hold only the chosen
+        points, :func:`~elevator_analysis.robustness.pareto_effort.chosen_points`).
+
+    Examples
+    --------
+    >>> def fr(seed, r):
+    ...     return {"settings": {"budgets": [2.0], "seed": seed}, "controllers": {
+    ...         n: {"front": [{"gains": {}, "rmse": x, "torque_variation": 1.0,
+    ...                        "held_out_rmse": x, "held_out_car_rmse": x,
+    ...                        "held_out_realistic_rmse": x, "held_out_realistic_car_rmse": x}]}
+    ...         for n, x in r.items()}}
+    >>> seed_check_sentence({"paper": fr(0, {"pi": 1e-3, "pismc": 2e-3})},
+    ...                     {"paper": fr(1, {"pi": 1e-3, "pismc": 0.5e-3})})[:86]
+    'Tuned again with seed 1 (everything else the same), the training rim-speed RMSE of the'
+    """
+    spread = seed_spread(fronts_by_level, check_by_level)
+    both = [r for r in spread if _finite(r["change"])]
+    one = sum(_finite(r["rmse"]) != _finite(r["other_rmse"]) for r in spread)
+    seed = next(iter(check_by_level.values()))["settings"].get("seed", "?")
+    if not both:
+        return (f"Tuned again with seed {seed}, no controller has a point within a budget "
+                "with both seeds.")
+    changes = sorted(abs(r["change"]) for r in both)
+    worst = max(both, key=lambda r: abs(r["change"]))
+    median = changes[len(changes) // 2] if len(changes) % 2 else 0.5 * (
+        changes[len(changes) // 2 - 1] + changes[len(changes) // 2])
+    text = (f"Tuned again with seed {seed} (everything else the same), the training "
+            "rim-speed RMSE of the points chosen within each budget changes by a median of "
+            f"{100 * median:.2g} % and at most {100 * worst['change']:+.2g} % "
+            f"({label(worst['controller'])} at level {worst['level']!r} within "
+            f"{worst['budget']:.3g} N·m)")
+    if one:
+        text += (f"; {one} of the {len(spread)} level × budget × controller choices have a "
+                 "point with one seed only")
+    a, b = winners_table(fronts_by_level), winners_table(check_by_level)
+    parts = []
+    for tag, what in (("rim", "rim-speed"), ("car", "car-speed")):
+        moved = [f"{x['level']}, {x['drive']} drive, {x['budget']:.3g} N·m: "
+                 f"{label(y[tag]) if y[tag] else 'none'} instead of "
+                 f"{label(x[tag]) if x[tag] else 'none'}"
+                 for x, y in zip(a, b, strict=True) if x[tag] != y[tag]]
+        parts.append(f"the best held-out {what} RMSE goes to another controller in "
+                     f"{len(moved)} of the {len(a)} level × drive × budget cells"
+                     + (f" ({'; '.join(moved)})" if moved else ""))
+    return text + ". With it, " + " and ".join(parts) + "."
+
+
 def boundary_layer_sentence(rows: Sequence[Mapping[str, Any]]) -> str:
     """Where the compared points have a boundary layer φ > 0, say what the law gives up
     inside it (computed from the rows of :func:`equal_effort_table`).
@@ -486,11 +540,13 @@ def winners_markdown(rows: Sequence[Mapping[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def fair_comparison_markdown(fronts: Mapping[str, Any]) -> str:
+def fair_comparison_markdown(fronts: Mapping[str, Any],
+                             check: Mapping[str, Any] | None = None) -> str:
     """The fair comparison as Markdown (the README block and the report text): the table of
     level × drive × budget → winners, then per level and drive who wins on rim and on car
     speed and how robust the rim winner is, every claim computed from ``fronts`` (one fronts
-    file, or ``{level: fronts}``).
+    file, or ``{level: fronts}``), and with ``check`` (the same tuning with another seed,
+    ``{level: fronts}``) how much of it the seed moves (:func:`seed_check_sentence`).
 
     Examples
     --------
@@ -525,6 +581,8 @@ def fair_comparison_markdown(fronts: Mapping[str, Any]) -> str:
                 lines.append("- " + text)
     if win:
         lines.append("- " + paper_method_sentence(win))
+    if check is not None:
+        lines.append("- " + seed_check_sentence(levels, _by_level(check)))
     empty = empty_fronts_sentence(levels)
     if empty:
         lines.append("- " + empty)

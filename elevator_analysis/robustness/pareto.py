@@ -38,10 +38,12 @@ from elevator_analysis.robustness.pareto_cases import (
 )
 from elevator_analysis.robustness.pareto_effort import (
     HV_REFERENCE_RMSE,
+    chosen_points,
     dominance_shares,
     effort_budgets,
     equal_effort_table,
     hypervolumes,
+    seed_spread,
 )
 from elevator_analysis.robustness.pareto_space import (
     BOUNDARY_LAYER_RANGE,
@@ -70,5 +72,5 @@ __all__ = [
     "save_fronts", "load_fronts", "is_front_file", "front_point", "front_gains",
     "shipped_fronts", "shipped_fronts_path", "effort_budgets", "best_within",
     "equal_effort_table", "hypervolumes", "dominance_shares", "gains_from_front_argument",
-    "Fronts",
+    "Fronts", "chosen_points", "seed_spread",
 ]

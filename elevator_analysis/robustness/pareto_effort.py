@@ -20,7 +20,7 @@ import numpy as np
 from elevator_analysis.controllers.fronts import _held, best_within
 
 __all__ = ["HV_REFERENCE_RMSE", "effort_budgets", "equal_effort_table", "hypervolumes",
-           "dominance_shares"]
+           "dominance_shares", "chosen_points", "seed_spread"]
 
 _ROW_METRICS = ("rmse", "torque_variation", "car_rmse", "held_out_rmse",
                 "held_out_torque_variation", "held_out_car_rmse", "held_out_out_of_spec",
@@ -138,6 +138,96 @@ def equal_effort_table(fronts: Mapping[str, Any], budgets: Sequence[float] | Non
                    "boundary_layer": (math.nan if p is None else
                                       float(p["gains"].get("boundary_layer", math.nan)))}
             rows.append(row)
+    return rows
+
+
+def chosen_points(fronts: Mapping[str, Any], budgets: Sequence[float] | None = None
+                  ) -> dict[str, Any]:
+    """The fronts reduced to each controller's points chosen within the budgets.
+
+    A fronts file of its own (the same settings, ``settings["chosen_only"]`` the budgets):
+    :func:`equal_effort_table` chooses the same points from it as from the whole fronts,
+    since each chosen point is the best of a set that contains it.
+
+    Parameters
+    ----------
+    fronts : mapping
+        Fronts in the JSON contract.
+    budgets : sequence of float, optional
+        Training torque-variation budgets [N·m]; by default :func:`effort_budgets`.
+
+    Returns
+    -------
+    dict
+        ``{"settings", "controllers"}`` with each front the chosen points, in front order.
+
+    Examples
+    --------
+    >>> from elevator_analysis.controllers.fronts import shipped_fronts
+    >>> fr = shipped_fronts("weighing")
+    >>> small = chosen_points(fr)
+    >>> [r["rmse"] for r in equal_effort_table(small)] == [
+    ...     r["rmse"] for r in equal_effort_table(fr)]
+    True
+    """
+    budgets = effort_budgets(fronts) if budgets is None else [float(b) for b in budgets]
+    controllers = {}
+    for name, entry in fronts["controllers"].items():
+        chosen = [best_within(entry["front"], b) for b in budgets]
+        keep = [p for p in entry["front"] if any(p is c for c in chosen)]
+        controllers[name] = {**entry, "front": keep}
+    settings = {**fronts.get("settings", {}), "chosen_only": budgets}
+    return {"settings": settings, "controllers": controllers}
+
+
+def seed_spread(first: Mapping[str, Mapping[str, Any]],
+                second: Mapping[str, Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The points chosen within each budget by two tunings that differ only in their seed.
+
+    Parameters
+    ----------
+    first, second : mapping
+        ``{level: fronts}`` of the two seeds, at the same budgets.
+
+    Returns
+    -------
+    list of dict
+        One row per level, budget and controller: ``level``, ``budget``, ``controller``,
+        the training rim-speed RMSE of each seed's chosen point, ``rmse`` and
+        ``other_rmse`` [m/s] (NaN where that seed has no point), and ``change``, the
+        relative change ``other_rmse / rmse − 1`` [-] (NaN unless both have a point).
+
+    Raises
+    ------
+    ValueError
+        Two tunings at other budgets, levels or controllers.
+
+    Examples
+    --------
+    >>> def one(rmse, tv):
+    ...     return {"controllers": {"a": {"front": [{"gains": {}, "rmse": rmse,
+    ...             "torque_variation": tv}]}}, "settings": {"budgets": [2.0]}}
+    >>> fr, other = one(2e-3, 1.0), one(3e-3, 1.5)
+    >>> round(seed_spread({"paper": fr}, {"paper": other})[0]["change"], 3)
+    0.5
+    """
+    if list(first) != list(second):
+        raise ValueError(f"the two tunings have other levels: {list(first)} and "
+                         f"{list(second)}")
+    rows = []
+    for level, fronts in first.items():
+        other = second[level]
+        if effort_budgets(fronts) != effort_budgets(other):
+            raise ValueError(f"level {level!r}: the two tunings have other budgets")
+        if list(fronts["controllers"]) != list(other["controllers"]):
+            raise ValueError(f"level {level!r}: the two tunings have other controllers")
+        a, b = equal_effort_table(fronts), equal_effort_table(other)
+        for ra, rb in zip(a, b, strict=True):
+            x, y = ra["rmse"], rb["rmse"]
+            rows.append({"level": level, "budget": ra["budget"],
+                         "controller": ra["controller"], "rmse": x, "other_rmse": y,
+                         "change": y / x - 1.0 if math.isfinite(x) and math.isfinite(y)
+                         else math.nan})
     return rows
 
 

@@ -31,6 +31,7 @@ from elevator_analysis.report.fair_text import (
     level_sentence,
     margins_sentence,
     paper_method_sentence,
+    seed_check_sentence,
     winners_table,
 )
 from elevator_analysis.report.findings import dominance_headline
@@ -158,6 +159,25 @@ def _ref(ref) -> str:
     return f"{10 ** ref[0]:.3g} m/s, {10 ** ref[1]:.3g} N·m"
 
 
+def _seed_check(sec, levels) -> None:
+    """The shipped tuning run again with another seed: how far the chosen points move."""
+    from elevator_analysis.controllers.fronts import shipped_seed_check
+    from elevator_analysis.robustness.pareto_effort import seed_spread
+
+    check = {lv: shipped_seed_check(lv) for lv in levels}
+    seed = next(iter(check.values()))["settings"].get("seed")
+    sec.text("- " + seed_check_sentence(levels, check))
+    sec.table("comparison_seed_check",
+              ["level", "budget [N·m]", "controller", "training RMSE [m/s]",
+               f"training RMSE, seed {seed} [m/s]", "change [-]"],
+              [[r["level"], r["budget"], r["controller"], r["rmse"], r["other_rmse"],
+                r["change"]] for r in seed_spread(levels, check)],
+              f"The point each controller chose within each budget, with the shipped seed and "
+              f"with seed {seed} (the same tuning otherwise; studies/seed_check.py): its "
+              "training rim-speed RMSE and the relative change. Empty: no point within the "
+              "budget with that seed.", float_format="{:.3g}", fold=True)
+
+
 def add_fair_comparison(ctx, sec) -> dict:
     """Append the fair comparison to section ``sec``; returns its metrics.
 
@@ -225,6 +245,8 @@ def add_fair_comparison(ctx, sec) -> dict:
                                             for d in DRIVES), paper_method_sentence(win),
                                           empty_fronts_sentence(levels)]
                        if s))
+    if path is None:
+        _seed_check(sec, levels)
     skipped = st.get("skipped", [])
     sec.table("comparison_search_space",
               ["controller", "gain", "symbol", "unit", "designed", "search range"],
